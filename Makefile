@@ -1,0 +1,34 @@
+# Two entry points for a fresh machine (see README):
+#   make demo  - create .venv, install feedsim, run drop-test and write an MCAP + RRD under recordings/
+#   make test  - create .venv, install feedsim with its test tools, run ruff and the test suite
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: venv demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+demo: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/feedsim run drop-test --seed 7 --out recordings/drop-test.mcap
+	$(BIN)/feedsim play recordings/drop-test.mcap --save recordings/drop-test.rrd
+	@echo "wrote recordings/drop-test.mcap and recordings/drop-test.rrd (view: $(BIN)/rerun recordings/drop-test.rrd)"
+
+lint: $(STAMP)
+	$(BIN)/ruff check feedsim scenarios tests benchmarks
+
+test: lint
+	MUJOCO_GL=egl $(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis

@@ -1,0 +1,3 @@
+from feedsim.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,79 @@
+"""The ``feedsim`` command line (see ``docs/cli.md`` and ``../shared/cli-contract.md``).
+
+Every command family lives in its own module that exposes
+``register(subparsers) -> None``; it adds its parsers and sets ``func`` (a
+callable ``args -> int`` returning the exit status) with ``set_defaults``.
+
+Errors: an :class:`feedsim.errors.InputError` raised anywhere becomes one line
+``error: <message>`` on stderr and exit status 2; argparse usage errors are
+reported the same way; any other exception is an internal failure (exit 1,
+one line, no traceback unless ``FEEDSIM_DEBUG=1``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+from collections.abc import Sequence
+
+from feedsim.errors import InputError
+
+# Command-family modules, in help order.  Each exposes ``register(subparsers)``.
+_COMMAND_MODULES = (
+    "feedsim.cli.general",
+    "feedsim.cli.squeeze",
+    "feedsim.cli.upm",
+)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InputError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The root parser with every available command family registered."""
+    parser = OneLineParser(
+        prog="feedsim",
+        description="MuJoCo testbed for sensorless, nonprehensile parts feeding.",
+    )
+    from feedsim import __version__
+
+    parser.add_argument("--version", action="version", version=f"feedsim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    sub.required = True
+    for name in _COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:  # family not built yet
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``feedsim`` console script; returns the exit status."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        return int(args.func(args) or 0)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 1
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
+        if os.environ.get("FEEDSIM_DEBUG"):
+            raise
+        print(f"error: internal failure: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
