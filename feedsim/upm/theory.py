@@ -76,7 +76,7 @@ def two_sinusoid_velocity(t: float | np.ndarray, n1: int, n2: int, psi: float, b
 
 
 def triangle_wave(x: float | np.ndarray) -> np.ndarray:
-    """The unit triangle wave ``Delta`` of Theorem 1: period ``2 pi``, ``Delta(0) = 1``, ``Delta(pi) = -1``."""
+    """Theorem 1's unit triangle wave ``Delta``: period ``2 pi``, ``Delta(0) = 1``, ``Delta(pi) = -1``."""
     x = np.abs(np.asarray(x, dtype=float))
     r = np.mod(x + math.pi, TWO_PI) - math.pi  # in [-pi, pi)
     return 1.0 - 2.0 * np.abs(r) / math.pi
@@ -137,7 +137,9 @@ def sign_change_roots(n1: int, n2: int, psi: float, b: float = 1.0, offset: floa
     return cand[changes]
 
 
-def mean_force_two_sinusoid(n1: int, n2: int, psi: float, b: float = 1.0, part_velocity: float = 0.0) -> float:
+def mean_force_two_sinusoid(
+    n1: int, n2: int, psi: float, b: float = 1.0, part_velocity: float = 0.0
+) -> float:
     """Exact eq. 7 for ``v = cos(n1 t) - b cos(n2 (t - psi))``, in units of ``mu m g``.
 
     ``part_velocity`` (normalised, same units as ``v``) gives the mean of ``sgn(v - v_p)``
