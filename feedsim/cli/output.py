@@ -3,32 +3,16 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
-
-def _clean(value: Any) -> Any:
-    """Make ``value`` JSON-serialisable: numpy scalars/arrays to Python, NaN/inf to None."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _clean(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+from feedsim.jsonable import jsonable
 
 
 def to_json(payload: dict[str, Any]) -> str:
     """Serialise a result object; non-finite floats become ``null``."""
-    return json.dumps(_clean(payload), allow_nan=False)
+    return json.dumps(jsonable(payload), allow_nan=False)
 
 
 def emit(payload: dict[str, Any], *, as_json: bool, text: Callable[[dict[str, Any]], str] | None = None) -> None:
@@ -42,7 +26,7 @@ def emit(payload: dict[str, Any], *, as_json: bool, text: Callable[[dict[str, An
     if text is not None:
         sys.stdout.write(text(payload).rstrip("\n") + "\n")
         return
-    for key, value in _clean(payload).items():
+    for key, value in jsonable(payload).items():
         sys.stdout.write(f"{key}: {json.dumps(value) if isinstance(value, (dict, list)) else value}\n")
 
 

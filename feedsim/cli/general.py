@@ -1,0 +1,173 @@
+"""``feedsim list``, ``run``, ``play`` and ``parts``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from feedsim.cli.output import add_json_flag, emit
+from feedsim.errors import InputError
+
+STRICT_EXIT = 3  # ``run --strict``: exit status when a prediction-vs-simulation check failed
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("list", help="list the scenarios")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("run", help="run a scenario, write its MCAP recording, print its summary")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); same seed, same recording")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario parameter (repeatable); `feedsim list` shows them")
+    p.add_argument("--out", type=Path, default=None, metavar="PATH.mcap",
+                   help="recording path (default recordings/<scenario>-seed<N>.mcap)")
+    p.add_argument("--no-record", action="store_true", help="run without writing a recording")
+    p.add_argument("--tf-rate", type=float, default=100.0, metavar="HZ",
+                   help="/tf frame rate in simulated time (default 100 Hz)")
+    p.add_argument("--strict", action="store_true", help=f"exit {STRICT_EXIT} if any check failed")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("play", help="replay a recording in Rerun (save an .rrd or spawn the viewer)")
+    p.add_argument("recording", type=Path, metavar="RECORDING.mcap")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a Rerun .rrd file (headless)")
+    g.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
+    p.set_defaults(func=cmd_play)
+
+    p = sub.add_parser("parts", help="list the built-in parts, or validate and describe one part")
+    p.add_argument("part", nargs="?", metavar="PART", help="a built-in name or a part file to describe")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_parts)
+
+
+# -- list -------------------------------------------------------------------------
+def cmd_list(args: argparse.Namespace) -> int:
+    from feedsim.registry import all_scenarios
+
+    rows = [
+        {
+            "name": s.name,
+            "device": s.device,
+            "description": s.description,
+            "params": [p.describe() for p in s.params],
+        }
+        for s in all_scenarios().values()
+    ]
+
+    def text(payload: dict[str, Any]) -> str:
+        out = []
+        for r in payload["scenarios"]:
+            out.append(f"{r['name']:<28} [{r['device']}] {r['description']}")
+            for p in r["params"]:
+                unit = f" {p['unit']}" if p["unit"] else ""
+                out.append(f"    {p['name']} = {p['default']!r}{unit}  ({p['type']}) {p['help']}")
+        return "\n".join(out)
+
+    emit({"scenarios": rows}, as_json=args.json, text=text)
+    return 0
+
+
+# -- run --------------------------------------------------------------------------
+def _parse_sets(items: list[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--set {item!r}: expected KEY=VALUE")
+        out[key.strip()] = value
+    return out
+
+
+def _run_text(s: dict[str, Any]) -> str:
+    lines = [
+        f"scenario {s['scenario']} (seed {s['seed']}): {'all checks passed' if s['passed'] else 'SOME CHECKS FAILED'}",
+        f"  simulated {s['sim_time_s']:.4g} s in {s['wall_time_s']:.3g} s wall time",
+        f"  recording: {s['recording']}",
+        "  checks:",
+    ]
+    for c in s["checks"]:
+        mark = "ok  " if c["passed"] else "FAIL"
+        lines.append(f"    [{mark}] {c['name']}: predicted {c['predicted']}, simulated {c['simulated']}, "
+                     f"tolerance {c['tolerance']}")
+    lines.append("  metrics:")
+    for k, v in s["metrics"].items():
+        lines.append(f"    {k} = {v:.6g}" if isinstance(v, float) else f"    {k} = {v}")
+    for n in s["notes"]:
+        lines.append(f"  note: {n}")
+    return "\n".join(lines)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from feedsim.runner import run_scenario
+
+    summary = run_scenario(
+        args.scenario,
+        seed=args.seed,
+        overrides=_parse_sets(args.sets),
+        out=args.out,
+        record=not args.no_record,
+        tf_rate_hz=args.tf_rate,
+    )
+    emit(summary, as_json=args.json, text=_run_text)
+    return STRICT_EXIT if args.strict and not summary["passed"] else 0
+
+
+# -- play -------------------------------------------------------------------------
+def cmd_play(args: argparse.Namespace) -> int:
+    from feedsim.playback.rerun_play import play
+
+    saved = play(args.recording, save=args.save, spawn=args.spawn)
+    if saved is not None:
+        print(f"wrote {saved}")
+    return 0
+
+
+# -- parts ------------------------------------------------------------------------
+def _planar_module():
+    try:
+        import feedsim.planar as planar
+    except ModuleNotFoundError:
+        return None
+    return planar
+
+
+def _describe_part(spec: str) -> dict[str, Any]:
+    from feedsim.parts3d import load_part3d
+    from feedsim.parts3d.library import MESH_SUFFIXES
+
+    planar = _planar_module()
+    is_mesh = Path(spec).suffix.lower() in MESH_SUFFIXES
+    if planar is not None and not is_mesh and (spec in planar.builtin_names() or spec.endswith(".json")):
+        return {"kind": "planar", **planar.load_part(spec).describe()}
+    return load_part3d(spec).describe()
+
+
+def cmd_parts(args: argparse.Namespace) -> int:
+    from feedsim.parts3d import builtin_names as names3d
+    from feedsim.parts3d.library import builtin_description
+
+    if args.part:
+        emit(_describe_part(args.part), as_json=args.json)
+        return 0
+    rows = []
+    planar = _planar_module()
+    if planar is not None:
+        for name in planar.builtin_names():
+            rows.append({"name": name, "kind": "planar", **_strip(planar.load_part(name).describe())})
+    for name in names3d():
+        rows.append({"name": name, "kind": "3d", "description": builtin_description(name)})
+
+    def text(payload: dict[str, Any]) -> str:
+        return "\n".join(f"{r['name']:<16} {r['kind']:<7} {r.get('description', '')}" for r in payload["parts"])
+
+    emit({"parts": rows}, as_json=args.json, text=text)
+    return 0
+
+
+def _strip(d: dict[str, Any]) -> dict[str, Any]:
+    """Drop the bulky vertex lists from a planar part description for the listing."""
+    return {k: v for k, v in d.items() if k not in ("vertices", "holes", "name", "kind")}

@@ -1,0 +1,114 @@
+"""Built-in 3-D parts and loading of mesh files (``.stl``, ``.obj``, ``.ply``)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import shapely.geometry
+import trimesh
+
+from feedsim.errors import InputError
+from feedsim.parts3d.part import Part3D, make_part
+
+MESH_SUFFIXES = (".stl", ".obj", ".ply")
+
+
+def _box() -> trimesh.Trimesh:
+    return trimesh.creation.box(extents=(0.04, 0.03, 0.02))
+
+
+def _cube() -> trimesh.Trimesh:
+    return trimesh.creation.box(extents=(0.03, 0.03, 0.03))
+
+
+def _tetrahedron() -> trimesh.Trimesh:
+    # An irregular tetrahedron: its four faces have different stability.
+    pts = np.array([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.012, 0.04, 0.0], [0.015, 0.012, 0.03]])
+    return trimesh.convex.convex_hull(pts - pts.mean(axis=0))
+
+
+def _prism(sides: int, radius: float, height: float) -> trimesh.Trimesh:
+    ang = 2 * np.pi * np.arange(sides) / sides
+    poly = shapely.geometry.Polygon(np.c_[radius * np.cos(ang), radius * np.sin(ang)])
+    mesh = trimesh.creation.extrude_polygon(poly, height)
+    mesh.apply_translation((0.0, 0.0, -height / 2))
+    return mesh
+
+
+def _extruded(outline: list[tuple[float, float]], height: float) -> trimesh.Trimesh:
+    mesh = trimesh.creation.extrude_polygon(shapely.geometry.Polygon(outline), height)
+    mesh.apply_translation(-mesh.center_mass)
+    return mesh
+
+
+def _wedge() -> trimesh.Trimesh:
+    # A right-triangle prism: 40 mm x 20 mm legs, 25 mm long.
+    return _extruded([(0.0, 0.0), (0.04, 0.0), (0.0, 0.02)], 0.025)
+
+
+def _l_block() -> trimesh.Trimesh:
+    # Non-convex: an L-shaped extrusion, 40 mm legs 15 mm wide, 15 mm thick.
+    return _extruded([(0, 0), (0.04, 0), (0.04, 0.015), (0.015, 0.015), (0.015, 0.04), (0, 0.04)], 0.015)
+
+
+_BUILTINS: dict[str, tuple[Callable[[], trimesh.Trimesh], str]] = {
+    "cube": (_cube, "30 mm cube"),
+    "box": (_box, "40 x 30 x 20 mm box: three pairs of faces of different stability"),
+    "tetrahedron": (_tetrahedron, "irregular tetrahedron, 50 mm base"),
+    "tri-prism": (lambda: _prism(3, 0.02, 0.03), "equilateral triangular prism, 20 mm circumradius, 30 mm long"),
+    "hex-prism": (lambda: _prism(6, 0.015, 0.02), "hexagonal prism (nut blank), 15 mm circumradius, 20 mm tall"),
+    "wedge": (_wedge, "right-triangle wedge, 40 x 20 mm legs, 25 mm long"),
+    "l-block": (_l_block, "non-convex L extrusion, 40 mm legs, 15 mm thick (coacd collision)"),
+}
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in 3-D parts, sorted."""
+    return sorted(_BUILTINS)
+
+
+def builtin_description(name: str) -> str:
+    """One-line description of a built-in 3-D part."""
+    return _BUILTINS[name][1]
+
+
+def load_mesh_file(path: Path) -> trimesh.Trimesh:
+    """Read a mesh file as one triangle mesh (scenes are concatenated).
+
+    Raises:
+        InputError: missing or unreadable file, unknown format, or no triangles.
+    """
+    if not path.is_file():
+        raise InputError(f"part file {path}: no such file")
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise InputError(f"part file {path}: unsupported mesh format {path.suffix!r} (use {', '.join(MESH_SUFFIXES)})")
+    try:
+        loaded = trimesh.load(path, force="mesh", process=True)
+    except Exception as exc:  # noqa: BLE001 - trimesh raises many types for bad files
+        raise InputError(f"part file {path}: cannot read mesh ({type(exc).__name__}: {exc})") from None
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise InputError(f"part file {path}: contains no triangles")
+    return loaded
+
+
+def load_part3d(spec: str, *, com: np.ndarray | None = None, density_kg_m3: float | None = None) -> Part3D:
+    """A built-in 3-D part by name, or a part from a mesh file path.
+
+    Args:
+        spec: a name from :func:`builtin_names` or a path ending in .stl/.obj/.ply.
+        com: optional centre of mass in the part frame (m); default: uniform density.
+        density_kg_m3: optional density; default :data:`DEFAULT_DENSITY_KG_M3`.
+
+    Raises:
+        InputError: unknown name, unreadable or malformed mesh.
+    """
+    kwargs = {} if density_kg_m3 is None else {"density_kg_m3": density_kg_m3}
+    if spec in _BUILTINS:
+        return make_part(spec, _BUILTINS[spec][0](), com=com, **kwargs)
+    path = Path(spec)
+    if path.suffix.lower() in MESH_SUFFIXES or path.exists() or "/" in spec:
+        mesh = load_mesh_file(path)
+        return make_part(path.stem, mesh, source=str(path), com=com, **kwargs)
+    raise InputError(f"unknown part {spec!r} (3-D built-ins: {', '.join(builtin_names())}; or a mesh file path)")

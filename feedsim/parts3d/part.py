@@ -1,0 +1,126 @@
+"""The :class:`Part3D` type: a closed triangle mesh with mass properties.
+
+Frame: the part's own frame is the frame its mesh vertices are written in
+(metres).  The centre of mass defaults to that of a uniform-density solid.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import trimesh
+
+from feedsim.errors import InputError
+
+DEFAULT_DENSITY_KG_M3 = 1200.0  # a typical engineering plastic (ABS/nylon ~1050-1150, POM ~1400)
+
+
+@dataclass(frozen=True, eq=False)
+class Part3D:
+    """A rigid part.
+
+    Attributes:
+        name: built-in name or the mesh file's stem.
+        mesh: closed, consistently oriented triangle mesh in the part frame, metres.
+        com: centre of mass in the part frame, shape (3,), metres.
+        density_kg_m3: uniform density used for the mass and inertia.
+        source: where the part came from (``builtin`` or the file path).
+    """
+
+    name: str
+    mesh: trimesh.Trimesh
+    com: np.ndarray
+    density_kg_m3: float = DEFAULT_DENSITY_KG_M3
+    source: str = "builtin"
+    _extra: dict = field(default_factory=dict, repr=False)
+
+    @cached_property
+    def mass_kg(self) -> float:
+        """Mass of the uniform solid, kg."""
+        return float(self.mesh.volume * self.density_kg_m3)
+
+    @cached_property
+    def inertia_com(self) -> np.ndarray:
+        """Inertia tensor about ``com`` in part-frame axes, shape (3, 3), kg m^2.
+
+        Uses the uniform solid's inertia about its own centroid, shifted to ``com``
+        by the parallel-axis theorem when a different centre of mass was given.
+        """
+        inertia = np.asarray(self.mesh.moment_inertia, dtype=float) * self.density_kg_m3
+        d = np.asarray(self.com) - np.asarray(self.mesh.center_mass)
+        if np.any(d):
+            inertia = inertia + self.mass_kg * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+        return inertia
+
+    @cached_property
+    def is_convex(self) -> bool:
+        """True when the mesh equals its convex hull (volume within 1e-6 relative)."""
+        return bool(abs(self.mesh.convex_hull.volume - self.mesh.volume) <= 1e-6 * self.mesh.volume)
+
+    @cached_property
+    def digest(self) -> str:
+        """SHA-256 of the vertices and faces: the cache key of derived data."""
+        h = hashlib.sha256()
+        h.update(np.ascontiguousarray(self.mesh.vertices, dtype=np.float64).tobytes())
+        h.update(np.ascontiguousarray(self.mesh.faces, dtype=np.int64).tobytes())
+        return h.hexdigest()
+
+    def describe(self) -> dict:
+        """A JSON-ready summary (``feedsim parts``)."""
+        lo, hi = self.mesh.bounds
+        return {
+            "name": self.name,
+            "kind": "3d",
+            "source": self.source,
+            "vertices": int(len(self.mesh.vertices)),
+            "faces": int(len(self.mesh.faces)),
+            "volume_m3": float(self.mesh.volume),
+            "mass_kg": self.mass_kg,
+            "com": [float(c) for c in self.com],
+            "extent_m": [float(e) for e in hi - lo],
+            "convex": self.is_convex,
+        }
+
+
+def make_part(
+    name: str,
+    mesh: trimesh.Trimesh,
+    *,
+    source: str = "builtin",
+    com: np.ndarray | None = None,
+    density_kg_m3: float = DEFAULT_DENSITY_KG_M3,
+) -> Part3D:
+    """Validate ``mesh`` and build a :class:`Part3D`.
+
+    Raises:
+        InputError: the mesh is empty, not closed, has non-finite vertices or zero
+            volume, or ``com`` lies outside its convex hull.
+    """
+    where = f"part {source}" if source != "builtin" else f"part {name!r}"
+    if len(mesh.faces) < 4 or len(mesh.vertices) < 4:
+        raise InputError(f"{where}: mesh has {len(mesh.faces)} faces; a solid needs at least 4")
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise InputError(f"{where}: mesh has non-finite vertex coordinates")
+    if not mesh.is_watertight:
+        raise InputError(f"{where}: mesh is not closed (watertight); mass properties are undefined")
+    if not mesh.is_winding_consistent:
+        raise InputError(f"{where}: mesh faces are not consistently oriented")
+    if mesh.volume < 0:
+        mesh.invert()
+    if not mesh.volume > 1e-15:
+        raise InputError(f"{where}: mesh has zero volume")
+    if com is None:
+        com_arr = np.asarray(mesh.center_mass, dtype=float)
+    else:
+        com_arr = np.asarray(com, dtype=float).reshape(3)
+        if not np.all(np.isfinite(com_arr)):
+            raise InputError(f"{where}: centre of mass must be finite")
+        hull = mesh.convex_hull
+        if np.any(np.einsum("ij,ij->i", hull.face_normals, com_arr - hull.triangles[:, 0]) > 1e-12):
+            raise InputError(f"{where}: centre of mass {com_arr.tolist()} lies outside the part's convex hull")
+    if not (np.isfinite(density_kg_m3) and density_kg_m3 > 0):
+        raise InputError(f"{where}: density must be > 0")
+    return Part3D(name=name, mesh=mesh, com=com_arr, density_kg_m3=float(density_kg_m3), source=source)

@@ -1,0 +1,1 @@
+"""Offline playback of feedsim recordings in Rerun."""

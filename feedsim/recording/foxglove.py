@@ -1,0 +1,123 @@
+"""Build Foxglove protobuf messages (``/tf`` and ``/scene``) from MuJoCo state."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from foxglove_schemas_protobuf.Color_pb2 import Color
+from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
+from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Point3_pb2 import Point3
+from foxglove_schemas_protobuf.Pose_pb2 import Pose
+from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
+from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
+from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+from google.protobuf.timestamp_pb2 import Timestamp
+
+from feedsim.recording.geometry import GeomShape, drawable_geoms
+from feedsim.recording.topics import WORLD_FRAME
+
+PLANE_HALF_EXTENT_M = 2.0  # an infinite MuJoCo plane (size 0) is drawn as a 4 m square
+
+
+def sim_time_ns(t_s: float) -> int:
+    """Simulated time in integer nanoseconds (the MCAP log time)."""
+    return int(round(t_s * 1e9))
+
+
+def timestamp(t_ns: int) -> Timestamp:
+    """A protobuf Timestamp for ``t_ns`` nanoseconds of simulated time."""
+    return Timestamp(seconds=t_ns // 1_000_000_000, nanos=t_ns % 1_000_000_000)
+
+
+def frame_transforms(t_ns: int, names: list[str], xpos: np.ndarray, xquat_wxyz: np.ndarray) -> FrameTransforms:
+    """World poses of bodies as one ``foxglove.FrameTransforms`` message.
+
+    Args:
+        t_ns: simulated time, ns.
+        names: child frame names, one per row of ``xpos``.
+        xpos: (N, 3) world positions, metres.
+        xquat_wxyz: (N, 4) world orientations, MuJoCo order (w, x, y, z).
+    """
+    stamp = timestamp(t_ns)
+    msg = FrameTransforms()
+    for name, p, q in zip(names, xpos.tolist(), xquat_wxyz.tolist(), strict=True):
+        msg.transforms.append(
+            FrameTransform(
+                timestamp=stamp,
+                parent_frame_id=WORLD_FRAME,
+                child_frame_id=name,
+                translation=Vector3(x=p[0], y=p[1], z=p[2]),
+                rotation=Quaternion(x=q[1], y=q[2], z=q[3], w=q[0]),
+            )
+        )
+    return msg
+
+
+def _pose(shape: GeomShape) -> Pose:
+    p, q = shape.pos, shape.quat_wxyz
+    return Pose(
+        position=Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2])),
+        orientation=Quaternion(x=float(q[1]), y=float(q[2]), z=float(q[3]), w=float(q[0])),
+    )
+
+
+def _color(rgba: np.ndarray) -> Color:
+    return Color(r=float(rgba[0]), g=float(rgba[1]), b=float(rgba[2]), a=float(rgba[3]))
+
+
+def _add_shape(entity: SceneEntity, s: GeomShape) -> None:
+    color, pose, size = _color(s.rgba), _pose(s), s.size
+    if s.type == "box":
+        extent = Vector3(x=2 * size[0], y=2 * size[1], z=2 * size[2])
+        entity.cubes.append(CubePrimitive(pose=pose, size=extent, color=color))
+    elif s.type in ("sphere", "ellipsoid"):
+        r = size if s.type == "ellipsoid" else np.full(3, size[0])
+        entity.spheres.append(SpherePrimitive(pose=pose, size=Vector3(x=2 * r[0], y=2 * r[1], z=2 * r[2]), color=color))
+    elif s.type in ("cylinder", "capsule"):
+        d, length = 2 * size[0], 2 * size[1]
+        entity.cylinders.append(
+            CylinderPrimitive(pose=pose, size=Vector3(x=d, y=d, z=length), bottom_scale=1, top_scale=1, color=color)
+        )
+        if s.type == "capsule":
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, s.quat_wxyz)
+            axis = rot.reshape(3, 3)[:, 2]
+            for sign in (-1.0, 1.0):
+                c = s.pos + sign * size[1] * axis
+                entity.spheres.append(
+                    SpherePrimitive(
+                        pose=Pose(position=Vector3(x=c[0], y=c[1], z=c[2]), orientation=Quaternion(w=1.0)),
+                        size=Vector3(x=d, y=d, z=d),
+                        color=color,
+                    )
+                )
+    elif s.type == "plane":
+        hx = size[0] if size[0] > 0 else PLANE_HALF_EXTENT_M
+        hy = size[1] if size[1] > 0 else PLANE_HALF_EXTENT_M
+        entity.cubes.append(CubePrimitive(pose=pose, size=Vector3(x=2 * hx, y=2 * hy, z=1e-4), color=color))
+    elif s.type == "mesh":
+        tri = s.vertices[s.faces.reshape(-1)]
+        entity.triangles.append(
+            TriangleListPrimitive(
+                pose=pose, points=[Point3(x=p[0], y=p[1], z=p[2]) for p in tri.tolist()], color=color
+            )
+        )
+
+
+def scene_update(model: mujoco.MjModel, t_ns: int = 0) -> SceneUpdate:
+    """The model's drawable geometry: one entity per body, frame-locked to it."""
+    entities: dict[str, SceneEntity] = {}
+    for s in drawable_geoms(model):
+        frame = WORLD_FRAME if s.body == "world" else s.body
+        ent = entities.get(frame)
+        if ent is None:
+            ent = SceneEntity(timestamp=timestamp(t_ns), frame_id=frame, id=frame, frame_locked=True)
+            entities[frame] = ent
+        _add_shape(ent, s)
+    return SceneUpdate(entities=list(entities.values()))

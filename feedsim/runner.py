@@ -1,0 +1,168 @@
+"""Run a scenario: parameters, seed, recording, summary.
+
+:func:`run_scenario` is what ``feedsim run`` calls; the summary it returns is the
+contract's JSON object (``scenario``, ``seed``, ``recording``, ``sim_time_s``,
+``wall_time_s``, ``metrics``, ``checks``) plus ``device``, ``parameters``, ``notes``
+and ``passed``.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feedsim import __version__
+from feedsim.errors import InputError
+from feedsim.paths import RECORDINGS_DIR
+from feedsim.recording.writer import Recorder
+from feedsim.registry import get_scenario
+from feedsim.scenario import Params, Scenario, ScenarioResult
+from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits
+from feedsim.sim.scene import CompiledScene, compile_scene, load_scene
+from feedsim.sim.simulation import Simulation
+
+DEFAULT_TF_RATE_HZ = 100.0
+_VERSIONED = ("mujoco", "dm-control", "numpy", "trimesh", "coacd", "mcap", "rerun-sdk")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of feedsim and the packages that shape a run."""
+    out = {"feedsim": __version__}
+    for name in _VERSIONED:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+class RunContext:
+    """What a scenario's ``run`` receives.
+
+    Attributes:
+        scenario: the scenario being run.
+        params: its resolved parameters.
+        seed: the run's seed; ``rng`` is ``numpy.random.default_rng(seed)``.
+        recorder: the recording being written (None when not recording).
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        params: Params,
+        seed: int,
+        recorder: Recorder | None,
+        *,
+        tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
+    ) -> None:
+        self.scenario = scenario
+        self.params = params
+        self.seed = int(seed)
+        self.rng = np.random.default_rng(self.seed)
+        self.recorder = recorder
+        self.tf_rate_hz = tf_rate_hz
+        self.simulation: Simulation | None = None
+
+    def load_scene(self, device: str | None = None):
+        """The device's MJCF tree (``models/<device>/scene.xml``) to compose parts into."""
+        return load_scene(device or self.scenario.device)
+
+    def simulate(self, scene, *, limits: DivergenceLimits = DEFAULT_LIMITS) -> Simulation:
+        """Compile ``scene`` (an MJCF tree or a :class:`CompiledScene`) and start its simulation.
+
+        One simulation per run: it is the one the recording shows.
+        """
+        if self.simulation is not None:
+            raise RuntimeError("a scenario run records one simulation; simulate() was already called")
+        compiled = scene if isinstance(scene, CompiledScene) else compile_scene(scene)
+        self.simulation = Simulation(compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits)
+        return self.simulation
+
+    def event(self, kind: str, message: str = "", **data: Any) -> None:
+        """An event at the current simulated time (t = 0 before ``simulate``)."""
+        if self.recorder is not None:
+            t = self.simulation.time_s if self.simulation is not None else 0.0
+            self.recorder.write_event(t, kind, message, **data)
+
+
+def default_recording_path(scenario: str, seed: int) -> Path:
+    """``recordings/<scenario>-seed<seed>.mcap``."""
+    return RECORDINGS_DIR / f"{scenario}-seed{seed}.mcap"
+
+
+def run_scenario(
+    name: str,
+    *,
+    seed: int = 0,
+    overrides: Mapping[str, str] | None = None,
+    out: Path | str | None = None,
+    record: bool = True,
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
+) -> dict[str, Any]:
+    """Run scenario ``name`` and return its summary.
+
+    Args:
+        seed: seeds ``ctx.rng``; the same seed gives the same recording.
+        overrides: ``--set`` strings, parsed with each parameter's type.
+        out: recording path (default :func:`default_recording_path`).
+        record: False runs without writing a recording (``recording`` is then None).
+        tf_rate_hz: ``/tf`` frame rate in simulated time.
+
+    Raises:
+        InputError: unknown scenario or parameter, bad value, bad part...
+        SimulationError: the rollout diverged.
+    """
+    scenario = get_scenario(name)
+    if seed < 0:
+        raise InputError(f"--seed must be >= 0, got {seed}")
+    if not (np.isfinite(tf_rate_hz) and tf_rate_hz > 0):
+        raise InputError(f"--tf-rate must be > 0 Hz, got {tf_rate_hz}")
+    params = scenario.resolve(overrides or {})
+    path = Path(out) if out is not None else default_recording_path(name, seed)
+    if record and path.suffix != ".mcap":
+        raise InputError(f"--out {path}: recordings are .mcap files")
+    recorder = Recorder(path, tf_rate_hz=tf_rate_hz) if record else None
+    wall0 = time.perf_counter()
+    try:
+        if recorder is not None:
+            recorder.write_metadata(
+                {
+                    "scenario": scenario.name,
+                    "device": scenario.device,
+                    "seed": int(seed),
+                    "parameters": params.as_dict(),
+                    "units": {p.name: p.unit for p in scenario.params},
+                    "versions": package_versions(),
+                }
+            )
+        ctx = RunContext(scenario, params, seed, recorder, tf_rate_hz=tf_rate_hz)
+        result = scenario.run(ctx)
+        if not isinstance(result, ScenarioResult):
+            raise RuntimeError(f"scenario {name} returned {type(result).__name__}, not ScenarioResult")
+        sim_time = ctx.simulation.time_s if ctx.simulation is not None else 0.0
+        checks = [c.as_dict() for c in result.checks]
+        if recorder is not None:
+            recorder.write_event(sim_time, "summary", "", metrics=result.metrics, checks=checks, notes=result.notes)
+            recorder.commit()
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
+    return {
+        "scenario": scenario.name,
+        "device": scenario.device,
+        "seed": int(seed),
+        "parameters": params.as_dict(),
+        "recording": str(path) if record else None,
+        "sim_time_s": sim_time,
+        "wall_time_s": time.perf_counter() - wall0,
+        "metrics": result.metrics,
+        "checks": checks,
+        "notes": result.notes,
+        "passed": all(c["passed"] for c in checks),
+    }

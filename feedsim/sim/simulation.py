@@ -1,0 +1,193 @@
+"""The stepping loop every scenario uses: hooks, recording, divergence checks.
+
+Time advances in MuJoCo steps of ``model.opt.timestep``.  Every
+``record_every`` steps (the recording rate, default 100 Hz of simulated time)
+the world pose of every body goes to ``/tf`` and the state is checked for
+divergence.  Between frames, if no per-step hook is registered, MuJoCo steps
+the whole chunk itself (``mj_step(..., nstep)``), so the runner costs no
+per-step Python.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from feedsim.errors import SimulationError
+from feedsim.recording.writer import Recorder
+from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits, DivergenceMonitor
+from feedsim.sim.scene import CompiledScene
+
+Hook = Callable[[mujoco.MjModel, mujoco.MjData], None]
+
+
+class Simulation:
+    """A model, its state, and the recording it writes.
+
+    Args:
+        scene: the compiled model with its XML and assets (attached to the recording).
+        recorder: where frames, events and metrics go; None records nothing.
+        tf_rate_hz: ``/tf`` frame rate in simulated time.
+        limits: divergence bounds.
+    """
+
+    def __init__(
+        self,
+        scene: CompiledScene,
+        *,
+        recorder: Recorder | None = None,
+        tf_rate_hz: float = 100.0,
+        limits: DivergenceLimits = DEFAULT_LIMITS,
+    ) -> None:
+        self.scene = scene
+        self.model = scene.model
+        self.data = mujoco.MjData(self.model)
+        self.recorder = recorder
+        dt = self.model.opt.timestep
+        self.record_every = max(1, int(round(1.0 / (tf_rate_hz * dt))))
+        self._hooks: list[tuple[Hook, int]] = []
+        self._monitor = DivergenceMonitor(self.model, limits)
+        self._steps = 0
+        mujoco.mj_forward(self.model, self.data)
+        if recorder is not None:
+            recorder.attach_model(self.model, scene.xml, scene.assets)
+            recorder.write_tf(self.data.time, self.data)
+
+    # -- state access -------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        """Simulated time, s."""
+        return float(self.data.time)
+
+    @property
+    def timestep_s(self) -> float:
+        """MuJoCo step, s."""
+        return float(self.model.opt.timestep)
+
+    def body_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World pose of body ``name``: (position (3,) m, quaternion (4,) wxyz)."""
+        b = self.data.body(name)
+        return b.xpos.copy(), b.xquat.copy()
+
+    def reset_to(self, qpos: np.ndarray | None = None, qvel: np.ndarray | None = None) -> None:
+        """Set the generalized state (at the current time) and recompute derived quantities."""
+        if qpos is not None:
+            self.data.qpos[:] = qpos
+        if qvel is not None:
+            self.data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- hooks, events, metrics ----------------------------------------------------
+    def add_hook(self, fn: Hook, *, period_steps: int = 1) -> None:
+        """Call ``fn(model, data)`` before every ``period_steps``-th step (controllers, force fields)."""
+        if period_steps < 1:
+            raise ValueError("period_steps must be >= 1")
+        self._hooks.append((fn, int(period_steps)))
+
+    def event(self, kind: str, message: str = "", **data) -> None:
+        """Record an event at the current simulated time."""
+        if self.recorder is not None:
+            self.recorder.write_event(self.time_s, kind, message, **data)
+
+    def metric(self, name: str, value: float) -> None:
+        """Record a scalar sample at the current simulated time."""
+        if self.recorder is not None:
+            self.recorder.write_metric(self.time_s, name, value)
+
+    # -- stepping -----------------------------------------------------------------
+    def _frame(self) -> None:
+        self._monitor.check(self.model, self.data)
+        if self.recorder is not None:
+            self.recorder.write_tf(self.time_s, self.data)
+
+    def _advance(self, n: int) -> None:
+        """Step ``n`` times (n <= steps to the next frame), hooks first each step."""
+        if not self._hooks:
+            mujoco.mj_step(self.model, self.data, nstep=n)
+            self._steps += n
+            return
+        m, d = self.model, self.data
+        for _ in range(n):
+            for fn, period in self._hooks:
+                if self._steps % period == 0:
+                    fn(m, d)
+            mujoco.mj_step(m, d)
+            self._steps += 1
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` steps, recording a frame every ``record_every`` steps."""
+        remaining = int(n)
+        while remaining > 0:
+            to_frame = self.record_every - self._steps % self.record_every
+            k = min(remaining, to_frame)
+            self._advance(k)
+            remaining -= k
+            if self._steps % self.record_every == 0:
+                self._frame()
+
+    def run(self, duration_s: float, *, until: Callable[[Simulation], bool] | None = None) -> bool:
+        """Advance by ``duration_s`` of simulated time.
+
+        Args:
+            until: optional predicate evaluated at every recorded frame; the run
+                stops early (returning True) as soon as it holds.
+
+        Returns:
+            True if ``until`` stopped the run, else False.
+        """
+        total = int(round(duration_s / self.timestep_s))
+        done = 0
+        while done < total:
+            to_frame = self.record_every - self._steps % self.record_every
+            k = min(total - done, to_frame)
+            self.step(k)
+            done += k
+            if until is not None and self._steps % self.record_every == 0 and until(self):
+                return True
+        return False
+
+    def run_open_loop(self, ctrl: np.ndarray) -> np.ndarray:
+        """Apply a precomputed control sequence inside MuJoCo (``mujoco.rollout``).
+
+        Per-step hooks are not called (the controls are the whole input).
+
+        Args:
+            ctrl: (nstep, nu) controls, one row per step.
+
+        Returns:
+            (nstep, nsensordata) sensor readings after each step.
+        """
+        ctrl = np.asarray(ctrl, dtype=float)
+        if ctrl.ndim != 2 or ctrl.shape[1] != self.model.nu:
+            raise ValueError(f"ctrl must have shape (nstep, {self.model.nu}), got {ctrl.shape}")
+        m, d = self.model, self.data
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        nstate = mujoco.mj_stateSize(m, spec)
+        state0 = np.empty(nstate)
+        scratch = mujoco.MjData(m)
+        sensors = np.empty((len(ctrl), m.nsensordata))
+        start = 0
+        while start < len(ctrl):
+            to_frame = self.record_every - self._steps % self.record_every
+            k = min(len(ctrl) - start, to_frame)
+            mujoco.mj_getState(m, d, state0, spec)
+            states, sens = rollout.rollout(
+                m, scratch, state0[None], ctrl[None, start : start + k], initial_warmstart=d.qacc_warmstart[None]
+            )
+            mujoco.mj_setState(m, d, states[0, -1], spec)
+            d.ctrl[:] = ctrl[start + k - 1]
+            mujoco.mj_forward(m, d)
+            for w in range(int(mujoco.mjtWarning.mjNWARNING)):
+                d.warning[w].number += scratch.warning[w].number
+                scratch.warning[w].number = 0
+            sensors[start : start + k] = sens[0]
+            self._steps += k
+            start += k
+            if self._steps % self.record_every == 0:
+                self._frame()
+        if not np.all(np.isfinite(sensors)):
+            raise SimulationError(f"simulation diverged by t = {self.time_s:.6g} s: non-finite sensor data")
+        return sensors

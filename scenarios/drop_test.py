@@ -1,0 +1,154 @@
+"""drop-test: a rigid part dropped from a random orientation comes to rest in a predicted stable pose.
+
+Prediction (trimesh, no MuJoCo): the stable poses of the part on a plane, i.e.
+the convex-hull facets onto which the centre of mass projects inside, and the
+centre-of-mass height for each.  Simulation: MuJoCo drops the part from a
+seeded random orientation onto the testbed plate and steps until it is at rest.
+Checks: the rest pose is one of the predicted stable poses (its down direction
+matches a stable facet normal), and the centre of mass rests at that facet's height.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from feedsim.errors import InputError
+from feedsim.parts3d import load_part3d
+from feedsim.parts3d.stable import match_rest_pose, stable_poses
+from feedsim.runner import RunContext
+from feedsim.scenario import Check, Param, Scenario, ScenarioResult
+from feedsim.sim.scene import add_part
+
+# A part at rest on a facet tilts only by contact penetration differences across
+# the facet (< 0.1 mm over >= 10 mm): well under 0.02 rad.
+ANGLE_TOLERANCE_RAD = 0.02
+# Rest penetration of the contact (solref 4 ms, solimp 0.95-0.99) measures < 5 um for the
+# built-ins; 0.1 mm leaves margin yet separates the closest facet heights (0.4 mm, tetrahedron).
+HEIGHT_TOLERANCE_M = 1e-4
+
+
+def _com(text: str) -> np.ndarray | None:
+    if not text:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"expected x,y,z in metres, got {text!r}") from None
+    if len(values) != 3 or not np.all(np.isfinite(values)):
+        raise InputError(f"expected three finite numbers x,y,z, got {text!r}")
+    return np.array(values)
+
+
+def _check_part(spec: str) -> str:
+    load_part3d(spec)  # raises InputError naming what is wrong
+    return spec
+
+
+def _check_com(text: str) -> str:
+    _com(text)
+    return text
+
+
+def random_quaternion_wxyz(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random rotation (normalised 4-D Gaussian), MuJoCo order."""
+    q = rng.normal(size=4)
+    return q / np.linalg.norm(q)
+
+
+def run(ctx: RunContext) -> ScenarioResult:
+    p = ctx.params
+    part = load_part3d(p.part, com=_com(p.com))
+    poses = stable_poses(part)
+
+    root = ctx.load_scene()
+    root.option.timestep = p.timestep_s
+    for geom in ("plate_collision",):
+        root.find("geom", geom).friction = [p.friction, 0.005, 0.0001]
+    root.find("default", "part").geom.friction = [p.friction, 0.005, 0.0001]
+
+    quat = random_quaternion_wxyz(ctx.rng)
+    radius = float(np.max(np.linalg.norm(part.mesh.vertices - part.com, axis=1)))
+    # Part frame origin placed so the centre of mass starts drop_height_m above the
+    # highest point any orientation could reach down to: the lowest point clears the plate.
+    rot = np.zeros(9)
+    import mujoco
+
+    mujoco.mju_quat2Mat(rot, quat)
+    com_world = np.array([0.0, 0.0, p.drop_height_m + radius])
+    origin = com_world - rot.reshape(3, 3) @ part.com
+    add_part(root, part, name="part", pos=origin, quat_wxyz=quat)
+    sim = ctx.simulate(root)
+    sim.event("released", f"{part.name} released", quat_wxyz=quat.tolist(), com_height_m=float(com_world[2]))
+
+    body = sim.data.body("part")
+    window = max(1, int(round(p.settle_window_s * ctx.tf_rate_hz)))
+    calm = {"frames": 0}
+
+    def at_rest(s) -> bool:
+        v = np.linalg.norm(body.cvel[3:])
+        w = np.linalg.norm(body.cvel[:3])
+        s.metric("part_speed_m_s", v)
+        s.metric("part_angular_speed_rad_s", w)
+        calm["frames"] = calm["frames"] + 1 if (v < p.settle_speed_m_s and w < p.settle_angular_speed_rad_s) else 0
+        return calm["frames"] >= window
+
+    settled = sim.run(p.max_time_s, until=at_rest)
+    pos, q = sim.body_pose("part")
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, q)
+    R = R.reshape(3, 3)
+    down_in_part = R.T @ np.array([0.0, 0.0, -1.0])
+    com_height = float((R @ part.com + pos)[2])  # plate top is z = 0
+    idx, angle = match_rest_pose(poses, down_in_part)
+    match = poses[idx]
+    sim.event(
+        "settled" if settled else "not_settled",
+        f"rest pose {idx} (angle {angle:.4f} rad to its facet normal)",
+        pose_index=idx,
+        probability=match.probability,
+    )
+
+    off_plate = abs(pos[0]) > 0.25 or abs(pos[1]) > 0.25 or com_height < -0.05
+    checks = [
+        Check("settled", True, bool(settled), f"speed < {p.settle_speed_m_s} m/s for {p.settle_window_s} s", settled),
+        Check("on_plate", True, not off_plate, "|x|, |y| <= 0.25 m", not off_plate),
+        Check.close("rest_pose_angle_rad", 0.0, angle, ANGLE_TOLERANCE_RAD),
+        Check.close("rest_com_height_m", match.height_m, com_height, HEIGHT_TOLERANCE_M),
+    ]
+    notes = []
+    if not settled:
+        notes.append(f"the part was still moving after {p.max_time_s} s; raise max_time_s")
+    return ScenarioResult(
+        metrics={
+            "settle_time_s": sim.time_s,
+            "rest_pose_index": idx,
+            "rest_pose_probability": match.probability,
+            "rest_pose_angle_rad": angle,
+            "com_height_error_m": com_height - match.height_m,
+            "stable_pose_count": len(poses),
+            "part_mass_kg": part.mass_kg,
+        },
+        checks=checks,
+        notes=notes,
+    )
+
+
+SCENARIO = Scenario(
+    name="drop-test",
+    device="testbed",
+    description="a part dropped from a random orientation comes to rest in a predicted stable pose",
+    params=(
+        Param("part", str, "box", help="built-in 3-D part name or a mesh file (.stl/.obj/.ply)", check=_check_part),
+        Param("com", str, "", unit="m", help="centre of mass x,y,z in the part frame (default: uniform density)",
+              check=_check_com),
+        Param("drop_height_m", float, 0.03, unit="m", help="clearance of the part's lowest possible point at release",
+              minimum=0.0, maximum=1.0),
+        Param("friction", float, 0.5, help="sliding friction coefficient part-plate", minimum=0.0, maximum=5.0),
+        Param("timestep_s", float, 0.001, unit="s", help="MuJoCo timestep", minimum=1e-6, maximum=0.01),
+        Param("max_time_s", float, 5.0, unit="s", help="give up settling after this long", minimum=0.0),
+        Param("settle_speed_m_s", float, 2e-3, unit="m/s", help="at rest below this COM speed", minimum=0.0),
+        Param("settle_angular_speed_rad_s", float, 0.05, unit="rad/s", help="at rest below this spin", minimum=0.0),
+        Param("settle_window_s", float, 0.2, unit="s", help="speeds must stay low this long", minimum=0.0),
+    ),
+    run=run,
+)
