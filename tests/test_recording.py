@@ -1,0 +1,107 @@
+"""MCAP recordings: round trip against MjData, atomic writes, determinism, Foxglove schemas."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+
+from feedsim.errors import InputError
+from feedsim.recording import topics
+from feedsim.recording.reader import read_recording
+from feedsim.recording.writer import Recorder
+from feedsim.runner import run_scenario
+from feedsim.sim.scene import CompiledScene
+from feedsim.sim.simulation import Simulation
+
+XML = """
+<mujoco>
+  <option timestep="0.001"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="1 1 0.1"/>
+    <body name="tumbler" pos="0 0 0.3" euler="0.3 0.2 0.1">
+      <freejoint/>
+      <geom type="box" size="0.03 0.02 0.01" mass="0.1"/>
+      <geom type="capsule" size="0.005 0.02" pos="0 0 0.02" mass="0.01"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_roundtrip_poses_match_mjdata(tmp_path):
+    path = tmp_path / "rt.mcap"
+    model = mujoco.MjModel.from_xml_string(XML)
+    expected_pos, expected_quat = [], []
+    with Recorder(path, tf_rate_hz=50.0) as rec:
+        rec.write_metadata({"scenario": "unit", "seed": 1, "parameters": {"a": 1}})
+        sim = Simulation(CompiledScene(model, XML, {}), recorder=rec, tf_rate_hz=50.0)
+        expected_pos.append(sim.data.xpos[1:].copy())
+        expected_quat.append(sim.data.xquat[1:].copy())
+        for _ in range(10):
+            sim.step(20)  # one frame per 20 steps at 50 Hz
+            expected_pos.append(sim.data.xpos[1:].copy())
+            expected_quat.append(sim.data.xquat[1:].copy())
+        sim.event("done", "ten frames", count=10)
+        sim.metric("height_m", float(sim.data.xpos[1, 2]))
+        rec.commit()
+    r = read_recording(path)
+    assert r.frame_names == ["tumbler"]
+    np.testing.assert_allclose(r.tf_times_s, np.arange(11) * 0.02, atol=1e-9)
+    # protobuf stores doubles: the poses come back bit-exact.
+    np.testing.assert_array_equal(r.positions, np.array(expected_pos))
+    np.testing.assert_array_equal(r.quaternions_wxyz, np.array(expected_quat))
+    assert r.events[0]["kind"] == "done" and r.events[0]["data"] == {"count": 10}
+    assert r.metrics["height_m"][1][0] == pytest.approx(expected_pos[-1][0, 2])
+    assert r.metadata["format_version"] == topics.FORMAT_VERSION
+    # The attached model recompiles to the same model.
+    again = mujoco.MjModel.from_xml_string(r.model_xml, r.assets)
+    assert again.nbody == model.nbody and again.ngeom == model.ngeom
+    scene = SceneUpdate.FromString(r.scene_payload)
+    ids = {e.id for e in scene.entities}
+    assert ids == {"world", "tumbler"}
+    tumbler = next(e for e in scene.entities if e.id == "tumbler")
+    assert len(tumbler.cubes) == 1 and len(tumbler.cylinders) == 1 and len(tumbler.spheres) == 2
+
+
+def test_schemas_are_foxglove_protobuf(tmp_path):
+    summary = run_scenario("drop-test", seed=1, out=tmp_path / "d.mcap")
+    with open(summary["recording"], "rb") as fh:
+        s = make_reader(fh).get_summary()
+    by_topic = {c.topic: s.schemas[c.schema_id] for c in s.channels.values()}
+    assert by_topic["/tf"].name == "foxglove.FrameTransforms" and by_topic["/tf"].encoding == "protobuf"
+    assert by_topic["/scene"].name == "foxglove.SceneUpdate"
+    for t in (topics.METADATA, topics.EVENTS, topics.METRICS):
+        assert by_topic[t].encoding == "jsonschema"
+
+
+def test_failed_run_leaves_no_file_and_keeps_old_one(tmp_path):
+    path = tmp_path / "keep.mcap"
+    path.write_bytes(b"previous recording")
+    with pytest.raises(RuntimeError):
+        with Recorder(path) as rec:
+            rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
+            raise RuntimeError("crash mid-run")
+    assert path.read_bytes() == b"previous recording"
+    assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
+
+
+def test_same_seed_same_tf_payloads_and_other_seed_differs(tmp_path):
+    a = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "a.mcap")["recording"])
+    b = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "b.mcap")["recording"])
+    c = read_recording(run_scenario("drop-test", seed=8, out=tmp_path / "c.mcap")["recording"])
+    assert a.tf_payloads == b.tf_payloads
+    assert a.scene_payload == b.scene_payload
+    n = min(len(a.tf_payloads), len(c.tf_payloads))
+    assert not np.allclose(a.positions[:n], c.positions[:n])
+
+
+def test_reader_errors(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        read_recording(tmp_path / "missing.mcap")
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"\x00" * 64)
+    with pytest.raises(InputError, match="junk.mcap"):
+        read_recording(junk)

@@ -1,0 +1,121 @@
+"""The stepping loop: hooks, frame cadence, the open-loop fast path, divergence detection."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from feedsim.errors import SimulationError
+from feedsim.recording.reader import read_recording
+from feedsim.recording.writer import Recorder
+from feedsim.sim.scene import CompiledScene
+from feedsim.sim.simulation import Simulation
+
+SLIDER_XML = """
+<mujoco>
+  <option timestep="0.002"/>
+  <worldbody>
+    <body name="cart">
+      <joint name="slide" type="slide" axis="1 0 0" damping="0.5"/>
+      <geom type="box" size="0.05 0.05 0.05" mass="1"/>
+    </body>
+    <body name="ball" pos="0 0 1">
+      <freejoint/>
+      <geom type="sphere" size="0.05" mass="0.2"/>
+    </body>
+  </worldbody>
+  <actuator><motor name="push" joint="slide" ctrllimited="true" ctrlrange="-5 5"/></actuator>
+  <sensor><jointpos name="x" joint="slide"/></sensor>
+</mujoco>
+"""
+
+
+def _scene(xml: str = SLIDER_XML) -> CompiledScene:
+    return CompiledScene(model=mujoco.MjModel.from_xml_string(xml), xml=xml, assets={})
+
+
+def test_run_advances_exact_steps_and_calls_hooks():
+    sim = Simulation(_scene())
+    calls = []
+    sim.add_hook(lambda m, d: calls.append(d.time))
+    sim.run(0.1)
+    assert sim.time_s == pytest.approx(0.1, abs=1e-12)
+    assert len(calls) == 50  # one call before each of the 0.1 / 0.002 steps
+
+
+def test_hook_period():
+    sim = Simulation(_scene())
+    calls = []
+    sim.add_hook(lambda m, d: calls.append(1), period_steps=5)
+    sim.step(50)
+    assert len(calls) == 10
+
+
+def test_hook_free_chunks_match_plain_stepping():
+    """The nstep fast path gives bit-identical states to a per-step mj_step loop."""
+    sim = Simulation(_scene())
+    sim.data.ctrl[:] = 1.5
+    sim.run(0.5)
+    m = mujoco.MjModel.from_xml_string(SLIDER_XML)
+    d = mujoco.MjData(m)
+    d.ctrl[:] = 1.5
+    for _ in range(250):
+        mujoco.mj_step(m, d)
+    np.testing.assert_array_equal(sim.data.qpos, d.qpos)
+    np.testing.assert_array_equal(sim.data.qvel, d.qvel)
+
+
+def test_open_loop_matches_per_step_reference():
+    """run_open_loop (mujoco.rollout) reproduces a slow reference loop."""
+    rng = np.random.default_rng(0)
+    ctrl = rng.uniform(-5, 5, size=(237, 1))  # not a multiple of the frame period
+    sim = Simulation(_scene())
+    sensors = sim.run_open_loop(ctrl)
+    m = mujoco.MjModel.from_xml_string(SLIDER_XML)
+    d = mujoco.MjData(m)
+    ref = []
+    for u in ctrl:
+        d.ctrl[:] = u
+        mujoco.mj_step(m, d)
+        ref.append(d.sensordata.copy())
+    # Same dynamics, same order of operations: agreement to rounding.
+    np.testing.assert_allclose(sim.data.qpos, d.qpos, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(sensors[:, 0], np.array(ref)[:, 0], rtol=0, atol=1e-12)
+    assert sim.time_s == pytest.approx(237 * 0.002, abs=1e-12)
+
+
+def test_open_loop_records_frames_at_rate(tmp_path):
+    path = tmp_path / "r.mcap"
+    with Recorder(path) as rec:
+        rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
+        sim = Simulation(_scene(), recorder=rec, tf_rate_hz=100.0)
+        sim.run_open_loop(np.zeros((100, 1)))  # 0.2 s
+        rec.commit()
+    r = read_recording(path)
+    np.testing.assert_allclose(r.tf_times_s, np.arange(21) * 0.01, atol=1e-9)
+
+
+def test_divergence_from_huge_force_is_reported():
+    sim = Simulation(_scene())
+
+    def kick(m, d):
+        d.xfrc_applied[2, 2] = 1e9  # a billion newtons on a 0.2 kg ball
+
+    sim.add_hook(kick)
+    with pytest.raises(SimulationError, match="diverged"):
+        sim.run(1.0)
+
+
+def test_divergence_from_nan_control():
+    sim = Simulation(_scene())
+    sim.data.ctrl[:] = np.nan
+    with pytest.raises(SimulationError, match="diverged"):
+        sim.run(0.1)
+
+
+def test_until_stops_early():
+    sim = Simulation(_scene())
+    stopped = sim.run(1.0, until=lambda s: s.time_s >= 0.3 - 1e-9)
+    assert stopped
+    assert sim.time_s == pytest.approx(0.3, abs=1e-9)
