@@ -87,8 +87,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     def at_rest(s) -> bool:
         v = np.linalg.norm(body.cvel[3:])
         w = np.linalg.norm(body.cvel[:3])
-        s.metric("part_speed_m_s", v)
-        s.metric("part_angular_speed_rad_s", w)
+        s.metrics(part_speed_m_s=v, part_angular_speed_rad_s=w)
         calm["frames"] = calm["frames"] + 1 if (v < p.settle_speed_m_s and w < p.settle_angular_speed_rad_s) else 0
         return calm["frames"] >= window
 

@@ -35,25 +35,22 @@ def timestamp(t_ns: int) -> Timestamp:
     return Timestamp(seconds=t_ns // 1_000_000_000, nanos=t_ns % 1_000_000_000)
 
 
-def frame_transforms(t_ns: int, names: list[str], xpos: np.ndarray, xquat_wxyz: np.ndarray) -> FrameTransforms:
-    """World poses of bodies as one ``foxglove.FrameTransforms`` message.
+def tf_template(names: list[str]) -> FrameTransforms:
+    """A ``foxglove.FrameTransforms`` with one ``world -> name`` transform per body.
 
-    Args:
-        t_ns: simulated time, ns.
-        names: child frame names, one per row of ``xpos``.
-        xpos: (N, 3) world positions, metres.
-        xquat_wxyz: (N, 4) world orientations, MuJoCo order (w, x, y, z).
+    The writer fills in the timestamp, translation (m) and rotation of each
+    transform in place for every frame (rebuilding nested messages per frame
+    costs more than the physics of a small model).
     """
-    stamp = timestamp(t_ns)
     msg = FrameTransforms()
-    for name, p, q in zip(names, xpos.tolist(), xquat_wxyz.tolist(), strict=True):
+    for name in names:
         msg.transforms.append(
             FrameTransform(
-                timestamp=stamp,
+                timestamp=Timestamp(),
                 parent_frame_id=WORLD_FRAME,
                 child_frame_id=name,
-                translation=Vector3(x=p[0], y=p[1], z=p[2]),
-                rotation=Quaternion(x=q[1], y=q[2], z=q[3], w=q[0]),
+                translation=Vector3(),
+                rotation=Quaternion(w=1.0),
             )
         )
     return msg

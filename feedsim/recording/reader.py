@@ -74,7 +74,8 @@ def read_recording(path: Path | str) -> Recording:
                     events.append(json.loads(message.data))
                 elif channel.topic == topics.METRICS:
                     m = json.loads(message.data)
-                    metric_samples.setdefault(m["name"], []).append((m["t_s"], m["value"]))
+                    for name, value in m["values"].items():
+                        metric_samples.setdefault(name, []).append((m["t_s"], np.nan if value is None else value))
                 elif channel.topic == topics.SCENE:
                     scene_payload = message.data
             fh.seek(0)

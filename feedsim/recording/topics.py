@@ -11,7 +11,7 @@ TF = "/tf"                       # foxglove.FrameTransforms: world pose of every
 SCENE = "/scene"                 # foxglove.SceneUpdate: geometry, frame-locked to the bodies
 METADATA = "/feedsim/metadata"   # JSON: scenario, parameters, seed, versions
 EVENTS = "/feedsim/events"       # JSON: settled, fell off, plan step started, summary...
-METRICS = "/feedsim/metrics"     # JSON: one named scalar per message
+METRICS = "/feedsim/metrics"     # JSON: named scalars sampled at one time per message
 
 WORLD_FRAME = "world"
 MODEL_ATTACHMENT = "model.xml"   # the compiled MJCF; assets are attached as assets/<name>
@@ -46,12 +46,15 @@ EVENT_SCHEMA = {
 }
 
 METRIC_SCHEMA = {
-    "title": "feedsim.Metric",
+    "title": "feedsim.Metrics",
     "type": "object",
     "properties": {
         "t_s": {"type": "number", "description": "simulated time, s"},
-        "name": {"type": "string"},
-        "value": {"type": "number"},
+        "values": {
+            "type": "object",
+            "description": "metric name -> value at t_s (SI units; the name carries the unit)",
+            "additionalProperties": {"type": ["number", "null"]},
+        },
     },
-    "required": ["t_s", "name", "value"],
+    "required": ["t_s", "values"],
 }

@@ -1,24 +1,32 @@
-"""Write a feedsim MCAP recording, atomically.
+"""Write a feedsim MCAP recording, atomically, off the simulation thread.
 
 The file is written to a temporary file beside the target and renamed onto
 the target only by :meth:`Recorder.commit`; :meth:`Recorder.abort` (or leaving
-the ``with`` block by an exception) deletes it, so an interrupted or failed run
-never leaves a half-written file at the target path and never clobbers an
+the ``with`` block without committing) deletes it, so an interrupted or failed
+run never leaves a half-written file at the target path and never clobbers an
 earlier recording there.
 
-All log times are simulated time (ns), never wall-clock time, so the same
-scenario and seed give byte-identical ``/tf`` payloads.
+Serialisation and MCAP writing run on one background thread fed by a FIFO
+queue: the simulation thread only copies the poses (MuJoCo releases the GIL
+while it steps, so the two overlap).  One queue, one consumer: the file's
+content and order do not depend on timing.  All log times are simulated time
+(ns), never wall-clock time, so the same scenario and seed give byte-identical
+``/tf`` payloads.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import queue
 import tempfile
+import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import mujoco
+import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.well_known import MessageEncoding, SchemaEncoding
@@ -27,7 +35,7 @@ from mcap_protobuf.schema import register_schema
 
 from feedsim.jsonable import jsonable
 from feedsim.recording import topics
-from feedsim.recording.foxglove import frame_transforms, scene_update, sim_time_ns
+from feedsim.recording.foxglove import scene_update, sim_time_ns, tf_template
 from feedsim.recording.geometry import body_names
 
 
@@ -48,8 +56,8 @@ class Recorder:
 
     Args:
         path: the final ``.mcap`` path; its folder is created if needed.
-        tf_rate_hz: nominal rate of ``/tf`` frames in simulated time (informative;
-            the caller decides when to call :meth:`write_tf`).
+        tf_rate_hz: nominal rate of ``/tf`` frames in simulated time (stored in the
+            metadata; the caller decides when to call :meth:`write_tf`).
     """
 
     def __init__(self, path: Path | str, *, tf_rate_hz: float = 100.0) -> None:
@@ -62,10 +70,38 @@ class Recorder:
         self._writer = Writer(self._fh, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library="feedsim")
         self._channels: dict[str, int] = {}
-        self._names: list[str] | None = None
+        self._tf_msg: FrameTransforms | None = None
         self._done = False
+        self._error: BaseException | None = None
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._drain, name="feedsim-recorder", daemon=True)
+        self._thread.start()
 
-    # -- channels -----------------------------------------------------------------
+    # -- the writer thread ----------------------------------------------------------
+    def _drain(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                fn, args = item
+                try:
+                    fn(*args)
+                except BaseException as exc:  # noqa: BLE001 - re-raised on the caller's thread
+                    self._error = exc
+
+    def _submit(self, fn: Callable[..., None], *args: Any) -> None:
+        if self._done:
+            raise RuntimeError("recording already closed")
+        if self._error is not None:
+            raise RuntimeError(f"recording {self.path}: writing failed") from self._error
+        self._queue.put((fn, args))
+
+    def _stop_thread(self) -> None:
+        self._queue.put(None)
+        self._thread.join()
+
+    # -- channels (writer thread only) ------------------------------------------------
     def _proto_channel(self, topic: str, message_class: type) -> int:
         if topic not in self._channels:
             schema_id = register_schema(self._writer, message_class)
@@ -87,59 +123,93 @@ class Recorder:
     def _write(self, channel: int, t_ns: int, data: bytes) -> None:
         self._writer.add_message(channel_id=channel, log_time=t_ns, publish_time=t_ns, data=data)
 
-    # -- content ------------------------------------------------------------------
-    def write_metadata(self, metadata: dict[str, Any]) -> None:
-        """Write the run's metadata (``/feedsim/metadata`` at t = 0 and an MCAP metadata record)."""
-        record = {"format_version": topics.FORMAT_VERSION, "tf_rate_hz": self.tf_rate_hz, **metadata}
-        self._write(self._json_channel(topics.METADATA, topics.METADATA_SCHEMA), 0, _json_bytes(record))
+    def _do_json(self, topic: str, schema: dict, t_ns: int, payload: dict) -> None:
+        self._write(self._json_channel(topic, schema), t_ns, _json_bytes(payload))
+
+    def _do_metadata(self, record: dict) -> None:
+        self._do_json(topics.METADATA, topics.METADATA_SCHEMA, 0, record)
         self._writer.add_metadata("feedsim", {k: json.dumps(jsonable(v), sort_keys=True) for k, v in record.items()})
 
-    def attach_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes]) -> None:
-        """Attach the compiled MJCF and its assets, and write the ``/scene`` geometry."""
+    def _do_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes]) -> None:
         self._writer.add_attachment(0, 0, topics.MODEL_ATTACHMENT, "application/xml", xml.encode())
         for name in sorted(assets):
             self._writer.add_attachment(0, 0, topics.ASSET_PREFIX + name, "application/octet-stream", assets[name])
-        self._names = body_names(model)
         self._write(self._proto_channel(topics.SCENE, SceneUpdate), 0, scene_update(model).SerializeToString())
+
+    def _do_tf(self, t_ns: int, xpos: np.ndarray, xquat: np.ndarray) -> None:
+        msg = self._tf_msg
+        sec, nsec = divmod(t_ns, 1_000_000_000)
+        for tr, p, q in zip(msg.transforms, xpos.tolist(), xquat.tolist(), strict=True):
+            tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
+            tr.translation.x, tr.translation.y, tr.translation.z = p
+            tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
+        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, msg.SerializeToString())
+
+    # -- content (any thread) -------------------------------------------------------------
+    def write_metadata(self, metadata: dict[str, Any]) -> None:
+        """Write the run's metadata (``/feedsim/metadata`` at t = 0 and an MCAP metadata record)."""
+        record = {"format_version": topics.FORMAT_VERSION, "tf_rate_hz": self.tf_rate_hz, **metadata}
+        self._submit(self._do_metadata, jsonable(record))
+
+    def attach_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes]) -> None:
+        """Attach the compiled MJCF and its assets, and write the ``/scene`` geometry."""
+        if self._tf_msg is not None:
+            raise RuntimeError("a recording holds one model; attach_model() was already called")
+        self._tf_msg = tf_template(body_names(model))
+        self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
         """Write every body's world pose (``data.xpos``/``data.xquat``) at simulated time ``t_s``."""
-        if self._names is None:
+        if self._tf_msg is None:
             raise RuntimeError("attach_model() must be called before write_tf()")
-        t_ns = sim_time_ns(t_s)
-        msg = frame_transforms(t_ns, self._names, data.xpos[1:], data.xquat[1:])
-        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, msg.SerializeToString())
+        self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
 
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
         """An event on ``/feedsim/events`` (``kind`` e.g. ``settled``, ``fell_off``)."""
-        payload = {"t_s": float(t_s), "kind": kind, "message": message, "data": data}
-        self._write(self._json_channel(topics.EVENTS, topics.EVENT_SCHEMA), sim_time_ns(t_s), _json_bytes(payload))
+        payload = {"t_s": float(t_s), "kind": kind, "message": message, "data": jsonable(data)}
+        self._submit(self._do_json, topics.EVENTS, topics.EVENT_SCHEMA, sim_time_ns(t_s), payload)
+
+    def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
+        """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
+        payload = {"t_s": float(t_s), "values": {k: float(v) for k, v in values.items()}}
+        self._submit(self._do_json, topics.METRICS, topics.METRIC_SCHEMA, sim_time_ns(t_s), payload)
 
     def write_metric(self, t_s: float, name: str, value: float) -> None:
-        """A named scalar sample on ``/feedsim/metrics``."""
-        payload = {"t_s": float(t_s), "name": name, "value": float(value)}
-        self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), sim_time_ns(t_s), _json_bytes(payload))
+        """One named scalar sample (see :meth:`write_metrics`)."""
+        self.write_metrics(t_s, {name: value})
 
     # -- lifetime -----------------------------------------------------------------
     def commit(self) -> Path:
         """Finish the file and rename it onto the target path; returns the path."""
         if self._done:
             raise RuntimeError("recording already closed")
-        self._writer.finish()
-        self._fh.close()
-        os.replace(self._tmp_path, self.path)
         self._done = True
+        self._stop_thread()
+        if self._error is not None:
+            self._discard()
+            raise RuntimeError(f"recording {self.path}: writing failed") from self._error
+        try:
+            self._writer.finish()
+            self._fh.close()
+            os.replace(self._tmp_path, self.path)
+        except BaseException:
+            self._discard()
+            raise
         return self.path
+
+    def _discard(self) -> None:
+        try:
+            self._fh.close()
+        finally:
+            self._tmp_path.unlink(missing_ok=True)
 
     def abort(self) -> None:
         """Discard the temporary file; the target path is left untouched."""
         if self._done:
             return
         self._done = True
-        try:
-            self._fh.close()
-        finally:
-            self._tmp_path.unlink(missing_ok=True)
+        self._stop_thread()
+        self._discard()
 
     def __enter__(self) -> Recorder:
         return self

@@ -24,6 +24,8 @@ _FATAL_WARNINGS = {
     mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full: contacts were dropped",
     mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full: constraints were dropped",
 }
+_FATAL_WARNINGS = {int(w): (w.name, what) for w, what in _FATAL_WARNINGS.items()}
+_FATAL_INDEX = np.array(list(_FATAL_WARNINGS))
 
 
 @dataclass(frozen=True)
@@ -53,19 +55,19 @@ class DivergenceMonitor:
 
     def check(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Raise :class:`SimulationError` if ``data`` shows divergence."""
-        t = data.time
-        for w, what in _FATAL_WARNINGS.items():
-            n = int(data.warning[w].number)
-            if n > self._seen[w]:
-                self._seen[w] = n
-                raise SimulationError(f"simulation diverged at t = {t:.6g} s: {what} (MuJoCo warning {w.name})")
-        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
-            raise SimulationError(f"simulation diverged at t = {t:.6g} s: non-finite state")
+        counts = data.warning.number
+        if np.any(counts[_FATAL_INDEX] > self._seen[_FATAL_INDEX]):
+            for w, (name, what) in _FATAL_WARNINGS.items():
+                if counts[w] > self._seen[w]:
+                    self._seen[:] = counts
+                    raise SimulationError(f"simulation diverged at t = {data.time:.6g} s: {what} (MuJoCo warning {name})")
+        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
+            raise SimulationError(f"simulation diverged at t = {data.time:.6g} s: non-finite state")
         if model.nv:
             mujoco.mj_mulM(model, data, self._mv, data.qvel)
-            ke = 0.5 * float(np.dot(data.qvel, self._mv))
+            ke = 0.5 * float(self._mv @ data.qvel)
             if ke > self.max_kinetic_j:
                 raise SimulationError(
-                    f"simulation diverged at t = {t:.6g} s: kinetic energy {ke:.3g} J exceeds "
+                    f"simulation diverged at t = {data.time:.6g} s: kinetic energy {ke:.3g} J exceeds "
                     f"{self.max_kinetic_j:.3g} J (all mass at {self.limits.max_speed_m_s:g} m/s)"
                 )

@@ -95,7 +95,12 @@ class Simulation:
     def metric(self, name: str, value: float) -> None:
         """Record a scalar sample at the current simulated time."""
         if self.recorder is not None:
-            self.recorder.write_metric(self.time_s, name, value)
+            self.recorder.write_metrics(self.time_s, {name: value})
+
+    def metrics(self, **values: float) -> None:
+        """Record several scalars sampled at the current simulated time (one message)."""
+        if self.recorder is not None:
+            self.recorder.write_metrics(self.time_s, values)
 
     # -- stepping -----------------------------------------------------------------
     def _frame(self) -> None:
