@@ -60,7 +60,8 @@ class DivergenceMonitor:
             for w, (name, what) in _FATAL_WARNINGS.items():
                 if counts[w] > self._seen[w]:
                     self._seen[:] = counts
-                    raise SimulationError(f"simulation diverged at t = {data.time:.6g} s: {what} (MuJoCo warning {name})")
+                    msg = f"simulation diverged at t = {data.time:.6g} s: {what} (MuJoCo warning {name})"
+                    raise SimulationError(msg)
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             raise SimulationError(f"simulation diverged at t = {data.time:.6g} s: non-finite state")
         if model.nv:
