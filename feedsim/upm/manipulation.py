@@ -1,0 +1,264 @@
+"""Parallel manipulation on the UPM by round-robin jets (Reznik & Canny §2, §4).
+
+Each jet is one open-loop pulse: a few closed periods of eq. 4 focused on one part and pointed
+at its goal (:func:`feedsim.upm.controller.jet_trajectory`), turned into coil commands by the
+plate controller's feed-forward and run inside MuJoCo in one call.  Between pulses the parts'
+poses are read from the simulation (the paper's overhead camera), optionally with Gaussian
+tracking noise, and the plate is brought back to rest at home.
+
+Frames and units: world xy, metres, seconds.  The jet waveform and its averaged force map come
+from :mod:`feedsim.upm.jets`; :func:`predict_free_part_displacement` is the Coulomb prediction
+used by the scenarios' checks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from feedsim.upm import controller as ctl
+from feedsim.upm import jets
+from feedsim.upm.model import UpmPlant
+
+G_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class JetSettings:
+    """Jet pulse parameters.
+
+    Attributes:
+      amplitude_m_s: nominal ``|d|`` of eq. 4 (m/s); lowered per pulse where the coils saturate.
+      rho_m: focus scale of eq. 4 (m); the paper's focus circle has radius ``2 rho``.
+      periods_per_pair: periods are run in (+spin, -spin) pairs (controller docstring).
+      max_pairs: largest pulse, in pairs of periods.
+      metres_per_pair: expected displacement of the focused part per pair, used to size pulses.
+      gap_s: plate settle time after each pulse (the parts coast to rest meanwhile), s.
+      coil_margin: fraction of the coil limit a pulse may use.
+      freq_hz: the jet fundamental ``f``.
+    """
+
+    amplitude_m_s: float = 0.15
+    rho_m: float = 0.05
+    max_pairs: int = 2
+    metres_per_pair: float = 0.005
+    gap_s: float = 0.03
+    coil_margin: float = 0.9
+    freq_hz: float = jets.DEFAULT_FREQ_HZ
+
+
+@dataclass
+class JetRecord:
+    """One applied jet.
+
+    Attributes:
+      t_start_s: simulated time at the pulse start.
+      part: index of the focused part.
+      center_xy: jet centre (the part's tracked position), m.
+      direction_xy: unit feeding direction.
+      amplitude_m_s: ``|d|`` used.
+      n_periods: number of jet periods.
+      duration_s: pulse plus settle time, s.
+      xy_before, xy_after: ``(N, 2)`` true part positions before the pulse and after the settle.
+      saturation: peak ``|command| / limit`` of the pulse.
+    """
+
+    t_start_s: float
+    part: int
+    center_xy: np.ndarray
+    direction_xy: np.ndarray
+    amplitude_m_s: float
+    n_periods: int
+    duration_s: float
+    xy_before: np.ndarray
+    xy_after: np.ndarray
+    saturation: float
+
+
+@dataclass
+class JetManipulator:
+    """Applies jets to the parts of a :class:`UpmPlant`.
+
+    Args:
+      plant: named access to the model and data being simulated.
+      calib: the controller's coil calibration.
+      settings: jet parameters.
+      run_ctrl: runs a ``(n, nu)`` control array inside MuJoCo from the current data and leaves
+        the data at the end (default: :func:`feedsim.upm.controller.rollout_open_loop`; the
+        scenarios pass the recorder's ``Simulation.run_open_loop``).
+      tracking_noise_m: std of the Gaussian noise added to each tracked coordinate, m.
+      rng: generator for the tracking noise.
+    """
+
+    plant: UpmPlant
+    calib: ctl.CoilCalibration
+    settings: JetSettings = field(default_factory=JetSettings)
+    run_ctrl: Callable[[np.ndarray], object] | None = None
+    tracking_noise_m: float = 0.0
+    rng: np.random.Generator | None = None
+    history: list[JetRecord] = field(default_factory=list)
+
+    def _run(self, ctrl4: np.ndarray) -> None:
+        if self.run_ctrl is None:
+            ctl.rollout_open_loop(self.plant, ctrl4)
+            return
+        full = np.zeros((len(ctrl4), self.plant.model.nu))
+        full[:, self.plant._act] = ctrl4
+        self.run_ctrl(full)
+
+    def track(self) -> np.ndarray:
+        """``(N, 2)`` tracked part positions: the simulation's, plus tracking noise."""
+        xy = self.plant.part_xy()
+        if self.tracking_noise_m > 0:
+            rng = self.rng if self.rng is not None else np.random.default_rng(0)
+            xy = xy + rng.normal(0.0, self.tracking_noise_m, xy.shape)
+        return xy
+
+    def _plan(self, traj: ctl.PlateTrajectory) -> ctl.FeedforwardPlan:
+        p = self.plant.params
+        q0, qd0 = self.plant.plate_pose(), self.plant.plate_velocity()
+        traj = ctl.blend_initial_error(traj, q0, qd0)
+        act0 = self.plant.data.act[self.plant._act].copy()
+        return ctl.plan_feedforward(traj, p, self.calib, act0=act0)
+
+    def settle(self, duration_s: float | None = None) -> None:
+        """Bring the plate to rest at home (feed-forward from its measured state) for ``duration_s``."""
+        dur = self.settings.gap_s if duration_s is None else duration_s
+        plan = self._plan(ctl.rest_trajectory(dur, self.plant.params.timestep_s))
+        self._run(plan.ctrl)
+
+    def amplitude_for(self, center_xy: np.ndarray, direction_xy: np.ndarray) -> float:
+        """Largest ``|d|`` <= the nominal one that keeps a pulse within ``coil_margin`` of the limits."""
+        s = self.settings
+        traj = ctl.jet_trajectory(
+            center_xy=center_xy,
+            direction_xy=direction_xy,
+            amplitude_m_s=s.amplitude_m_s,
+            rho_m=s.rho_m,
+            n_periods=2,
+            timestep_s=self.plant.params.timestep_s,
+            freq_hz=s.freq_hz,
+        )
+        scale = ctl.max_feasible_scale(traj, self.plant.params, self.calib) * s.coil_margin
+        return s.amplitude_m_s * min(1.0, scale)
+
+    def jet(self, part: int, center_xy: np.ndarray, direction_xy: np.ndarray, n_pairs: int) -> JetRecord:
+        """Apply one jet of ``n_pairs`` spin-alternating period pairs, then settle the plate."""
+        s = self.settings
+        d = np.asarray(direction_xy, float)
+        d = d / np.linalg.norm(d)
+        amp = self.amplitude_for(center_xy, d)
+        traj = ctl.jet_trajectory(
+            center_xy=center_xy,
+            direction_xy=d,
+            amplitude_m_s=amp,
+            rho_m=s.rho_m,
+            n_periods=2 * n_pairs,
+            timestep_s=self.plant.params.timestep_s,
+            freq_hz=s.freq_hz,
+        )
+        t0 = float(self.plant.data.time)
+        before = self.plant.part_xy()
+        plan = self._plan(traj)
+        self._run(plan.ctrl)
+        self.settle()
+        rec = JetRecord(
+            t_start_s=t0,
+            part=part,
+            center_xy=np.asarray(center_xy, float).copy(),
+            direction_xy=d,
+            amplitude_m_s=amp,
+            n_periods=2 * n_pairs,
+            duration_s=float(self.plant.data.time) - t0,
+            xy_before=before,
+            xy_after=self.plant.part_xy(),
+            saturation=plan.saturation,
+        )
+        self.history.append(rec)
+        return rec
+
+    def push_towards(
+        self, goals_xy: np.ndarray, *, active: np.ndarray | None = None, deadband_m: float = 0.002
+    ) -> list[JetRecord]:
+        """One round robin: a jet for every active part farther than ``deadband_m`` from its goal.
+
+        Each part's pose is re-tracked just before its jet (the others moved meanwhile); the
+        pulse has ``round(distance / metres_per_pair)`` pairs, between 1 and ``max_pairs``.
+        """
+        s = self.settings
+        goals = np.asarray(goals_xy, float)
+        n = len(goals)
+        active = np.ones(n, bool) if active is None else np.asarray(active, bool)
+        out = []
+        for i in range(n):
+            if not active[i]:
+                continue
+            xy = self.track()[i]
+            err = goals[i] - xy
+            dist = float(np.hypot(*err))
+            if dist < deadband_m:
+                continue
+            pairs = int(np.clip(round(dist / s.metres_per_pair), 1, s.max_pairs))
+            out.append(self.jet(i, xy, err / dist, pairs))
+        return out
+
+
+def predict_free_part_displacement(
+    traj: ctl.PlateTrajectory,
+    points_xy: np.ndarray,
+    *,
+    mu: float,
+    coast_s: float = 0.05,
+    g: float = G_M_S2,
+) -> np.ndarray:
+    """Coulomb prediction ``(N, 2)`` (m) of how far free point parts move under a plate motion.
+
+    Each part at ``points_xy`` ``(N, 2)`` feels ``mu g`` along its slip (plate velocity at the
+    part minus its own), sticks when the slip would reverse within a step, and coasts to rest on
+    the still plate for up to ``coast_s`` after the motion.  Unlike the at-rest map of eq. 2
+    it keeps the part's own velocity (the paper assumes it negligible).  Pure numpy.
+    """
+    p = np.array(points_xy, float).reshape(-1, 2)
+    v = np.zeros_like(p)
+    h = float(traj.t_s[1] - traj.t_s[0])
+    dv_max = mu * g * h
+    start = p.copy()
+    for n in range(len(traj) - 1):
+        q, qd = traj.q[n], traj.qd[n]
+        r = p - q[:2]
+        vp = qd[:2] + qd[2] * np.column_stack([-r[:, 1], r[:, 0]])
+        slip = vp - v
+        s = np.hypot(slip[:, 0], slip[:, 1])
+        stick = s <= dv_max
+        v = np.where(stick[:, None], vp, v + dv_max * slip / np.maximum(s, 1e-300)[:, None])
+        p = p + v * h
+    for _ in range(int(round(coast_s / h))):
+        s = np.hypot(v[:, 0], v[:, 1])
+        if not np.any(s > 0):
+            break
+        stop = s <= dv_max
+        v = np.where(stop[:, None], 0.0, v - dv_max * v / np.maximum(s, 1e-300)[:, None])
+        p = p + v * h
+    return p - start
+
+
+def at_rest_force(record: JetRecord, rho_m: float) -> np.ndarray:
+    """``(N, 2)`` averaged force of eq. 2 (units of mu m g) at every part's pre-jet position."""
+    return jets.jet_force_map(
+        record.xy_before, center_xy=record.center_xy, direction_xy=record.direction_xy, rho_m=rho_m
+    )
+
+
+def crosstalk_ratio(records: list[JetRecord]) -> float:
+    """Mean displacement of the parts *not* focused by each jet over that of the focused part."""
+    focused, others = [], []
+    for r in records:
+        d = np.hypot(*(r.xy_after - r.xy_before).T)
+        focused.append(d[r.part])
+        others.extend(np.delete(d, r.part).tolist())
+    if not focused or not others or np.mean(focused) == 0:
+        return math.nan
+    return float(np.mean(others) / np.mean(focused))
