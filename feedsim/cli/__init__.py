@@ -18,7 +18,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from feedsim.errors import InputError
+from feedsim.errors import InputError, SimulationError
 
 # Command-family modules, in help order.  Each exposes ``register(subparsers)``.
 _COMMAND_MODULES = (
@@ -67,6 +67,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except SimulationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130

@@ -33,6 +33,7 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
+from feedsim.errors import InputError
 from feedsim.jsonable import jsonable
 from feedsim.recording import topics
 from feedsim.recording.foxglove import scene_update, sim_time_ns, tf_template
@@ -63,8 +64,11 @@ class Recorder:
     def __init__(self, path: Path | str, *, tf_rate_hz: float = 100.0) -> None:
         self.path = Path(path)
         self.tf_rate_hz = float(tf_rate_hz)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
+        except OSError as exc:
+            raise InputError(f"recording {self.path}: cannot write ({exc.strerror or exc})") from None
         self._tmp_path = Path(tmp)
         self._fh = os.fdopen(fd, "wb")
         self._writer = Writer(self._fh, compression=CompressionType.ZSTD)
