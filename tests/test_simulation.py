@@ -96,22 +96,37 @@ def test_open_loop_records_frames_at_rate(tmp_path):
     np.testing.assert_allclose(r.tf_times_s, np.arange(21) * 0.01, atol=1e-9)
 
 
-def test_divergence_from_huge_force_is_reported():
+@pytest.mark.parametrize(
+    "setup, message",
+    [
+        # 1e9 N on a 0.2 kg ball: finite but absurd energy.
+        (lambda sim: sim.add_hook(lambda m, d: d.xfrc_applied.__setitem__((2, 2), 1e9)), "kinetic energy"),
+        # 1e300 N overflows the acceleration: MuJoCo flags it and silently resets the state.
+        (lambda sim: sim.add_hook(lambda m, d: d.xfrc_applied.__setitem__((2, 2), 1e300)), "mjWARN_BADQACC"),
+        (lambda sim: sim.data.ctrl.__setitem__(slice(None), np.nan), "mjWARN_BADCTRL"),
+        (lambda sim: sim.data.qvel.__setitem__(0, 100.0), "kinetic energy"),  # 1 kg cart at 100 m/s > 50 m/s bound
+    ],
+)
+def test_divergence_is_reported(setup, message):
     sim = Simulation(_scene())
-
-    def kick(m, d):
-        d.xfrc_applied[2, 2] = 1e9  # a billion newtons on a 0.2 kg ball
-
-    sim.add_hook(kick)
-    with pytest.raises(SimulationError, match="diverged"):
+    setup(sim)
+    with pytest.raises(SimulationError, match=message):
         sim.run(1.0)
 
 
-def test_divergence_from_nan_control():
-    sim = Simulation(_scene())
-    sim.data.ctrl[:] = np.nan
-    with pytest.raises(SimulationError, match="diverged"):
-        sim.run(0.1)
+def test_diverged_run_exits_1_with_one_line(capsys, monkeypatch):
+    import feedsim.runner
+    from feedsim.cli import main
+
+    def diverging(*args, **kwargs):
+        sim = Simulation(_scene())
+        sim.data.qvel[0] = 100.0
+        sim.run(1.0)
+
+    monkeypatch.setattr(feedsim.runner, "run_scenario", diverging)
+    assert main(["run", "drop-test", "--no-record"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: simulation diverged") and "Traceback" not in err
 
 
 def test_until_stops_early():
