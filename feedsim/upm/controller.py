@@ -495,7 +495,9 @@ def calibrate(
 
     For every coil and frequency the plate starts at home, the coil alone is driven with
     ``drive_n sin(2 pi f t)`` for ``settle_s`` plus ``measure_cycles`` whole cycles (inside
-    MuJoCo), and the two accelerometers give the plate-frame acceleration.  Its complex
+    MuJoCo; the amplitude ramps up over the first half of ``settle_s`` so the lightly damped
+    flexure mode is barely excited and does not leak into the measurement), and the two
+    accelerometers give the plate-frame acceleration.  Its complex
     amplitude ``A`` at ``f`` is turned into the wrench the coil produced with the plate model,
     ``W = (K + i w D - w^2 M) A / (-w^2)``, projected on the coil's allocation column, and
     divided by the command amplitude.  ``gain`` and ``tau_s`` are then fitted to those
@@ -513,14 +515,15 @@ def calibrate(
         n_settle = int(round(settle_s * f)) / f
         t_end = n_settle + measure_cycles / f
         n = int(round(t_end / h))
-        t = np.arange(1, n + 1) * h  # sensor samples are taken after each step
         t_ctrl = np.arange(n) * h
+        t = t_ctrl  # rollout's sensor row n is computed in step n's mj_forward, at time n h
         mask = t > n_settle + 1e-12
         w = 2 * math.pi * f
         for i in range(4):
             plant.reset()
             ctrl = np.zeros((n, 4))
-            ctrl[:, i] = drive_n * np.sin(w * t_ctrl)
+            ramp = 0.5 - 0.5 * np.cos(np.pi * np.clip(t_ctrl / (0.5 * n_settle), 0.0, 1.0))
+            ctrl[:, i] = drive_n * ramp * np.sin(w * t_ctrl)
             _, sens = rollout_open_loop(plant, ctrl)
             adr = plant._acc_adr
             acc = np.stack([sens[:, adr[0] : adr[0] + 2], sens[:, adr[1] : adr[1] + 2]], axis=1)

@@ -262,3 +262,98 @@ def crosstalk_ratio(records: list[JetRecord]) -> float:
     if not focused or not others or np.mean(focused) == 0:
         return math.nan
     return float(np.mean(others) / np.mean(focused))
+
+
+# --------------------------------------------------------------------------------------------
+# Scenario plumbing
+# --------------------------------------------------------------------------------------------
+@dataclass
+class PreparedRun:
+    """What :func:`prepare_run` sets up for a UPM scenario.
+
+    Attributes:
+      sim: the runner's recorded ``Simulation``.
+      plant: named access to ``sim``'s model and data.
+      manipulator: the jet manipulator driving ``sim`` through ``sim.run_open_loop``.
+      calibration: the accelerometer calibration the controller uses.
+      true_gain, true_tau_s: ``(4,)`` the simulated coils' actual gains and time constants.
+    """
+
+    sim: object
+    plant: UpmPlant
+    manipulator: JetManipulator
+    calibration: ctl.CalibrationReport
+    true_gain: np.ndarray
+    true_tau_s: np.ndarray
+
+
+def prepare_run(
+    ctx,
+    add_parts: Callable[[object], list[str]],
+    *,
+    settings: JetSettings,
+    coil_spread: float,
+    tracking_noise_m: float,
+    settle_s: float = 0.1,
+) -> PreparedRun:
+    """Build, calibrate and settle a UPM scenario.
+
+    ``add_parts(root) -> names`` adds the parts to the scene.  The simulated coils get seeded
+    unit-to-unit variation (gain and time constant each ``1 +- coil_spread``, uniform), which the
+    controller learns only through :func:`feedsim.upm.controller.calibrate` run on the bare plate
+    before the parts are placed (§3: "prior to an experiment").
+    """
+    from feedsim.upm import model as um
+
+    rng = ctx.rng
+    gain = 1.0 + coil_spread * rng.uniform(-1, 1, 4)
+    root = ctx.load_scene()
+    names = add_parts(root)
+    um.apply_contact(root)
+    bare = um.load_scene()
+    um.apply_contact(bare)
+    bare_plant = UpmPlant.from_root(bare, part_names=[])
+    tau = bare_plant.params.coil_tau_s * (1.0 + coil_spread * rng.uniform(-1, 1, 4))
+    ctl.perturb_coils(bare_plant, gain, tau)
+    report = ctl.calibrate(bare_plant, accel_noise_m_s2=0.2, rng=rng)
+    sim = ctx.simulate(root)
+    plant = UpmPlant(sim.model, sim.data, names)
+    ctl.perturb_coils(plant, gain, tau)
+    man = JetManipulator(
+        plant, report.calib, settings, run_ctrl=sim.run_open_loop, tracking_noise_m=tracking_noise_m, rng=rng
+    )
+    sim.step(int(round(settle_s / sim.timestep_s)))
+    return PreparedRun(sim, plant, man, report, gain, tau)
+
+
+def prediction_checks(records: list[JetRecord], rho_m: float, mu: float, timestep_s: float, freq_hz: float):
+    """Coulomb predictions for ``records``: (focused along-displacement, crosstalk ratio) pairs.
+
+    Returns ``(pred_along_m, sim_along_m, pred_crosstalk, sim_crosstalk)``: the mean displacement
+    of the focused part along the jet direction, predicted by
+    :func:`predict_free_part_displacement` and simulated, and the ratio of the other parts'
+    mean displacement to the focused part's, predicted and simulated.
+    """
+    pa, sa, po, so = [], [], [], []
+    for r in records:
+        traj = ctl.jet_trajectory(
+            center_xy=r.center_xy,
+            direction_xy=r.direction_xy,
+            amplitude_m_s=r.amplitude_m_s,
+            rho_m=rho_m,
+            n_periods=r.n_periods,
+            timestep_s=timestep_s,
+            freq_hz=freq_hz,
+        )
+        pred = predict_free_part_displacement(traj, r.xy_before, mu=mu)
+        sim = r.xy_after - r.xy_before
+        pa.append(float(pred[r.part] @ r.direction_xy))
+        sa.append(float(sim[r.part] @ r.direction_xy))
+        others = [j for j in range(len(pred)) if j != r.part]
+        if others:
+            po.extend(np.hypot(*pred[others].T).tolist())
+            so.extend(np.hypot(*sim[others].T).tolist())
+    pa_m, sa_m = float(np.mean(pa)), float(np.mean(sa))
+    pc = float(np.mean(po) / pa_m) if po and pa_m > 0 else math.nan
+    sc = float(np.mean(so) / sa_m) if so and sa_m > 0 else math.nan
+    return pa_m, sa_m, pc, sc
