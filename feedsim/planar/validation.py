@@ -90,9 +90,12 @@ def check_simple(ring: np.ndarray, *, where: str = "", what: str = "polygon") ->
     for i in range(n):
         if edge_len[i] <= 1e-12 * scale:
             raise InputError(f"{pre}{what} has a repeated vertex {(i + 1) % n} (same as vertex {i})")
-    if abs(signed_area(ring)) <= 1e-12 * scale * scale:
-        raise InputError(f"{pre}{what} has zero area")
+    d = ring - ring[0]
+    if np.max(np.abs(d[:, 0, None] * d[None, :, 1] - d[:, 1, None] * d[None, :, 0])) <= 1e-12 * scale * scale:
+        raise InputError(f"{pre}{what} has zero area (all vertices on one line)")
     if LinearRing(ring).is_simple:
+        if abs(signed_area(ring)) <= 1e-12 * scale * scale:
+            raise InputError(f"{pre}{what} has zero area")
         return
     tol = 1e-12 * scale * scale
     i_idx, j_idx = np.triu_indices(n, k=2)
