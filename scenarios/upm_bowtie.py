@@ -140,7 +140,7 @@ SCENARIO = Scenario(
         Param("loops", float, 1.0, unit=None, help="bowtie loops to complete", minimum=0.0),
         Param("a_m", float, 0.09, unit="m", help="bowtie half-width along x", minimum=0.02, maximum=0.17),
         Param("b_m", float, 0.07, unit="m", help="bowtie lobe half-height along y", minimum=0.01, maximum=0.17),
-        Param("advance_m", float, 0.005, unit="m", help="goal advance along the curve per round", minimum=0.0),
+        Param("advance_m", float, 0.007, unit="m", help="goal advance along the curve per round", minimum=0.0),
         Param("advance_gate_m", float, 0.006, unit="m", help="advance only when all errors are below", minimum=0.0),
         Param("amplitude_m_s", float, 0.15, unit="m/s", help="jet |d| (eq. 4)", minimum=0.0),
         Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),

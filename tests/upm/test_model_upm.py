@@ -1,0 +1,121 @@
+"""UPM model checks (Menagerie style): steps with noisy controls, limits, sensors, named access."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from feedsim.upm import model as um
+from feedsim.upm import parts
+
+
+def _scene_with_parts():
+    root = um.load_scene()
+    parts.add_penny(root, name="penny0", xy_m=(0.05, 0.0))
+    parts.add_chip(root, name="chip_l", xy_m=(-0.06, 0.05), shade="light")
+    parts.add_chip(root, name="chip_d", xy_m=(0.0, -0.08), shade="dark")
+    parts.add_mesh_object(root, "cube", name="cube0", xy_m=(0.1, 0.1))
+    um.apply_contact(root)
+    return root
+
+
+def test_scene_with_parts_steps_one_second_with_noisy_controls_without_warnings():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    m, d = plant.model, plant.data
+    rng = np.random.default_rng(0)
+    for _ in range(int(round(1.0 / m.opt.timestep))):
+        d.ctrl[:] = rng.normal(0.0, 30.0, m.nu)  # N: noisy coil commands, ~15 % of the limit
+        mujoco.mj_step(m, d)
+    assert all(d.warning[w].number == 0 for w in range(int(mujoco.mjtWarning.mjNWARNING)))
+    assert np.all(np.isfinite(d.qpos))
+    assert plant.parts_on_plate().all()
+
+
+def test_timestep_and_coil_limits():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    m, d = plant.model, plant.data
+    assert m.opt.timestep <= 1e-4
+    np.testing.assert_allclose(plant.params.coil_limit_n, 222.0)  # 50 lbf
+    plant.set_coil_commands(np.array([1000.0, -1000.0, 1000.0, -1000.0]))
+    mujoco.mj_step(m, d, 200)  # 20 ms = 27 coil time constants
+    np.testing.assert_allclose(np.abs(plant.coil_forces()), 222.0, rtol=1e-6)
+
+
+def test_plate_mass_matrix_is_constant_diagonal():
+    plant = um.UpmPlant.from_root(um.load_scene())
+    m, d = plant.model, plant.data
+    d.qpos[:3] = [0.002, -0.001, 0.03]
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    for i in range(m.nv):
+        e = np.zeros(m.nv)
+        e[i] = 1.0
+        col = np.zeros(m.nv)
+        mujoco.mj_mulM(m, d, col, e)
+        full[:, i] = col
+    np.testing.assert_allclose(full[:3, :3], plant.params.mass_matrix, atol=1e-12)
+
+
+def test_accelerometers_measure_the_plate_acceleration():
+    plant = um.UpmPlant.from_root(um.load_scene())
+    m, d = plant.model, plant.data
+    plant.set_coil_commands(np.array([20.0, 20.0, 0.0, 0.0]))  # pure +x force, 40 N
+    mujoco.mj_step(m, d, 100)
+    mujoco.mj_forward(m, d)
+    acc = plant.accelerometers_xy()
+    a = d.qacc[:3]
+    # Rigid plate: reading = a_c + alpha P^perp - w^2 P in the plate frame (yaw ~ 0 here).
+    for k, site in enumerate(plant.accelerometer_sites_xy()):
+        pred = a[:2] + a[2] * np.array([-site[1], site[0]]) - d.qvel[2] ** 2 * site
+        np.testing.assert_allclose(acc[k], pred, rtol=1e-6, atol=1e-9)
+    expected = (40.0 - 423.0 * d.qpos[0] - 0.55 * d.qvel[0]) / 0.8  # Newton: (F - k x - c v) / m
+    # implicitfast treats the damping implicitly: qacc differs by ~ h c / m = 7e-5 relative.
+    assert abs(plant.plate_acceleration()[0] - expected) < 2e-4 * abs(expected)
+
+
+def test_torque_command_spins_the_plate_without_translation():
+    plant = um.UpmPlant.from_root(um.load_scene())
+    # Allocation null space is (1, -1, 1, -1); a pure torque is (-1, 1, 1, -1) scaled.
+    plant.set_coil_commands(np.array([-10.0, 10.0, 10.0, -10.0]))
+    mujoco.mj_step(plant.model, plant.data, 100)
+    pose = plant.plate_pose()
+    assert abs(pose[2]) > 1e-4
+    assert np.all(np.abs(pose[:2]) < 1e-9)
+
+
+def test_parts_have_paper_dimensions_and_masses():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    m = plant.model
+    assert m.body("penny0").mass[0] == pytest.approx(0.0025)
+    np.testing.assert_allclose(m.geom("penny0_collision").size[:2], [0.01905 / 2, 0.00152 / 2])
+    np.testing.assert_allclose(m.geom("chip_l_collision").size[:2], [0.0195, 0.00165])
+    assert m.geom("chip_l_collision").rgba[0] > m.geom("chip_d_collision").rgba[0]  # light vs dark
+    assert plant.part_names == ["penny0", "chip_l", "chip_d", "cube0"]
+    np.testing.assert_allclose(plant.part_xy()[0], [0.05, 0.0])
+
+
+def test_parts_rest_on_the_plate_top():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    mujoco.mj_step(plant.model, plant.data, 2000)
+    z = plant.part_positions()[:3, 2]
+    expected = parts.PLATE_TOP_Z_M + np.array([0.00152, 0.0033, 0.0033]) / 2
+    np.testing.assert_allclose(z, expected, atol=1e-4)  # 0.1 mm: contact penetration is microns
+    assert np.all(np.abs(plant.part_velocities()) < 1e-3)
+
+
+def test_named_accessors_match_raw_arrays():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    d = plant.data
+    d.qvel[:3] = [0.1, -0.2, 0.3]
+    np.testing.assert_allclose(plant.plate_velocity(), [0.1, -0.2, 0.3])
+    np.testing.assert_allclose(plant.plate_pose(), d.qpos[:3])
+
+
+def test_duplicate_part_name_is_rejected():
+    from feedsim.errors import InputError
+
+    root = um.load_scene()
+    parts.add_penny(root, name="a", xy_m=(0, 0))
+    with pytest.raises(InputError, match="already has a body named 'a'"):
+        parts.add_penny(root, name="a", xy_m=(0.05, 0))
