@@ -1,0 +1,79 @@
+"""Round-robin jets: the focused part moves along the jet, others much less; Coulomb predictor."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from feedsim.upm import controller as uc
+from feedsim.upm import manipulation as mp
+from feedsim.upm import model as um
+from feedsim.upm import parts
+
+START = np.array([[0.0, 0.0], [0.08, 0.03], [-0.05, 0.08]])
+
+
+@pytest.fixture()
+def manipulator():
+    root = um.load_scene()
+    for i, xy in enumerate(START):
+        parts.add_penny(root, name=f"p{i}", xy_m=xy)
+    um.apply_contact(root)
+    plant = um.UpmPlant.from_root(root)
+    mujoco.mj_step(plant.model, plant.data, 1000)
+    return mp.JetManipulator(plant, uc.CoilCalibration.nominal(plant.params), mp.JetSettings())
+
+
+def test_focused_penny_moves_along_each_jet_direction_and_others_much_less(manipulator):
+    along, focused, others = [], [], []
+    for k in range(4):
+        d = np.array([np.cos(k * np.pi / 2 + 0.3), np.sin(k * np.pi / 2 + 0.3)])
+        rec = manipulator.jet(0, manipulator.plant.part_xy()[0], d, 1)
+        disp = rec.xy_after - rec.xy_before
+        along.append(disp[0] @ d)
+        focused.append(np.hypot(*disp[0]))
+        others.extend(np.hypot(*disp[1:].T))
+        assert rec.saturation < 1.0
+    along, focused = np.array(along), np.array(focused)
+    assert np.all(along > 0.8 * focused)  # direction within ~37 deg of the jet's (measured < 15)
+    assert 0.002 < along.mean() < 0.012  # Coulomb point model predicts ~4.5 mm per period pair
+    # Cross-talk: MuJoCo pennies 8-9 cm away move ~0.3 of the focused one (point model 0.1).
+    assert np.mean(others) < 0.5 * focused.mean()
+
+
+def test_coulomb_prediction_matches_mujoco_for_the_focused_penny(manipulator):
+    recs = [manipulator.jet(0, manipulator.plant.part_xy()[0], np.array([0.0, 1.0]), 1) for _ in range(3)]
+    pa, sa, pc, sc = mp.prediction_checks(recs, 0.05, 0.3, 1e-4, 35.0)
+    assert sa == pytest.approx(pa, rel=0.4)  # point part vs spinning penny: measured within 30 %
+    assert pc < sc  # the point model underestimates cross-talk (docs/upm.md)
+
+
+def test_alternating_spin_cancels_the_tangential_drift_of_far_parts():
+    far = np.array([[0.12, 0.0], [0.0, 0.12], [-0.12, 0.0]])
+    kw = dict(center_xy=np.zeros(2), direction_xy=np.array([0.0, 1.0]), amplitude_m_s=0.1, rho_m=0.05)
+    same = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, alternate_spin=False, **kw)
+    alt = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, **kw)
+    d_same = np.hypot(*mp.predict_free_part_displacement(same, far, mu=0.3).T)
+    d_alt = np.hypot(*mp.predict_free_part_displacement(alt, far, mu=0.3).T)
+    # Drift mu g pi^2 / w1^2 = 1.3 mm per period without alternation (controller docstring).
+    assert np.all(d_same > 2e-3)
+    assert np.all(d_alt < 0.3 * d_same)
+    centre = mp.predict_free_part_displacement(alt, np.zeros((1, 2)), mu=0.3)[0]
+    assert centre[1] > 5 * abs(centre[0]) and centre[1] > 2e-3  # the focused part still feeds along +y
+
+
+def test_tracking_noise_has_the_requested_spread(manipulator):
+    manipulator.tracking_noise_m = 0.001
+    manipulator.rng = np.random.default_rng(5)
+    true = manipulator.plant.part_xy()
+    samples = np.array([manipulator.track() - true for _ in range(400)])
+    assert samples.std() == pytest.approx(0.001, rel=0.1)  # 2400 samples: std error ~1.5 %
+    assert abs(samples.mean()) < 2e-4
+
+
+def test_amplitude_is_reduced_where_the_coils_would_saturate(manipulator):
+    near = manipulator.amplitude_for(np.zeros(2), np.array([1.0, 0.0]))
+    corner = manipulator.amplitude_for(np.array([0.18, 0.18]), np.array([1.0, 0.0]))
+    assert near == pytest.approx(manipulator.settings.amplitude_m_s)
+    assert corner < near  # a spin about a far centre swings the whole plate
