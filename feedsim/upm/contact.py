@@ -1,56 +1,80 @@
 """Contact and solver settings that make MuJoCo's friction match Coulomb's mean force on the UPM.
 
 The feeding force of a vibrating plate is the time average of ``mu N sgn(v_rel)`` (eq. 7 of
-Reznik & Canny).  MuJoCo's defaults distort that average in three ways, each fixed by one
-group of settings below (measured numbers: ``docs/upm-theory.md``, produced by
-:mod:`feedsim.upm.gauge` and ``tests/upm/test_gauge_*.py``):
+Reznik & Canny).  MuJoCo's friction is a *soft, acceleration-level* constraint, and three of
+its properties decide whether that average comes out right (measurements, sweeps and the
+derivation: ``docs/upm-theory.md``; the instrument: :mod:`feedsim.upm.gauge`):
 
-1. **Soft normal contact lets the part bounce.**  The default ``solref = (0.02, 1)`` is a
-   20 ms, critically damped spring: a 2.5 g penny sinks ~0.1 mm and, when friction flips sign
-   at every velocity reversal (4x per 35 Hz cycle), the normal force rings, so ``mu N`` is
-   not ``mu m g``.  A stiff, over-damped contact (``SOLREF``: time constant a few timesteps,
-   damping ratio > 1) keeps ``N = m g`` to a fraction of a percent between reversals.
-2. **Friction is regularised near zero slip.**  MuJoCo's friction is a soft constraint: with
-   slip speed ``u`` it is roughly ``min(mu N, m_eff u / tau)``, ``tau`` the friction time
-   constant.  The sign function is therefore smeared over ``|u| < mu g tau``; with the default
-   20 ms that is ~0.1 m/s, comparable to the plate's velocity amplitude, and the mean force
-   collapses.  The stiff ``SOLREF`` shrinks ``tau`` to ~1e-4 s; ``IMPRATIO`` (friction
-   impedance / normal impedance, elliptic cones only) makes friction a further factor harder,
-   and ``NOSLIP_ITERATIONS`` run MuJoCo's post-solver that removes residual slip in sticking
-   contacts (its effect on sliding contacts is nil, so it is cheap insurance).
-3. **Time discretisation.**  The friction force at a step is set by the slip at the start of
-   the step, so ``sgn(v)`` is sampled every ``TIMESTEP_S``; with a 35 Hz fundamental and
-   harmonics up to ~5f the sign changes must be resolved to ~1 % of a period, hence
-   ``TIMESTEP_S <= 1e-4`` s.  The refsafe rule of MuJoCo clamps any solref time constant to
-   ``>= 2 timestep``, so the two are chosen together.
+1. **Lead.**  A friction row aims at the relative acceleration ``aref = -b v`` with
+   ``b = 2 / (dmax * timeconst)`` (``SOLREF``).  The force on a held part therefore points along
+   ``v + a / b`` (``a`` the plate's acceleration), i.e. ``v`` about ``1/b`` seconds ahead.  Two
+   harmonics keep their relative phase only if ``b >> n omega`` for every harmonic: with a
+   35 Hz fundamental and harmonics up to 5f, ``b ~ 1e4 /s``, i.e. ``timeconst = 2e-4 s``.
+   MuJoCo's default (20 ms, ``b = 100 /s``) fails this badly (measured errors up to 0.3 mu m g).
+2. **Saturation band.**  The friction force is linear in slip, ``m (b v + a)``, until it
+   reaches ``mu N``: ``sgn`` is smeared over ``|v| < mu g_N / b`` (``g_N = N / m``).
+3. **Lift-off (the "bouncing part").**  In a sliding contact MuJoCo's convex cone makes the
+   normal row's residual ``mu |a_t - aref_t| ~ mu b |v|``: the contact pushes the part away
+   from the plate as if its weight were reduced by ``m mu b |v|``.  Once
+   ``mu b |v| > g_N`` the part leaves the plate, lands, and its normal force becomes a train of
+   impacts that is no longer ``N = m g`` in the mean over each sign interval: errors of
+   0.1-1 mu m g.  This is independent of the part's mass, of the contact stiffness, of the
+   cone type, of ``impratio`` and of the noslip solver (all measured).
 
-``CONE = "elliptic"`` because the pyramidal cone couples the normal and frictional impulse
-(each pyramid edge carries both), which re-introduces the normal-force ringing of point 1
-whenever friction reverses; the elliptic cone keeps the normal row separate and is the
-cone for which ``IMPRATIO`` is defined as above.  Multi-point convex collision (several
-contacts for a coin lying flat on the plate) is on by default in MuJoCo 4 (the
-``mjDSBL_MULTICCD`` flag is clear), so it is not set here.
+Items 1 and 3 pull in opposite directions (large ``b`` vs small ``mu b |v|``); items 2 and 3
+together force ``band / |v| > mu^2``.  A held part matches Coulomb's mean force when
+
+    ``b >~ 10 n_max omega``  and  ``Pi_lift = mu b |v|_max / g_N <~ 0.5``,
+
+which at ``b = 1e4 /s`` and plate speeds of 0.2-0.4 m/s needs a small ``mu`` (0.1) and a
+normal load of ~100 m g, or, under its own weight, plate speeds of a few mm/s.  The force
+gauge therefore presses its part onto the plate (:attr:`GaugeConfig.normal_load_g`), which is
+legitimate for a *held* part (Coulomb force is proportional to the load and the result is
+reported in units of ``mu N``).  For *free* parts under gravity on the full ``models/upm/``
+plate, no single setting satisfies both conditions at the paper's amplitudes: use
+:func:`lift_number` and :func:`lead_angle_rad` to see how far a scene is from them.
 
 These are *model-wide* settings: :func:`apply_contact_settings` writes them into a
-``dm_control.mjcf`` root, the UPM voice-coil model (``models/upm/``) and the force gauge
-(:mod:`feedsim.upm.gauge`) both use it, so a gauge measurement speaks for the full model.
+``dm_control.mjcf`` root; the force gauge and ``models/upm/`` both use it.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-TIMESTEP_S = 1e-4  # s; <= 1e-4 resolves the sign changes of a 35 Hz two-harmonic velocity
+TIMESTEP_S = 1e-4  # s; refsafe needs timeconst >= 2 timestep, and b = 1e4 /s needs timeconst 2e-4 s
 INTEGRATOR = "implicitfast"  # stable with stiff actuator feedback and flexures; contact is unaffected
-CONE = "elliptic"  # keeps normal and friction rows separate (pyramidal couples them)
-IMPRATIO = 10.0  # friction impedance 10x the normal one: sharper sgn(), elliptic cone only
-NOSLIP_ITERATIONS = 5  # post-solve removal of residual creep in sticking contacts
+CONE = "elliptic"  # pyramidal measured equal (within 0.002 mu m g); elliptic is MuJoCo's recommendation
+IMPRATIO = 1.0  # 1 vs 10 measured equal: the friction error is set by solref (lead, lift), not R
+NOSLIP_ITERATIONS = 0  # measured no effect: noslip only removes R-softness, not the lead or lift
 SOLVER = "Newton"  # exact second-order solve of the (small) contact problem each step
 SOLVER_ITERATIONS = 50  # Newton converges in a few; 50 is a ceiling, not a cost
 SOLVER_TOLERANCE = 1e-10  # tight: the friction sign must not depend on early termination
-SOLREF = (2e-4, 1.5)  # (time constant s, damping ratio): 2 timesteps, over-damped (no bounce)
-SOLIMP = (0.99, 0.999, 1e-4, 0.5, 2.0)  # near-hard impedance reached within 0.1 mm of depth
+SOLREF = (2e-4, 2.0)  # (timeconst s, damping ratio): b = 1e4 /s; over-damped normal row (less chatter)
+SOLIMP = (0.99, 0.999, 1e-4, 0.5, 2.0)  # near-hard impedance (R small) reached within 0.1 mm of depth
+SOLREFFRICTION = None  # friction rows of explicit <pair>s: None = same as SOLREF (b above)
 CONDIM = 3  # sliding friction in the contact plane (no torsional/rolling resistance)
+
+
+def friction_damping_per_s(solref: tuple[float, float] = SOLREF, solimp: tuple = SOLIMP) -> float:
+    """``b = 2 / (dmax timeconst)`` (1/s) of MuJoCo's friction rows for positive ``solref``."""
+    timeconst, _ = solref
+    if timeconst <= 0:
+        raise ValueError("only positive (time constant, damping ratio) solref is supported")
+    return 2.0 / (solimp[1] * timeconst)
+
+
+def lift_number(mu: float, slip_speed_m_s: float, normal_accel_m_s2: float, *, b_per_s: float | None = None) -> float:
+    """``Pi_lift = mu b |v| / g_N``: above ~0.5 a sliding part lifts off MuJoCo's plate (item 3)."""
+    b = friction_damping_per_s() if b_per_s is None else b_per_s
+    return mu * b * abs(slip_speed_m_s) / normal_accel_m_s2
+
+
+def lead_angle_rad(omega_rad_s: float, *, b_per_s: float | None = None) -> float:
+    """Phase lead ``atan(omega / b)`` of the friction sign for a harmonic at ``omega`` (item 1)."""
+    b = friction_damping_per_s() if b_per_s is None else b_per_s
+    return math.atan2(omega_rad_s, b)
 
 
 def option_attributes() -> dict[str, Any]:
@@ -76,10 +100,11 @@ def apply_contact_settings(mjcf_root: Any, *, override_geoms: bool = False) -> A
     """Write the UPM contact/solver settings into a ``dm_control.mjcf`` root element.
 
     Sets ``<option>`` (timestep, integrator, cone, impratio, noslip, solver) and the
-    top-level default geom class (``solref``, ``solimp``,
-    ``condim``).  Geoms or child default classes that set their own ``solref``/``solimp``
-    keep them unless ``override_geoms`` is true, in which case every geom in the model gets
-    the values explicitly.  Friction coefficients are left to the model.  Returns the root.
+    top-level default geom class (``solref``, ``solimp``, ``condim``).  Geoms or child default
+    classes that set their own ``solref``/``solimp`` keep them unless ``override_geoms`` is
+    true, in which case every geom in the model gets the values explicitly.  Friction
+    coefficients are left to the model.  Multi-point convex collision is on by default in
+    MuJoCo 4 (``mjDSBL_MULTICCD`` clear), so it is not set.  Returns the root.
     """
     opt = mjcf_root.option
     for key, value in option_attributes().items():
