@@ -8,8 +8,9 @@ squeeze line (translational equilibrium, condition I).
 
 Everything is exact up to floating point: the area left of a vertical line is
 ``-sum_e integral y dx`` over the clipped edges (the cut itself has dx = 0 and adds nothing),
-which is piecewise quadratic in the cut position; first moments follow from Green's theorem
-the same way.  No sampling of points inside the part.
+which is piecewise quadratic in the cut position, monotone, with the chord length as its
+derivative; the bisector is its root (safeguarded Newton to 1e-15 of the area).  First
+moments follow from Green's theorem the same way.  No sampling of points inside the part.
 
 Quantities (per unit force density, so moments are in m^3):
 
@@ -83,56 +84,62 @@ def _clip_left(x0, y0, x1, y1, xb):
     return a_left, s_x, s_y, chord, j, k
 
 
-def _sweep_offsets(x0, y0, x1, y1, half_area: float, radius: float) -> np.ndarray:
-    """Bisector x for each row, from the piecewise-linear chord length (sorted sweep over edge ends)."""
-    m, e = x0.shape
-    dx = x1 - x0
-    steep = np.abs(dx) <= 1e-9 * radius  # (near-)vertical: no x extent, handled by the Newton polish
-    xlo = np.minimum(x0, x1)
-    xhi = np.maximum(x0, x1)
-    ylo = np.where(x0 <= x1, y0, y1)
-    yhi = np.where(x0 <= x1, y1, y0)
-    sgn = np.where(x1 < x0, 1.0, -1.0)  # edges running -x bound the chord from above
-    slope = np.divide(yhi - ylo, xhi - xlo, out=np.zeros_like(x0), where=~steep)
-    b0 = np.where(steep, 0.0, sgn * (ylo - slope * xlo))
-    c0 = np.where(steep, 0.0, sgn * slope)
-    xs = np.concatenate([xlo, xhi], axis=1)
-    db = np.concatenate([b0, -b0], axis=1)
-    dc = np.concatenate([c0, -c0], axis=1)
-    order = np.argsort(xs, axis=1, kind="stable")
-    xs = np.take_along_axis(xs, order, axis=1)
-    bc = np.cumsum(np.take_along_axis(db, order, axis=1), axis=1)
-    cc = np.cumsum(np.take_along_axis(dc, order, axis=1), axis=1)
-    seg = bc[:, :-1] * np.diff(xs, axis=1) + 0.5 * cc[:, :-1] * (xs[:, 1:] ** 2 - xs[:, :-1] ** 2)
-    acum = np.concatenate([np.zeros((m, 1)), np.cumsum(seg, axis=1)], axis=1)
-    k = np.clip(np.sum(acum <= half_area, axis=1) - 1, 0, 2 * e - 2)
-    rows = np.arange(m)
-    xk = xs[rows, k]
-    rhs = half_area - acum[rows, k]
-    lk = bc[rows, k] + cc[rows, k] * xk
-    ck = cc[rows, k]
-    disc = np.sqrt(np.maximum(lk * lk + 2.0 * ck * rhs, 0.0))
-    den = lk + disc
-    u = np.divide(2.0 * rhs, den, out=np.zeros_like(den), where=den > 0)
-    return np.clip(xk + np.clip(u, 0.0, None), xs[:, 0], xs[:, -1])
+def _area_chord(x0, y0, x1, y1, xb):
+    """Area left of ``x = xb`` and chord length there, each ``(m,)`` (the cheap part of _clip_left)."""
+    xc = xb[:, None]
+    left0 = x0 <= xc
+    left1 = x1 <= xc
+    crossing = left0 != left1
+    t = np.divide(xc - x0, x1 - x0, out=np.zeros_like(x0), where=crossing)
+    yq = y0 + t * (y1 - y0)
+    xs = np.where(left0, x0, xc)
+    ys = np.where(left0, y0, yq)
+    xe = np.where(left1, x1, xc)
+    ye = np.where(left1, y1, yq)
+    area = -0.5 * np.einsum("ij,ij->i", xe - xs, ys + ye)
+    w = np.where(crossing, np.where(left1, 1.0, -1.0), 0.0)
+    return area, np.einsum("ij,ij->i", w, yq)
 
 
-def bisector_state(edges: PartEdges, thetas: np.ndarray, *, polish: int = 3) -> BisectorState:
+def _bisector_offsets(x0, y0, x1, y1, half_area: float, guess=None, max_iter: int = 100) -> np.ndarray:
+    """Bisector x per row: safeguarded Newton on the exact, monotone, C^1 left area A(x).
+
+    dA/dx is the chord length, so Newton converges quadratically inside a combinatorial class;
+    the bracket [min x, max x] shrinks every step and bisection takes over when Newton leaves it.
+    Stops when |A - A/2| <= 1e-15 A or the bracket no longer shrinks.
+    """
+    lo = np.minimum(x0.min(axis=1), x1.min(axis=1))
+    hi = np.maximum(x0.max(axis=1), x1.max(axis=1))
+    x = np.zeros(x0.shape[0]) if guess is None else np.clip(np.asarray(guess, dtype=float), lo, hi)
+    tol = 2e-15 * half_area
+    idx = np.arange(x0.shape[0])
+    for _ in range(max_iter):
+        area, chord = _area_chord(x0[idx], y0[idx], x1[idx], y1[idx], x[idx])
+        r = area - half_area
+        xi = x[idx]
+        lo[idx] = np.where(r < 0, xi, lo[idx])
+        hi[idx] = np.where(r >= 0, xi, hi[idx])
+        new = xi - np.divide(r, chord, out=np.full_like(r, np.nan), where=chord > 0)
+        ok = np.isfinite(new) & (new > lo[idx]) & (new < hi[idx])
+        new = np.where(ok, new, 0.5 * (lo[idx] + hi[idx]))
+        conv = np.abs(r) <= tol
+        x[idx] = np.where(conv, xi, new)
+        done = conv | (np.abs(new - xi) <= 4e-16 * np.maximum(np.abs(lo[idx]), np.abs(hi[idx])))
+        idx = idx[~done]
+        if not idx.size:
+            break
+    return x
+
+
+def bisector_state(edges: PartEdges, thetas: np.ndarray, *, guess: np.ndarray | None = None) -> BisectorState:
     """Exact bisector, moment and moment slope at each orientation in ``thetas`` ``(m,)`` (rad).
 
-    ``polish`` Newton steps on the exact clipped area refine the swept bisector offset.
+    ``guess`` ``(m,)``: optional starting offsets (m), e.g. from nearby orientations.
     """
     thetas = np.atleast_1d(np.asarray(thetas, dtype=float))
     x0, y0 = rotate_xy(edges.p0, thetas)
     x1, y1 = rotate_xy(edges.p1, thetas)
-    half = 0.5 * edges.area
-    xb = _sweep_offsets(x0, y0, x1, y1, half, edges.radius)
-    xmin = np.minimum(x0.min(axis=1), x1.min(axis=1))
-    xmax = np.maximum(x0.max(axis=1), x1.max(axis=1))
-    for _ in range(polish):
-        a_left, s_x, s_y, chord, j, k = _clip_left(x0, y0, x1, y1, xb)
-        step = np.divide(half - a_left, chord, out=np.zeros_like(chord), where=chord > 0)
-        xb = np.clip(xb + step, xmin, xmax)
+    xb = _bisector_offsets(x0, y0, x1, y1, 0.5 * edges.area, guess)
     a_left, s_x, s_y, chord, j, k = _clip_left(x0, y0, x1, y1, xb)
     moment = -2.0 * s_y
     safe_chord = np.where(chord > 0, chord, np.inf)
@@ -158,8 +165,8 @@ def moment(edges: PartEdges, thetas: np.ndarray) -> np.ndarray:
 def turn(edges: PartEdges, thetas: np.ndarray, *, zero_tol: float | None = None) -> np.ndarray:
     """Turn function t(theta) in {-1, 0, 1} (Definition 5): the sign of the moment.
 
-    ``zero_tol`` (m^3) is the |M| counted as zero; default 1e-12 * area * radius.
+    ``zero_tol`` (m^3) is the |M| counted as zero; default 1e-14 * area * radius.
     """
     m = moment(edges, thetas)
-    tol = 1e-12 * edges.area * edges.radius if zero_tol is None else zero_tol
+    tol = 1e-14 * edges.area * edges.radius if zero_tol is None else zero_tol
     return np.where(np.abs(m) <= tol, 0, np.sign(m)).astype(int)

@@ -42,7 +42,7 @@ def turn_function(part: PlanarPart, thetas: np.ndarray, model: str = "field") ->
         return gripper_turn(part, thetas)
     edges = part_edges(part)
     m = bisector_state(edges, thetas).moment
-    tol = 1e-12 * edges.area * edges.radius
+    tol = 1e-14 * edges.area * edges.radius
     return np.where(np.abs(m) <= tol, 0, np.sign(m)).astype(int)
 
 
