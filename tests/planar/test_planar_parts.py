@@ -79,7 +79,11 @@ def test_orientation_normalised():
             [[[1, 1], [2, 1], [2, 2]], [[1.5, 1.2], [3, 1.2], [3, 3]]],
             "holes 0 and 1 overlap or touch",
         ),
-        ([[0, 0], [4, 0], [4, 4], [0, 4]], [[[1, 1], [2, 2], [2, 1], [1, 2]]], "hole 0 is self-intersecting at vertex 2"),
+        (
+            [[0, 0], [4, 0], [4, 4], [0, 4]],
+            [[[1, 1], [2, 2], [2, 1], [1, 2]]],
+            "hole 0 is self-intersecting at vertex 2",
+        ),
     ],
 )
 def test_validation_messages(vertices, holes, message):
