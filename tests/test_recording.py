@@ -94,6 +94,8 @@ def test_same_seed_same_tf_payloads_and_other_seed_differs(tmp_path):
     c = read_recording(run_scenario("drop-test", seed=8, out=tmp_path / "c.mcap")["recording"])
     assert a.tf_payloads == b.tf_payloads
     assert a.scene_payload == b.scene_payload
+    # Nothing in the file depends on wall-clock time or thread timing: the files are byte-identical.
+    assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
     n = min(len(a.tf_payloads), len(c.tf_payloads))
     assert not np.allclose(a.positions[:n], c.positions[:n])
 
