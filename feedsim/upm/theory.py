@@ -39,7 +39,7 @@ import numpy as np
 
 TWO_PI = 2.0 * math.pi
 MAX_HARMONIC = 500  # polynomial degree 2n: np.roots stays fast and accurate up to here
-_MERGE_RAD = 1e-6  # rad: root candidates closer than this are one (multiple) root
+_MERGE_RAD = 1e-4  # rad: candidates closer than this are one (multiple) root; bisection refines it
 _ALIGN_TOL = 1e-9  # rad: phases closer than this to an alignment count as aligned
 
 
@@ -122,19 +122,27 @@ def sign_change_roots(n1: int, n2: int, psi: float, b: float = 1.0, offset: floa
     cand = np.unique(np.mod(cand, TWO_PI))
     if len(cand) == 0:
         return cand
-    # a multiple root comes out of np.roots as a cluster ~sqrt(eps) wide: merge clusters
-    # (two genuine roots closer than _MERGE_RAD bound an interval that weighs < 1e-7)
+    # a multiple root comes out of np.roots as a cluster ~eps^(1/k) wide: merge clusters (two
+    # genuine simple roots closer than _MERGE_RAD bound an interval weighing < 2e-5 of the period)
     keep = np.concatenate([[True], np.diff(cand) > _MERGE_RAD])
     groups = np.cumsum(keep) - 1
     cand = np.bincount(groups, weights=cand) / np.bincount(groups)
     if len(cand) > 1 and cand[0] + TWO_PI - cand[-1] < _MERGE_RAD:  # cluster across t = 0
         cand = cand[1:]
-    # keep a candidate only if v changes sign across it (probe between its neighbours)
+    # keep a candidate only if v changes sign across it (probe between its neighbours), then
+    # bisect on that bracket: exact to machine precision whatever the root's multiplicity
     ext = np.concatenate([cand[-1:] - TWO_PI, cand, cand[:1] + TWO_PI])
     left = 0.5 * (ext[:-2] + ext[1:-1])
     right = 0.5 * (ext[1:-1] + ext[2:])
-    changes = np.sign(f(left)) != np.sign(f(right))
-    return cand[changes]
+    f_left = f(left)
+    changes = (f_left > 0) != (f(right) > 0)
+    lo, hi, f_lo = left[changes], right[changes], f_left[changes]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        same = (f(mid) > 0) == (f_lo > 0)
+        lo = np.where(same, mid, lo)
+        hi = np.where(same, hi, mid)
+    return np.sort(np.mod(0.5 * (lo + hi), TWO_PI))
 
 
 def mean_force_two_sinusoid(
