@@ -7,12 +7,16 @@ period T: the first squeeze (any angle) leaves the part in its stable orientatio
 shorter than ``l_{N-1}``, and each later squeeze shrinks the arc below the next ``l``.
 
 Forward pass (what is returned): the set of possible orientations is tracked exactly.  For
-each squeeze after the first, every squeeze-line angle for which the image of the current set
-spans less than the required ``l`` (a single orientation mod T for the last squeeze) is
-found exactly: the assignment of orientations to steps only changes where an orientation
-meets a step start, so the feasible angles are a union of intervals between those
-breakpoints.  The angle is the middle of the widest feasible interval, and its *margin* is
-half that interval's width (how far that one angle may err, the others exact).
+each squeeze after the first, the squeeze-line angles are cut into pieces at the breakpoints
+where an orientation of the current set meets a step start; within a piece every orientation
+goes to the same step, so the outcome is the same set (shifted with the angle).  A piece is
+feasible when the image spans less than the required ``l`` (a single orientation mod T for
+the last squeeze); the angle is the middle of the widest feasible piece.
+
+Margins: an error d in angle j leaves its outcome set intact but shifted by d, which squeeze
+j + 1 sees as an error of -d in its own angle.  So angle j may err by
+``min(h_j, h_{j+1})``, h the half-widths of the chosen pieces (h = inf for the first squeeze,
+which may be at any angle, and after the last) - one angle at a time, the others exact.
 
 The plan is then verified by composing the squeeze functions over a dense set of initial
 orientations (:func:`verify_plan`).  Plan angles are squeeze-line directions, rad CCW from the
@@ -37,8 +41,8 @@ class Plan:
 
     Attributes:
         angles: squeeze-line angles, rad CCW from x, in ``[0, pi)``, applied in order.
-        margins: per angle, rad: the error that angle alone may have (``inf`` for the first,
-            which may be any angle).
+        margins: per angle, rad: the error that angle alone may have, the others exact
+            (``inf`` for a one-squeeze plan, whose angle is arbitrary).
         final_orientations: the orientations (rad, ``[0, 2 pi)``) the part can end in; all
             equal modulo the period.
         period: rad, the symmetry the plan orients up to (2 pi / lcm(k, 2), k the part's order).
@@ -87,7 +91,12 @@ def _image_span(sq: SqueezeFunction, xs: np.ndarray, shift: float) -> float:
 
 
 def _feasible_shift(sq: SqueezeFunction, xs: np.ndarray, target: float) -> tuple[float, float]:
-    """Middle and half-width (rad) of the widest shift range with image span < target."""
+    """Middle and half-width (rad) of the widest feasible piece of shifts.
+
+    A piece is an interval of shifts between consecutive breakpoints (where some orientation of
+    ``xs`` meets a step start), so every shift in it sends each orientation to the same step;
+    it is feasible when the image spans less than ``target``.
+    """
     T = sq.period
     r = np.mod(xs, T)
     brk = np.unique(np.mod(r[:, None] - sq.starts[None, :], T).ravel())
@@ -96,27 +105,9 @@ def _feasible_shift(sq: SqueezeFunction, xs: np.ndarray, target: float) -> tuple
     ok = np.array([_image_span(sq, r, m) < target for m in mids])
     if not ok.any():
         raise ValueError("no feasible squeeze angle (internal error in the planner)")
-    if ok.all():
-        return 0.0, math.inf
-    # rotate so the list starts at an infeasible piece, then find the longest feasible run
-    first_bad = int(np.argmin(ok))
-    order = (np.arange(ok.size) + first_bad) % ok.size
-    best = (0.0, -1.0)
-    run_start = None
-    for pos, k in enumerate(order):
-        if ok[k] and run_start is None:
-            run_start = pos
-        if (not ok[k] or pos == ok.size - 1) and run_start is not None:
-            stop = pos if not ok[k] else pos + 1
-            ks = order[run_start:stop]
-            lo = ends[ks[0]]
-            hi = ends[ks[-1] + 1]
-            if hi < lo:
-                hi += T
-            if hi - lo > best[1]:
-                best = (0.5 * (lo + hi), hi - lo)
-            run_start = None
-    return float(np.mod(best[0], T)), 0.5 * best[1]
+    widths = np.where(ok, np.diff(ends), -1.0)
+    k = int(np.argmax(widths))
+    return float(np.mod(mids[k], T)), 0.5 * float(widths[k])
 
 
 def plan_orienting(sq: SqueezeFunction, *, samples: int = 20000) -> Plan:
@@ -134,17 +125,18 @@ def plan_orienting(sq: SqueezeFunction, *, samples: int = 20000) -> Plan:
     n_steps = len(lengths)
     # squeeze 1: line x = 0 (any angle works); the part ends in one of its stable orientations
     shifts = [0.0]
-    margins = [math.inf]
+    half_widths = [math.inf]
     xs = np.unique(np.mod(sq.values, 2 * math.pi))
     for step in range(2, n_steps + 1):
         remaining = n_steps - step  # squeezes still to come after this one
         target = lengths[remaining - 1] if remaining >= 1 else SPAN_TOL
-        shift, margin = _feasible_shift(sq, xs, target)
-        if margin == math.inf:
-            shift = 0.0
+        shift, half = _feasible_shift(sq, xs, target)
         shifts.append(shift)
-        margins.append(margin)
+        half_widths.append(half)
         xs = np.unique(np.round(np.mod(sq(xs - shift) + shift, 2 * math.pi), 12))
+    # an error d in angle j shifts its outcome by d, which the next squeeze sees as an error -d
+    half_widths.append(math.inf)
+    margins = [min(half_widths[j], half_widths[j + 1]) for j in range(n_steps)]
     angles = [float(np.mod(BASE_LINE_ANGLE + s, math.pi)) for s in shifts]
     finals = verify_plan(sq, angles, samples=samples)
     return Plan(angles, margins, finals, T, lengths, samples)
