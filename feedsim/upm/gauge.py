@@ -82,7 +82,7 @@ class GaugeConfig:
     hold: str = "rigid"
     spring_hz: float = 2000.0  # horizontal hold (spring only): stick displacement mu N / k << plate motion
     contact: str = "disc"  # "disc": the part's flat face; "point": a 0.5 mm spherical foot at its centre
-    normal_load_g: float = 100.0  # normal load (weight + press), units of m g; see docs/upm-theory.md
+    normal_load_g: float = 150.0  # normal load (weight + press), units of m g; see docs/upm-theory.md
     carriage_mass_kg: float = 0.0  # extra horizontal inertia of the part's hold (joint armature)
     plate_armature: float = 50.0  # plate-joint inertia (kg; kg m^2 hinge): parts barely disturb the servo
     amplitude_m_s: float = 0.2
