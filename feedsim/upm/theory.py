@@ -102,7 +102,9 @@ def sign_change_roots(n1: int, n2: int, psi: float, b: float = 1.0, offset: floa
     coeffs[big_n + n2] -= b * np.exp(-1j * n2 * psi)
     coeffs[big_n - n2] -= b * np.exp(1j * n2 * psi)
     coeffs[big_n] -= 2.0 * offset
-    nz = np.nonzero(np.abs(coeffs) > 1e-300)[0]
+    # drop coefficients below 1e-14 of the largest: they move no root by more than ~1e-14 rad,
+    # but a near-zero leading coefficient would send np.roots' companion matrix astray
+    nz = np.nonzero(np.abs(coeffs) > 1e-14 * np.abs(coeffs).max())[0]
     if len(nz) == 0:  # v - offset is identically zero (b = 1, n1 = n2, psi = 0, offset = 0)
         return np.empty(0)
     trimmed = coeffs[nz[0] : nz[-1] + 1]  # factor out z^nz[0] (no unit-modulus roots there)
