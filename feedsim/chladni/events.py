@@ -72,7 +72,7 @@ def event_angles(
         change = (ga * gb < 0) & ~za & ~zb
         ci, vi = np.nonzero(change)
         if ci.size:
-            brackets.append((a[ci], b[ci], vi, ga[ci, vi], gb[ci, vi], oa[ci], ob[ci]))
+            brackets.append((a[ci], b[ci], vi, ga[ci, vi], gb[ci, vi], oa[ci], ob[ci], da[ci, vi], db[ci, vi]))
         width = (b - a)[:, None]
         near = np.abs(ga) + np.abs(gb) <= lip * width
         # g can only dip to zero and back if it heads towards zero at a or comes from zero at b
@@ -99,7 +99,10 @@ def event_angles(
         g_hi = np.concatenate([x[4] for x in brackets])
         o_lo = np.concatenate([x[5] for x in brackets])
         o_hi = np.concatenate([x[6] for x in brackets])
-        roots.append(_refine(edges, ba, bb, bv, g_lo, g_hi, o_lo, o_hi, xtol))
+        d_lo = np.concatenate([x[7] for x in brackets])
+        d_hi = np.concatenate([x[8] for x in brackets])
+        start = _hermite_root(ba, bb, g_lo, g_hi, d_lo, d_hi)
+        roots.append(_refine(edges, ba, bb, bv, g_lo, g_hi, o_lo, o_hi, xtol, start=start))
     out = np.sort(np.concatenate(roots))
     if out.size:
         keep = np.concatenate([[True], np.diff(out) > max(xtol, 1e-12)])
@@ -107,15 +110,33 @@ def event_angles(
     return out
 
 
-def _refine(edges, lo, hi, vert, g_lo, g_hi, o_lo, o_hi, xtol, max_iter: int = 80) -> np.ndarray:
+def _hermite_root(a, b, ga, gb, da, db, iters: int = 8) -> np.ndarray:
+    """Root in each ``[a, b]`` of the cubic Hermite interpolant of (g, g') at the ends (rad).
+
+    Newton on the cubic from the secant root, kept inside the cell; no evaluation of g.
+    """
+    h = b - a
+    s = np.clip(ga / (ga - gb), 0.0, 1.0)
+    for _ in range(iters):
+        p = (2 * s**3 - 3 * s**2 + 1) * ga + (s**3 - 2 * s**2 + s) * h * da + (-2 * s**3 + 3 * s**2) * gb
+        p = p + (s**3 - s**2) * h * db
+        dp = (6 * s**2 - 6 * s) * ga + (3 * s**2 - 4 * s + 1) * h * da + (-6 * s**2 + 6 * s) * gb
+        dp = dp + (3 * s**2 - 2 * s) * h * db
+        s = np.clip(s - np.divide(p, dp, out=np.zeros_like(p), where=dp != 0), 0.0, 1.0)
+    return a + s * h
+
+
+def _refine(edges, lo, hi, vert, g_lo, g_hi, o_lo, o_hi, xtol, *, start=None, max_iter: int = 80) -> np.ndarray:
     """Safeguarded Newton on g_v in each bracket ``[lo, hi]`` (g changes sign inside).
 
-    Starts from the secant root; the bisector offsets at the bracket ends seed the offset solve.
+    Starts from ``start`` (default the secant root); the bisector offsets at the bracket ends
+    seed the offset solve.
     """
     lo, hi = lo.copy(), hi.copy()
     sign_lo = np.sign(g_lo)
     frac = np.clip(g_lo / (g_lo - g_hi), 0.0, 1.0)
-    x = lo + frac * (hi - lo)
+    x = lo + frac * (hi - lo) if start is None else np.clip(start, lo, hi)
+    frac = (x - lo) / np.where(hi > lo, hi - lo, 1.0)
     guess = o_lo + frac * (o_hi - o_lo)
     gtol = 1e-16 * edges.radius
     active = np.ones(lo.shape, dtype=bool)
@@ -135,7 +156,9 @@ def _refine(edges, lo, hi, vert, g_lo, g_hi, o_lo, o_hi, xtol, max_iter: int = 8
         ok = np.isfinite(newton) & (newton > lo[idx]) & (newton < hi[idx])
         new = np.where(ok, newton, 0.5 * (lo[idx] + hi[idx]))
         new = np.where(np.abs(gv) <= gtol, x[idx], new)
+        # a Newton step below 1e-9 rad leaves an error of order step^2 * |g"/g'| << xtol
         done = (np.abs(new - x[idx]) <= xtol) | (hi[idx] - lo[idx] <= xtol) | (np.abs(gv) <= gtol)
+        done |= ok & (np.abs(new - x[idx]) <= 1e-9)
         x[idx] = new
         active[idx[done]] = False
     return x

@@ -56,6 +56,17 @@ class SqueezeFunction:
         return np.diff(np.concatenate([self.starts, [self.starts[0] + self.period]]))
 
 
+def _unique_mod(values: Sequence[float], period: float, tol: float = 1e-9) -> np.ndarray:
+    """``values`` reduced to ``[0, period)``, sorted, with points within ``tol`` (also across
+    the wrap) merged."""
+    v = np.sort(np.mod(np.asarray(values, dtype=float), period))
+    v = np.where(v >= period - tol, 0.0, v)
+    v = np.sort(v)
+    if v.size < 2:
+        return v
+    return v[np.concatenate([[True], np.diff(v) > tol])]
+
+
 def from_equilibria(
     stable: Sequence[float], unstable: Sequence[float], period: float, *, turn_between=None
 ) -> SqueezeFunction:
@@ -70,10 +81,8 @@ def from_equilibria(
     Rules: a stable orientation maps to itself; t = +1 (-1) maps to the nearest CCW (CW)
     stable one; an unstable orientation maps, by convention, to the nearest CCW stable one.
     """
-    st = np.unique(np.round(np.mod(np.asarray(stable, dtype=float), period), 13))
-    un = np.unique(np.round(np.mod(np.asarray(unstable, dtype=float), period), 13))
-    st = st[st < period]
-    un = un[un < period]
+    st = _unique_mod(stable, period)
+    un = _unique_mod(unstable, period)
     if st.size == 0:
         raise ValueError("no stable orientation: cannot build a squeeze function")
     if un.size == 0:
