@@ -44,8 +44,9 @@ class Equilibria:
             line in each equilibrium, m (the relaxed-2PHASE pairs of section 5.4).
         stable_slope, unstable_slope: dM/dtheta at each equilibrium, m^3/rad.
         events: event angles used on ``[0, pi]``, rad.
-        degenerate: orientations where M touches zero without changing sign (counted as
-            unstable by Lemma 6, also listed in ``unstable``), rad.
+        degenerate: orientations where M was seen to touch zero without changing sign
+            (semi-stable; unstable by Lemma 6), rad.  Not included in ``stable`` or
+            ``unstable``: at double precision such a touch cannot be told from a near miss.
     """
 
     stable: np.ndarray

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from feedsim.chladni.bisector import bisector_state
+from feedsim.chladni.bisector import turn
 from feedsim.chladni.equilibria import Equilibria, find_equilibria
 from feedsim.chladni.geometry import part_edges
 from feedsim.chladni.gripper import gripper_equilibria, gripper_turn
@@ -40,10 +40,7 @@ def turn_function(part: PlanarPart, thetas: np.ndarray, model: str = "field") ->
     thetas = np.atleast_1d(np.asarray(thetas, dtype=float))
     if model == "gripper":
         return gripper_turn(part, thetas)
-    edges = part_edges(part)
-    m = bisector_state(edges, thetas).moment
-    tol = 1e-14 * edges.area * edges.radius
-    return np.where(np.abs(m) <= tol, 0, np.sign(m)).astype(int)
+    return turn(part_edges(part), thetas)
 
 
 def squeeze_function(part: PlanarPart, model: str = "field", eq: Equilibria | None = None) -> SqueezeFunction:
