@@ -1,8 +1,10 @@
 """Figures like Fig. 10, 14 and 15 of the source paper, drawn with matplotlib (Agg backend).
 
-Top rows: moment function M(theta) (m^3, field model) or diameter d(theta) (m, gripper), the
-turn function and the squeeze function over ``[0, 2 pi)``.  Bottom row: the part in each
-stable equilibrium, squeeze line x = 0 dashed, bisector (field) or jaws (gripper) drawn.
+Top rows: moment function M(theta) (field model, plotted in mm^3) or diameter d(theta)
+(gripper, mm), the turn function and the squeeze function over ``[0, 2 pi)``.  Bottom row:
+the part in each stable equilibrium (up to 8) with its centre of area (+), the squeeze line
+x = 0 dashed - in the field model that is the part's bisector - and, for the gripper, the
+closed jaws.
 """
 
 from __future__ import annotations
@@ -81,6 +83,10 @@ def plot_squeeze(part: PlanarPart, out: str | Path, *, model: str = "field", sam
         ax.add_patch(_part_patch(part, theta, x, facecolor="0.8", edgecolor="k", lw=0.8))
         ax.plot([x], [0.0], "k+", ms=6)
         ax.axvline(0.0, color="tab:blue", ls="--", lw=0.8)
+        if model == "gripper":  # the closed jaws touch the hull at +- d/2
+            half = 0.5 * float(diameter(part, np.array([theta]))[0])
+            for jaw in (-half, half):
+                ax.axvline(jaw, color="k", lw=2)
         ax.set_xlim(-1.6 * r, 1.6 * r)
         ax.set_ylim(-1.3 * r, 1.3 * r)
         ax.set_aspect("equal")
