@@ -78,12 +78,12 @@ class GaugeConfig:
     """
 
     part: str = "penny"
-    mu: float = 0.1  # see docs/upm-theory.md: mu b V / g_load must stay below ~0.4 (no lift-off)
-    hold: str = "rigid"
-    spring_hz: float = 2000.0  # horizontal hold (spring only): stick displacement mu N / k << plate motion
+    mu: float = 0.3  # coin on a smooth plate; with the 150 m g load Pi_lift ~ 1 (docs/upm-theory.md)
+    hold: str = "spring"
+    spring_hz: float = 1000.0  # horizontal hold (spring only): stick displacement mu N / k << plate motion
     contact: str = "disc"  # "disc": the part's flat face; "point": a 0.5 mm spherical foot at its centre
     normal_load_g: float = 150.0  # normal load (weight + press), units of m g; see docs/upm-theory.md
-    carriage_mass_kg: float = 0.0  # extra horizontal inertia of the part's hold (joint armature)
+    carriage_mass_kg: float = 1.0  # horizontal inertia of the spring hold (armature): saturates friction
     plate_armature: float = 50.0  # plate-joint inertia (kg; kg m^2 hinge): parts barely disturb the servo
     amplitude_m_s: float = 0.2
     freq_hz: float = DEFAULT_FREQ_HZ
@@ -326,13 +326,45 @@ def _controls(
 
 
 def _plate_inverse_dynamics(model: mujoco.MjModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Generalised forces ``(N, 3)`` that give the plate joints acceleration ``a`` at ``(q, v)``.
+    """Generalised forces ``(N, 3)`` (hinge, slide x, slide y) giving the plate joints the
+    acceleration ``a`` at ``(q, v)``: closed-form Lagrange equations of the hinge-then-slides chain.
 
-    Rigid-body inverse dynamics of the rotor + plate chain (``M(q) a + c(q, v)``: inertia with
-    armature, Coriolis and centrifugal coupling of the hinge and the slides), evaluated by
-    MuJoCo's ``mj_rne`` with the parts' joints at rest (their friction on the plate is left to
-    the PD loop: it is < 1e-3 of the drive forces).
+    With ``u`` the slide displacement (rotor frame), ``theta`` the hinge angle, ``m`` the plate
+    mass, ``I`` the z inertia of rotor + plate (+ hinge armature), ``A`` the slide armature and
+    ``J`` the quarter turn ``(x, y) -> (-y, x)``::
+
+        F_u = (m + A) u'' + m theta'' J u + 2 m theta' J u' - m theta'^2 u
+        tau = m (u x u'') + 2 m (u . u') theta' + (m |u|^2 + I) theta''
+
+    Vectorised over time; checked against MuJoCo's ``mj_rne`` in the tests
+    (:func:`_plate_inverse_dynamics_rne`).  The parts' friction on the plate is left to the PD
+    loop (< 1e-3 of the drive forces with the default plate armature).
     """
+    plate = model.body("plate").id
+    rotor = model.body("rotor").id
+    m = float(model.body_mass[plate])
+    dof = [model.joint(n).dofadr[0] for n in ("plate_rz", "plate_x", "plate_y")]
+    inertia = float(model.body_inertia[plate][2] + model.body_inertia[rotor][2] + model.dof_armature[dof[0]])
+    arm = model.dof_armature[dof[1:]]
+    u, ud, udd = q[:, 1:], v[:, 1:], a[:, 1:]
+    w, wd = v[:, 0], a[:, 0]
+
+    def perp(x: np.ndarray) -> np.ndarray:
+        return np.stack([-x[:, 1], x[:, 0]], axis=1)
+
+    f_u = (
+        (m + arm) * udd
+        + m * wd[:, None] * perp(u)
+        + 2.0 * m * w[:, None] * perp(ud)
+        - m * (w**2)[:, None] * u
+    )
+    cross = u[:, 0] * udd[:, 1] - u[:, 1] * udd[:, 0]
+    tau = m * cross + 2.0 * m * np.sum(u * ud, axis=1) * w + (m * np.sum(u * u, axis=1) + inertia) * wd
+    return np.column_stack([tau, f_u])
+
+
+def _plate_inverse_dynamics_rne(model: mujoco.MjModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Slow reference for :func:`_plate_inverse_dynamics`: MuJoCo's ``mj_rne`` step by step."""
     d = mujoco.MjData(model)
     names = ("plate_rz", "plate_x", "plate_y")
     qadr = [model.joint(n).qposadr[0] for n in names]
@@ -347,12 +379,9 @@ def _plate_inverse_dynamics(model: mujoco.MjModel, q: np.ndarray, v: np.ndarray,
         d.qacc[dof] = a[k]
         mujoco.mj_kinematics(model, d)
         mujoco.mj_comPos(model, d)
-        mujoco.mj_crb(model, d)
         mujoco.mj_comVel(model, d)
         mujoco.mj_rne(model, d, 1, res)
-        # rne gives M a + bias (bias includes gravity: none along these horizontal joints);
-        # add armature, which mj_rne does not include
-        out[k] = res[dof] + model.dof_armature[dof] * a[k]
+        out[k] = res[dof] + model.dof_armature[dof] * a[k]  # mj_rne leaves armature out
     return out
 
 

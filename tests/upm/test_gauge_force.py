@@ -62,13 +62,14 @@ def test_gauge_scene_uses_the_upm_contact_settings() -> None:
     assert np.allclose(model.pair_solimp[0], contact.SOLIMP)
     # the regime conditions of contact.py hold for the gauge: no lift-off, small friction lead
     v_peak = cfg.amplitude_m_s * 2.5  # |cos| + b |cos| with b <= 1.5
-    assert contact.lift_number(cfg.mu, v_peak, cfg.normal_load_g * gauge.GRAVITY_M_S2) < 0.5
+    # measured (docs/upm-theory.md): errors stay < 0.012 mu m g up to Pi_lift ~ 8, 0.05 at Pi ~ 20
+    assert contact.lift_number(cfg.mu, v_peak, cfg.normal_load_g * gauge.GRAVITY_M_S2) < 2.0
     assert contact.lead_angle_rad(5 * 2 * math.pi * cfg.freq_hz) < 0.15
 
 
 def test_gauge_readouts_are_consistent() -> None:
     """Normal force is the load, the plate tracks its reference, spring and contact readouts agree."""
-    res = gauge.measure_two_sinusoid_full([(1, 2, 0.0, 0.5)], gauge.GaugeConfig(hold="spring"))[0]
+    res = gauge.measure_two_sinusoid_full([(1, 2, 0.0, 0.5)], gauge.GaugeConfig())[0]
     assert res.normal[0] == pytest.approx(1.0, abs=0.01)  # mean N = load: momentum balance over whole cycles
     assert res.tracking_error_m_s < 1e-3  # 0.5 % of the 0.2 m/s amplitude
     # spring + damper force = friction in the mean (the part's momentum is periodic)
@@ -111,7 +112,7 @@ def test_gauge_robust_to_contact_settings(overrides: dict) -> None:
 @pytest.mark.parametrize(
     "kw",
     [
-        {"hold": "spring"},  # a stiff (2 kHz), critically damped spring instead of a rigid hold
+        {"hold": "rigid"},  # no horizontal freedom at all instead of the spring
         {"part": "chip"},
         {"contact": "point"},
         {"normal_load_g": 1.0, "amplitude_m_s": 0.2 / 150},  # own weight only, slow plate: same Pi numbers
@@ -121,3 +122,16 @@ def test_gauge_variants(kw: dict) -> None:
     cases = FULL_CASES[:6]
     err = _errors(cases, gauge.GaugeConfig(**kw))
     assert np.all(np.abs(err) <= TOL), np.round(err, 4)
+
+
+def test_plate_feedforward_matches_mujoco_inverse_dynamics() -> None:
+    """The vectorised closed-form feed-forward equals MuJoCo's mj_rne (slow reference)."""
+    cfg = gauge.GaugeConfig(contact="point")
+    model = mujoco.MjModel.from_xml_string(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg).to_xml_string())
+    t = np.arange(2001) * model.opt.timestep
+    g, w = gauge.jet_field(t, direction_xy=(0.3, 0.954), amplitude_m_s=0.3, rho_m=0.02, freq_hz=35.0)
+    ref = gauge._reference_from_field(t, g, w)
+    acc = np.diff(ref.v, axis=0) / model.opt.timestep
+    fast = gauge._plate_inverse_dynamics(model, ref.q[:-1], ref.v[:-1], acc)
+    slow = gauge._plate_inverse_dynamics_rne(model, ref.q[:-1], ref.v[:-1], acc)
+    assert np.allclose(fast, slow, rtol=1e-9, atol=1e-7)  # same equations; float round-off only
