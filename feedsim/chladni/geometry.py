@@ -44,8 +44,14 @@ def part_edges(part: PlanarPart) -> PartEdges:
     rings = [np.asarray(r, dtype=float) - c for r in part.rings]
     p0 = np.concatenate(rings)
     p1 = np.concatenate([np.roll(r, -1, axis=0) for r in rings])
+    # area and a centring correction from the centred coordinates themselves, so that the
+    # clipping sums (which use these very numbers) see a consistent area and centre of area
+    cross = p0[:, 0] * p1[:, 1] - p1[:, 0] * p0[:, 1]
+    area = 0.5 * float(np.sum(cross))
+    shift = np.array([np.sum((p0[:, 0] + p1[:, 0]) * cross), np.sum((p0[:, 1] + p1[:, 1]) * cross)]) / (6 * area)
+    p0, p1 = p0 - shift, p1 - shift
     radius = float(np.max(np.hypot(p0[:, 0], p0[:, 1])))
-    return PartEdges(p0=p0, p1=p1, vertices=p0.copy(), area=float(part.area_m2), radius=radius, centroid=c)
+    return PartEdges(p0=p0, p1=p1, vertices=p0.copy(), area=area, radius=radius, centroid=c + shift)
 
 
 def rotate_xy(points: np.ndarray, thetas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -43,15 +43,23 @@ class PlanarPart:
     description: str = ""
 
     @cached_property
+    def _origin(self) -> np.ndarray:
+        """Reference point for the moment sums (bounding-box centre): avoids cancellation for
+        parts far from their frame's origin."""
+        return 0.5 * (self.vertices.min(axis=0) + self.vertices.max(axis=0))
+
+    @cached_property
     def area_m2(self) -> float:
         """Area (m^2): the outer boundary's minus the holes'."""
-        return signed_area(self.vertices) + sum(signed_area(h) for h in self.holes)
+        o = self._origin
+        return signed_area(self.vertices - o) + sum(signed_area(h - o) for h in self.holes)
 
     @cached_property
     def centroid(self) -> np.ndarray:
         """Centre of area ``(2,)`` in metres, in the part's own frame."""
-        s = _ring_first_moment(self.vertices) + sum((_ring_first_moment(h) for h in self.holes), np.zeros(2))
-        return s / self.area_m2
+        o = self._origin
+        s = _ring_first_moment(self.vertices - o) + sum((_ring_first_moment(h - o) for h in self.holes), np.zeros(2))
+        return o + s / self.area_m2
 
     @property
     def rings(self) -> list[np.ndarray]:

@@ -89,3 +89,26 @@ def test_close_root_pair_is_found():
     # a uniform scan coarser than the pair misses it entirely
     roots, _ = dense_scan(part_edges(part), 0.01)
     assert np.sum(np.abs(roots - math.pi / 2) < 0.01) < 3
+
+
+@pytest.mark.parametrize(("scale", "offset", "alpha"), [(1e-3, (5.0, -2.0), 0.0), (50.0, (0.3, 0.1), 0.7)])
+def test_equilibria_invariant_under_similarity(scale, offset, alpha):
+    """Scaling and moving a part leaves its equilibria; rotating its frame by alpha shifts them by -alpha."""
+    from feedsim.planar import make_part
+
+    base = load_part("fig21")
+    ref = find_equilibria(base)
+    c, s = math.cos(alpha), math.sin(alpha)
+    rot = np.array([[c, -s], [s, c]])
+
+    def tf(ring):
+        return ((np.asarray(ring) * scale) @ rot.T + np.asarray(offset)).tolist()
+
+    moved = make_part("moved", tf(base.vertices), [tf(h) for h in base.holes])
+    eq = find_equilibria(moved)
+    shifted = np.sort(np.mod(eq.stable + alpha, 2 * math.pi))
+    # only rounding of the transformed coordinates separates the two: 1e-11 rad is ~100x that
+    assert np.allclose(shifted, ref.stable, atol=1e-11)
+    assert np.allclose(np.sort(np.mod(eq.unstable + alpha, 2 * math.pi)), ref.unstable, atol=1e-11)
+    assert np.allclose(eq.stable_offset[np.argsort(np.mod(eq.stable + alpha, 2 * math.pi))] / scale,
+                       ref.stable_offset, atol=1e-12)
