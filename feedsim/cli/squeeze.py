@@ -28,19 +28,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub = parser.add_subparsers(dest="squeeze_command", metavar="SUBCOMMAND", parser_class=type(parser))
     sub.required = True
 
-    p = sub.add_parser("equilibria", help="stable and unstable orientations in the squeeze field x = 0")
+    p = sub.add_parser(
+        "equilibria",
+        help="stable and unstable orientations in the squeeze field x = 0",
+        description="Orientation equilibria theta (rad CCW from the part's own frame, [0, 2 pi)) in the unit "
+        "squeeze field (-sign x, 0), with the offset x (m) of the centre of area from the squeeze line.",
+    )
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
     p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
     add_json_flag(p)
     p.set_defaults(func=cmd_equilibria)
 
-    p = sub.add_parser("plan", help="shortest squeeze plan that orients the part (Goldberg's algorithm)")
+    p = sub.add_parser(
+        "plan",
+        help="shortest squeeze plan that orients the part (Goldberg's algorithm)",
+        description="Squeeze-line angles (rad CCW from the x axis, applied in order) that bring every initial "
+        "orientation to one orientation up to part and field symmetry, each with its angular margin (rad).",
+    )
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
     p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
     add_json_flag(p)
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("plot", help="moment, turn and squeeze functions and the stable poses, to PNG or SVG")
+    p = sub.add_parser(
+        "plot",
+        help="moment, turn and squeeze functions and the stable poses, to PNG or SVG",
+        description="Plot the moment (or diameter), turn and squeeze functions over [0, 2 pi) and the part in "
+        "each stable equilibrium.",
+    )
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
     p.add_argument("--out", required=True, type=Path, metavar="FILE.png|svg", help="output image")
     p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
