@@ -11,28 +11,25 @@ derivation: ``docs/upm-theory.md``; the instrument: :mod:`feedsim.upm.gauge`):
    harmonics keep their relative phase only if ``b >> n omega`` for every harmonic: with a
    35 Hz fundamental and harmonics up to 5f, ``b ~ 1e4 /s``, i.e. ``timeconst = 2e-4 s``.
    MuJoCo's default (20 ms, ``b = 100 /s``) fails this badly (measured errors up to 0.3 mu m g).
-2. **Saturation band.**  The friction force is linear in slip, ``m (b v + a)``, until it
-   reaches ``mu N``: ``sgn`` is smeared over ``|v| < mu g_N / b`` (``g_N = N / m``).
-3. **Lift-off (the "bouncing part").**  In a sliding contact MuJoCo's convex cone makes the
-   normal row's residual ``mu |a_t - aref_t| ~ mu b |v|``: the contact pushes the part away
-   from the plate as if its weight were reduced by ``m mu b |v|``.  Once
-   ``mu b |v| > g_N`` the part leaves the plate, lands, and its normal force becomes a train of
-   impacts that is no longer ``N = m g`` in the mean over each sign interval: errors of
-   0.1-1 mu m g.  This is independent of the part's mass, of the contact stiffness, of the
-   cone type, of ``impratio`` and of the noslip solver (all measured).
+2. **Saturation band.**  The friction force is linear, ``m_eff (b v + a)``, until it reaches
+   ``mu N``.  With the part's own mass as ``m_eff`` (a free part) ``sgn`` is smeared over
+   ``|v| < mu g_N / b``; a heavy hold (the gauge's 1 kg carriage, or a rigid hold, where the
+   plate's inertia is ``m_eff``) saturates friction at once.
+3. **Lift-off (the "bouncing part").**  In a sliding contact MuJoCo's convex cone gives the
+   normal row a residual ``~ mu |a_t - aref_t| ~ mu b |v|``: the contact pushes the part away
+   from the plate as if its weight were reduced by ``m mu b |v|``.  With
+   ``Pi_lift = mu b |v| / g_N`` well above 1 the part hops and its normal force becomes a
+   train of impacts: measured mean-force errors 0.005 at Pi ~ 2, 0.012 at Pi ~ 8, 0.05 at
+   Pi ~ 20, 0.4-1 at Pi > 100.  This does not depend on the part's mass, the contact
+   stiffness, the cone, ``impratio`` or the noslip solver (all measured).
 
-Items 1 and 3 pull in opposite directions (large ``b`` vs small ``mu b |v|``); items 2 and 3
-together force ``band / |v| > mu^2``.  A held part matches Coulomb's mean force when
-
-    ``b >~ 10 n_max omega``  and  ``Pi_lift = mu b |v|_max / g_N <~ 0.5``,
-
-which at ``b = 1e4 /s`` and plate speeds of 0.2-0.4 m/s needs a small ``mu`` (0.1) and a
-normal load of ~100 m g, or, under its own weight, plate speeds of a few mm/s.  The force
-gauge therefore presses its part onto the plate (:attr:`GaugeConfig.normal_load_g`), which is
-legitimate for a *held* part (Coulomb force is proportional to the load and the result is
-reported in units of ``mu N``).  For *free* parts under gravity on the full ``models/upm/``
-plate, no single setting satisfies both conditions at the paper's amplitudes: use
-:func:`lift_number` and :func:`lead_angle_rad` to see how far a scene is from them.
+Items 1 and 3 pull in opposite directions.  A *held* part's Coulomb force is proportional to
+its load and is reported per ``mu N``, so the force gauge presses its part onto the plate
+(:attr:`feedsim.upm.gauge.GaugeConfig.normal_load_g`, 150 m g) and keeps Pi ~ 1 at the paper's
+plate speeds.  For *free* parts under their own weight (``models/upm/`` scenes) at ~0.2 m/s
+slip, Pi ~ 60 with these settings: they will hop.  No single setting gives the paper's
+amplitudes, own weight and 0.02 mu m g together; :func:`lift_number` and
+:func:`lead_angle_rad` quantify a scene's position in this trade-off.
 
 These are *model-wide* settings: :func:`apply_contact_settings` writes them into a
 ``dm_control.mjcf`` root; the force gauge and ``models/upm/`` both use it.
@@ -66,7 +63,7 @@ def friction_damping_per_s(solref: tuple[float, float] = SOLREF, solimp: tuple =
 
 
 def lift_number(mu: float, slip_speed_m_s: float, normal_accel_m_s2: float, *, b_per_s: float | None = None) -> float:
-    """``Pi_lift = mu b |v| / g_N``: above ~0.5 a sliding part lifts off MuJoCo's plate (item 3)."""
+    """``Pi_lift = mu b |v| / g_N`` (item 3): ~1 is safe, > ~10 the part hops on MuJoCo's plate."""
     b = friction_damping_per_s() if b_per_s is None else b_per_s
     return mu * b * abs(slip_speed_m_s) / normal_accel_m_s2
 

@@ -12,15 +12,20 @@ so it shares the contact model of ``models/upm/``):
   ``v(x) = R(theta) u_dot + omega (x - C)^perp`` at every world point ``x``; choosing
   ``u_dot = R(-theta) d g(t)`` reproduces eq. 4 (or a pure translation) exactly.
 * one part per measurement point: a penny (19.05 mm x 1.52 mm, 2.5 g) or a poker chip
-  (39 mm x 3.3 mm, 4.1 g) resting flat on the plate, rotation locked, free to move
-  vertically (so the normal force is its weight), and held horizontally either by a stiff,
-  critically damped spring to the world (``hold="spring"``, default) or not at all
-  (``hold="rigid"``: no horizontal freedom).  Parts collide with the plate only.
+  (39 mm x 3.3 mm, 4.1 g) lying flat, rotation locked, free to move vertically, pressed onto
+  the plate with a constant vertical force so that its normal load is ``normal_load_g`` times
+  its weight (keeps MuJoCo's sliding contact from lifting the part, see
+  :mod:`feedsim.upm.contact`; Coulomb force is per unit load, so results in ``mu N`` are
+  unchanged), and held horizontally by a stiff, critically damped spring to the world on a
+  1 kg carriage (``hold="spring"``, default; the carriage's inertia saturates the friction
+  constraint) or not at all (``hold="rigid"``).  It touches the plate with its flat face
+  (``contact="disc"``) or through a 0.5 mm spherical foot under its centre (``"point"``, the
+  paper's point part, for the jet map).  Parts collide with the plate only.
 
 Readout: each part's contact force (MuJoCo ``contact`` sensor, net force of all its contact
-points with the plate) averaged over whole periods after a settling time, divided by
-``mu m g``.  For the spring hold the spring-and-damper force gives a second, independent
-readout (:attr:`GaugeResult.spring_force`).
+points with the plate) averaged over ``n_cycles`` whole periods after ``settle_s``, divided by
+``mu N``; for the spring hold the spring-and-damper force is a second, independent readout
+(:attr:`GaugeResult.spring_force`), equal in the mean by momentum balance.
 
 How this relates to ``models/upm/``: the full model drives the plate with four voice coils
 through its flexures; here the plate follows the commanded motion exactly, so the gauge
@@ -121,6 +126,8 @@ def build_gauge_mjcf(points_xy: np.ndarray, config: GaugeConfig) -> mjcf.RootEle
     """The gauge scene as an MJCF tree: one part per row of ``points_xy`` ``(P, 2)`` (m, world)."""
     if config.part not in PARTS:
         raise ValueError(f"unknown gauge part {config.part!r}; known: {sorted(PARTS)}")
+    if not (config.mu > 0 and config.normal_load_g >= 1.0 and config.n_cycles >= 1 and config.spring_hz > 0):
+        raise ValueError("gauge needs mu > 0, normal_load_g >= 1, n_cycles >= 1 and spring_hz > 0")
     if config.contact not in ("disc", "point"):
         raise ValueError(f"contact must be 'disc' or 'point', got {config.contact!r}")
     if config.hold not in ("spring", "rigid"):
