@@ -46,3 +46,18 @@ def test_jet_map_other_direction_and_rho() -> None:
 def test_jet_map_rejects_touching_parts() -> None:
     with pytest.raises(ValueError):
         gauge.measure_jet_map(np.array([[0.0, 0.0], [0.01, 0.0]]), rho_m=RHO)
+
+
+def test_jet_map_cli_writes_figure(tmp_path, capsys) -> None:
+    import json
+
+    from feedsim.cli import main
+
+    out = tmp_path / "fig2.png"
+    assert main(["upm", "jet-map", "--out", str(out), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(payload["points"]) >= 25 and payload["max_error"] <= TOL
+    assert payload["focus_radius_m"] == pytest.approx(2 * payload["rho_m"])
+    sim, model = np.array(payload["sim"]), np.array(payload["theory"])
+    assert np.linalg.norm(sim - model, axis=1).max() == pytest.approx(payload["max_error"])
