@@ -327,7 +327,9 @@ def _classify(edges: PartEdges, half: np.ndarray, tangent: np.ndarray, events: n
     )
 
 
-def dense_scan(edges: PartEdges, step: float, *, lo: float = 0.0, hi: float = math.pi, chunk: int = 4096):
+def dense_scan(
+    edges: PartEdges, step: float, *, lo: float = 0.0, hi: float = math.pi, chunk: int = 4096
+) -> tuple[np.ndarray, np.ndarray]:
     """Reference: sign changes of M on a uniform grid of ``step`` rad over ``[lo, hi)``.
 
     Returns ``(roots, decreasing)``: the midpoints of the sign-change cells (accuracy step / 2)

@@ -13,7 +13,7 @@ squeeze line at angle ``phi`` (rad, CCW from the x axis) is the base field rotat
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,7 +68,11 @@ def _unique_mod(values: Sequence[float], period: float, tol: float = 1e-9) -> np
 
 
 def from_equilibria(
-    stable: Sequence[float], unstable: Sequence[float], period: float, *, turn_between=None
+    stable: Sequence[float],
+    unstable: Sequence[float],
+    period: float,
+    *,
+    turn_between: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> SqueezeFunction:
     """Build the squeeze function from equilibria (Lemma 7).
 
