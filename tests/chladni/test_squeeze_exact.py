@@ -112,3 +112,12 @@ def test_equilibria_invariant_under_similarity(scale, offset, alpha):
     assert np.allclose(np.sort(np.mod(eq.unstable + alpha, 2 * math.pi)), ref.unstable, atol=1e-11)
     assert np.allclose(eq.stable_offset[np.argsort(np.mod(eq.stable + alpha, 2 * math.pi))] / scale,
                        ref.stable_offset, atol=1e-12)
+
+
+def test_analysis_does_not_import_mujoco():
+    import subprocess
+    import sys
+
+    code = "import sys, feedsim.chladni, feedsim.chladni.models, feedsim.planar; print('mujoco' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "False"
