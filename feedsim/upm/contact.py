@@ -50,6 +50,7 @@ SOLVER_ITERATIONS = 50  # Newton converges in a few; 50 is a ceiling, not a cost
 SOLVER_TOLERANCE = 1e-10  # tight: the friction sign must not depend on early termination
 SOLREF = (2e-4, 2.0)  # (timeconst s, damping ratio): b = 1e4 /s; over-damped normal row (less chatter)
 SOLIMP = (0.99, 0.999, 1e-4, 0.5, 2.0)  # near-hard impedance (R small) reached within 0.1 mm of depth
+FREE_PART_SOLREF = (2e-3, 1.0)  # free parts under own weight: Pi_lift ~ 6 at 0.2 m/s, drift within 5 %
 SOLREFFRICTION = None  # friction rows of explicit <pair>s: None = same as SOLREF (b above)
 CONDIM = 3  # sliding friction in the contact plane (no torsional/rolling resistance)
 
@@ -93,7 +94,7 @@ def geom_default_attributes() -> dict[str, Any]:
     return {"solref": list(SOLREF), "solimp": list(SOLIMP), "condim": CONDIM}
 
 
-def apply_contact_settings(mjcf_root: Any, *, override_geoms: bool = False) -> Any:
+def apply_contact_settings(mjcf_root: Any, *, override_geoms: bool = False, regime: str = "held") -> Any:
     """Write the UPM contact/solver settings into a ``dm_control.mjcf`` root element.
 
     Sets ``<option>`` (timestep, integrator, cone, impratio, noslip, solver) and the
@@ -102,15 +103,23 @@ def apply_contact_settings(mjcf_root: Any, *, override_geoms: bool = False) -> A
     true, in which case every geom in the model gets the values explicitly.  Friction
     coefficients are left to the model.  Multi-point convex collision is on by default in
     MuJoCo 4 (``mjDSBL_MULTICCD`` clear), so it is not set.  Returns the root.
+
+    ``regime="held"`` (default) uses :data:`SOLREF`, validated by the force gauge on held
+    parts; ``regime="free"`` uses :data:`FREE_PART_SOLREF`, the compromise measured best for
+    free parts under their own weight (docs/upm-theory.md, "Free parts").
     """
+    if regime not in ("held", "free"):
+        raise ValueError(f"regime must be 'held' or 'free', got {regime!r}")
+    solref = SOLREF if regime == "held" else FREE_PART_SOLREF
     opt = mjcf_root.option
     for key, value in option_attributes().items():
         setattr(opt, key, value)
     geom_default = mjcf_root.default.geom
     for key, value in geom_default_attributes().items():
         setattr(geom_default, key, value)
+    geom_default.solref = list(solref)
     if override_geoms:
         for geom in mjcf_root.find_all("geom"):
-            geom.solref = list(SOLREF)
+            geom.solref = list(solref)
             geom.solimp = list(SOLIMP)
     return mjcf_root

@@ -101,7 +101,8 @@ class GaugeConfig:
 class GaugeResult:
     """Mean friction per part, units of ``mu m g``: ``force`` (contact sensor), ``spring_force``
     (spring readout, NaN for the rigid hold), ``normal`` (mean normal / m g), ``(P, 2)`` or ``(P,)``,
-    plus ``lift_fraction`` (share of steps with no contact) and the plate ``tracking_error_m_s``."""
+    plus ``lift_fraction`` (share of steps with no contact), the plate ``tracking_error_m_s`` and the
+    parts' mean velocity (the drift of a ``hold="free"`` part)."""
 
     force: np.ndarray
     spring_force: np.ndarray
@@ -109,6 +110,7 @@ class GaugeResult:
     lift_fraction: np.ndarray
     tracking_error_m_s: float
     n_steps: int
+    part_velocity_m_s: np.ndarray  # (P, 2) mean part velocity (world); ~0 when held, NaN for rigid
 
 
 # --------------------------------------------------------------------------- scene
@@ -130,8 +132,8 @@ def build_gauge_mjcf(points_xy: np.ndarray, config: GaugeConfig) -> mjcf.RootEle
         raise ValueError("gauge needs mu > 0, normal_load_g >= 1, n_cycles >= 1 and spring_hz > 0")
     if config.contact not in ("disc", "point"):
         raise ValueError(f"contact must be 'disc' or 'point', got {config.contact!r}")
-    if config.hold not in ("spring", "rigid"):
-        raise ValueError(f"hold must be 'spring' or 'rigid', got {config.hold!r}")
+    if config.hold not in ("spring", "rigid", "free"):
+        raise ValueError(f"hold must be 'spring', 'rigid' or 'free', got {config.hold!r}")
     spec = PARTS[config.part]
     pts = np.atleast_2d(np.asarray(points_xy, dtype=float))
     root = mjcf.RootElement(model="upm_force_gauge")
@@ -166,16 +168,17 @@ def build_gauge_mjcf(points_xy: np.ndarray, config: GaugeConfig) -> mjcf.RootEle
     for i, (x, y) in enumerate(pts):
         body = root.worldbody.add("body", name=f"part{i}", pos=[x, y, spec.half_height_m])
         body.add("joint", name=f"part{i}_z", type="slide", axis=[0, 0, 1])
-        if config.hold == "spring":
+        if config.hold in ("spring", "free"):
+            held = config.hold == "spring"
             for ax, vec in (("x", [1, 0, 0]), ("y", [0, 1, 0])):
                 body.add(
                     "joint",
                     name=f"part{i}_{ax}",
                     type="slide",
                     axis=vec,
-                    stiffness=k_spring,
-                    damping=c_spring,
-                    armature=config.carriage_mass_kg,
+                    stiffness=k_spring if held else 0.0,
+                    damping=c_spring if held else 0.0,
+                    armature=config.carriage_mass_kg if held else 0.0,
                 )
         if config.contact == "disc":
             body.add(
@@ -224,7 +227,7 @@ def build_gauge_mjcf(points_xy: np.ndarray, config: GaugeConfig) -> mjcf.RootEle
         root.sensor.add(
             "contact", name=f"part{i}_contact", geom1=f"part{i}", geom2="plate", data="found force", reduce="netforce"
         )
-        if config.hold == "spring":
+        if config.hold in ("spring", "free"):
             for ax in ("x", "y"):
                 root.sensor.add("jointpos", name=f"part{i}_{ax}_pos", joint=f"part{i}_{ax}")
                 root.sensor.add("jointvel", name=f"part{i}_{ax}_vel", joint=f"part{i}_{ax}")
@@ -455,6 +458,7 @@ def _measure(
         s = sens[b]
         force = np.empty((n_parts, 2))
         spring = np.full((n_parts, 2), np.nan)
+        part_v = np.full((n_parts, 2), np.nan)
         normal = np.empty(n_parts)
         lift = np.empty(n_parts)
         for i in range(n_parts):
@@ -464,14 +468,16 @@ def _measure(
             force[i] = -f_plate[:, :2].mean(axis=0) / mug
             normal[i] = -f_plate[:, 2].mean() / mg
             lift[i] = float(np.mean(found == 0))
-            if config.hold == "spring":
+            if config.hold in ("spring", "free"):
                 for j, ax in enumerate(("x", "y")):
                     x = s[win, model.sensor(f"part{i}_{ax}_pos").adr[0]]
                     v = s[win, model.sensor(f"part{i}_{ax}_vel").adr[0]]
-                    spring[i, j] = (k_spring * x + c_spring * v).mean() / mug
+                    part_v[i, j] = v.mean()
+                    if config.hold == "spring":
+                        spring[i, j] = (k_spring * x + c_spring * v).mean() / mug
         vel = np.column_stack([s[win, model.sensor(f"{j}_vel").adr[0]] for j in ("plate_rz", "plate_x", "plate_y")])
         err = np.abs(vel[:, 1:] - ref.v[:-1][win, 1:]).max()
-        out.append(GaugeResult(force, spring, normal, lift, float(err), n_meas))
+        out.append(GaugeResult(force, spring, normal, lift, float(err), n_meas, part_v))
     return out
 
 
@@ -537,3 +543,31 @@ def measure_jet_map(
     model = _compile(build_gauge_mjcf(pts, cfg))
     g, w = jet_field(t_s, direction_xy=direction_xy, amplitude_m_s=cfg.amplitude_m_s, rho_m=rho_m, freq_hz=cfg.freq_hz)
     return _measure(model, [(g, w)], t_s, cfg, period_s, len(pts))[0]
+
+
+def free_part_config(**overrides) -> GaugeConfig:
+    """Gauge settings for a *free* part under its own weight (no hold, no press), with the
+    free-part contact regime :data:`feedsim.upm.contact.FREE_PART_SOLREF` and a 1 s settle."""
+    base = GaugeConfig(
+        hold="free",
+        normal_load_g=1.0,
+        settle_s=1.0,
+        contact_overrides={"solref": contact.FREE_PART_SOLREF},
+    )
+    return replace(base, **overrides)
+
+
+def measure_free_drift(
+    cases: Sequence[tuple[int, int, float, float]], config: GaugeConfig | None = None
+) -> np.ndarray:
+    """Mean velocity (m/s, along the motion) of a free part on the plate, per ``(n1, n2, psi, b)``.
+
+    Compare with :func:`feedsim.upm.theory.coulomb_drift_velocity` (the same 1-D Coulomb
+    physics integrated exactly) and :func:`feedsim.upm.theory.equilibrium_velocity`
+    (footnote 2's constant-velocity approximation).  ``config`` defaults to
+    :func:`free_part_config`; its ``hold`` must be ``"free"``.
+    """
+    config = config or free_part_config()
+    if config.hold != "free":
+        raise ValueError("measure_free_drift needs hold='free'")
+    return np.array([r.part_velocity_m_s[0, 0] for r in measure_two_sinusoid_full(cases, config)])

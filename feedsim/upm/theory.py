@@ -332,3 +332,48 @@ def equilibrium_velocity(n1: int, n2: int, psi: float, b: float = 1.0, *, tol: f
     left = bisect(lo, hi, lambda c: h(c) <= 0.0)
     right = bisect(lo, hi, lambda c: h(c) < 0.0)
     return 0.5 * (left + right)
+
+
+# --------------------------------------------------------------------------- free part
+def coulomb_drift_velocity(
+    n1: int,
+    n2: int,
+    psi: float,
+    b: float = 1.0,
+    *,
+    amplitude_m_s: float,
+    mu: float,
+    freq_hz: float,
+    gravity_m_s2: float = 9.81,
+    n_settle: int = 40,
+    n_average: int = 10,
+    steps_per_period: int = 20_000,
+) -> float:
+    """Mean velocity (m/s) of a *free* part on a plate moving at ``A v(2 pi f t)`` (1-D Coulomb).
+
+    Integrates ``dv_p/dt = mu g sgn(v - v_p)`` with sticking (the part follows the plate while
+    the plate's acceleration stays below ``mu g``) on a fine fixed step, for ``n_settle``
+    periods, then averages ``v_p`` over ``n_average`` periods.  Unlike footnote 2's
+    :func:`equilibrium_velocity` (a constant part velocity), this keeps the part's velocity
+    ripple; the two agree when ``mu g / (2 pi f) << A``.
+    """
+    n1, n2 = _check_pair(n1, n2)
+    for name, x in (("amplitude_m_s", amplitude_m_s), ("mu", mu), ("freq_hz", freq_hz), ("gravity_m_s2", gravity_m_s2)):
+        if not (math.isfinite(x) and x > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {x!r}")
+    w = TWO_PI * freq_hz
+    h = 1.0 / (freq_hz * steps_per_period)
+    dv = mu * gravity_m_s2 * h
+    n_total = (n_settle + n_average) * steps_per_period
+    t = np.arange(n_total) * h
+    plate = amplitude_m_s * two_sinusoid_velocity(w * t, n1, n2, psi, b)
+    vp = 0.0
+    out = np.empty(n_total)
+    for k in range(n_total):  # sequential stick-slip update; ~1e6 cheap steps
+        rel = plate[k] - vp
+        if abs(rel) <= dv:
+            vp = plate[k]
+        else:
+            vp += dv if rel > 0 else -dv
+        out[k] = vp
+    return float(out[n_settle * steps_per_period :].mean())
