@@ -71,12 +71,14 @@ def main() -> None:
     state0 = plant.state()
     ctrl = jet_controls(plant, args.jets)
     nstep = len(ctrl)
+    full = np.zeros((nstep, m.nu))  # coils plus the parts' constant-load actuators (ignored ctrl)
+    full[:, plant._act] = ctrl
     sim_s = nstep * m.opt.timestep
 
     def bare() -> None:
         plant.set_state(state0)
         for n in range(nstep):
-            d.ctrl[:] = ctrl[n]
+            d.ctrl[:] = full[n]
             mujoco.mj_step(m, d)
 
     def via_plant() -> None:
@@ -89,7 +91,7 @@ def main() -> None:
     def via_simulation() -> None:
         mujoco.mj_setState(m, sim.data, sim_state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         mujoco.mj_forward(m, sim.data)
-        sim.run_open_loop(ctrl)
+        sim.run_open_loop(full)
 
     best = {}
     for name, fn in (("bare", bare), ("plant", via_plant), ("simulation", via_simulation)):

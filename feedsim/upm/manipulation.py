@@ -245,6 +245,78 @@ def predict_free_part_displacement(
     return p - start
 
 
+def _disc_elements(radius_m: float, n_rings: int, n_sectors: int) -> np.ndarray:
+    """``(n_rings * n_sectors, 2)`` centres of equal-area cells of a disc, body frame, m."""
+    edges = radius_m * np.sqrt(np.linspace(0.0, 1.0, n_rings + 1))
+    mid = np.sqrt(0.5 * (edges[1:] ** 2 + edges[:-1] ** 2))  # radius halving each ring's area
+    cells = []
+    for i, r in enumerate(mid):
+        a = 2 * math.pi * (np.arange(n_sectors) + 0.5 * (i % 2)) / n_sectors
+        cells.append(np.column_stack([r * np.cos(a), r * np.sin(a)]))
+    return np.vstack(cells)
+
+
+def predict_flat_disc_displacement(
+    traj: ctl.PlateTrajectory,
+    points_xy: np.ndarray,
+    *,
+    radius_m: float,
+    mu: float,
+    coast_s: float = 0.05,
+    step_s: float = 1e-5,
+    slip_band_m_s: float = 3e-4,
+    n_rings: int = 6,
+    n_sectors: int = 16,
+    g: float = G_M_S2,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Coulomb sliding of free flat discs (uniform pressure over the face) under a plate motion.
+
+    The physically exact reference for a coin or chip lying flat: each of ``n_rings x
+    n_sectors`` equal-area cells carries ``m g / n`` of the load and feels ``mu`` times it
+    along its own slip (plate velocity at the cell minus the disc's, including the disc's
+    spin), so the disc translates *and* spins (friction torque up to ``2/3 mu m g a``).
+    Coulomb's ``sgn`` is regularised as ``s / max(|s|, slip_band_m_s)``; explicit Euler with
+    ``step_s`` (``mu g step_s / slip_band_m_s`` = 0.1: stable, within 1 % of a smaller band).
+    The plate follows ``traj`` (linearly interpolated) and then rests for ``coast_s``.
+
+    Returns ``(displacement (N, 2) m, peak |spin| (N,) rad/s)``.
+    """
+    cells = _disc_elements(radius_m, n_rings, n_sectors)  # (E, 2)
+    w = 1.0 / len(cells)
+    inertia_per_mass = 0.5 * radius_m**2
+    p = np.array(points_xy, float).reshape(-1, 2)
+    start = p.copy()
+    th = np.zeros(len(p))
+    v = np.zeros_like(p)
+    om = np.zeros(len(p))
+    om_peak = np.zeros(len(p))
+    t_ref, h_ref = traj.t_s, float(traj.t_s[1] - traj.t_s[0])
+    for n in range(int(round((t_ref[-1] + coast_s) / step_s))):
+        t = n * step_s
+        if t < t_ref[-1]:
+            j = min(int(t / h_ref), len(t_ref) - 2)
+            f = (t - t_ref[j]) / h_ref
+            q = traj.q[j] * (1 - f) + traj.q[j + 1] * f
+            qd = traj.qd[j] * (1 - f) + traj.qd[j + 1] * f
+        else:
+            q, qd = traj.q[-1], np.zeros(3)
+        c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+        ex = c * cells[None, :, 0] - s * cells[None, :, 1]  # (N, E) world offsets of the cells
+        ey = s * cells[None, :, 0] + c * cells[None, :, 1]
+        rx, ry = p[:, None, 0] + ex - q[0], p[:, None, 1] + ey - q[1]
+        sx = qd[0] - qd[2] * ry - (v[:, None, 0] - om[:, None] * ey)
+        sy = qd[1] + qd[2] * rx - (v[:, None, 1] + om[:, None] * ex)
+        k = mu * g * w / np.maximum(np.hypot(sx, sy), slip_band_m_s)
+        acc = np.column_stack([(k * sx).sum(1), (k * sy).sum(1)])
+        alpha = (k * (ex * sy - ey * sx)).sum(1) / inertia_per_mass
+        v = v + step_s * acc
+        om = om + step_s * alpha
+        p = p + step_s * v
+        th = th + step_s * om
+        om_peak = np.maximum(om_peak, np.abs(om))
+    return p - start, om_peak
+
+
 def at_rest_force(record: JetRecord, rho_m: float) -> np.ndarray:
     """``(N, 2)`` averaged force of eq. 2 (units of mu m g) at every part's pre-jet position."""
     return jets.jet_force_map(

@@ -7,6 +7,17 @@ Sources of the dimensions and masses: ``models/upm/README.md``.
 
 Naming: a part ``name`` gives the body ``name``, the free joint ``name_free`` and the geom
 ``name_collision`` (discs) or ``name_collision<i>`` (meshes) and ``name_visual``.
+
+Normal-load scaling (docs/upm.md, "Cross-talk"): every part carries a constant downward force
+of ``(NORMAL_LOAD_FACTOR - 1) m g`` (a biased force actuator ``name_load`` on the site
+``name_load`` at its centre of mass, along the part's -z) and its collision geoms have friction
+``MU_PART / NORMAL_LOAD_FACTOR``.  The Coulomb friction force ``mu' N = MU_PART m g`` and all
+horizontal dynamics are those of the real part; what changes is MuJoCo's convex-cone
+side effect: a sliding soft contact pushes the surfaces apart with an acceleration of about
+``mu' b |v|`` (``b`` the friction rows' damping), which under the part's own weight makes a
+free part at ~0.3 m/s slip bounce and random-walk, ~4x the Coulomb cross-talk.  Scaled,
+that lift is ``mu b |v| / (NORMAL_LOAD_FACTOR^2 g)`` of the load (0.2 at 0.6 m/s), and free
+discs reproduce a flat-face Coulomb integration within ~0.05 mm per jet pulse.
 """
 
 from __future__ import annotations
@@ -20,6 +31,47 @@ from feedsim.errors import InputError
 
 PLATE_TOP_Z_M = 0.25  # world height of the plate's top surface at home (models/upm/upm.xml)
 PLATE_HALF_SIZE_M = 0.203  # half of the 16" (0.406 m) plate side
+G_M_S2 = 9.81  # gravity of models/upm/scene.xml (MuJoCo default), m/s^2
+MU_PART = 0.3  # part-plate Coulomb coefficient (assumed, models/upm/README.md)
+# Load factor lambda: lift/load = mu b |v| / (lambda^2 g) <= 0.2 for slips up to 0.6 m/s at
+# b = 4e3 /s (solref 5e-4 s); measured: lambda = 10, 20, 40 give the same displacements.
+NORMAL_LOAD_FACTOR = 20.0
+FACE_CONTACT_RADIUS_FRACTION = 2**-0.5  # support contacts at the rms radius of a flat face
+
+
+def add_normal_load(
+    root: mjcf.RootElement, body: mjcf.Element, mass_kg: float, *, load_factor: float = NORMAL_LOAD_FACTOR
+) -> mjcf.Element | None:
+    """Add the constant ``(load_factor - 1) m g`` downward force to a part body.
+
+    A general actuator with zero gain and an affine bias (its force does not depend on its
+    control) on a site at the body frame, pushing along the body's -z axis (world -z while the
+    part lies flat).  It runs inside MuJoCo like gravity; its control column is ignored.
+    Also sets every collision geom of ``body`` to friction ``MU_PART / load_factor`` (torsion
+    and rolling scaled alike).  ``load_factor = 1`` is the unscaled model (no actuator; returns
+    None), kept for the cross-talk study.  Returns the actuator.
+    """
+    if not (load_factor >= 1.0):
+        raise InputError(f"load_factor must be >= 1, got {load_factor!r}")
+    name = body.name
+    for geom in body.find_all("geom"):
+        if geom.name and "_collision" in geom.name:
+            geom.friction = [MU_PART / load_factor, 0.005 / load_factor, 1e-4]
+    if load_factor == 1.0:
+        return None
+    body.add("site", name=f"{name}_load", pos=[0.0, 0.0, 0.0], size=[0.001], group=5)
+    extra = (load_factor - 1.0) * mass_kg * G_M_S2
+    return root.actuator.add(
+        "general",
+        name=f"{name}_load",
+        site=f"{name}_load",
+        gear=[0, 0, 1, 0, 0, 0],
+        gaintype="fixed",
+        gainprm=[0.0],
+        biastype="affine",
+        biasprm=[-extra, 0.0, 0.0],
+        ctrllimited="false",
+    )
 
 
 @dataclass(frozen=True)
@@ -62,11 +114,12 @@ def add_disc(
     name: str,
     xy_m: tuple[float, float] | np.ndarray,
     yaw_rad: float = 0.0,
+    load_factor: float = NORMAL_LOAD_FACTOR,
 ) -> mjcf.Element:
     """Add a disc part lying flat on the plate at world ``xy_m`` (metres).
 
     The body frame is at the disc's centre of mass; the disc's axis is the body z axis.
-    Returns the body element.
+    ``load_factor``: normal-load scaling (:func:`add_normal_load`).  Returns the body element.
     """
     _check_name(root, name)
     x, y = (float(v) for v in np.asarray(xy_m, float).reshape(2))
@@ -82,14 +135,36 @@ def add_disc(
     i_axis = 0.5 * m * r * r
     i_diam = m * (3 * r * r + h * h) / 12.0
     body.add("inertial", pos=[0, 0, 0], mass=m, diaginertia=[i_diam, i_diam, i_axis])
+    cls = root.find("default", "part_collision")
+    # Face contact: MuJoCo's cylinder-box contact has 4 points on the cylinder's rim, which
+    # overweights the rotational slip of a disc under a spinning plate (a flat face's cells sit
+    # at r <= a).  A support cylinder of radius a / sqrt(2) puts the 4 points at the face's
+    # rms radius: a chip's displacement under a jet then matches the uniform-face Coulomb
+    # integration within 3 % (15-19 % low with the rim points; docs/upm.md).
     body.add(
         "geom",
         name=f"{name}_collision",
-        dclass=root.find("default", "part_collision"),
+        dclass=cls,
+        type="cylinder",
+        size=[r * FACE_CONTACT_RADIUS_FRACTION, h / 2],
+        rgba=spec.rgba,
+        contype=1,
+        conaffinity=1,
+    )
+    # Full-size rim for part-part contacts only (bit 2: no contact with the plate or floor);
+    # its normal force is horizontal, so it keeps the real friction coefficient.
+    body.add(
+        "geom",
+        name=f"{name}_rim",
+        dclass=cls,
         type="cylinder",
         size=[r, h / 2],
         rgba=spec.rgba,
+        contype=2,
+        conaffinity=2,
+        friction=[MU_PART, 0.005, 1e-4],
     )
+    add_normal_load(root, body, m, load_factor=load_factor)
     return body
 
 
@@ -124,4 +199,6 @@ def add_mesh_object(
     part = load_part3d(spec, density_kg_m3=density_kg_m3)
     z_min = float(part.mesh.bounds[0, 2])
     x, y = (float(v) for v in np.asarray(xy_m, float).reshape(2))
-    return add_part(root, part, name=name, pos=(x, y, PLATE_TOP_Z_M - z_min + 1e-5))
+    body = add_part(root, part, name=name, pos=(x, y, PLATE_TOP_Z_M - z_min + 1e-5))
+    add_normal_load(root, body, part.mass_kg)
+    return body

@@ -35,13 +35,16 @@
         <geom type="box" group="3" friction="0.3 0.005 0.0001" condim="3"/>
       </default>
     </default>
-    <!-- Parts (feedsim/upm/parts.py, feedsim/sim/scene.py).  Friction 0.3: assumed for copper and
-         plastic on the plate's aluminium skin (README).  contact.py sets the solver options; the
-         part class keeps its own solref (priority 1 makes it govern part-plate contacts): with
-         contact.py's 2e-4 s a free penny sliding at ~1 m/s hops 2-3 mm off the plate, while 5e-4 s
-         (still over-damped) keeps it within 0.1 mm (README, docs/upm.md). -->
+    <!-- Parts (feedsim/upm/parts.py, feedsim/sim/scene.py).  Coulomb mu = 0.3 (assumed for copper
+         and plastic on the plate's aluminium skin, README), realised as friction 0.3 / 20 = 0.015
+         under a normal load of 20 m g (parts.py adds the extra 19 m g as a constant force): the
+         friction force is mu m g, and MuJoCo's sliding-contact lift (mu' b |v|, which makes free
+         parts under their own weight bounce and random-walk) drops 400x (docs/upm.md).
+         contact.py sets the solver options; the part class keeps its own solref (priority 1 makes
+         it govern part-plate contacts; 5e-4 s: friction damping b = 4e3 /s, penetration 0.1 mm
+         under the scaled load). -->
     <default class="part_collision">
-      <geom group="3" condim="3" friction="0.3 0.005 0.0001" priority="1" solref="5e-4 1.5"/>
+      <geom group="3" condim="3" friction="0.015 0.00025 0.0001" priority="1" solref="5e-4 1.5"/>
     </default>
     <default class="part_visual">
       <geom contype="0" conaffinity="0" group="2" density="0"/>

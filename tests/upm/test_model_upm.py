@@ -88,8 +88,10 @@ def test_parts_have_paper_dimensions_and_masses():
     plant = um.UpmPlant.from_root(_scene_with_parts())
     m = plant.model
     assert m.body("penny0").mass[0] == pytest.approx(0.0025)
-    np.testing.assert_allclose(m.geom("penny0_collision").size[:2], [0.01905 / 2, 0.00152 / 2])
-    np.testing.assert_allclose(m.geom("chip_l_collision").size[:2], [0.0195, 0.00165])
+    np.testing.assert_allclose(m.geom("penny0_rim").size[:2], [0.01905 / 2, 0.00152 / 2])
+    np.testing.assert_allclose(m.geom("chip_l_rim").size[:2], [0.0195, 0.00165])
+    # Support (plate contact) at the flat face's rms radius a / sqrt(2), same thickness.
+    np.testing.assert_allclose(m.geom("chip_l_collision").size[:2], [0.0195 / np.sqrt(2), 0.00165])
     assert m.geom("chip_l_collision").rgba[0] > m.geom("chip_d_collision").rgba[0]  # light vs dark
     assert plant.part_names == ["penny0", "chip_l", "chip_d", "cube0"]
     np.testing.assert_allclose(plant.part_xy()[0], [0.05, 0.0])
@@ -102,6 +104,28 @@ def test_parts_rest_on_the_plate_top():
     expected = parts.PLATE_TOP_Z_M + np.array([0.00152, 0.0033, 0.0033]) / 2
     np.testing.assert_allclose(z, expected, atol=1e-4)  # 0.1 mm: contact penetration is microns
     assert np.all(np.abs(plant.part_velocities()) < 1e-3)
+
+
+def test_scaled_normal_load_gives_the_coulomb_friction_bound_mu_m_g():
+    plant = um.UpmPlant.from_root(_scene_with_parts())
+    m, d = plant.model, plant.data
+    mujoco.mj_step(m, d, 2000)
+    lam = parts.NORMAL_LOAD_FACTOR
+    normal = np.zeros(len(plant.part_names))
+    f = np.zeros(6)
+    bodies = [m.body(n).id for n in plant.part_names]
+    for i in range(d.ncon):
+        c = d.contact[i]
+        mujoco.mj_contactForce(m, d, i, f)
+        for k, b in enumerate(bodies):
+            if b in (m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]):
+                normal[k] += f[0]
+                assert c.friction[0] == pytest.approx(parts.MU_PART / lam)  # part geom wins (priority 1)
+    weight = np.array([m.body(n).mass[0] for n in plant.part_names]) * 9.81
+    np.testing.assert_allclose(normal, lam * weight, rtol=1e-4)  # at rest: load = lambda m g
+    np.testing.assert_allclose(parts.MU_PART / lam * normal, parts.MU_PART * weight, rtol=1e-4)
+    # Part-part rims keep the real coefficient (their normal force is not scaled).
+    assert m.geom_friction[m.geom("chip_l_rim").id, 0] == pytest.approx(parts.MU_PART)
 
 
 def test_named_accessors_match_raw_arrays():
