@@ -27,8 +27,10 @@ Items 1 and 3 pull in opposite directions.  A *held* part's Coulomb force is pro
 its load and is reported per ``mu N``, so the force gauge presses its part onto the plate
 (:attr:`feedsim.upm.gauge.GaugeConfig.normal_load_g`, 150 m g) and keeps Pi ~ 1 at the paper's
 plate speeds.  For *free* parts under their own weight (``models/upm/`` scenes) at ~0.2 m/s
-slip, Pi ~ 60 with these settings: they will hop.  No single setting gives the paper's
-amplitudes, own weight and 0.02 mu m g together; :func:`lift_number` and
+slip, Pi ~ 60 with these settings: they hop and lose most of their drift.  The compromise
+measured best for free parts is :data:`FREE_PART_SOLREF` (``regime="free"``; drift within
+4 % of the plate amplitude of 1-D Coulomb physics).  No single setting gives the paper's
+amplitudes, own weight and held-part accuracy together; :func:`lift_number` and
 :func:`lead_angle_rad` quantify a scene's position in this trade-off.
 
 These are *model-wide* settings: :func:`apply_contact_settings` writes them into a
