@@ -35,7 +35,7 @@ def test_apply_contact_settings_compiles_into_the_model() -> None:
     assert np.allclose(m.geom_solref[m.geom("own").id], [0.05, 1.0])  # explicit values are kept ...
     contact.apply_contact_settings(root, override_geoms=True)
     assert np.allclose(_model(root).geom_solref[m.geom("own").id], contact.SOLREF)  # ... unless overridden
-    contact.apply_contact_settings(root, regime="free")
+    contact.apply_contact_settings(root, regime="free", override_geoms=True)  # geoms now carry explicit values
     assert np.allclose(_model(root).geom_solref[floor], contact.FREE_PART_SOLREF)
     with pytest.raises(ValueError):
         contact.apply_contact_settings(root, regime="soft")
