@@ -91,8 +91,11 @@ def main() -> None:
     print(f"  bare mj_step loop                             : {b * 1e3:8.1f} ms  ({nstep / b:,.0f} steps/s)")
     print(f"  feedsim runner, no recording                  : {r * 1e3:8.1f} ms  ({nstep / r:,.0f} steps/s)")
     print(f"  feedsim runner, recording to MCAP             : {w * 1e3:8.1f} ms  ({size / 1024:.0f} KiB)")
+    frames = nstep // int(round(0.01 / scene.model.opt.timestep))
     print(f"  runner overhead    runner / bare    = {r / b:.3f}  (goal <= 1.2)")
     print(f"  recording overhead recorded / runner = {w / r:.3f}  (goal <= 1.1)")
+    print(f"  recording cost per 100 Hz frame      = {(w - r) / frames * 1e6:.1f} us "
+          f"(physics per frame: {b / frames * 1e6:.1f} us; the ratio falls as models get heavier or steps smaller)")
 
 
 if __name__ == "__main__":

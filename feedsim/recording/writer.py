@@ -17,6 +17,7 @@ content and order do not depend on timing.  All log times are simulated time
 from __future__ import annotations
 
 import json
+import math
 import os
 import queue
 import tempfile
@@ -75,6 +76,7 @@ class Recorder:
         self._writer.start(profile="", library="feedsim")
         self._channels: dict[str, int] = {}
         self._tf_msg: FrameTransforms | None = None
+        self._tf_fields: list[tuple] = []  # (timestamp, translation, rotation) sub-messages of _tf_msg
         self._done = False
         self._error: BaseException | None = None
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
@@ -141,13 +143,17 @@ class Recorder:
         self._write(self._proto_channel(topics.SCENE, SceneUpdate), 0, scene_update(model).SerializeToString())
 
     def _do_tf(self, t_ns: int, xpos: np.ndarray, xquat: np.ndarray) -> None:
-        msg = self._tf_msg
         sec, nsec = divmod(t_ns, 1_000_000_000)
-        for tr, p, q in zip(msg.transforms, xpos.tolist(), xquat.tolist(), strict=True):
-            tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
-            tr.translation.x, tr.translation.y, tr.translation.z = p
-            tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
-        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, msg.SerializeToString())
+        for (stamp, tr, rot), p, q in zip(self._tf_fields, xpos.tolist(), xquat.tolist(), strict=True):
+            stamp.seconds, stamp.nanos = sec, nsec
+            tr.x, tr.y, tr.z = p
+            rot.w, rot.x, rot.y, rot.z = q
+        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
+
+    def _do_metrics(self, t_ns: int, payload: dict) -> None:
+        # Values are plain floats or None already (write_metrics): skip the generic clean-up.
+        data = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
+        self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, data)
 
     # -- content (any thread) -------------------------------------------------------------
     def write_metadata(self, metadata: dict[str, Any]) -> None:
@@ -160,6 +166,7 @@ class Recorder:
         if self._tf_msg is not None:
             raise RuntimeError("a recording holds one model; attach_model() was already called")
         self._tf_msg = tf_template(body_names(model))
+        self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
         self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
@@ -175,8 +182,11 @@ class Recorder:
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
         """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
-        payload = {"t_s": float(t_s), "values": {k: float(v) for k, v in values.items()}}
-        self._submit(self._do_json, topics.METRICS, topics.METRIC_SCHEMA, sim_time_ns(t_s), payload)
+        clean = {}
+        for k, v in values.items():
+            v = float(v)
+            clean[str(k)] = v if math.isfinite(v) else None
+        self._submit(self._do_metrics, sim_time_ns(t_s), {"t_s": float(t_s), "values": clean})
 
     def write_metric(self, t_s: float, name: str, value: float) -> None:
         """One named scalar sample (see :meth:`write_metrics`)."""
