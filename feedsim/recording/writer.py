@@ -7,8 +7,8 @@ run never leaves a half-written file at the target path and never clobbers an
 earlier recording there.
 
 Serialisation and MCAP writing run on one background thread fed by a FIFO
-queue: the simulation thread only copies the poses (MuJoCo releases the GIL
-while it steps, so the two overlap).  One queue, one consumer: the file's
+queue, in batches: the simulation thread only copies the poses (MuJoCo
+releases the GIL while it steps, so the two overlap).  One queue, one consumer: the file's
 content and order do not depend on timing.  All log times are simulated time
 (ns), never wall-clock time, so the same scenario and seed give byte-identical
 ``/tf`` payloads.
@@ -39,6 +39,10 @@ from feedsim.jsonable import jsonable
 from feedsim.recording import topics
 from feedsim.recording.foxglove import scene_update, sim_time_ns, tf_template
 from feedsim.recording.geometry import body_names
+
+# Records are handed to the writer thread in batches: one hand-over per batch, not per
+# message, keeps the two threads from trading the GIL at every frame.
+_BATCH = 64
 
 
 def _json_bytes(obj: Any) -> bytes:
@@ -80,6 +84,7 @@ class Recorder:
         self._done = False
         self._error: BaseException | None = None
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._batch: list[tuple[Callable[..., None], tuple]] = []
         self._thread = threading.Thread(target=self._drain, name="feedsim-recorder", daemon=True)
         self._thread.start()
 
@@ -89,8 +94,9 @@ class Recorder:
             item = self._queue.get()
             if item is None:
                 return
-            if self._error is None:
-                fn, args = item
+            for fn, args in item:
+                if self._error is not None:
+                    break
                 try:
                     fn(*args)
                 except BaseException as exc:  # noqa: BLE001 - re-raised on the caller's thread
@@ -101,9 +107,15 @@ class Recorder:
             raise RuntimeError("recording already closed")
         if self._error is not None:
             raise RuntimeError(f"recording {self.path}: writing failed") from self._error
-        self._queue.put((fn, args))
+        self._batch.append((fn, args))
+        if len(self._batch) >= _BATCH:
+            self._queue.put(self._batch)
+            self._batch = []
 
     def _stop_thread(self) -> None:
+        if self._batch:
+            self._queue.put(self._batch)
+            self._batch = []
         self._queue.put(None)
         self._thread.join()
 
