@@ -1,12 +1,23 @@
 """upm-sort: 8 poker chips, 4 light and 4 dark, sorted to opposite halves of the UPM (§4).
 
-Start: chips at seeded random, non-overlapping positions on the plate.  Each round applies one
-jet per unsorted chip (round robin, poses re-tracked before each jet) towards its side: light
-chips to x > 0, dark chips to x < 0.  A chip is sorted once it lies on its side with
-``|x| >= done_x_m``.  Chips that fall off the plate are reported and dropped from the task.
+Start: chips at seeded random, non-overlapping positions in ``[-start_half_m, start_half_m]^2``.
+Controller (round robin, as the paper: "the controller simply pushes chips to the appropriate
+side"): for each chip in turn, aimed with the tracked poses (pipelined: the frame taken while the
+previous jet ran),
 
-Prediction: the Coulomb free-part model of each jet's displacement of the focused chip and of
-the others; simulation: the MuJoCo rollout through the voice-coil model.
+* a chip outside the safe box ``|x|, |y| <= safe_half_m`` (cross-talk or a collision pushed it
+  there) gets a jet back into the box, sorted or not;
+* an unsorted chip gets a jet towards ``(side * goal_x_m, y)`` with ``y`` clipped to
+  ``+-goal_y_m``; light chips go to x > 0, dark chips to x < 0;
+* sorted chips inside the box are left alone.
+
+No jet aims a chip outside the safe box (the controller stops pushing at that margin from the
+edges).  A chip is sorted once it lies on its side with ``|x| >= done_x_m``.  The sort time is
+the simulated time at which every chip still on the plate is sorted.  Chips that fall off are
+reported (goal: none).
+
+Prediction: the flat-disc Coulomb model of each jet's displacement of the focused chip and of
+the others (no collisions); simulation: the MuJoCo rollout through the voice-coil model.
 """
 
 from __future__ import annotations
@@ -19,7 +30,6 @@ from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
 
 GOAL_TIME_S = 30.0  # the issue's goal (the paper sorts in about 30 s)
-MU = 0.3  # part friction in models/upm/upm.xml (part_collision class)
 CHIP_R = parts.CHIP_LIGHT.radius_m
 
 
@@ -35,9 +45,21 @@ def random_layout(rng: np.random.Generator, n: int, half_m: float, min_gap_m: fl
     raise InputError(f"cannot place {n} chips {min_gap_m} m apart within +-{half_m} m")
 
 
+def chip_goal(xy: np.ndarray, side: float, p, safe_half_m: float) -> np.ndarray | None:
+    """Goal ``(2,)`` for one chip at ``xy``, or None when it needs no jet (sorted and safe)."""
+    inset = safe_half_m - 0.01  # back into the box with 1 cm to spare
+    if np.any(np.abs(xy) > safe_half_m):
+        return np.clip(xy, -inset, inset)
+    if side * xy[0] >= p.done_x_m:
+        return None
+    return np.array([side * p.goal_x_m, float(np.clip(xy[1], -p.goal_y_m, p.goal_y_m))])
+
+
 def run(ctx) -> ScenarioResult:
     p = ctx.params
     n = p.n_chips
+    if p.goal_x_m <= p.done_x_m:
+        raise InputError(f"goal_x_m ({p.goal_x_m}) must exceed done_x_m ({p.done_x_m})")
     shades = np.array(["light" if i % 2 == 0 else "dark" for i in range(n)])
     layout = random_layout(ctx.rng, n, p.start_half_m, 2 * CHIP_R + 0.01)
     side = np.where(shades == "light", 1.0, -1.0)
@@ -47,31 +69,70 @@ def run(ctx) -> ScenarioResult:
             parts.add_chip(root, name=f"chip{i}_{shades[i]}", xy_m=layout[i], shade=shades[i])
         return [f"chip{i}_{shades[i]}" for i in range(n)]
 
-    settings = mp.JetSettings(amplitude_m_s=p.amplitude_m_s, rho_m=p.rho_m, max_pairs=p.max_pairs)
+    settings = mp.JetSettings(
+        amplitude_m_s=p.amplitude_m_s,
+        rho_m=p.rho_m,
+        max_pairs=p.max_pairs,
+        metres_per_pair=p.metres_per_pair,
+        gap_s=0.0 if p.pipelined else 0.03,
+        coil_margin=p.coil_margin,
+        pipelined=bool(p.pipelined),
+        safe_half_m=p.safe_half_m,
+    )
     run_ = mp.prepare_run(
         ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m
     )
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     t0 = sim.time_s
     fell = np.zeros(n, bool)
+    edge_jets = 0
     sorted_at = None
-    while sim.time_s - t0 < p.max_time_s:
-        xy = man.track()
-        done = (side * xy[:, 0] >= p.done_x_m) | fell
-        if done.all():
-            sorted_at = sim.time_s - t0
-            break
-        goals = np.column_stack([side * p.goal_x_m, np.clip(xy[:, 1], -0.12, 0.12)])
-        man.push_towards(goals, active=~done, deadband_m=0.0)
-        lost = ~plant.parts_on_plate() & ~fell
-        if lost.any():
-            sim.event("fell_off", parts=[plant.part_names[i] for i in np.flatnonzero(lost)])
-        fell |= lost
+
+    def all_sorted() -> bool:
+        xy = plant.part_xy()
+        return bool(np.all((side * xy[:, 0] >= p.done_x_m) | fell))
+
+    while sim.time_s - t0 < p.max_time_s and sorted_at is None:
+        progressed = False
+        for i in range(n):
+            if fell[i] or sim.time_s - t0 >= p.max_time_s:
+                continue
+            xy = man.frame()[i]
+            goal = chip_goal(xy, side[i], p, p.safe_half_m)
+            if goal is None:
+                continue
+            err = goal - xy
+            dist = float(np.hypot(*err))
+            if dist < 1e-4:
+                continue
+            edge_jets += int(np.any(np.abs(xy) > p.safe_half_m))
+            man.jet(i, xy, err / dist, man.pairs_for(dist))
+            progressed = True
+            lost = ~plant.parts_on_plate() & ~fell
+            if lost.any():
+                sim.event("fell_off", parts=[plant.part_names[k] for k in np.flatnonzero(lost)])
+            fell |= lost
+            if all_sorted():
+                sorted_at = sim.time_s - t0
+                break
+        if not progressed:  # every chip sorted by the tracked frame
+            if all_sorted():
+                sorted_at = sim.time_s - t0
+            else:
+                man.settle(0.01)  # stale pipelined frame: let it refresh
+                man._frame = None
     elapsed = sim.time_s - t0
     xy = plant.part_xy()
     n_sorted = int(np.sum((side * xy[:, 0] > 0) & ~fell))
+    max_abs = float(np.max(np.abs(xy[~fell]))) if (~fell).any() else float("nan")
     pa, sa, pc, sc = mp.prediction_checks(
-        man.history[: p.n_predict], p.rho_m, MU, plant.params.timestep_s, settings.freq_hz
+        man.history[: p.n_predict],
+        p.rho_m,
+        parts.MU_PART,
+        plant.params.timestep_s,
+        settings.freq_hz,
+        radius_m=CHIP_R,
+        coast_s=settings.gap_s,
     )
     sort_time = float(sorted_at) if sorted_at is not None else float("inf")
     metrics = {
@@ -79,6 +140,8 @@ def run(ctx) -> ScenarioResult:
         "elapsed_sim_s": float(elapsed),
         "chips_sorted": float(n_sorted),
         "chips_fell_off": float(fell.sum()),
+        "edge_recovery_jets": float(edge_jets),
+        "max_abs_coordinate_m": max_abs,
         "jets": float(len(man.history)),
         "focused_along_pred_m": pa,
         "focused_along_sim_m": sa,
@@ -88,16 +151,21 @@ def run(ctx) -> ScenarioResult:
     }
     checks = [
         Check("sort_time_s", GOAL_TIME_S, sort_time, f"<= {GOAL_TIME_S} s", bool(sort_time <= GOAL_TIME_S)),
+        Check("no_chip_fell_off", 0, int(fell.sum()), 0, bool(not fell.any())),
         Check("chips_on_correct_half", n - int(fell.sum()), n_sorted, 0, bool(n_sorted == n - int(fell.sum()))),
-        # Point-part Coulomb vs MuJoCo chip: chips collide and spin under the rotation; 40 %.
-        Check.close("focused_displacement_along_jet_m", pa, sa, 0.4 * abs(pa)),
-        # Free-part model ~0.1 vs MuJoCo ~0.3 for pennies (docs/upm.md); chips also collide: 0.3.
-        Check.close("crosstalk_ratio", pc, sc, 0.3),
+        # Flat-disc Coulomb vs MuJoCo chips: 3-5 % for an isolated chip (docs/upm.md); chips in
+        # the sort also collide and start some pulses still coasting: 25 %.
+        Check.close("focused_displacement_along_jet_m", pa, sa, 0.25 * abs(pa)),
+        # Free discs: MuJoCo matches the flat-disc model within ~0.02 (isolated); collisions
+        # between chips add cross-talk the model does not have: 0.1 absolute.
+        Check.close("crosstalk_ratio", pc, sc, 0.1),
     ]
     notes = [
-        f"{len(man.history)} jets; sorted in {sort_time:.1f} s simulated (paper: about 30 s); "
-        f"{int(fell.sum())} chip(s) fell off the plate.",
-        f"cross-talk: Coulomb free-part model {pc:.2f}, MuJoCo {sc:.2f}.",
+        f"{len(man.history)} jets ({edge_jets} bringing chips back from the edge band); sorted in "
+        f"{sort_time:.1f} s simulated (paper: about 30 s); {int(fell.sum())} chip(s) fell off the plate.",
+        f"cross-talk (others' displacement / focused chip's, first {min(p.n_predict, len(man.history))} jets): "
+        f"flat-disc Coulomb model {pc:.3f}, MuJoCo {sc:.3f}; focused chip along the jet: model "
+        f"{1e3 * pa:.2f} mm, MuJoCo {1e3 * sa:.2f} mm.",
     ]
     if fell.any():
         notes.append(f"fell off: {[plant.part_names[i] for i in np.flatnonzero(fell)]}")
@@ -110,16 +178,26 @@ SCENARIO = Scenario(
     description="8 poker chips (4 light, 4 dark) sorted to opposite halves by round-robin jets (§4)",
     params=(
         Param("n_chips", int, 8, unit=None, help="number of chips (alternately light and dark)", minimum=2, maximum=16),
-        Param("start_half_m", float, 0.15, unit="m", help="chips start in [-h, h]^2", minimum=0.03, maximum=0.18),
+        Param("start_half_m", float, 0.15, unit="m", help="chips start in [-h, h]^2", minimum=0.03, maximum=0.15),
         Param("done_x_m", float, 0.05, unit="m", help="a chip is sorted at |x| >= this on its side", minimum=0.0),
-        Param("goal_x_m", float, 0.12, unit="m", help="jets aim at x = +-this", minimum=0.0, maximum=0.18),
-        Param("amplitude_m_s", float, 0.25, unit="m/s", help="jet |d| (eq. 4)", minimum=0.0),
+        Param("goal_x_m", float, 0.1, unit="m", help="jets aim at x = +-this", minimum=0.0, maximum=0.15),
+        Param("goal_y_m", float, 0.12, unit="m", help="jets keep |y| <= this", minimum=0.0, maximum=0.15),
+        Param("safe_half_m", float, 0.155, unit="m", help="jets bring chips back inside |x|, |y| <= this",
+              minimum=0.05, maximum=0.18),
+        Param("amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate",
+              minimum=0.0),
+        Param("coil_margin", float, 0.95, unit=None, help="fraction of the 222 N coil limit a jet may use",
+              minimum=0.1, maximum=1.0),
         Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
         Param("max_pairs", int, 3, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
+        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair",
+              minimum=1e-4),
+        Param("pipelined", int, 1, unit=None, help="1: track the next chip while a jet runs (paper §4)",
+              minimum=0, maximum=1),
         Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
         Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
         Param("max_time_s", float, 60.0, unit="s", help="simulated time limit", minimum=0.0),
-        Param("n_predict", int, 40, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
+        Param("n_predict", int, 12, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
     ),
     run=run,
 )

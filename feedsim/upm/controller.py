@@ -150,7 +150,6 @@ def _jet_period_arrays(
     return q, vel(t_s), (vel(t_s + eps) - vel(t_s - eps)) / (2 * eps)
 
 
-DEFAULT_LEAD_S = 0.005  # lead-in/out ramps: ~7 coil time constants, so the coil currents can follow
 
 
 def jet_trajectory(
@@ -188,16 +187,37 @@ def jet_trajectory(
         rho_m=rho_m,
         freq_hz=freq_hz,
     )
+
+    def period(tp: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return _jet_period_arrays(kw, tp, -1.0 if (alternate_spin and k % 2 == 1) else 1.0)
+
+    return chain_periods(period, n_periods, jets.jet_period_s(freq_hz), timestep_s, lead_s=lead_s)
+
+
+def chain_periods(
+    period: Callable[[np.ndarray, int], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    n_periods: int,
+    period_s: float,
+    timestep_s: float,
+    *,
+    lead_s: float = DEFAULT_LEAD_S,
+) -> PlateTrajectory:
+    """Chain ``n_periods`` closed plate motions, from rest at home to rest, with quintic ramps.
+
+    ``period(t (T,), k) -> (q, qd, qdd)`` ``(T, 3)`` gives period ``k`` on ``t`` from 0 to
+    ``period_s``, with zero pose at ``t = 0`` (a closed motion also ends there).  Quintic
+    ramps of ``lead_s`` before, between and after the periods join their accelerations, which
+    a coil with a current lag cannot jump (see :func:`jet_trajectory`).
+    """
     h = timestep_s
-    n_per = int(round(jets.jet_period_s(freq_hz) / h))
+    n_per = int(round(period_s / h))
     n_lead = max(int(round(lead_s / h)), 0)
     tp = np.arange(n_per + 1) * h
     z = np.zeros(3)
     qs, qds, qdds = [], [], []
     prev_end = (z, z, z)
     for k in range(n_periods):
-        sign = -1.0 if (alternate_spin and k % 2 == 1) else 1.0
-        q, qd, qdd = _jet_period_arrays(kw, tp, sign)
+        q, qd, qdd = period(tp, k)
         if n_lead > 0:
             tl = np.arange(n_lead) * h
             bq, bqd, bqdd = _quintic(prev_end, (q[0], qd[0], qdd[0]), n_lead * h, tl)

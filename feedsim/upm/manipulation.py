@@ -36,9 +36,16 @@ class JetSettings:
       periods_per_pair: periods are run in (+spin, -spin) pairs (controller docstring).
       max_pairs: largest pulse, in pairs of periods.
       metres_per_pair: expected displacement of the focused part per pair, used to size pulses.
-      gap_s: plate settle time after each pulse (the parts coast to rest meanwhile), s.
+      gap_s: plate settle time after each pulse (the parts coast to rest meanwhile), s; 0 runs
+        the next pulse straight after the previous one's 5 ms ramp to rest.
       coil_margin: fraction of the coil limit a pulse may use.
       freq_hz: the jet fundamental ``f``.
+      pipelined: track the next part *while* the current jet runs (the paper, §4: "a jet is
+        executed in parallel with part tracking and motion computation for the next part"):
+        the pose used to aim a jet is the camera frame taken at the start of the previous jet,
+        one pulse old, instead of a fresh frame after it.
+      safe_half_m: jets never aim a part beyond ``|x|, |y| <= safe_half_m`` (plate frame at home,
+        m); :meth:`JetManipulator.push_towards` clips goals into that box.
     """
 
     amplitude_m_s: float = 0.15
@@ -48,6 +55,8 @@ class JetSettings:
     gap_s: float = 0.03
     coil_margin: float = 0.9
     freq_hz: float = jets.DEFAULT_FREQ_HZ
+    pipelined: bool = False
+    safe_half_m: float = 0.16
 
 
 @dataclass
@@ -100,6 +109,7 @@ class JetManipulator:
     tracking_noise_m: float = 0.0
     rng: np.random.Generator | None = None
     history: list[JetRecord] = field(default_factory=list)
+    _frame: np.ndarray | None = None
 
     def _run(self, ctrl4: np.ndarray) -> None:
         if self.run_ctrl is None:
@@ -124,9 +134,32 @@ class JetManipulator:
         act0 = self.plant.data.act[self.plant._act].copy()
         return ctl.plan_feedforward(traj, p, self.calib, act0=act0)
 
+    def frame(self) -> np.ndarray:
+        """``(N, 2)`` positions to aim the next jet with (:attr:`JetSettings.pipelined`).
+
+        Pipelined: the frame taken at the start of the last jet (a fresh one before the first);
+        otherwise a fresh :meth:`track`.
+        """
+        if self.settings.pipelined and self._frame is not None:
+            return self._frame.copy()
+        return self.track()
+
+    def pairs_for(self, distance_m: float) -> int:
+        """Pulse length for a part ``distance_m`` from its goal: ``ceil(d / metres_per_pair)`` pairs,
+        between 1 and ``max_pairs``."""
+        s = self.settings
+        return int(np.clip(math.ceil(distance_m / s.metres_per_pair - 1e-9), 1, s.max_pairs))
+
+    def clip_goals(self, goals_xy: np.ndarray) -> np.ndarray:
+        """Goals ``(N, 2)`` clipped into the safe box ``|x|, |y| <= safe_half_m``."""
+        h = self.settings.safe_half_m
+        return np.clip(np.asarray(goals_xy, float), -h, h)
+
     def settle(self, duration_s: float | None = None) -> None:
         """Bring the plate to rest at home (feed-forward from its measured state) for ``duration_s``."""
         dur = self.settings.gap_s if duration_s is None else duration_s
+        if int(round(dur / self.plant.params.timestep_s)) < 1:
+            return
         plan = self._plan(ctl.rest_trajectory(dur, self.plant.params.timestep_s))
         self._run(plan.ctrl)
 
@@ -162,6 +195,8 @@ class JetManipulator:
         )
         t0 = float(self.plant.data.time)
         before = self.plant.part_xy()
+        if self.settings.pipelined:
+            self._frame = self.track()  # the frame the next jet will be aimed with
         plan = self._plan(traj)
         self._run(plan.ctrl)
         self.settle()
@@ -185,24 +220,22 @@ class JetManipulator:
     ) -> list[JetRecord]:
         """One round robin: a jet for every active part farther than ``deadband_m`` from its goal.
 
-        Each part's pose is re-tracked just before its jet (the others moved meanwhile); the
-        pulse has ``round(distance / metres_per_pair)`` pairs, between 1 and ``max_pairs``.
+        Each part's pose comes from :meth:`frame` just before its jet (the others moved
+        meanwhile); goals are clipped into the safe box; the pulse has :meth:`pairs_for` pairs.
         """
-        s = self.settings
-        goals = np.asarray(goals_xy, float)
+        goals = self.clip_goals(goals_xy)
         n = len(goals)
         active = np.ones(n, bool) if active is None else np.asarray(active, bool)
         out = []
         for i in range(n):
             if not active[i]:
                 continue
-            xy = self.track()[i]
+            xy = self.frame()[i]
             err = goals[i] - xy
             dist = float(np.hypot(*err))
             if dist < deadband_m:
                 continue
-            pairs = int(np.clip(round(dist / s.metres_per_pair), 1, s.max_pairs))
-            out.append(self.jet(i, xy, err / dist, pairs))
+            out.append(self.jet(i, xy, err / dist, self.pairs_for(dist)))
         return out
 
 
@@ -398,13 +431,26 @@ def prepare_run(
     return PreparedRun(sim, plant, man, report, gain, tau)
 
 
-def prediction_checks(records: list[JetRecord], rho_m: float, mu: float, timestep_s: float, freq_hz: float):
+def prediction_checks(
+    records: list[JetRecord],
+    rho_m: float,
+    mu: float,
+    timestep_s: float,
+    freq_hz: float,
+    *,
+    radius_m: float | None = None,
+    coast_s: float = 0.05,
+):
     """Coulomb predictions for ``records``: (focused along-displacement, crosstalk ratio) pairs.
 
     Returns ``(pred_along_m, sim_along_m, pred_crosstalk, sim_crosstalk)``: the mean displacement
-    of the focused part along the jet direction, predicted by
-    :func:`predict_free_part_displacement` and simulated, and the ratio of the other parts'
-    mean displacement to the focused part's, predicted and simulated.
+    of the focused part along the jet direction, predicted and simulated, and the ratio of the
+    other parts' mean displacement to the focused part's, predicted and simulated.  The
+    prediction is the flat-disc Coulomb model (:func:`predict_flat_disc_displacement`, 24 cells,
+    2e-5 s steps: within 0.03 mm of the 96-cell default on a 6-period pulse) for discs of ``radius_m``, else the
+    point-part model.  ``coast_s``: how long the records' parts coasted on the resting plate
+    before ``xy_after`` was taken (the manipulator's ``gap_s``).  Part-part collisions are not
+    predicted.
     """
     pa, sa, po, so = [], [], [], []
     for r in records:
@@ -417,7 +463,20 @@ def prediction_checks(records: list[JetRecord], rho_m: float, mu: float, timeste
             timestep_s=timestep_s,
             freq_hz=freq_hz,
         )
-        pred = predict_free_part_displacement(traj, r.xy_before, mu=mu)
+        if radius_m is None:
+            pred = predict_free_part_displacement(traj, r.xy_before, mu=mu, coast_s=coast_s)
+        else:
+            pred, _ = predict_flat_disc_displacement(
+                traj,
+                r.xy_before,
+                radius_m=radius_m,
+                mu=mu,
+                coast_s=coast_s,
+                step_s=2e-5,
+                slip_band_m_s=6e-4,
+                n_rings=3,
+                n_sectors=8,
+            )
         sim = r.xy_after - r.xy_before
         pa.append(float(pred[r.part] @ r.direction_xy))
         sa.append(float(sim[r.part] @ r.direction_xy))
