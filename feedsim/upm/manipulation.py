@@ -72,6 +72,8 @@ class JetRecord:
       n_periods: number of jet periods.
       duration_s: pulse plus settle time, s.
       xy_before, xy_after: ``(N, 2)`` true part positions before the pulse and after the settle.
+      v_before: ``(N, 2)`` true part velocities at the pulse start, m/s (non-zero when pulses
+        follow each other without a settle gap: the previous focused part is still coasting).
       saturation: peak ``|command| / limit`` of the pulse.
     """
 
@@ -85,6 +87,7 @@ class JetRecord:
     xy_before: np.ndarray
     xy_after: np.ndarray
     saturation: float
+    v_before: np.ndarray | None = None
 
 
 @dataclass
@@ -195,6 +198,7 @@ class JetManipulator:
         )
         t0 = float(self.plant.data.time)
         before = self.plant.part_xy()
+        v_before = self.plant.part_velocities()[:, :2]
         if self.settings.pipelined:
             self._frame = self.track()  # the frame the next jet will be aimed with
         plan = self._plan(traj)
@@ -211,6 +215,7 @@ class JetManipulator:
             xy_before=before,
             xy_after=self.plant.part_xy(),
             saturation=plan.saturation,
+            v_before=v_before,
         )
         self.history.append(rec)
         return rec
@@ -246,16 +251,18 @@ def predict_free_part_displacement(
     mu: float,
     coast_s: float = 0.05,
     g: float = G_M_S2,
+    v0_xy: np.ndarray | None = None,
 ) -> np.ndarray:
     """Coulomb prediction ``(N, 2)`` (m) of how far free point parts move under a plate motion.
 
     Each part at ``points_xy`` ``(N, 2)`` feels ``mu g`` along its slip (plate velocity at the
     part minus its own), sticks when the slip would reverse within a step, and coasts to rest on
     the still plate for up to ``coast_s`` after the motion.  Unlike the at-rest map of eq. 2
-    it keeps the part's own velocity (the paper assumes it negligible).  Pure numpy.
+    it keeps the part's own velocity (the paper assumes it negligible).  ``v0_xy`` ``(N, 2)``:
+    the parts' velocities at the start (m/s; default at rest).  Pure numpy.
     """
     p = np.array(points_xy, float).reshape(-1, 2)
-    v = np.zeros_like(p)
+    v = np.zeros_like(p) if v0_xy is None else np.array(v0_xy, float).reshape(p.shape)
     h = float(traj.t_s[1] - traj.t_s[0])
     dv_max = mu * g * h
     start = p.copy()
@@ -301,6 +308,7 @@ def predict_flat_disc_displacement(
     n_rings: int = 6,
     n_sectors: int = 16,
     g: float = G_M_S2,
+    v0_xy: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Coulomb sliding of free flat discs (uniform pressure over the face) under a plate motion.
 
@@ -311,6 +319,7 @@ def predict_flat_disc_displacement(
     Coulomb's ``sgn`` is regularised as ``s / max(|s|, slip_band_m_s)``; explicit Euler with
     ``step_s`` (``mu g step_s / slip_band_m_s`` = 0.1: stable, within 1 % of a smaller band).
     The plate follows ``traj`` (linearly interpolated) and then rests for ``coast_s``.
+    ``v0_xy`` ``(N, 2)``: initial disc velocities, m/s (default at rest; initial spin zero).
 
     Returns ``(displacement (N, 2) m, peak |spin| (N,) rad/s)``.
     """
@@ -320,7 +329,7 @@ def predict_flat_disc_displacement(
     p = np.array(points_xy, float).reshape(-1, 2)
     start = p.copy()
     th = np.zeros(len(p))
-    v = np.zeros_like(p)
+    v = np.zeros_like(p) if v0_xy is None else np.array(v0_xy, float).reshape(p.shape)
     om = np.zeros(len(p))
     om_peak = np.zeros(len(p))
     t_ref, h_ref = traj.t_s, float(traj.t_s[1] - traj.t_s[0])
@@ -450,7 +459,7 @@ def prediction_checks(
     2e-5 s steps: within 0.03 mm of the 96-cell default on a 6-period pulse) for discs of ``radius_m``, else the
     point-part model.  ``coast_s``: how long the records' parts coasted on the resting plate
     before ``xy_after`` was taken (the manipulator's ``gap_s``).  Part-part collisions are not
-    predicted.
+    predicted.  The models start from each record's measured part velocities.
     """
     pa, sa, po, so = [], [], [], []
     for r in records:
@@ -464,7 +473,7 @@ def prediction_checks(
             freq_hz=freq_hz,
         )
         if radius_m is None:
-            pred = predict_free_part_displacement(traj, r.xy_before, mu=mu, coast_s=coast_s)
+            pred = predict_free_part_displacement(traj, r.xy_before, mu=mu, coast_s=coast_s, v0_xy=r.v_before)
         else:
             pred, _ = predict_flat_disc_displacement(
                 traj,
@@ -476,6 +485,7 @@ def prediction_checks(
                 slip_band_m_s=6e-4,
                 n_rings=3,
                 n_sectors=8,
+                v0_xy=r.v_before,
             )
         sim = r.xy_after - r.xy_before
         pa.append(float(pred[r.part] @ r.direction_xy))
