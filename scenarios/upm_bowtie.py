@@ -1,13 +1,17 @@
 """upm-bowtie: three pennies follow one bowtie curve on the UPM while staying equidistant (§4).
 
 Curve (world xy, m): ``x = a sin(s)``, ``y = b sin(2 s)``, arc-length parametrised.  Penny k's
-goal is the curve point at arc length ``sigma + k L / 3`` (L = curve length), so the goals stay
-equidistant along the curve.  Each round applies one jet per penny towards its goal (round
-robin, positions re-tracked before each jet); ``sigma`` advances by ``advance_m`` after every
-round in which all three pennies are within ``advance_gate_m`` of their goals.
+goal is the curve point at arc length ``sigma(t) + k L / 3`` (L = curve length), so the goals
+stay equidistant along the curve.  ``sigma`` advances in time at ``goal_speed_m_s``, except
+while some penny is farther than ``hold_gate_m`` from its goal (then the goals wait).  The
+controller applies one jet per penny in turn (round robin), aimed from the tracked pose (with
+``pipelined``, the camera frame taken while the previous jet ran, as in the paper: "a jet is
+executed in parallel with part tracking and motion computation for the next part") at the
+penny's goal ``lead_s`` ahead.  The tracking error is sampled for all three pennies after
+every jet: true position against the goal at that instant.
 
-Prediction: the Coulomb free-part model (:func:`feedsim.upm.manipulation.
-predict_free_part_displacement`) of each jet's displacement of the focused penny and of the
+Prediction: the flat-disc Coulomb model (:func:`feedsim.upm.manipulation.
+predict_flat_disc_displacement`) of each jet's displacement of the focused penny and of the
 others.  Simulation: the MuJoCo rollout of the same jets through the voice-coil model.
 """
 
@@ -20,7 +24,6 @@ from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
 
 GOAL_RMS_M = 0.005  # the issue's goal for the RMS tracking error
-MU = 0.3  # part friction in models/upm/upm.xml (part_collision class)
 
 
 def bowtie_table(a_m: float, b_m: float, n: int = 4000) -> tuple[np.ndarray, np.ndarray]:
@@ -49,51 +52,88 @@ def run(ctx) -> ScenarioResult:
             parts.add_penny(root, name=f"penny{k}", xy_m=starts[k])
         return [f"penny{k}" for k in range(3)]
 
-    settings = mp.JetSettings(amplitude_m_s=p.amplitude_m_s, rho_m=p.rho_m, max_pairs=p.max_pairs)
+    settings = mp.JetSettings(
+        amplitude_m_s=p.amplitude_m_s,
+        rho_m=p.rho_m,
+        max_pairs=p.max_pairs,
+        metres_per_pair=p.metres_per_pair,
+        gap_s=0.0 if p.pipelined else 0.03,
+        coil_margin=p.coil_margin,
+        pipelined=bool(p.pipelined),
+    )
     run_ = mp.prepare_run(
         ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m
     )
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     sim.event("calibrated", gain=run_.calibration.calib.gain.tolist(), tau_s=run_.calibration.calib.tau_s.tolist())
     sigma, t0 = 0.0, sim.time_s
+    t_last = t0
+    hold = False
+    held_s = 0.0
     errors, spacing_err = [], []
     loop_times: list[float] = []
     target_total = p.loops * length
     fell = np.zeros(3, bool)
+    k = 0
     while sigma < target_total and sim.time_s - t0 < p.max_time_s:
+        now = sim.time_s
+        if hold:
+            held_s += now - t_last
+        else:
+            before = int(sigma // length)
+            sigma = min(sigma + p.goal_speed_m_s * (now - t_last), target_total)
+            if int(sigma // length) > before or sigma >= target_total:
+                loop_times.append(now - t0 - sum(loop_times))
+        t_last = now
+        xy = plant.part_xy()
         goals = point_at(xy_tab, arc, sigma + offsets)
-        man.push_towards(goals, active=~fell, deadband_m=0.0)
+        e = np.hypot(*(xy - goals).T)
+        if now > t0:  # the start is on the curve by construction
+            errors.append(e)
+            chord = np.hypot(*(xy - np.roll(xy, -1, axis=0)).T)
+            goal_chord = np.hypot(*(goals - np.roll(goals, -1, axis=0)).T)
+            spacing_err.append(chord - goal_chord)
+            sim.metric("tracking_error_max_m", float(e.max()))
+        hold = bool(e.max() > p.hold_gate_m)
+        if sigma >= target_total:
+            break
+        aim_sigma = sigma + (0.0 if hold else p.goal_speed_m_s * p.lead_s)
+        aim = point_at(xy_tab, arc, aim_sigma + offsets[k : k + 1])[0]
+        seen = man.frame()[k]
+        err = aim - seen
+        dist = float(np.hypot(*err))
+        if dist > p.deadband_m:
+            man.jet(k, seen, err / dist, man.pairs_for(dist))
+        else:
+            man.settle(0.02)  # this penny is on its goal: let the goals move on
         on = plant.parts_on_plate()
         fell |= ~on
         if fell.any():
             sim.event("fell_off", parts=[plant.part_names[i] for i in np.flatnonzero(fell)])
             break
-        xy = plant.part_xy()
-        e = np.hypot(*(xy - goals).T)
-        errors.append(e)
-        chord = np.hypot(*(xy - np.roll(xy, -1, axis=0)).T)
-        goal_chord = np.hypot(*(goals - np.roll(goals, -1, axis=0)).T)
-        spacing_err.append(chord - goal_chord)
-        sim.metric("tracking_error_max_m", float(e.max()))
-        if e.max() <= p.advance_gate_m:
-            before = int(sigma // length)
-            sigma += p.advance_m
-            if int(sigma // length) > before or sigma >= target_total:
-                loop_times.append(sim.time_s - t0 - sum(loop_times))
+        k = (k + 1) % 3
     elapsed = sim.time_s - t0
     err = np.array(errors) if errors else np.full((1, 3), np.nan)
     rms = float(np.sqrt(np.nanmean(err**2)))
     progress = sigma / length
     loop_time = float(elapsed / progress) if progress > 0 else float("inf")
     pa, sa, pc, sc = mp.prediction_checks(
-        man.history[: p.n_predict], p.rho_m, MU, plant.params.timestep_s, settings.freq_hz
+        man.history[: p.n_predict],
+        p.rho_m,
+        parts.MU_PART,
+        plant.params.timestep_s,
+        settings.freq_hz,
+        radius_m=parts.PENNY.radius_m,
+        coast_s=settings.gap_s,
     )
     metrics = {
         "loops_completed": float(progress),
         "loop_time_s": loop_time,
         "elapsed_sim_s": float(elapsed),
+        "goal_held_s": float(held_s),
         "rms_tracking_error_m": rms,
         "max_tracking_error_m": float(np.nanmax(err)),
+        "p95_tracking_error_m": float(np.nanpercentile(err, 95)),
         "rms_spacing_error_m": float(np.sqrt(np.mean(np.square(spacing_err)))) if spacing_err else float("nan"),
         "jets": float(len(man.history)),
         "fell_off": float(fell.sum()),
@@ -114,18 +154,21 @@ def run(ctx) -> ScenarioResult:
             "all loops within max_time_s",
             bool(progress >= p.loops - 1e-9),
         ),
-        # Point-part Coulomb vs MuJoCo penny (spin under the plate's rotation, contact compliance):
-        # measured within ~30 % in tests/upm/test_manipulation_jets.py; 40 % leaves seed margin.
-        Check.close("focused_displacement_along_jet_m", pa, sa, 0.4 * abs(pa)),
-        # The free-part model gives ~0.1; MuJoCo pennies measure ~0.3 (docs/upm.md): 0.3 absolute.
-        Check.close("crosstalk_ratio", pc, sc, 0.3),
+        # Flat-disc Coulomb vs MuJoCo penny: 1-2 % isolated (docs/upm.md); in the scenario the
+        # pennies start pulses still coasting (pipelined, no settle gap) and with tracking
+        # noise in the jet centre: 20 %.
+        Check.close("focused_displacement_along_jet_m", pa, sa, 0.2 * abs(pa)),
+        # Isolated free pennies: MuJoCo within ~0.01 of the flat-disc ratio; 0.05 for the
+        # coasting starts and the cross-talk's small denominators.
+        Check.close("crosstalk_ratio", pc, sc, 0.05),
     ]
     notes = [
         f"{len(man.history)} jets over {elapsed:.1f} s simulated; one bowtie loop takes {loop_time:.1f} s "
-        f"(paper: about a minute).",
+        f"(paper: about a minute); goals held {held_s:.1f} s waiting for a penny.",
         f"calibration: coil gains within {metrics['calib_gain_error_max']:.2%} of the simulated hardware.",
-        f"cross-talk (others' displacement / focused part's): Coulomb free-part model {pc:.2f}, MuJoCo {sc:.2f}; "
-        "the at-rest force map (eq. 2) alone predicts less, since it ignores the parts' own velocity.",
+        f"cross-talk (others' displacement / focused penny's, first {min(p.n_predict, len(man.history))} jets): "
+        f"flat-disc Coulomb model {pc:.3f}, MuJoCo {sc:.3f}; focused penny along the jet: model "
+        f"{1e3 * pa:.2f} mm, MuJoCo {1e3 * sa:.2f} mm.",
     ]
     if fell.any():
         notes.append(f"pennies fell off: {[plant.part_names[i] for i in np.flatnonzero(fell)]}")
@@ -140,15 +183,24 @@ SCENARIO = Scenario(
         Param("loops", float, 1.0, unit=None, help="bowtie loops to complete", minimum=0.0),
         Param("a_m", float, 0.09, unit="m", help="bowtie half-width along x", minimum=0.02, maximum=0.17),
         Param("b_m", float, 0.07, unit="m", help="bowtie lobe half-height along y", minimum=0.01, maximum=0.17),
-        Param("advance_m", float, 0.007, unit="m", help="goal advance along the curve per round", minimum=0.0),
-        Param("advance_gate_m", float, 0.006, unit="m", help="advance only when all errors are below", minimum=0.0),
-        Param("amplitude_m_s", float, 0.15, unit="m/s", help="jet |d| (eq. 4)", minimum=0.0),
+        Param("goal_speed_m_s", float, 0.011, unit="m/s", help="speed of the goals along the curve (L / 65 s)",
+              minimum=0.0),
+        Param("hold_gate_m", float, 0.008, unit="m", help="goals wait while an error exceeds this", minimum=0.0),
+        Param("lead_s", float, 0.3, unit="s", help="jets aim at the goal this far ahead", minimum=0.0),
+        Param("deadband_m", float, 0.001, unit="m", help="no jet for a penny this close to its aim", minimum=0.0),
+        Param("amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate",
+              minimum=0.0),
+        Param("coil_margin", float, 0.95, unit=None, help="fraction of the 222 N coil limit a jet may use",
+              minimum=0.1, maximum=1.0),
         Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
-        Param("max_pairs", int, 2, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
+        Param("max_pairs", int, 1, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
+        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair",
+              minimum=1e-4),
+        Param("pipelined", bool, True, help="track the next penny while a jet runs (paper §4)"),
         Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
         Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
         Param("max_time_s", float, 240.0, unit="s", help="simulated time limit", minimum=0.0),
-        Param("n_predict", int, 40, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
+        Param("n_predict", int, 12, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
     ),
     run=run,
 )

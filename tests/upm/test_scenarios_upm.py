@@ -1,37 +1,91 @@
-"""Small seeded runs of the UPM scenarios asserting what they must achieve."""
+"""Seeded runs of the UPM scenarios asserting what they must achieve.
+
+Small configurations run by default (a few seconds of simulated time each); the full-size
+runs (8 chips on seeds 0-4, one bowtie loop, the default jets-vs-rotations task) are marked
+``slow``.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
+import pytest
 
 from feedsim.runner import run_scenario
+from feedsim.upm.parts import PLATE_HALF_SIZE_M
 
 
-def _metrics(summary):
-    return summary["metrics"], {c["name"]: c for c in summary["checks"]}
+def _run(name, seed, **overrides):
+    s = run_scenario(name, seed=seed, overrides={k: str(v) for k, v in overrides.items()}, record=False)
+    return s["metrics"], {c["name"]: c for c in s["checks"]}
 
 
-def test_bowtie_short_run_tracks_the_curve():
-    s = run_scenario("upm-bowtie", seed=1, overrides={"loops": "0.03", "n_predict": "6"}, record=False)
-    m, checks = _metrics(s)
-    assert m["loops_completed"] >= 0.03
+def test_bowtie_short_run_tracks_the_moving_goals():
+    m, checks = _run("upm-bowtie", 1, loops=0.04, n_predict=6)
+    assert m["loops_completed"] >= 0.04 - 1e-9
     assert m["fell_off"] == 0
-    assert m["rms_tracking_error_m"] < 0.006  # goal 5 mm; short runs measure 4-5 mm
-    assert m["rms_spacing_error_m"] < 0.006  # equidistant within the tracking error
-    assert m["focused_along_sim_m"] > 0.002  # jets move the focused penny along their direction
-    assert np.isfinite(m["loop_time_s"])
-    assert checks["no_penny_fell_off"]["passed"]
+    assert m["rms_tracking_error_m"] < 0.005  # the issue's goal (full loop: see docs/upm.md)
+    assert m["rms_spacing_error_m"] < 0.005  # equidistant within the tracking goal
+    assert m["loop_time_s"] < 120.0  # goals did not stall (paper: ~60 s; measured 65 s at 11 mm/s)
+    assert checks["focused_displacement_along_jet_m"]["passed"]
+    assert checks["crosstalk_ratio"]["passed"]
 
 
-def test_sort_two_chips_reach_opposite_halves(tmp_path):
+def test_sort_four_chips_reach_their_halves_away_from_the_edges(tmp_path):
     s = run_scenario(
         "upm-sort",
-        seed=3,
-        overrides={"n_chips": "2", "start_half_m": "0.06", "max_time_s": "10", "n_predict": "4"},
+        seed=2,
+        overrides={"n_chips": "4", "start_half_m": "0.1", "max_time_s": "15", "n_predict": "4"},
         out=tmp_path / "sort.mcap",
     )
-    m, checks = _metrics(s)
+    m, checks = s["metrics"], {c["name"]: c for c in s["checks"]}
     assert (tmp_path / "sort.mcap").stat().st_size > 0
-    assert m["chips_sorted"] + m["chips_fell_off"] == 2
-    assert m["sort_time_s"] <= 10.0
+    assert m["chips_fell_off"] == 0
+    assert m["chips_sorted"] == 4
+    assert m["sort_time_s"] <= 15.0  # 8 chips take 14-26 s; 4 chips from +-0.1 m less
     assert checks["chips_on_correct_half"]["passed"]
+    # Chips end inside the safe box plus one pulse's overshoot, far from the 0.203 m edge.
+    assert m["max_abs_coordinate_m"] < PLATE_HALF_SIZE_M - 0.03
+    assert checks["crosstalk_ratio"]["passed"]  # flat-disc Coulomb vs MuJoCo within 0.1
+
+
+def test_sort_is_deterministic():
+    kw = dict(n_chips=2, start_half_m=0.06, max_time_s=1.5, n_predict=2)
+    a, _ = _run("upm-sort", 5, **kw)
+    b, _ = _run("upm-sort", 5, **kw)
+    assert a == b
+
+
+def test_jets_beat_rotations_on_time_and_crosstalk():
+    m, checks = _run("upm-jets-vs-rotations", 0, n_parts=2, move_m=0.015, max_time_s=6, n_predict=4)
+    assert math.isfinite(m["time_jets_s"])
+    assert m["time_jets_s"] < m["time_rotations_s"]
+    assert m["crosstalk_jets_sim"] < 0.5 * m["crosstalk_rotations_sim"]  # measured 0.17 vs 0.9 (4 parts)
+    assert m["rotation_condition_number_first"] > 1.0
+    assert checks["crosstalk_jets"]["passed"] and checks["crosstalk_rotations"]["passed"]
+    assert m["fell_off_jets"] == 0 and m["fell_off_rotations"] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_sort_full_size_meets_the_goal(seed):
+    m, checks = _run("upm-sort", seed)
+    assert m["sort_time_s"] <= 30.0  # the issue's goal
+    assert m["chips_fell_off"] == 0
+    assert all(c["passed"] for c in checks.values())
+
+
+@pytest.mark.slow
+def test_bowtie_full_loop():
+    m, checks = _run("upm-bowtie", 0)
+    assert m["loops_completed"] >= 1.0 - 1e-9
+    assert m["rms_tracking_error_m"] <= 0.005
+    assert m["fell_off"] == 0
+    assert all(c["passed"] for c in checks.values())
+
+
+@pytest.mark.slow
+def test_jets_vs_rotations_default_task():
+    m, checks = _run("upm-jets-vs-rotations", 0)
+    assert checks["jets_faster_than_rotations"]["passed"]
+    assert checks["jets_less_crosstalk_than_rotations"]["passed"]
