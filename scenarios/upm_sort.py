@@ -188,7 +188,7 @@ SCENARIO = Scenario(
               minimum=0.0),
         Param("coil_margin", float, 0.95, unit=None, help="fraction of the 222 N coil limit a jet may use",
               minimum=0.1, maximum=1.0),
-        Param("rho_m", float, 0.065, unit="m", help="jet focus scale rho (eq. 4); larger: more |d| within the coils",
+        Param("rho_m", float, 0.08, unit="m", help="jet focus scale rho (eq. 4); larger: more |d| within the coils",
               minimum=1e-3),
         Param("max_pairs", int, 4, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
         Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair",
