@@ -12,8 +12,8 @@ previous jet ran),
 * sorted chips inside the box are left alone.
 
 No jet aims a chip outside the safe box (the controller stops pushing at that margin from the
-edges).  A chip is sorted once it lies on its side with ``|x| >= done_x_m``.  The sort time is
-the simulated time at which every chip still on the plate is sorted.  Chips that fall off are
+edges).  A chip is sorted once it lies on its side with ``|x| >= done_x_m`` and inside the safe
+box.  The sort time is the simulated time at which every chip still on the plate is sorted.  Chips that fall off are
 reported (goal: none).
 
 Prediction: the flat-disc Coulomb model of each jet's displacement of the focused chip and of
@@ -90,7 +90,8 @@ def run(ctx) -> ScenarioResult:
 
     def all_sorted() -> bool:
         xy = plant.part_xy()
-        return bool(np.all((side * xy[:, 0] >= p.done_x_m) | fell))
+        safe = np.all(np.abs(xy) <= p.safe_half_m, axis=1)
+        return bool(np.all(((side * xy[:, 0] >= p.done_x_m) & safe) | fell))
 
     while sim.time_s - t0 < p.max_time_s and sorted_at is None:
         progressed = False
