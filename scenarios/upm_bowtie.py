@@ -61,9 +61,7 @@ def run(ctx) -> ScenarioResult:
         coil_margin=p.coil_margin,
         pipelined=bool(p.pipelined),
     )
-    run_ = mp.prepare_run(
-        ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m
-    )
+    run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     sim.event("calibrated", gain=run_.calibration.calib.gain.tolist(), tau_s=run_.calibration.calib.tau_s.tolist())
     sigma, t0 = 0.0, sim.time_s
@@ -183,19 +181,32 @@ SCENARIO = Scenario(
         Param("loops", float, 1.0, unit=None, help="bowtie loops to complete", minimum=0.0),
         Param("a_m", float, 0.09, unit="m", help="bowtie half-width along x", minimum=0.02, maximum=0.17),
         Param("b_m", float, 0.07, unit="m", help="bowtie lobe half-height along y", minimum=0.01, maximum=0.17),
-        Param("goal_speed_m_s", float, 0.011, unit="m/s", help="speed of the goals along the curve (L / 65 s)",
-              minimum=0.0),
+        Param(
+            "goal_speed_m_s",
+            float,
+            0.011,
+            unit="m/s",
+            help="speed of the goals along the curve (L / 65 s)",
+            minimum=0.0,
+        ),
         Param("hold_gate_m", float, 0.008, unit="m", help="goals wait while an error exceeds this", minimum=0.0),
         Param("lead_s", float, 0.3, unit="s", help="jets aim at the goal this far ahead", minimum=0.0),
         Param("deadband_m", float, 0.001, unit="m", help="no jet for a penny this close to its aim", minimum=0.0),
-        Param("amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate",
-              minimum=0.0),
-        Param("coil_margin", float, 0.95, unit=None, help="fraction of the 222 N coil limit a jet may use",
-              minimum=0.1, maximum=1.0),
+        Param(
+            "amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
+        ),
+        Param(
+            "coil_margin",
+            float,
+            0.95,
+            unit=None,
+            help="fraction of the 222 N coil limit a jet may use",
+            minimum=0.1,
+            maximum=1.0,
+        ),
         Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
         Param("max_pairs", int, 1, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
-        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair",
-              minimum=1e-4),
+        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair", minimum=1e-4),
         Param("pipelined", bool, True, help="track the next penny while a jet runs (paper §4)"),
         Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
         Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),

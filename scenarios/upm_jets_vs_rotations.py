@@ -74,9 +74,7 @@ def _run_rotations(
         if np.all((np.hypot(*rem.T) <= p.tol_m) | fell):
             return float(plant.data.time - t0)
         keep = ~fell
-        k, cond, _ = rotations.solve_durations(
-            xy[keep], rem[keep], centers[: max(len(centers), 2 * int(keep.sum()))], drift_speed_m_s=drift / period
-        )
+        k, cond, _ = rotations.solve_durations(xy[keep], rem[keep], centers, drift_speed_m_s=drift / period)
         log["cond"].append(cond)
         log["total_s"].append(float(np.abs(k).sum()))
         n_per = np.abs(k) / period * min(1.0, p.update_s / float(np.abs(k).sum()))
@@ -225,17 +223,30 @@ SCENARIO = Scenario(
         Param("start_half_m", float, 0.1, unit="m", help="pennies start in [-h, h]^2", minimum=0.03, maximum=0.14),
         Param("move_m", float, 0.03, unit="m", help="desired displacement of every penny", minimum=0.005, maximum=0.1),
         Param("tol_m", float, 0.004, unit="m", help="done when every penny is this close to its goal", minimum=5e-4),
-        Param("peak_speed_m_s", float, 0.5, unit="m/s", help="peak plate speed at the parts, both methods",
-              minimum=0.01, maximum=1.0),
-        Param("coil_margin", float, 0.95, unit=None, help="fraction of the coil limit a primitive may use",
-              minimum=0.1, maximum=1.0),
+        Param(
+            "peak_speed_m_s",
+            float,
+            0.5,
+            unit="m/s",
+            help="peak plate speed at the parts, both methods",
+            minimum=0.01,
+            maximum=1.0,
+        ),
+        Param(
+            "coil_margin",
+            float,
+            0.95,
+            unit=None,
+            help="fraction of the coil limit a primitive may use",
+            minimum=0.1,
+            maximum=1.0,
+        ),
         Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
         Param("max_pairs", int, 2, unit=None, help="largest jet, in pairs of periods", minimum=1),
         Param("rotations_per_part", int, 4, unit=None, help="M / N (the method needs M >= 2N)", minimum=2),
         Param("ring_m", float, 0.15, unit="m", help="radius of the ring of rotation centres", minimum=0.05),
         Param("update_s", float, 1.5, unit="s", help="longest rotation sequence per update", minimum=0.05),
-        Param("drift_periods", int, 3, unit=None, help="pulse length at which the drift speed is modelled",
-              minimum=1),
+        Param("drift_periods", int, 3, unit=None, help="pulse length at which the drift speed is modelled", minimum=1),
         Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
         Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
         Param("max_time_s", float, 60.0, unit="s", help="simulated time limit per method", minimum=0.0),

@@ -79,9 +79,7 @@ def run(ctx) -> ScenarioResult:
         pipelined=bool(p.pipelined),
         safe_half_m=p.safe_half_m,
     )
-    run_ = mp.prepare_run(
-        ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m
-    )
+    run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     t0 = sim.time_s
     fell = np.zeros(n, bool)
@@ -121,7 +119,7 @@ def run(ctx) -> ScenarioResult:
                 sorted_at = sim.time_s - t0
             else:
                 man.settle(0.01)  # stale pipelined frame: let it refresh
-                man._frame = None
+                man.refresh_frame()
     elapsed = sim.time_s - t0
     xy = plant.part_xy()
     n_sorted = int(np.sum((side * xy[:, 0] > 0) & ~fell))
@@ -183,17 +181,37 @@ SCENARIO = Scenario(
         Param("done_x_m", float, 0.05, unit="m", help="a chip is sorted at |x| >= this on its side", minimum=0.0),
         Param("goal_x_m", float, 0.1, unit="m", help="jets aim at x = +-this", minimum=0.0, maximum=0.15),
         Param("goal_y_m", float, 0.12, unit="m", help="jets keep |y| <= this", minimum=0.0, maximum=0.15),
-        Param("safe_half_m", float, 0.155, unit="m", help="jets bring chips back inside |x|, |y| <= this",
-              minimum=0.05, maximum=0.18),
-        Param("amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate",
-              minimum=0.0),
-        Param("coil_margin", float, 0.95, unit=None, help="fraction of the 222 N coil limit a jet may use",
-              minimum=0.1, maximum=1.0),
-        Param("rho_m", float, 0.08, unit="m", help="jet focus scale rho (eq. 4); larger: more |d| within the coils",
-              minimum=1e-3),
+        Param(
+            "safe_half_m",
+            float,
+            0.155,
+            unit="m",
+            help="jets bring chips back inside |x|, |y| <= this",
+            minimum=0.05,
+            maximum=0.18,
+        ),
+        Param(
+            "amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
+        ),
+        Param(
+            "coil_margin",
+            float,
+            0.95,
+            unit=None,
+            help="fraction of the 222 N coil limit a jet may use",
+            minimum=0.1,
+            maximum=1.0,
+        ),
+        Param(
+            "rho_m",
+            float,
+            0.08,
+            unit="m",
+            help="jet focus scale rho (eq. 4); larger: more |d| within the coils",
+            minimum=1e-3,
+        ),
         Param("max_pairs", int, 4, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
-        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair",
-              minimum=1e-4),
+        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair", minimum=1e-4),
         Param("pipelined", bool, True, help="track the next chip while a jet runs (paper §4)"),
         Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
         Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),

@@ -122,9 +122,7 @@ def _quintic(
 DEFAULT_LEAD_S = 0.005  # lead-in/out ramps: ~7 coil time constants, so the coil currents can follow
 
 
-def _jet_period_arrays(
-    kw: dict, t_s: np.ndarray, sign: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _jet_period_arrays(kw: dict, t_s: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, qd, qdd) ``(T, 3)`` of one jet period from ``t_s = 0``, zero pose at its start.
 
     ``sign = -1`` flips the rotation of eq. 4 (``omega -> -omega``) and keeps the translation:
@@ -148,8 +146,6 @@ def _jet_period_arrays(
     eps = 1e-6
     q = pose(t_s) - pose(np.zeros(1))
     return q, vel(t_s), (vel(t_s + eps) - vel(t_s - eps)) / (2 * eps)
-
-
 
 
 def jet_trajectory(
@@ -431,9 +427,7 @@ def run_closed_loop(
     return out
 
 
-def field_velocity_error(
-    measured_qd: np.ndarray, reference_qd: np.ndarray, points_xy: np.ndarray
-) -> np.ndarray:
+def field_velocity_error(measured_qd: np.ndarray, reference_qd: np.ndarray, points_xy: np.ndarray) -> np.ndarray:
     """Velocity error ``(T, N)`` (m/s) of the rigid field at plate points ``points_xy`` ``(N, 2)``.
 
     The field of a plate velocity ``(vx, vy, w)`` at a point ``P`` (plate centre at the origin) is

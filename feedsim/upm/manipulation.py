@@ -112,9 +112,10 @@ class JetManipulator:
     tracking_noise_m: float = 0.0
     rng: np.random.Generator | None = None
     history: list[JetRecord] = field(default_factory=list)
-    _frame: np.ndarray | None = None
+    _frame: np.ndarray | None = field(default=None, init=False, repr=False)
 
-    def _run(self, ctrl4: np.ndarray) -> None:
+    def run_controls(self, ctrl4: np.ndarray) -> None:
+        """Run ``(n, 4)`` coil commands inside MuJoCo (through ``run_ctrl`` when given)."""
         if self.run_ctrl is None:
             ctl.rollout_open_loop(self.plant, ctrl4)
             return
@@ -130,7 +131,8 @@ class JetManipulator:
             xy = xy + rng.normal(0.0, self.tracking_noise_m, xy.shape)
         return xy
 
-    def _plan(self, traj: ctl.PlateTrajectory) -> ctl.FeedforwardPlan:
+    def plan_pulse(self, traj: ctl.PlateTrajectory) -> ctl.FeedforwardPlan:
+        """Feed-forward for ``traj`` from the measured plate state (pulse-start feedback)."""
         p = self.plant.params
         q0, qd0 = self.plant.plate_pose(), self.plant.plate_velocity()
         traj = ctl.blend_initial_error(traj, q0, qd0)
@@ -146,6 +148,10 @@ class JetManipulator:
         if self.settings.pipelined and self._frame is not None:
             return self._frame.copy()
         return self.track()
+
+    def refresh_frame(self) -> None:
+        """Drop the pipelined frame: the next :meth:`frame` is a fresh :meth:`track`."""
+        self._frame = None
 
     def pairs_for(self, distance_m: float) -> int:
         """Pulse length for a part ``distance_m`` from its goal: ``ceil(d / metres_per_pair)`` pairs,
@@ -163,8 +169,8 @@ class JetManipulator:
         dur = self.settings.gap_s if duration_s is None else duration_s
         if int(round(dur / self.plant.params.timestep_s)) < 1:
             return
-        plan = self._plan(ctl.rest_trajectory(dur, self.plant.params.timestep_s))
-        self._run(plan.ctrl)
+        plan = self.plan_pulse(ctl.rest_trajectory(dur, self.plant.params.timestep_s))
+        self.run_controls(plan.ctrl)
 
     def amplitude_for(self, center_xy: np.ndarray, direction_xy: np.ndarray) -> float:
         """Largest ``|d|`` <= the nominal one that keeps a pulse within ``coil_margin`` of the limits."""
@@ -201,8 +207,8 @@ class JetManipulator:
         v_before = self.plant.part_velocities()[:, :2]
         if self.settings.pipelined:
             self._frame = self.track()  # the frame the next jet will be aimed with
-        plan = self._plan(traj)
-        self._run(plan.ctrl)
+        plan = self.plan_pulse(traj)
+        self.run_controls(plan.ctrl)
         self.settle()
         rec = JetRecord(
             t_start_s=t0,

@@ -124,8 +124,8 @@ def run_rotation(
     )
     t0 = float(plant.data.time)
     before = plant.part_xy()
-    plan = man._plan(traj)
-    man._run(plan.ctrl)
+    plan = man.plan_pulse(traj)
+    man.run_controls(plan.ctrl)
     man.settle()
     return RotationRecord(
         t_start_s=t0,
