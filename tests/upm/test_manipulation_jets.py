@@ -38,15 +38,16 @@ def test_focused_penny_moves_along_each_jet_direction_and_others_much_less(manip
     along, focused = np.array(along), np.array(focused)
     assert np.all(along > 0.8 * focused)  # direction within ~37 deg of the jet's (measured < 15)
     assert 0.002 < along.mean() < 0.012  # Coulomb point model predicts ~4.5 mm per period pair
-    # Cross-talk: MuJoCo pennies 8-9 cm away move ~0.3 of the focused one (point model 0.1).
-    assert np.mean(others) < 0.5 * focused.mean()
+    # Cross-talk: pennies 8-9 cm away move ~0.1 of the focused one (Coulomb and MuJoCo alike).
+    assert np.mean(others) < 0.25 * focused.mean()
 
 
 def test_coulomb_prediction_matches_mujoco_for_the_focused_penny(manipulator):
     recs = [manipulator.jet(0, manipulator.plant.part_xy()[0], np.array([0.0, 1.0]), 1) for _ in range(3)]
-    pa, sa, pc, sc = mp.prediction_checks(recs, 0.05, 0.3, 1e-4, 35.0)
-    assert sa == pytest.approx(pa, rel=0.4)  # point part vs spinning penny: measured within 30 %
-    assert pc < sc  # the point model underestimates cross-talk (docs/upm.md)
+    pa, sa, pc, sc = mp.prediction_checks(recs, 0.05, 0.3, 1e-4, 35.0, radius_m=parts.PENNY.radius_m)
+    # Flat-disc Coulomb vs scaled-load MuJoCo penny: measured within 2 % (docs/upm.md); 10 %.
+    assert sa == pytest.approx(pa, rel=0.1)
+    assert sc == pytest.approx(pc, abs=0.05)  # cross-talk ratios: measured within 0.01
 
 
 def test_alternating_spin_cancels_the_tangential_drift_of_far_parts():
