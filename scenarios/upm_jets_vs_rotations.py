@@ -20,7 +20,8 @@ rotation's ``2 omega0 r_max``) within the coil limits.
 
 Cross-talk, measured in MuJoCo per primitive: jets, the mean displacement of the other pennies
 over the focused one's; rotations, the mean displacement of all pennies but the most-moved over
-the most-moved one's.  Predicted: the Coulomb free-part models of the same primitives.
+the most-moved one's.  Predicted: the Coulomb free-part models of the same primitives (flat
+disc for jets, point part for rotations).
 """
 
 from __future__ import annotations
@@ -119,7 +120,13 @@ def run(ctx) -> ScenarioResult:
     jet_records = list(man.history)
     xt_jets = mp.crosstalk_ratio(jet_records)
     _, _, xt_jets_pred, _ = mp.prediction_checks(
-        jet_records[: p.n_predict], p.rho_m, parts.MU_PART, plant.params.timestep_s, settings.freq_hz
+        jet_records[: p.n_predict],
+        p.rho_m,
+        parts.MU_PART,
+        plant.params.timestep_s,
+        settings.freq_hz,
+        radius_m=parts.PENNY.radius_m,
+        coast_s=settings.gap_s,
     )
 
     # --- rotations, from the same start -------------------------------------------------------
