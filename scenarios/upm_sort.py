@@ -191,7 +191,7 @@ SCENARIO = Scenario(
             maximum=0.18,
         ),
         Param(
-            "amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
+            "amplitude_m_s", float, 0.4, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
         ),
         Param(
             "coil_margin",

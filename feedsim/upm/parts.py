@@ -33,7 +33,7 @@ PLATE_TOP_Z_M = 0.25  # world height of the plate's top surface at home (models/
 PLATE_HALF_SIZE_M = 0.203  # half of the 16" (0.406 m) plate side
 G_M_S2 = 9.81  # gravity of models/upm/scene.xml (MuJoCo default), m/s^2
 MU_PART = 0.3  # part-plate Coulomb coefficient (assumed, models/upm/README.md)
-# Load factor lambda: lift/load = mu b |v| / (lambda^2 g) <= 0.2 for slips up to 0.6 m/s at
+# Load factor lambda: lift/load = mu b |v| / (lambda^2 g) <= 0.25 for slips up to 0.8 m/s at
 # b = 4e3 /s (solref 5e-4 s); measured: lambda = 10, 20, 40 give the same displacements.
 NORMAL_LOAD_FACTOR = 20.0
 FACE_CONTACT_RADIUS_FRACTION = 2**-0.5  # support contacts at the rms radius of a flat face
