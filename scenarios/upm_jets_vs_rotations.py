@@ -130,8 +130,7 @@ def run(ctx) -> ScenarioResult:
     )
 
     # --- rotations, from the same start -------------------------------------------------------
-    sim.reset_to(qpos0, np.zeros_like(plant.data.qvel))
-    plant.data.act[:] = 0.0
+    sim.reset_to(qpos0, np.zeros_like(plant.data.qvel), act=np.zeros_like(plant.data.act))
     man.settle(0.1)
     sim.event("method", name="rotations")
     centers = rotations.ring_centers(start, p.rotations_per_part * n, radius_m=p.ring_m)

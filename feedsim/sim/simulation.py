@@ -72,12 +72,22 @@ class Simulation:
         b = self.data.body(name)
         return b.xpos.copy(), b.xquat.copy()
 
-    def reset_to(self, qpos: np.ndarray | None = None, qvel: np.ndarray | None = None) -> None:
-        """Set the generalized state (at the current time) and recompute derived quantities."""
+    def reset_to(
+        self, qpos: np.ndarray | None = None, qvel: np.ndarray | None = None, *, act: np.ndarray | None = None
+    ) -> None:
+        """Set the state at the current time and recompute derived quantities.
+
+        Args:
+            qpos: (nq,) generalized positions (m / rad / quaternions); None keeps them.
+            qvel: (nv,) generalized velocities; None keeps them.
+            act: (na,) actuator activations (e.g. voice-coil filter states); None keeps them.
+        """
         if qpos is not None:
             self.data.qpos[:] = qpos
         if qvel is not None:
             self.data.qvel[:] = qvel
+        if act is not None:
+            self.data.act[:] = act
         mujoco.mj_forward(self.model, self.data)
 
     # -- hooks, events, metrics ----------------------------------------------------
