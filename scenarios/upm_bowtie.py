@@ -115,14 +115,23 @@ def run(ctx) -> ScenarioResult:
     rms = float(np.sqrt(np.nanmean(err**2)))
     progress = sigma / length
     loop_time = float(elapsed / progress) if progress > 0 else float("inf")
-    pa, sa, pc, sc = mp.prediction_checks(
-        man.history[: p.n_predict],
+    pred_metrics, pred_checks, pred_note = mp.prediction_report(
+        man.history,
+        p.n_predict,
         p.rho_m,
         parts.MU_PART,
         plant.params.timestep_s,
         settings.freq_hz,
         radius_m=parts.PENNY.radius_m,
         coast_s=settings.gap_s,
+        part="penny",
+        # Flat-disc Coulomb vs MuJoCo penny: 1-2 % isolated (docs/upm.md); in the scenario the
+        # pennies start pulses still coasting (pipelined, no settle gap) and with tracking
+        # noise in the jet centre: 20 %.
+        along_rel_tol=0.2,
+        # Isolated free pennies: MuJoCo within ~0.01 of the flat-disc ratio; 0.05 for the
+        # coasting starts and the cross-talk's small denominators.
+        crosstalk_tol=0.05,
     )
     metrics = {
         "loops_completed": float(progress),
@@ -135,12 +144,8 @@ def run(ctx) -> ScenarioResult:
         "rms_spacing_error_m": float(np.sqrt(np.mean(np.square(spacing_err)))) if spacing_err else float("nan"),
         "jets": float(len(man.history)),
         "fell_off": float(fell.sum()),
-        "focused_along_pred_m": pa,
-        "focused_along_sim_m": sa,
-        "crosstalk_pred": pc,
-        "crosstalk_sim": sc,
         "calib_gain_error_max": float(np.max(np.abs(run_.calibration.calib.gain / run_.true_gain - 1))),
-        "mean_jet_amplitude_m_s": float(np.mean([r.amplitude_m_s for r in man.history])) if man.history else 0.0,
+        **pred_metrics,
     }
     checks = [
         Check("rms_tracking_error_m", 0.0, rms, GOAL_RMS_M, bool(rms <= GOAL_RMS_M)),
@@ -152,21 +157,13 @@ def run(ctx) -> ScenarioResult:
             "all loops within max_time_s",
             bool(progress >= p.loops - 1e-9),
         ),
-        # Flat-disc Coulomb vs MuJoCo penny: 1-2 % isolated (docs/upm.md); in the scenario the
-        # pennies start pulses still coasting (pipelined, no settle gap) and with tracking
-        # noise in the jet centre: 20 %.
-        Check.close("focused_displacement_along_jet_m", pa, sa, 0.2 * abs(pa)),
-        # Isolated free pennies: MuJoCo within ~0.01 of the flat-disc ratio; 0.05 for the
-        # coasting starts and the cross-talk's small denominators.
-        Check.close("crosstalk_ratio", pc, sc, 0.05),
+        *pred_checks,
     ]
     notes = [
         f"{len(man.history)} jets over {elapsed:.1f} s simulated; one bowtie loop takes {loop_time:.1f} s "
         f"(paper: about a minute); goals held {held_s:.1f} s waiting for a penny.",
         f"calibration: coil gains within {metrics['calib_gain_error_max']:.2%} of the simulated hardware.",
-        f"cross-talk (others' displacement / focused penny's, first {min(p.n_predict, len(man.history))} jets): "
-        f"flat-disc Coulomb model {pc:.3f}, MuJoCo {sc:.3f}; focused penny along the jet: model "
-        f"{1e3 * pa:.2f} mm, MuJoCo {1e3 * sa:.2f} mm.",
+        pred_note,
     ]
     if fell.any():
         notes.append(f"pennies fell off: {[plant.part_names[i] for i in np.flatnonzero(fell)]}")

@@ -124,14 +124,22 @@ def run(ctx) -> ScenarioResult:
     xy = plant.part_xy()
     n_sorted = int(np.sum((side * xy[:, 0] > 0) & ~fell))
     max_abs = float(np.max(np.abs(xy[~fell]))) if (~fell).any() else float("nan")
-    pa, sa, pc, sc = mp.prediction_checks(
-        man.history[: p.n_predict],
+    pred_metrics, pred_checks, pred_note = mp.prediction_report(
+        man.history,
+        p.n_predict,
         p.rho_m,
         parts.MU_PART,
         plant.params.timestep_s,
         settings.freq_hz,
         radius_m=CHIP_R,
         coast_s=settings.gap_s,
+        part="chip",
+        # Flat-disc Coulomb vs MuJoCo chips: 3-5 % for an isolated chip (docs/upm.md); chips in
+        # the sort also collide and start some pulses still coasting: 25 %.
+        along_rel_tol=0.25,
+        # Free discs: MuJoCo matches the flat-disc model within ~0.02 (isolated); collisions
+        # between chips add cross-talk the model does not have: 0.1 absolute.
+        crosstalk_tol=0.1,
     )
     sort_time = float(sorted_at) if sorted_at is not None else float("inf")
     metrics = {
@@ -142,29 +150,18 @@ def run(ctx) -> ScenarioResult:
         "edge_recovery_jets": float(edge_jets),
         "max_abs_coordinate_m": max_abs,
         "jets": float(len(man.history)),
-        "focused_along_pred_m": pa,
-        "focused_along_sim_m": sa,
-        "crosstalk_pred": pc,
-        "crosstalk_sim": sc,
-        "mean_jet_amplitude_m_s": float(np.mean([r.amplitude_m_s for r in man.history])) if man.history else 0.0,
+        **pred_metrics,
     }
     checks = [
         Check("sort_time_s", GOAL_TIME_S, sort_time, f"<= {GOAL_TIME_S} s", bool(sort_time <= GOAL_TIME_S)),
         Check("no_chip_fell_off", 0, int(fell.sum()), 0, bool(not fell.any())),
         Check("chips_on_correct_half", n - int(fell.sum()), n_sorted, 0, bool(n_sorted == n - int(fell.sum()))),
-        # Flat-disc Coulomb vs MuJoCo chips: 3-5 % for an isolated chip (docs/upm.md); chips in
-        # the sort also collide and start some pulses still coasting: 25 %.
-        Check.close("focused_displacement_along_jet_m", pa, sa, 0.25 * abs(pa)),
-        # Free discs: MuJoCo matches the flat-disc model within ~0.02 (isolated); collisions
-        # between chips add cross-talk the model does not have: 0.1 absolute.
-        Check.close("crosstalk_ratio", pc, sc, 0.1),
+        *pred_checks,
     ]
     notes = [
         f"{len(man.history)} jets ({edge_jets} bringing chips back from the edge band); sorted in "
         f"{sort_time:.1f} s simulated (paper: about 30 s); {int(fell.sum())} chip(s) fell off the plate.",
-        f"cross-talk (others' displacement / focused chip's, first {min(p.n_predict, len(man.history))} jets): "
-        f"flat-disc Coulomb model {pc:.3f}, MuJoCo {sc:.3f}; focused chip along the jet: model "
-        f"{1e3 * pa:.2f} mm, MuJoCo {1e3 * sa:.2f} mm.",
+        pred_note,
     ]
     if fell.any():
         notes.append(f"fell off: {[plant.part_names[i] for i in np.flatnonzero(fell)]}")

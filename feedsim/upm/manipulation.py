@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from feedsim.scenario import Check
 from feedsim.upm import controller as ctl
 from feedsim.upm import jets
 from feedsim.upm.model import UpmPlant
@@ -504,3 +505,47 @@ def prediction_checks(
     pc = float(np.mean(po) / pa_m) if po and pa_m > 0 else math.nan
     sc = float(np.mean(so) / sa_m) if so and sa_m > 0 else math.nan
     return pa_m, sa_m, pc, sc
+
+
+def prediction_report(
+    history: list[JetRecord],
+    n_predict: int,
+    rho_m: float,
+    mu: float,
+    timestep_s: float,
+    freq_hz: float,
+    *,
+    radius_m: float,
+    coast_s: float,
+    part: str,
+    along_rel_tol: float,
+    crosstalk_tol: float,
+) -> tuple[dict[str, float], list[Check], str]:
+    """The Coulomb-vs-MuJoCo part of a jet scenario's result.
+
+    Runs :func:`prediction_checks` on the first ``n_predict`` jets and returns
+    ``(metrics, checks, note)``: the ``focused_along_*``/``crosstalk_*`` and
+    ``mean_jet_amplitude_m_s`` metrics, the two checks (focused displacement within
+    ``along_rel_tol`` of the prediction, relative; cross-talk ratio within
+    ``crosstalk_tol``, absolute) and a one-line note naming ``part`` ("penny", "chip").
+    """
+    pa, sa, pc, sc = prediction_checks(
+        history[:n_predict], rho_m, mu, timestep_s, freq_hz, radius_m=radius_m, coast_s=coast_s
+    )
+    metrics = {
+        "focused_along_pred_m": pa,
+        "focused_along_sim_m": sa,
+        "crosstalk_pred": pc,
+        "crosstalk_sim": sc,
+        "mean_jet_amplitude_m_s": float(np.mean([r.amplitude_m_s for r in history])) if history else 0.0,
+    }
+    checks = [
+        Check.close("focused_displacement_along_jet_m", pa, sa, along_rel_tol * abs(pa)),
+        Check.close("crosstalk_ratio", pc, sc, crosstalk_tol),
+    ]
+    note = (
+        f"cross-talk (others' displacement / focused {part}'s, first {min(n_predict, len(history))} jets): "
+        f"flat-disc Coulomb model {pc:.3f}, MuJoCo {sc:.3f}; focused {part} along the jet: model "
+        f"{1e3 * pa:.2f} mm, MuJoCo {1e3 * sa:.2f} mm."
+    )
+    return metrics, checks, note
