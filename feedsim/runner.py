@@ -89,6 +89,54 @@ class RunContext:
             t = self.simulation.time_s if self.simulation is not None else 0.0
             self.recorder.write_event(t, kind, message, **data)
 
+    # -- predictions (/feedsim/predictions; shown as ghosts under world/predicted/...) --------
+    def _now_s(self) -> float:
+        return self.simulation.time_s if self.simulation is not None else 0.0
+
+    def predict_pose(self, name: str, t_s: float, pos_m, quat_wxyz, label: str = "") -> None:
+        """Predicted world pose of body ``name`` at simulated time ``t_s`` (s).
+
+        Args:
+            pos_m: (3,) body-frame origin in the world, m.
+            quat_wxyz: (4,) body orientation, MuJoCo order (w, x, y, z); recorded as ``quat_xyzw``.
+            label: which prediction (``rest_pose``, ``goal``...); the same name and label replace
+                the earlier ghost.
+        """
+        if self.recorder is not None:
+            q = np.asarray(quat_wxyz, dtype=float)
+            if q.shape != (4,):
+                raise ValueError(f"quat_wxyz must have shape (4,), got {q.shape}")
+            self.recorder.write_prediction(
+                t_s, "pose", name, label=label, issued_t_s=self._now_s(), pos_m=pos_m, quat_xyzw=q[[1, 2, 3, 0]]
+            )
+
+    def predict_trajectory(self, name: str, t_s, points_m, label: str = "") -> None:
+        """Predicted path of body ``name``: ``points_m`` (N, 3) world positions, m.
+
+        ``t_s``: the simulated time of the first point (s), or (N,) times of every point.
+        """
+        if self.recorder is not None:
+            times = np.atleast_1d(np.asarray(t_s, dtype=float))
+            self.recorder.write_prediction(
+                float(times[0]),
+                "trajectory",
+                name,
+                label=label,
+                issued_t_s=self._now_s(),
+                points_m=points_m,
+                times_s=times if times.size > 1 else None,
+            )
+
+    def predict_fate(self, name: str, t_s: float, fate: str, pos_m=None, label: str = "") -> None:
+        """Predicted outcome of body ``name`` at ``t_s`` (s): ``fed``, ``rejected``, ``sorted``...
+
+        ``pos_m``: optional (3,) world position where it is predicted to be, m.
+        """
+        if self.recorder is not None:
+            self.recorder.write_prediction(
+                t_s, "fate", name, label=label, issued_t_s=self._now_s(), fate=fate, pos_m=pos_m
+            )
+
 
 def default_recording_path(scenario: str, seed: int) -> Path:
     """``recordings/<scenario>-seed<seed>.mcap``."""

@@ -55,6 +55,32 @@ def random_quaternion_wxyz(rng: np.random.Generator) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
+def predicted_rest_pose(match, com: np.ndarray, R: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The predicted rest pose (origin (3,) m, quat wxyz) of the part frame, for the viewer's ghost.
+
+    The matched stable facet exactly down (the simulated orientation turned by the least rotation
+    that takes the facet normal to world -z) with the centre of mass at the facet's predicted
+    height above the plate top (z = 0).  The stable-pose model does not predict x, y or yaw: those
+    are the simulated rest pose's.
+    """
+    import mujoco
+
+    a = R @ match.normal  # the facet normal in the world, at the simulated rest
+    axis = np.cross(a, [0.0, 0.0, -1.0])
+    tilt = np.array([1.0, 0.0, 0.0, 0.0])
+    if np.linalg.norm(axis) > 1e-12:
+        angle = float(np.arccos(np.clip(-a[2], -1.0, 1.0)))
+        mujoco.mju_axisAngle2Quat(tilt, axis / np.linalg.norm(axis), angle)
+    q_sim, q = np.zeros(4), np.zeros(4)
+    mujoco.mju_mat2Quat(q_sim, R.reshape(-1))
+    mujoco.mju_mulQuat(q, tilt, q_sim)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, q)
+    com_world = R @ com + pos
+    com_pred = np.array([com_world[0], com_world[1], match.height_m])
+    return com_pred - rot.reshape(3, 3) @ com, q
+
+
 def run(ctx: RunContext) -> ScenarioResult:
     p = ctx.params
     part = load_part3d(p.part, com=_com(p.com))
@@ -100,6 +126,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     com_height = float((R @ part.com + pos)[2])  # plate top is z = 0
     idx, angle = match_rest_pose(poses, down_in_part)
     match = poses[idx]
+    ctx.predict_pose("part", sim.time_s, *predicted_rest_pose(match, part.com, R, pos), label="rest_pose")
     sim.event(
         "settled" if settled else "not_settled",
         f"rest pose {idx} (angle {angle:.4f} rad to its facet normal)",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
@@ -9,12 +11,14 @@ from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
 from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 from foxglove_schemas_protobuf.Point3_pb2 import Point3
 from foxglove_schemas_protobuf.Pose_pb2 import Pose
 from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
 from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
+from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
 from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
@@ -118,3 +122,115 @@ def scene_update(model: mujoco.MjModel, t_ns: int = 0) -> SceneUpdate:
             entities[frame] = ent
         _add_shape(ent, s)
     return SceneUpdate(entities=list(entities.values()))
+
+
+# -- predictions drawn as ghosts (/feedsim/predictions/scene) -----------------------------
+GHOST_ALPHA = 0.35
+TRAJECTORY_RGBA = np.array([0.2, 0.8, 1.0, 0.9])
+FATE_RGBA = np.array([1.0, 0.85, 0.2, 1.0])
+MARKER_RADIUS_M = 0.004  # a ghost of a body without geometry, and a fate's position
+
+
+def prediction_entity_id(name: str, kind: str, label: str) -> str:
+    """``predicted/<name>/<label or kind>``: the same path as ``world/predicted/...`` in Rerun."""
+    return f"predicted/{name}/{label or kind}"
+
+
+def _quat_mul_wxyz(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, np.asarray(a, float), np.asarray(b, float))
+    return out
+
+
+def ghost_shapes(shapes: list[GeomShape], pos_m: np.ndarray, quat_wxyz: np.ndarray) -> list[GeomShape]:
+    """``shapes`` (geoms in their body frame) moved to the body pose ``pos_m``/``quat_wxyz`` (world),
+    translucent (alpha :data:`GHOST_ALPHA`)."""
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.asarray(quat_wxyz, float))
+    rot = rot.reshape(3, 3)
+    out = []
+    for s in shapes:
+        rgba = s.rgba.copy()
+        rgba[3] = GHOST_ALPHA
+        out.append(
+            dataclasses.replace(
+                s, pos=rot @ s.pos + pos_m, quat_wxyz=_quat_mul_wxyz(quat_wxyz, s.quat_wxyz), rgba=rgba
+            )
+        )
+    return out
+
+
+def _point(p) -> Point3:
+    return Point3(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+
+
+def _vec(p) -> Vector3:
+    return Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+
+
+def prediction_scene_update(pred: dict, body_shapes: list[GeomShape]) -> SceneUpdate:
+    """One prediction record (``topics.PREDICTION_SCHEMA``) as a Foxglove ``SceneUpdate``.
+
+    A pose becomes the body's geometry, translucent, at the predicted pose (world frame);
+    a trajectory a line strip; a fate a text label (and a marker at ``pos_m`` if given).
+    ``body_shapes``: the drawable geoms of body ``pred["name"]`` in its frame (may be empty).
+    """
+    t_ns = sim_time_ns(pred["t_s"])
+    ent = SceneEntity(
+        timestamp=timestamp(t_ns),
+        frame_id=WORLD_FRAME,
+        id=prediction_entity_id(pred["name"], pred["kind"], pred["label"]),
+        frame_locked=False,
+    )
+    ident = Pose(orientation=Quaternion(w=1.0))
+    if pred["kind"] == "pose":
+        x, y, z, w = pred["quat_xyzw"]
+        pos = np.asarray(pred["pos_m"], float)
+        if body_shapes:
+            for s in ghost_shapes(body_shapes, pos, np.array([w, x, y, z])):
+                _add_shape(ent, s)
+        else:
+            d = 2 * MARKER_RADIUS_M
+            rgba = FATE_RGBA.copy()
+            rgba[3] = GHOST_ALPHA
+            ent.spheres.append(
+                SpherePrimitive(
+                    pose=Pose(position=_vec(pos), orientation=Quaternion(w=1.0)),
+                    size=Vector3(x=d, y=d, z=d),
+                    color=_color(rgba),
+                )
+            )
+    elif pred["kind"] == "trajectory":
+        ent.lines.append(
+            LinePrimitive(
+                type=LinePrimitive.LINE_STRIP,
+                pose=ident,
+                thickness=2.0,
+                scale_invariant=True,
+                points=[_point(p) for p in pred["points_m"]],
+                color=_color(TRAJECTORY_RGBA),
+            )
+        )
+    elif pred["kind"] == "fate":
+        where = pred.get("pos_m")
+        at = _vec(where) if where is not None else Vector3()
+        ent.texts.append(
+            TextPrimitive(
+                pose=Pose(position=at, orientation=Quaternion(w=1.0)),
+                billboard=True,
+                font_size=14.0,
+                scale_invariant=True,
+                color=_color(FATE_RGBA),
+                text=f"{pred['name']}: {pred['fate']}",
+            )
+        )
+        if where is not None:
+            d = 2 * MARKER_RADIUS_M
+            ent.spheres.append(
+                SpherePrimitive(
+                    pose=Pose(position=at, orientation=Quaternion(w=1.0)),
+                    size=Vector3(x=d, y=d, z=d),
+                    color=_color(FATE_RGBA),
+                )
+            )
+    return SceneUpdate(entities=[ent])

@@ -12,6 +12,9 @@ import mujoco
 import numpy as np
 
 VISUAL_GROUP_MAX = 2
+# Planes (the floor) are drawn in one neutral dark grey: a MuJoCo ground usually gets its look
+# from a checker texture that the viewers do not draw, leaving a glaring white (rgba 1 1 1 1) box.
+GROUND_RGBA = np.array([0.24, 0.25, 0.27, 1.0])
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ def drawable_geoms(model: mujoco.MjModel) -> list[GeomShape]:
                     size=model.geom_size[g].copy(),
                     pos=model.geom_pos[g].copy(),
                     quat_wxyz=model.geom_quat[g].copy(),
-                    rgba=_geom_rgba(model, g),
+                    rgba=GROUND_RGBA.copy() if gtype == "plane" else _geom_rgba(model, g),
                     vertices=verts,
                     faces=faces,
                 )

@@ -32,6 +32,8 @@ class Recording:
         events: the ``/feedsim/events`` records, in order.
         metrics: name -> (times_s (K,), values (K,)).
         scene_payload: the raw ``/scene`` message, or None.
+        predictions: the ``/feedsim/predictions`` records in log-time order
+            (``topics.PREDICTION_SCHEMA``; quaternions are ``quat_xyzw``).
     """
 
     path: Path
@@ -46,6 +48,7 @@ class Recording:
     events: list[dict]
     metrics: dict[str, tuple[np.ndarray, np.ndarray]]
     scene_payload: bytes | None = field(default=None, repr=False)
+    predictions: list[dict] = field(default_factory=list)
 
 
 def read_recording(path: Path | str) -> Recording:
@@ -65,6 +68,7 @@ def read_recording(path: Path | str) -> Recording:
             metric_samples: dict[str, list[tuple[float, float]]] = {}
             tf_payloads: list[bytes] = []
             scene_payload = None
+            predictions: list[dict] = []
             for _schema, channel, message in reader.iter_messages():
                 if channel.topic == topics.TF:
                     tf_payloads.append(message.data)
@@ -78,6 +82,8 @@ def read_recording(path: Path | str) -> Recording:
                         metric_samples.setdefault(name, []).append((m["t_s"], np.nan if value is None else value))
                 elif channel.topic == topics.SCENE:
                     scene_payload = message.data
+                elif channel.topic == topics.PREDICTIONS:
+                    predictions.append(json.loads(message.data))
             fh.seek(0)
             model_xml, assets = None, {}
             for att in make_reader(fh).iter_attachments():
@@ -104,6 +110,7 @@ def read_recording(path: Path | str) -> Recording:
         events=events,
         metrics=metrics,
         scene_payload=scene_payload,
+        predictions=predictions,
     )
 
 

@@ -37,8 +37,8 @@ from mcap_protobuf.schema import register_schema
 from feedsim.errors import InputError
 from feedsim.jsonable import jsonable
 from feedsim.recording import topics
-from feedsim.recording.foxglove import scene_update, sim_time_ns, tf_template
-from feedsim.recording.geometry import body_names
+from feedsim.recording.foxglove import prediction_scene_update, scene_update, sim_time_ns, tf_template
+from feedsim.recording.geometry import GeomShape, body_names, drawable_geoms
 
 # Records are handed to the writer thread in batches: one hand-over per batch, not per
 # message, keeps the two threads from trading the GIL at every frame.
@@ -47,6 +47,25 @@ _BATCH = 64
 
 def _json_bytes(obj: Any) -> bytes:
     return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _finite_scalar(what: str, value: Any) -> float:
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return v
+
+
+def _finite_array(what: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float array of ``shape`` (-1: any length), all finite."""
+    if value is None:
+        raise ValueError(f"{what} is required")
+    a = np.asarray(value, dtype=float)
+    if a.ndim != len(shape) or any(n not in (-1, m) for n, m in zip(shape, a.shape, strict=True)):
+        raise ValueError(f"{what} must have shape {shape}, got {a.shape}")
+    if a.size == 0 or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be non-empty and finite")
+    return a
 
 
 class Recorder:
@@ -81,6 +100,7 @@ class Recorder:
         self._channels: dict[str, int] = {}
         self._tf_msg: FrameTransforms | None = None
         self._tf_fields: list[tuple] = []  # (timestamp, translation, rotation) sub-messages of _tf_msg
+        self._body_shapes: dict[str, list[GeomShape]] = {}  # drawable geoms per body, for prediction ghosts
         self._done = False
         self._error: BaseException | None = None
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
@@ -167,6 +187,11 @@ class Recorder:
         data = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
         self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, data)
 
+    def _do_prediction(self, t_ns: int, payload: dict, shapes: list[GeomShape]) -> None:
+        self._write(self._json_channel(topics.PREDICTIONS, topics.PREDICTION_SCHEMA), t_ns, _json_bytes(payload))
+        scene = prediction_scene_update(payload, shapes).SerializeToString()
+        self._write(self._proto_channel(topics.PREDICTIONS_SCENE, SceneUpdate), t_ns, scene)
+
     # -- content (any thread) -------------------------------------------------------------
     def write_metadata(self, metadata: dict[str, Any]) -> None:
         """Write the run's metadata (``/feedsim/metadata`` at t = 0 and an MCAP metadata record)."""
@@ -179,6 +204,8 @@ class Recorder:
             raise RuntimeError("a recording holds one model; attach_model() was already called")
         self._tf_msg = tf_template(body_names(model))
         self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
+        for shape in drawable_geoms(model):
+            self._body_shapes.setdefault(shape.body, []).append(shape)
         self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
@@ -199,6 +226,71 @@ class Recorder:
             v = float(v)
             clean[str(k)] = v if math.isfinite(v) else None
         self._submit(self._do_metrics, sim_time_ns(t_s), {"t_s": float(t_s), "values": clean})
+
+    def write_prediction(
+        self,
+        t_s: float,
+        kind: str,
+        name: str,
+        *,
+        label: str = "",
+        issued_t_s: float = 0.0,
+        pos_m: Any = None,
+        quat_xyzw: Any = None,
+        points_m: Any = None,
+        times_s: Any = None,
+        fate: str | None = None,
+    ) -> None:
+        """What a planner predicted about body ``name``: one ``/feedsim/predictions`` record
+        (schema ``topics.PREDICTION_SCHEMA``) and its ghost on ``/feedsim/predictions/scene``.
+
+        Args:
+            t_s: simulated time the prediction refers to, s (the message's log time).
+            kind: ``pose`` (needs ``pos_m`` (3,) m and ``quat_xyzw`` (4,), world frame),
+                ``trajectory`` (needs ``points_m`` (N, 3) m, optional ``times_s`` (N,) s) or
+                ``fate`` (needs ``fate``, e.g. ``fed``/``rejected``; optional ``pos_m``).
+            label: which prediction about ``name`` (``rest_pose``, ``goal``...); a later record
+                with the same name and label replaces the earlier one in the viewers.
+            issued_t_s: simulated time at which the prediction was made, s.
+
+        Raises:
+            ValueError: unknown kind, missing or non-finite values, wrong shapes.
+        """
+        if kind not in topics.PREDICTION_KINDS:
+            raise ValueError(f"prediction kind must be one of {topics.PREDICTION_KINDS}, got {kind!r}")
+        t_s, issued_t_s = _finite_scalar("t_s", t_s), _finite_scalar("issued_t_s", issued_t_s)
+        payload: dict[str, Any] = {
+            "t_s": t_s,
+            "issued_t_s": issued_t_s,
+            "kind": kind,
+            "name": str(name),
+            "label": str(label),
+            "pos_m": None,
+            "quat_xyzw": None,
+            "points_m": None,
+            "times_s": None,
+            "fate": None,
+        }
+        if kind == "pose":
+            payload["pos_m"] = _finite_array("pos_m", pos_m, (3,)).tolist()
+            q = _finite_array("quat_xyzw", quat_xyzw, (4,))
+            norm = float(np.linalg.norm(q))
+            if abs(norm - 1.0) > 1e-3:
+                raise ValueError(f"quat_xyzw must be a unit quaternion, |q| = {norm}")
+            payload["quat_xyzw"] = (q / norm).tolist()
+        elif kind == "trajectory":
+            pts = _finite_array("points_m", points_m, (-1, 3))
+            payload["points_m"] = pts.tolist()
+            if times_s is not None:
+                payload["times_s"] = _finite_array("times_s", times_s, (len(pts),)).tolist()
+        else:
+            if not isinstance(fate, str) or not fate:
+                raise ValueError("a fate prediction needs fate, a non-empty string")
+            payload["fate"] = fate
+            if pos_m is not None:
+                payload["pos_m"] = _finite_array("pos_m", pos_m, (3,)).tolist()
+        shapes = self._body_shapes.get(str(name), [])
+        self._submit(self._do_prediction, sim_time_ns(t_s), payload, shapes)
 
     def write_metric(self, t_s: float, name: str, value: float) -> None:
         """One named scalar sample (see :meth:`write_metrics`)."""
