@@ -16,3 +16,12 @@ class InputError(ValueError):
 
 class SimulationError(RuntimeError):
     """A MuJoCo rollout diverged or otherwise could not be completed (exit 1)."""
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like KeyboardInterrupt (cleanups run), exit status 143.
+
+    Raised by the CLI's SIGTERM handler (:func:`feedsim.cli.main`).  It derives from
+    BaseException so that ``except Exception`` blocks do not swallow it, while
+    ``try/finally`` and ``except BaseException`` cleanups (temporary files) still run.
+    """

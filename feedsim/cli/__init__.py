@@ -18,7 +18,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from feedsim.errors import InputError, SimulationError
+from feedsim.errors import InputError, SimulationError, Terminated
 
 # Command-family modules, in help order.  Each exposes ``register(subparsers)``.
 _COMMAND_MODULES = (
@@ -60,23 +60,34 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``feedsim`` console script; returns the exit status."""
     os.environ.setdefault("MUJOCO_GL", "egl")
+    from feedsim.cli.output import one_line, quiet_libraries
+    from feedsim.outputs import cleanup_pending, sigterm_unwinds
+
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        # SIGTERM unwinds like Ctrl-C (temporary files removed, exit 143); library
+        # warnings stay off stderr, which gets exactly one line on failure.
+        with sigterm_unwinds(), quiet_libraries():
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     except SimulationError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        cleanup_pending()
         print("error: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        cleanup_pending()
+        print("error: terminated (SIGTERM)", file=sys.stderr)
+        return 143
     except BrokenPipeError:
         return 1
     except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
         if os.environ.get("FEEDSIM_DEBUG"):
             raise
-        print(f"error: internal failure: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"error: internal failure: {type(exc).__name__}: {one_line(exc)}", file=sys.stderr)
         return 1

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import logging
+import os
 import sys
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
 from typing import Any
+
+import numpy as np
 
 from feedsim.jsonable import jsonable
 
@@ -33,3 +39,41 @@ def emit(payload: dict[str, Any], *, as_json: bool, text: Callable[[dict[str, An
 def add_json_flag(parser: Any) -> None:
     """Add the standard ``--json`` flag to a sub-command parser."""
     parser.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+
+
+def one_line(message: object) -> str:
+    """``message`` as one line (newlines and runs of blanks collapsed): stderr gets exactly one line."""
+    return " ".join(str(message).split())
+
+
+@contextlib.contextmanager
+def quiet_libraries() -> Iterator[None]:
+    """Silence library chatter on stderr for the duration of a command.
+
+    numpy's RuntimeWarnings (overflow in a diverging rollout), absl/dm_control warnings and
+    Python ``logging`` warnings from libraries would otherwise print before the command's own
+    one-line message.  ``FEEDSIM_DEBUG=1`` keeps them.  State is restored on exit, so in-process
+    callers (tests) are not affected afterwards.
+    """
+    if os.environ.get("FEEDSIM_DEBUG"):
+        yield
+        return
+    previous_disable = logging.root.manager.disable
+    absl_logging = sys.modules.get("absl.logging")
+    if absl_logging is None:
+        try:
+            import absl.logging as absl_logging
+        except ImportError:
+            absl_logging = None
+    absl_level = absl_logging.get_verbosity() if absl_logging is not None else None
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        logging.disable(logging.WARNING)
+        if absl_logging is not None:
+            absl_logging.set_verbosity(absl_logging.ERROR)
+        try:
+            yield
+        finally:
+            logging.disable(previous_disable)
+            if absl_logging is not None:
+                absl_logging.set_verbosity(absl_level)

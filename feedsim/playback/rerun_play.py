@@ -13,7 +13,8 @@ Entity layout: ``world/<body>`` carries the body's world pose over time,
 from __future__ import annotations
 
 import os
-import tempfile
+import shutil
+import sys
 from pathlib import Path
 
 import mujoco
@@ -21,6 +22,7 @@ import numpy as np
 import rerun as rr
 import trimesh
 
+from feedsim import outputs
 from feedsim.errors import InputError
 from feedsim.recording.geometry import GeomShape, drawable_geoms, wxyz_to_xyzw
 from feedsim.recording.reader import Recording, read_recording
@@ -129,30 +131,47 @@ def play(recording: Path | str, *, save: Path | str | None = None, spawn: bool =
     """
     if save is None and not spawn:
         raise InputError("play: give --save OUT.rrd or --spawn")
-    rec = read_recording(recording)
-    rec_id = f"{rec.metadata.get('scenario')}-seed{rec.metadata.get('seed')}"
-    stream = rr.RecordingStream(APPLICATION_ID, recording_id=rec_id)
-    tmp = None
-    if save is not None:
+    if save is not None:  # checked before any work (feedsim.outputs)
         save = Path(save)
         if save.suffix != ".rrd":
             raise InputError(f"--save {save}: Rerun recordings are .rrd files")
-        save.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(dir=save.parent, prefix=f".{save.name}.", suffix=".tmp")
-        os.close(fd)
-        tmp = Path(tmp_name)
-        stream.save(tmp)
-    if spawn:
-        stream.spawn(connect=save is None)
+        outputs.check_writable(save, what="--save")
+    viewer = viewer_executable() if spawn else None
+    rec = read_recording(recording)
+    rec_id = f"{rec.metadata.get('scenario')}-seed{rec.metadata.get('seed')}"
+    stream = rr.RecordingStream(APPLICATION_ID, recording_id=rec_id)
+    pending = None
     try:
+        if save is not None:
+            pending = outputs.begin(save, None, what="--save", check=False)
+            stream.save(pending.tmp_path)
+        if spawn:
+            rr.spawn(connect=save is None, recording=stream, executable_path=viewer)
         log_recording(rec, stream)
         stream.flush()
         stream.disconnect()
+        if pending is not None:
+            pending.commit()
+            return save
     except BaseException:
-        if tmp is not None:
-            tmp.unlink(missing_ok=True)
+        if pending is not None:
+            pending.discard()
         raise
-    if tmp is not None:
-        os.replace(tmp, save)
-        return save
     return None
+
+
+def viewer_executable() -> str:
+    """The Rerun viewer: next to the running interpreter (the venv's ``bin/``), else on PATH.
+
+    Raises:
+        InputError: no ``rerun`` executable found, or (Linux) no display to open it on.
+    """
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("play --spawn: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); use --save OUT.rrd")
+    found = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    if found is None:
+        raise InputError(
+            f"play --spawn: the Rerun viewer 'rerun' is neither in {Path(sys.executable).parent} nor on PATH "
+            "(pip install rerun-sdk, or use --save OUT.rrd)"
+        )
+    return found

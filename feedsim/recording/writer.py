@@ -18,9 +18,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import queue
-import tempfile
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -34,7 +32,7 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
-from feedsim.errors import InputError
+from feedsim import outputs
 from feedsim.jsonable import jsonable
 from feedsim.recording import topics
 from feedsim.recording.foxglove import prediction_scene_update, scene_update, sim_time_ns, tf_template
@@ -80,7 +78,7 @@ class Recorder:
             rec.commit()
 
     Args:
-        path: the final ``.mcap`` path; its folder is created if needed.
+        path: the final ``.mcap`` path (see :func:`feedsim.outputs.check_writable` for folders).
         tf_rate_hz: nominal rate of ``/tf`` frames in simulated time (stored in the
             metadata; the caller decides when to call :meth:`write_tf`).
     """
@@ -88,13 +86,11 @@ class Recorder:
     def __init__(self, path: Path | str, *, tf_rate_hz: float = 100.0) -> None:
         self.path = Path(path)
         self.tf_rate_hz = float(tf_rate_hz)
-        try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
-        except OSError as exc:
-            raise InputError(f"recording {self.path}: cannot write ({exc.strerror or exc})") from None
-        self._tmp_path = Path(tmp)
-        self._fh = os.fdopen(fd, "wb")
+        # feedsim.outputs: checked up front (InputError naming the path), umask-honouring mode,
+        # removed on error and on SIGTERM.
+        self._pending = outputs.begin(self.path, "wb", what="recording")
+        self._tmp_path = self._pending.tmp_path
+        self._fh = self._pending.file
         self._writer = Writer(self._fh, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library="feedsim")
         self._channels: dict[str, int] = {}
@@ -308,18 +304,14 @@ class Recorder:
             raise RuntimeError(f"recording {self.path}: writing failed") from self._error
         try:
             self._writer.finish()
-            self._fh.close()
-            os.replace(self._tmp_path, self.path)
+            self._pending.commit()
         except BaseException:
             self._discard()
             raise
         return self.path
 
     def _discard(self) -> None:
-        try:
-            self._fh.close()
-        finally:
-            self._tmp_path.unlink(missing_ok=True)
+        self._pending.discard()
 
     def abort(self) -> None:
         """Discard the temporary file; the target path is left untouched."""

@@ -1,0 +1,284 @@
+"""Output files: checked before any work, written atomically, never left half-written.
+
+Every file a feedsim command writes (recordings, ``.rrd`` files, plots, sweep tables,
+caches) goes through this module:
+
+- :func:`check_writable` is called when the command starts, before any simulation: a
+  target that is a directory, a parent folder that does not exist (or is not a folder),
+  a place where no file can be created (``/proc``, a read-only or foreign folder) is an
+  :class:`~feedsim.errors.InputError` (one line, exit status 2) naming the path.
+- :func:`atomic_write` (a file object) and :func:`atomic_path` (a temporary path, for
+  libraries that want a file name) write to a temporary file ``.<name>.<random>.tmp``
+  in the target's own folder, give it the mode a plain ``open()`` would (``0o666`` less
+  the umask, so ``0644`` by default - not ``mkstemp``'s ``0600``), and rename it onto the
+  target only when the block completes.  On any error, on Ctrl-C and on SIGTERM (the CLI
+  turns SIGTERM into :class:`~feedsim.errors.Terminated`) the temporary file is removed and
+  an existing target is left unchanged.
+
+Folders: feedsim creates its own default output folder (``recordings/``) and cache folders
+(``create_parent=True``); it never creates a folder the user named, so a mistyped path is
+reported instead of silently growing a tree.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import os
+import tempfile
+import threading
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from feedsim.errors import InputError
+
+_PENDING: set[Path] = set()  # temporary files not yet renamed or removed (see cleanup_pending)
+_LOCK = threading.Lock()
+
+
+def _default_dirs() -> tuple[Path, ...]:
+    from feedsim.paths import CACHE_DIR, RECORDINGS_DIR
+
+    return (RECORDINGS_DIR.resolve(), CACHE_DIR.resolve())
+
+
+def _under_default_dir(parent: Path) -> bool:
+    p = parent.resolve()
+    return any(p == d or d in p.parents for d in _default_dirs())
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or type(exc).__name__
+
+
+def file_mode() -> int:
+    """The mode a new file gets from ``open()``: ``0o666`` less the process umask."""
+    with _LOCK:
+        mask = os.umask(0o022)
+        os.umask(mask)
+    return 0o666 & ~mask
+
+
+def check_writable(
+    path: Path | str,
+    *,
+    what: str = "--out",
+    suffixes: Iterable[str] | None = None,
+    create_parent: bool | None = None,
+) -> Path:
+    """Check that a file can be written at ``path``; return it as a :class:`Path`.
+
+    Call it before any work.  It creates (and removes) an empty temporary file in the
+    target's folder, so it catches what permission bits alone do not (``/proc``,
+    read-only mounts, running as root).
+
+    Args:
+        path: the output file.
+        what: how the path is named in messages (``--out``, ``--save``...).
+        suffixes: allowed file suffixes (e.g. ``(".mcap",)``), case-insensitive.
+        create_parent: create a missing parent folder.  None (default): only inside
+            feedsim's own folders (``recordings/``, the cache).
+
+    Raises:
+        InputError: wrong suffix, the target is a directory or not a regular file, the
+            parent folder is missing or not a folder, or no file can be created there.
+    """
+    path = Path(path)
+    where = f"{what} {path}"
+    if str(path) == "" or path.name in ("", ".", ".."):
+        raise InputError(f"{where}: expected a file path")
+    if suffixes is not None:
+        allowed = tuple(s.lower() for s in suffixes)
+        if path.suffix.lower() not in allowed:
+            raise InputError(f"{where}: expected a {' or '.join(allowed)} file")
+    if path.is_dir():
+        raise InputError(f"{where}: is a directory")
+    if path.exists() and not path.is_file():
+        raise InputError(f"{where}: exists and is not a regular file")
+    parent = path.parent
+    if not parent.exists():
+        if parent.is_symlink():
+            raise InputError(f"{where}: folder {parent} is a broken link")
+        if create_parent is None:
+            create_parent = _under_default_dir(parent)
+        if not create_parent:
+            raise InputError(f"{where}: folder {parent} does not exist")
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{where}: cannot create folder {parent} ({_reason(exc)})") from None
+    elif not parent.is_dir():
+        raise InputError(f"{where}: {parent} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".probe")
+    except OSError as exc:
+        raise InputError(f"{where}: cannot write in {parent} ({_reason(exc)})") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return path
+
+
+class PendingFile:
+    """A temporary file beside ``target``, published by :meth:`commit` or removed by :meth:`discard`.
+
+    Attributes:
+        target: the final path.
+        tmp_path: the temporary file (``.<name>.<random>.tmp`` in the target's folder).
+        file: the open file object (None for :func:`begin` with ``mode=None``).
+    """
+
+    def __init__(self, target: Path, mode: str | None, what: str) -> None:
+        self.target = target
+        self.what = what
+        try:
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        except OSError as exc:
+            raise InputError(f"{what} {target}: cannot write in {target.parent} ({_reason(exc)})") from None
+        self.tmp_path = Path(tmp)
+        with _LOCK:
+            _PENDING.add(self.tmp_path)
+        self.done = False
+        try:
+            os.fchmod(fd, file_mode())
+            if mode is None:
+                os.close(fd)
+                self.file: IO[Any] | None = None
+            else:
+                self.file = os.fdopen(fd, mode)
+        except BaseException:
+            self.discard()
+            raise
+
+    def commit(self) -> Path:
+        """Close the file, flush it to disk and rename it onto the target; returns the target."""
+        if self.done:
+            raise RuntimeError(f"{self.target}: already committed or discarded")
+        try:
+            if self.file is not None and not self.file.closed:
+                self.file.flush()
+                os.fsync(self.file.fileno())
+                self.file.close()
+            os.replace(self.tmp_path, self.target)
+        except OSError as exc:
+            self.discard()
+            if exc.errno in (errno.EISDIR, errno.ENOTDIR, errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC):
+                raise InputError(f"{self.what} {self.target}: cannot write ({_reason(exc)})") from None
+            raise
+        except BaseException:
+            self.discard()
+            raise
+        self.done = True
+        with _LOCK:
+            _PENDING.discard(self.tmp_path)
+        return self.target
+
+    def discard(self) -> None:
+        """Close and remove the temporary file; the target is left untouched."""
+        self.done = True
+        try:
+            if self.file is not None and not self.file.closed:
+                with contextlib.suppress(OSError):
+                    self.file.close()
+        finally:
+            with contextlib.suppress(OSError):
+                self.tmp_path.unlink(missing_ok=True)
+            with _LOCK:
+                _PENDING.discard(self.tmp_path)
+
+
+def begin(path: Path | str, mode: str | None = "wb", *, what: str = "--out", check: bool = True) -> PendingFile:
+    """Start writing ``path`` atomically (for writers whose lifetime spans several calls).
+
+    ``mode=None`` creates the temporary file closed (for libraries that write to a path).
+    With ``check`` the target is first checked with :func:`check_writable` (which also
+    creates feedsim's own default folders).
+    """
+    path = Path(path)
+    if check:
+        check_writable(path, what=what)
+    return PendingFile(path, mode, what)
+
+
+@contextlib.contextmanager
+def atomic_write(path: Path | str, mode: str = "wb", *, what: str = "--out") -> Iterator[IO[Any]]:
+    """Context manager: a file object whose content replaces ``path`` when the block completes.
+
+    On any exception (including KeyboardInterrupt and SIGTERM's
+    :class:`~feedsim.errors.Terminated`) the temporary file is removed and ``path`` is
+    unchanged.  ``mode`` is ``"wb"`` or ``"w"`` (text, UTF-8).
+    """
+    if "b" in mode:
+        pending = begin(path, mode, what=what)
+    else:
+        pending = begin(path, None, what=what)
+        pending.file = open(pending.tmp_path, mode, encoding="utf-8")  # noqa: SIM115 - closed by commit/discard
+    try:
+        yield pending.file
+    except BaseException:
+        pending.discard()
+        raise
+    pending.commit()
+
+
+@contextlib.contextmanager
+def atomic_path(path: Path | str, *, what: str = "--out") -> Iterator[Path]:
+    """Context manager: a temporary path to write (by name) that replaces ``path`` when the block completes.
+
+    For libraries that want a file name (Rerun's ``save``, matplotlib's ``savefig``: pass
+    ``format=`` since the temporary name ends in ``.tmp``).  Removed on any error.
+    """
+    pending = begin(path, None, what=what)
+    try:
+        yield pending.tmp_path
+    except BaseException:
+        pending.discard()
+        raise
+    pending.commit()
+
+
+def pending_files() -> list[Path]:
+    """Temporary files currently being written by this process."""
+    with _LOCK:
+        return sorted(_PENDING)
+
+
+def cleanup_pending() -> None:
+    """Remove every temporary file still pending (the CLI's last resort on SIGTERM)."""
+    with _LOCK:
+        paths = list(_PENDING)
+        _PENDING.clear()
+    for p in paths:
+        with contextlib.suppress(OSError):
+            p.unlink(missing_ok=True)
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    import signal
+
+    from feedsim.errors import Terminated
+
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one orderly exit; a second SIGTERM must not cut the cleanups
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def sigterm_unwinds() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`~feedsim.errors.Terminated` in the main thread.
+
+    So ``with``-blocks and ``except BaseException`` cleanups run (temporary files are removed)
+    instead of the process dying where it stands.  The previous handler is restored on exit;
+    outside the main thread (where Python cannot install handlers) this does nothing.
+    """
+    import signal
+
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
