@@ -14,6 +14,23 @@ A scenario script ``scenarios/<name>.py`` defines a module-level ``SCENARIO``::
 
 ``feedsim run NAME --set key=value`` parses each value with its parameter's
 type and bounds; bad values are reported as one-line :class:`InputError`.
+
+Compile once, run many times (optional).  A scenario whose expensive preparation
+(loading a part, its stable poses, composing and compiling the MuJoCo model) depends
+on only some of its parameters declares it::
+
+    SCENARIO = Scenario(..., run=run, setup=setup, setup_params=("part", "timestep_s"))
+
+    def setup(params: Params) -> Prepared: ...   # sees only the setup_params
+    def run(ctx: RunContext) -> ScenarioResult:
+        prepared = ctx.prepared                   # setup(params) for this run's values
+        sim = ctx.simulate(prepared.scene, qpos0=...)  # a fresh copy of the model each run
+
+``feedsim run`` calls ``setup`` for every run; a sweep worker keeps its result and
+reuses it for every later run with the same ``setup_params`` values (see
+:class:`feedsim.runner.SetupCache`).  So ``setup`` must be deterministic, must not use
+``ctx.rng``, and ``run`` must treat what it returns as read-only: then a reused setup
+gives exactly the result (and recording) of a fresh ``feedsim run``.
 """
 
 from __future__ import annotations
@@ -180,7 +197,13 @@ class Params(Mapping):
 
 @dataclass(frozen=True)
 class Scenario:
-    """A registered scenario (see the module docstring)."""
+    """A registered scenario (see the module docstring).
+
+    Attributes:
+        setup: optional ``setup(params) -> prepared``: the part of a run that depends only on
+            ``setup_params`` (built once per sweep worker, read-only for ``run``).
+        setup_params: the parameter names ``setup`` depends on; it receives only these.
+    """
 
     name: str
     device: str
@@ -188,6 +211,26 @@ class Scenario:
     params: tuple[Param, ...]
     run: Callable[[Any], ScenarioResult]
     source: Path | None = None
+    setup: Callable[[Params], Any] | None = None
+    setup_params: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        names = {p.name for p in self.params}
+        unknown = [k for k in self.setup_params if k not in names]
+        if unknown:
+            raise ValueError(f"scenario {self.name}: setup_params {unknown} are not parameters")
+        if self.setup_params and self.setup is None:
+            raise ValueError(f"scenario {self.name}: setup_params given without a setup function")
+
+    def setup_key(self, params: Params) -> tuple:
+        """What identifies :attr:`setup`'s result: the scenario and the values of ``setup_params``."""
+        return (self.name, tuple((k, params[k]) for k in self.setup_params))
+
+    def prepare(self, params: Params) -> Any:
+        """Run :attr:`setup` on the ``setup_params`` values only (None when there is no setup)."""
+        if self.setup is None:
+            return None
+        return self.setup(Params({k: params[k] for k in self.setup_params}))
 
     def param(self, key: str) -> Param:
         """The parameter named ``key``; InputError listing the valid keys otherwise."""
