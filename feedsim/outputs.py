@@ -238,6 +238,18 @@ def atomic_path(path: Path | str, *, what: str = "--out") -> Iterator[Path]:
     pending.commit()
 
 
+def save_figure(fig: Any, path: Path | str, *, what: str = "--out", **savefig_kwargs: Any) -> Path:
+    """``fig.savefig`` atomically (matplotlib figure); the format comes from ``path``'s suffix.
+
+    Call :func:`check_writable` on ``path`` before computing the figure; this writes it.
+    """
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower() or None
+    with atomic_path(path, what=what) as tmp:
+        fig.savefig(tmp, format=fmt, **savefig_kwargs)
+    return path
+
+
 def pending_files() -> list[Path]:
     """Temporary files currently being written by this process."""
     with _LOCK:

@@ -24,6 +24,7 @@ from feedsim.chladni import models  # noqa: E402
 from feedsim.chladni.bisector import bisector_state  # noqa: E402
 from feedsim.chladni.geometry import part_edges  # noqa: E402
 from feedsim.chladni.gripper import diameter  # noqa: E402
+from feedsim.outputs import save_figure  # noqa: E402
 from feedsim.planar import PlanarPart  # noqa: E402
 
 MAX_POSES = 8
@@ -93,7 +94,8 @@ def plot_squeeze(part: PlanarPart, out: str | Path, *, model: str = "field", sam
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(f"theta = {theta:.3f}", fontsize=8)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
+    try:
+        save_figure(fig, out)  # atomic: temp file beside out, renamed when complete
+    finally:
+        plt.close(fig)
     return out

@@ -144,6 +144,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     suffix = args.out.suffix.lower()
     if suffix not in (".png", ".svg"):
         raise InputError(f"--out {args.out}: expected a .png or .svg file name")
+    from feedsim.outputs import check_writable
+
+    check_writable(args.out, what="--out")  # before any work: exit 2 naming the path
     part = _load(args.part)
     from feedsim.chladni.plots import plot_squeeze
 
