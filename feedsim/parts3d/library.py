@@ -53,6 +53,27 @@ def _l_block() -> trimesh.Trimesh:
     return _extruded([(0, 0), (0.04, 0), (0.04, 0.015), (0.015, 0.015), (0.015, 0.04), (0, 0.04)], 0.015)
 
 
+def _stepped_block() -> trimesh.Trimesh:
+    # Non-convex: a two-step profile (40 x 20 mm, step 20 x 10 mm) extruded 20 mm.
+    return _extruded([(0, 0), (0.04, 0), (0.04, 0.01), (0.02, 0.01), (0.02, 0.02), (0, 0.02)], 0.02)
+
+
+def _chamfered_peg() -> trimesh.Trimesh:
+    # Octagonal peg, 6 mm circumradius, 30 mm long, one end chamfered to 3.5 mm over 3 mm.
+    ang = 2 * np.pi * (np.arange(8) + 0.5) / 8
+    ring = np.c_[np.cos(ang), np.sin(ang)]
+    pts = np.vstack(
+        [
+            np.c_[0.006 * ring, np.zeros(8)],
+            np.c_[0.006 * ring, np.full(8, 0.027)],
+            np.c_[0.0035 * ring, np.full(8, 0.03)],
+        ]
+    )
+    mesh = trimesh.convex.convex_hull(pts)
+    mesh.apply_translation(-mesh.center_mass)
+    return mesh
+
+
 _BUILTINS: dict[str, tuple[Callable[[], trimesh.Trimesh], str]] = {
     "cube": (_cube, "30 mm cube"),
     "box": (_box, "40 x 30 x 20 mm box: three pairs of faces of different stability"),
@@ -61,6 +82,8 @@ _BUILTINS: dict[str, tuple[Callable[[], trimesh.Trimesh], str]] = {
     "hex-prism": (lambda: _prism(6, 0.015, 0.02), "hexagonal prism (nut blank), 15 mm circumradius, 20 mm tall"),
     "wedge": (_wedge, "right-triangle wedge, 40 x 20 mm legs, 25 mm long"),
     "l-block": (_l_block, "non-convex L extrusion, 40 mm legs, 15 mm thick (coacd collision)"),
+    "stepped-block": (_stepped_block, "non-convex two-step block, 40 x 20 x 20 mm, step 20 x 10 mm"),
+    "chamfered-peg": (_chamfered_peg, "octagonal peg, 12 mm across corners, 30 mm long, one end chamfered"),
 }
 
 
