@@ -8,8 +8,10 @@ and ``passed``.
 
 from __future__ import annotations
 
+import copy
 import importlib.metadata
 import time
+from collections import OrderedDict
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -59,6 +61,7 @@ class RunContext:
         recorder: Recorder | None,
         *,
         tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
+        prepared: Any = None,
     ) -> None:
         self.scenario = scenario
         self.params = params
@@ -66,20 +69,37 @@ class RunContext:
         self.rng = np.random.default_rng(self.seed)
         self.recorder = recorder
         self.tf_rate_hz = tf_rate_hz
+        self.prepared = prepared  # Scenario.setup's result (shared between a sweep worker's runs)
         self.simulation: Simulation | None = None
 
     def load_scene(self, device: str | None = None):
         """The device's MJCF tree (``models/<device>/scene.xml``) to compose parts into."""
         return load_scene(device or self.scenario.device)
 
-    def simulate(self, scene, *, limits: DivergenceLimits = DEFAULT_LIMITS) -> Simulation:
+    def simulate(
+        self, scene, *, limits: DivergenceLimits = DEFAULT_LIMITS, qpos0: np.ndarray | None = None
+    ) -> Simulation:
         """Compile ``scene`` (an MJCF tree or a :class:`CompiledScene`) and start its simulation.
 
-        One simulation per run: it is the one the recording shows.
+        One simulation per run: it is the one the recording shows.  A :class:`CompiledScene`
+        (e.g. from ``Scenario.setup``, shared between runs) is simulated on a fresh copy of
+        its model, so a run never changes what the next run starts from.
+
+        Args:
+            qpos0: optional (nq,) initial generalized positions of this run (set as the
+                copy's ``qpos0``, so the first recorded frame already shows them).
         """
         if self.simulation is not None:
             raise RuntimeError("a scenario run records one simulation; simulate() was already called")
-        compiled = scene if isinstance(scene, CompiledScene) else compile_scene(scene)
+        if isinstance(scene, CompiledScene):
+            compiled = CompiledScene(model=copy.copy(scene.model), xml=scene.xml, assets=scene.assets)
+        else:
+            compiled = compile_scene(scene)
+        if qpos0 is not None:
+            q = np.asarray(qpos0, dtype=float)
+            if q.shape != (compiled.model.nq,):
+                raise ValueError(f"qpos0 must have shape ({compiled.model.nq},), got {q.shape}")
+            compiled.model.qpos0[:] = q
         self.simulation = Simulation(compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits)
         return self.simulation
 
@@ -138,6 +158,34 @@ class RunContext:
             )
 
 
+class SetupCache:
+    """A sweep worker's results of ``Scenario.setup``, by :meth:`Scenario.setup_key` (least recently used out).
+
+    Args:
+        maxsize: how many distinct setups to keep (grids over parts keep one per part).
+    """
+
+    def __init__(self, maxsize: int = 16) -> None:
+        self.maxsize = int(maxsize)
+        self._items: OrderedDict[tuple, Any] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, scenario: Scenario, params: Params) -> Any:
+        """The setup for ``params``: reused when this worker built it before, else built now."""
+        key = scenario.setup_key(params)
+        if key in self._items:
+            self._items.move_to_end(key)
+            self.hits += 1
+            return self._items[key]
+        self.misses += 1
+        value = scenario.prepare(params)
+        self._items[key] = value
+        while len(self._items) > self.maxsize:
+            self._items.popitem(last=False)
+        return value
+
+
 def default_recording_path(scenario: str, seed: int) -> Path:
     """``recordings/<scenario>-seed<seed>.mcap``."""
     return RECORDINGS_DIR / f"{scenario}-seed{seed}.mcap"
@@ -151,6 +199,7 @@ def run_scenario(
     out: Path | str | None = None,
     record: bool = True,
     tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
+    cache: SetupCache | None = None,
 ) -> dict[str, Any]:
     """Run scenario ``name`` and return its summary.
 
@@ -160,6 +209,8 @@ def run_scenario(
         out: recording path (default :func:`default_recording_path`).
         record: False runs without writing a recording (``recording`` is then None).
         tf_rate_hz: ``/tf`` frame rate in simulated time.
+        cache: a sweep worker's :class:`SetupCache` (``Scenario.setup`` reused between runs);
+            None runs the setup afresh.
 
     Raises:
         InputError: unknown scenario or parameter, bad value, bad part...
@@ -188,7 +239,8 @@ def run_scenario(
                     "versions": package_versions(),
                 }
             )
-        ctx = RunContext(scenario, params, seed, recorder, tf_rate_hz=tf_rate_hz)
+        prepared = cache.get(scenario, params) if cache is not None else scenario.prepare(params)
+        ctx = RunContext(scenario, params, seed, recorder, tf_rate_hz=tf_rate_hz, prepared=prepared)
         result = scenario.run(ctx)
         if not isinstance(result, ScenarioResult):
             raise RuntimeError(f"scenario {name} returned {type(result).__name__}, not ScenarioResult")

@@ -10,14 +10,17 @@ matches a stable facet normal), and the centre of mass rests at that facet's hei
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from feedsim.errors import InputError
 from feedsim.parts3d import load_part3d
+from feedsim.parts3d.part import Part3D
 from feedsim.parts3d.stable import match_rest_pose, stable_poses
 from feedsim.runner import RunContext
-from feedsim.scenario import Check, Param, Scenario, ScenarioResult
-from feedsim.sim.scene import add_part
+from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
+from feedsim.sim.scene import CompiledScene, add_part, compile_scene, load_scene
 
 # A part at rest on a facet tilts only by contact penetration differences across
 # the facet (< 0.1 mm over >= 10 mm): well under 0.02 rad.
@@ -81,29 +84,64 @@ def predicted_rest_pose(match, com: np.ndarray, R: np.ndarray, pos: np.ndarray) 
     return com_pred - rot.reshape(3, 3) @ com, q
 
 
-def run(ctx: RunContext) -> ScenarioResult:
-    p = ctx.params
+@dataclass(frozen=True)
+class DropSetup:
+    """What every drop of one part shares (built once per sweep worker, read-only).
+
+    Attributes:
+        part: the rigid part.
+        poses: its predicted stable poses (trimesh).
+        scene: the testbed with the part compiled in, parked at :data:`PARKED_POS_M`; each
+            run sets its own release pose as the model's ``qpos0``.
+        qpos_adr: index of the part's free joint in ``qpos`` (position (3,), quaternion wxyz (4,)).
+        radius_m: largest distance of a mesh vertex from the centre of mass, m.
+    """
+
+    part: Part3D
+    poses: list
+    scene: CompiledScene
+    qpos_adr: int
+    radius_m: float
+
+
+# Where the compiled model holds the part before a run sets its release pose (world frame, m).
+PARKED_POS_M = (0.0, 0.0, 1.0)
+
+
+def setup(p: Params) -> DropSetup:
+    """Load the part, predict its stable poses and compile the testbed with it (no randomness)."""
     part = load_part3d(p.part, com=_com(p.com))
     poses = stable_poses(part)
-
-    root = ctx.load_scene()
+    root = load_scene("testbed")
     root.option.timestep = p.timestep_s
     for geom in ("plate_collision",):
         root.find("geom", geom).friction = [p.friction, 0.005, 0.0001]
     root.find("default", "part").geom.friction = [p.friction, 0.005, 0.0001]
+    add_part(root, part, name="part", pos=PARKED_POS_M)
+    scene = compile_scene(root)
+    adr = int(scene.model.jnt_qposadr[scene.model.joint("part_free").id])
+    radius = float(np.max(np.linalg.norm(part.mesh.vertices - part.com, axis=1)))
+    return DropSetup(part=part, poses=poses, scene=scene, qpos_adr=adr, radius_m=radius)
+
+
+def run(ctx: RunContext) -> ScenarioResult:
+    import mujoco
+
+    p = ctx.params
+    prep: DropSetup = ctx.prepared
+    part, poses = prep.part, prep.poses
 
     quat = random_quaternion_wxyz(ctx.rng)
-    radius = float(np.max(np.linalg.norm(part.mesh.vertices - part.com, axis=1)))
     # Part frame origin placed so the centre of mass starts drop_height_m above the
     # highest point any orientation could reach down to: the lowest point clears the plate.
     rot = np.zeros(9)
-    import mujoco
-
     mujoco.mju_quat2Mat(rot, quat)
-    com_world = np.array([0.0, 0.0, p.drop_height_m + radius])
+    com_world = np.array([0.0, 0.0, p.drop_height_m + prep.radius_m])
     origin = com_world - rot.reshape(3, 3) @ part.com
-    add_part(root, part, name="part", pos=origin, quat_wxyz=quat)
-    sim = ctx.simulate(root)
+    qpos0 = prep.scene.model.qpos0.copy()
+    qpos0[prep.qpos_adr : prep.qpos_adr + 3] = origin
+    qpos0[prep.qpos_adr + 3 : prep.qpos_adr + 7] = quat
+    sim = ctx.simulate(prep.scene, qpos0=qpos0)
     sim.event("released", f"{part.name} released", quat_wxyz=quat.tolist(), com_height_m=float(com_world[2]))
 
     body = sim.data.body("part")
@@ -165,16 +203,43 @@ SCENARIO = Scenario(
     description="a part dropped from a random orientation comes to rest in a predicted stable pose",
     params=(
         Param("part", str, "box", help="built-in 3-D part name or a mesh file (.stl/.obj/.ply)", check=_check_part),
-        Param("com", str, "", unit="m", help="centre of mass x,y,z in the part frame (default: uniform density)",
-              check=_check_com),
-        Param("drop_height_m", float, 0.03, unit="m", help="clearance of the part's lowest possible point at release",
-              minimum=0.0, maximum=1.0),
+        Param(
+            "com",
+            str,
+            "",
+            unit="m",
+            help="centre of mass x,y,z in the part frame (default: uniform density)",
+            check=_check_com,
+        ),
+        Param(
+            "drop_height_m",
+            float,
+            0.03,
+            unit="m",
+            help="clearance of the part's lowest possible point at release",
+            minimum=0.0,
+            maximum=1.0,
+        ),
         Param("friction", float, 0.5, help="sliding friction coefficient part-plate", minimum=0.0, maximum=5.0),
         Param("timestep_s", float, 0.001, unit="s", help="MuJoCo timestep", minimum=1e-6, maximum=0.01),
-        Param("max_time_s", float, 5.0, unit="s", help="give up settling after this long", minimum=0.0),
-        Param("settle_speed_m_s", float, 2e-3, unit="m/s", help="at rest below this COM speed", minimum=0.0),
-        Param("settle_angular_speed_rad_s", float, 0.05, unit="rad/s", help="at rest below this spin", minimum=0.0),
-        Param("settle_window_s", float, 0.2, unit="s", help="speeds must stay low this long", minimum=0.0),
+        Param("max_time_s", float, 5.0, unit="s", help="give up settling after this long", minimum=0.0, maximum=600.0),
+        Param(
+            "settle_speed_m_s", float, 2e-3, unit="m/s", help="at rest below this COM speed", minimum=0.0, maximum=1.0
+        ),
+        Param(
+            "settle_angular_speed_rad_s",
+            float,
+            0.05,
+            unit="rad/s",
+            help="at rest below this spin",
+            minimum=0.0,
+            maximum=10.0,
+        ),
+        Param(
+            "settle_window_s", float, 0.2, unit="s", help="speeds must stay low this long", minimum=0.0, maximum=10.0
+        ),
     ),
     run=run,
+    setup=setup,
+    setup_params=("part", "com", "friction", "timestep_s"),
 )

@@ -25,6 +25,7 @@ _COMMAND_MODULES = (
     "feedsim.cli.general",
     "feedsim.cli.squeeze",
     "feedsim.cli.upm",
+    "feedsim.cli.sweep",
 )
 
 
