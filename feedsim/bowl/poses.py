@@ -203,7 +203,7 @@ def track_poses(part: Part3D) -> list[TrackPose]:
     margin = SUPPORT_MARGIN_REL * scale
     poses: list[TrackPose] = []
     signatures: list[np.ndarray] = []
-    for fi, (n, d, idx) in enumerate(hull_faces(mesh)):
+    for fi, (n, _d, idx) in enumerate(hull_faces(mesh)):
         R = _rotation_to_down(n)
         v_rot = pts @ R.T
         c_rot = R @ com
@@ -235,12 +235,20 @@ def track_poses(part: Part3D) -> list[TrackPose]:
             T[:3, :3] = Rt
             T[:3, 3] = shift
             sig = np.round(np.vstack([v_t[np.lexsort(np.round(v_t / tol / 100).T[::-1])], c_t]) / (tol * 100))
-            dup = next((j for j, s2 in enumerate(signatures) if s2.shape == sig.shape and np.array_equal(s2, sig)), None)
+            dup = next(
+                (j for j, s2 in enumerate(signatures) if s2.shape == sig.shape and np.array_equal(s2, sig)), None
+            )
             if dup is not None:
                 old = poses[dup]
                 poses[dup] = TrackPose(
-                    old.id, old.floor_normal, old.transform, old.com, old.features, old.wall_edge,
-                    old.multiplicity + 1, old.floor_face,
+                    old.id,
+                    old.floor_normal,
+                    old.transform,
+                    old.com,
+                    old.features,
+                    old.wall_edge,
+                    old.multiplicity + 1,
+                    old.floor_face,
                 )
                 continue
             wall = np.array([(Rz[:2, :2] @ a), (Rz[:2, :2] @ b)]) + shift[:2]

@@ -1,0 +1,469 @@
+"""V-trap design (sections 2.2-3.4): placements, safety, critical trap functions, solution set.
+
+Convention (``../shared/cli-contract.md``): track frame with the wall on the x axis (y = 0), floor
+0 <= y <= width, parts travel +x.  A trap placement T(alpha, beta, x0) removes the open cone with
+apex (x0, 0) between the left edge l(alpha) (the ray along (-cos alpha, sin alpha)) and the right
+edge r(beta) (along (-cos beta, sin beta)), 0 < alpha < beta < pi.  Seen from the apex, a floor
+point p has the angle psi(p) = atan2(p_y, x0 - p_x) in [0, pi]; p lies over the trap iff
+alpha < psi(p) < beta.
+
+Safety of a placement (Def. 1, Lemma 4).  Each pose's floor features P_i are represented by their
+star-hull K_i (Def. 3).  With C_i over the trap (alpha < psi(C_i) < beta) the placement is unsafe iff
+ * backward: l does not meet K_i (nothing supports the part upstream of the trap),
+ * forward: r does not meet K_i,
+ * topple (Lemma 4): with pl_a, pl_b (pr_a, pr_b) the first and last points of K_i on l (on r),
+   the counter-clockwise angle from pr_b to pl_b, or from pl_a to pr_a, seen from C_i, exceeds pi.
+With C_i not over the trap the placement is safe.
+
+Exactness.  For a trap (alpha, beta) the placement x0 is swept exactly: x0 is split at the events
+where l or r passes a vertex of K_i's pieces (their endpoints, C_i and the crossings of their edges);
+between events the four points pl_a, pl_b, pr_a, pr_b move linearly along fixed edges, so the two
+topple tests are quadratics in x0 whose sign is resolved with their roots, and the fall tests are
+constant.  ``unsafe_intervals`` therefore returns the exact unsafe x0 set.  Safety of a trap is
+monotone in beta (a larger beta removes a superset of the floor), so the critical trap function
+F_i^c(alpha) (Def. 2) is found by bisection on beta to :data:`BETA_TOL_RAD` (a proven bound: the
+bracket halves every step), starting from the closed-form fall bounds F_i^ff, F_i^fb (section 3.2).
+Alphas are sampled (every ``alpha_step``); at each sampled alpha the values are exact to the bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+import shapely.geometry as sg
+
+from feedsim.bowl.poses import FloorFeatures, TrackPose, star_primitives
+
+BETA_TOL_RAD = 1e-9  # bisection bracket on beta: the stated error bound of every critical beta
+BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall downstream)
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedPose:
+    """A pose's floor features clipped to the track width, as star-hull pieces for fast queries.
+
+    Attributes:
+        pose: the pose.
+        width_m: track width used for clipping.
+        c: C_i, (2,).
+        verts: feature vertices (polygon rings, segment ends, points), (V, 2).
+        edges: star-hull piece edges (E, 2, 2) (triangle sides and point rays).
+        event_pts: points where the combinatorics can change: piece vertices, C_i and edge
+            crossings, (P, 2).
+        on_track: False when the clipped features no longer support C_i (the pose is not
+            stable on a track this narrow: every trap rejects it).
+        scale: feature size (m), for tolerances.
+    """
+
+    pose: TrackPose
+    width_m: float
+    c: np.ndarray
+    verts: np.ndarray
+    edges: np.ndarray
+    event_pts: np.ndarray
+    on_track: bool
+    scale: float
+    features: FloorFeatures
+    _cache: dict = field(default_factory=dict, repr=False)
+
+
+def _clip(features: FloorFeatures, width_m: float) -> FloorFeatures:
+    strip = sg.box(-1e3, -1.0, 1e3, width_m)
+    polys, holes, segs, pts = [], [], [], []
+    for p, hs in zip(features.polygons, features.holes, strict=True):
+        g = sg.Polygon(p, list(hs)).intersection(strip)
+        for q in getattr(g, "geoms", [g]):
+            if q.geom_type == "Polygon" and q.area > 0:
+                q = shapely.geometry.polygon.orient(q, 1.0)
+                polys.append(np.asarray(q.exterior.coords)[:-1])
+                holes.append(tuple(np.asarray(r.coords)[:-1] for r in q.interiors))
+    for s in features.segments:
+        g = sg.LineString(s).intersection(strip)
+        for q in getattr(g, "geoms", [g]):
+            if q.geom_type == "LineString" and q.length > 0:
+                segs.append(np.asarray(q.coords)[[0, -1]])
+            elif q.geom_type == "Point":
+                pts.append(np.asarray(q.coords)[0])
+    pts += [p for p in features.points if p[1] <= width_m]
+    return FloorFeatures(tuple(polys), tuple(holes), tuple(segs), tuple(pts))
+
+
+def _sanitize(features: FloorFeatures) -> FloorFeatures:
+    """Round y = -0.0 and round-off negatives to +0.0 (atan2(-0.0, -1) would be -pi)."""
+
+    def fix(a: np.ndarray) -> np.ndarray:
+        a = np.array(a, dtype=float)
+        a[..., 1] = np.maximum(a[..., 1], 0.0) + 0.0
+        return a
+
+    return FloorFeatures(
+        tuple(fix(p) for p in features.polygons),
+        tuple(tuple(fix(r) for r in hs) for hs in features.holes),
+        tuple(fix(s) for s in features.segments),
+        tuple(fix(p) for p in features.points),
+    )
+
+
+def _crossings(edges: np.ndarray) -> np.ndarray:
+    """Proper crossing points of all pairs of edges, (K, 2)."""
+    if len(edges) < 2:
+        return np.zeros((0, 2))
+    p, r = edges[:, 0], edges[:, 1] - edges[:, 0]
+    rxs = r[:, None, 0] * r[None, :, 1] - r[:, None, 1] * r[None, :, 0]
+    qp = p[None, :, :] - p[:, None, :]
+    t = (qp[..., 0] * r[None, :, 1] - qp[..., 1] * r[None, :, 0]) / np.where(rxs == 0, np.nan, rxs)
+    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / np.where(rxs == 0, np.nan, rxs)
+    eps = 1e-9
+    ok = (t > eps) & (t < 1 - eps) & (u > eps) & (u < 1 - eps)
+    i, j = np.nonzero(np.triu(ok, 1))
+    return p[i] + t[i, j, None] * r[i]
+
+
+def prepare(pose: TrackPose, width_m: float) -> PreparedPose:
+    """Clip ``pose``'s floor features to 0 <= y <= ``width_m`` and build its star-hull pieces."""
+    key = ("prep", float(width_m))
+    if key in pose._cache:
+        return pose._cache[key]
+    feats = _sanitize(_clip(pose.features, width_m))
+    c = pose.com_xy
+    tris, segs = star_primitives(feats, c)
+    edge_list = [tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]], segs]
+    edges = np.concatenate([e.reshape(-1, 2, 2) for e in edge_list], axis=0)
+    if len(edges):
+        # drop duplicate and zero-length edges
+        key_arr = np.round(np.sort(edges.reshape(-1, 4).reshape(-1, 2, 2), axis=1).reshape(-1, 4), 12)
+        _, keep = np.unique(key_arr, axis=0, return_index=True)
+        edges = edges[np.sort(keep)]
+        edges = edges[np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1) > 0]
+    verts_list = [p for p in feats.polygons] + [r for hs in feats.holes for r in hs]
+    verts_list += [s for s in feats.segments] + [np.asarray(feats.points).reshape(-1, 2)]
+    verts = np.concatenate([np.asarray(v).reshape(-1, 2) for v in verts_list] + [np.zeros((0, 2))], axis=0)
+    events = np.concatenate([verts, c[None, :], _crossings(edges)], axis=0)
+    scale = float(np.ptp(np.vstack([verts, c[None]]), axis=0).max()) if len(verts) else 1.0
+    geom = feats.geometry()
+    on_track = bool(len(verts) and geom.convex_hull.buffer(1e-9 * scale).contains(sg.Point(c)))
+    prep = PreparedPose(pose, float(width_m), c, verts, edges, events, on_track, max(scale, 1e-9), feats)
+    pose._cache[key] = prep
+    return prep
+
+
+# --- one placement ------------------------------------------------------------------------------
+def _direction(angle: float) -> np.ndarray:
+    return np.array([-np.cos(angle), np.sin(angle)])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _ray_hits(prep: PreparedPose, x0: np.ndarray, d: np.ndarray):
+    """First and last points of K_i on the ray from (x0, 0) along ``d`` for many x0.
+
+    Returns:
+        (hit (N,) bool, first (N, 2), last (N, 2), d_first (N, 2), d_last (N, 2)) where d_* are the
+        derivatives of the points with respect to x0 (they slide along fixed edges).
+    """
+    x0 = np.asarray(x0, dtype=float)
+    p = prep.edges[:, 0]
+    e = prep.edges[:, 1] - prep.edges[:, 0]
+    den = _cross(d[None, :], e)  # (E,)
+    A = np.stack([x0, np.zeros_like(x0)], axis=-1)  # (N, 2)
+    pa = p[None, :, :] - A[:, None, :]  # (N, E, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = _cross(pa, e[None, :, :]) / den[None, :]
+        s = _cross(np.broadcast_to(d, pa.shape), -pa) / den[None, :]
+    tol = 1e-12
+    ok = (np.abs(den)[None, :] > 1e-15 * prep.scale) & (s >= -tol) & (s <= 1 + tol) & (t >= -tol * prep.scale)
+    hit = ok.any(axis=1)
+    tt = np.where(ok, t, np.inf)
+    i_first = np.argmin(tt, axis=1)
+    tt2 = np.where(ok, t, -np.inf)
+    i_last = np.argmax(tt2, axis=1)
+    rows = np.arange(len(x0))
+    first = A + np.where(hit, tt[rows, i_first], 0.0)[:, None] * d
+    last = A + np.where(hit, tt2[rows, i_last], 0.0)[:, None] * d
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = e * (-d[1] / den)[:, None]  # (E, 2): dp/dx0 along each edge
+    return hit, first, last, g[i_first], g[i_last]
+
+
+def placement_state(prep: PreparedPose, alpha: float, beta: float, x0: float) -> str:
+    """Safety of one placement T(alpha, beta, x0): ``safe``, ``forward``, ``backward``,
+    ``topple_a`` or ``topple_b`` (section 2.3, Lemma 4)."""
+    if not prep.on_track:
+        return "off_track"
+    c = prep.c
+    psi_c = np.arctan2(c[1], x0 - c[0])
+    if not (alpha < psi_c < beta):
+        return "safe"
+    xs = np.array([x0])
+    hl, pla, plb, _, _ = _ray_hits(prep, xs, _direction(alpha))
+    hr, pra, prb, _, _ = _ray_hits(prep, xs, _direction(beta))
+    if not hl[0]:
+        return "backward"
+    if not hr[0]:
+        return "forward"
+    eps = 1e-12 * prep.scale**2
+    if _cross(prb[0] - c, plb[0] - c) < -eps:
+        return "topple_b"
+    if _cross(pla[0] - c, pra[0] - c) < -eps:
+        return "topple_a"
+    return "safe"
+
+
+# --- exact sweep over x0 ----------------------------------------------------------------------------
+def _neg_pieces(q0, q1, q2, lo, hi, eps):
+    """Sub-intervals of [lo, hi] where q0 + q1 (x - m) + q2 (x - m)^2 < -eps, m = (lo + hi) / 2."""
+    m = 0.5 * (lo + hi)
+    cuts = [lo, hi]
+    if abs(q2) > 0:
+        disc = q1 * q1 - 4 * q2 * (q0 + eps)
+        if disc >= 0:
+            r = np.sqrt(disc)
+            cuts += [m + (-q1 - r) / (2 * q2), m + (-q1 + r) / (2 * q2)]
+    elif abs(q1) > 0:
+        cuts.append(m - (q0 + eps) / q1)
+    cuts = sorted(x for x in cuts if lo <= x <= hi)
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        if b <= a:
+            continue
+        xm = 0.5 * (a + b) - m
+        if q0 + q1 * xm + q2 * xm * xm < -eps:
+            out.append((a, b))
+    return out
+
+
+def unsafe_intervals(prep: PreparedPose, alpha: float, beta: float) -> list[tuple[float, float, str]]:
+    """The exact set of apex positions x0 at which T(alpha, beta, x0) is unsafe for the pose.
+
+    Returns:
+        Sorted, disjoint (x_lo, x_hi, kind) intervals (kind as in :func:`placement_state`);
+        a pose not stable on the track returns one infinite interval.
+    """
+    if not prep.on_track:
+        return [(-np.inf, np.inf, "off_track")]
+    c = prep.c
+    ca, cb = 1.0 / np.tan(alpha), 1.0 / np.tan(beta)
+    x_alpha = c[0] + c[1] * ca  # C on l
+    x_beta = c[0] + c[1] * cb  # C on r
+    ev = np.concatenate(
+        [prep.event_pts[:, 0] + prep.event_pts[:, 1] * ca, prep.event_pts[:, 0] + prep.event_pts[:, 1] * cb]
+    )
+    ev = ev[(ev > x_beta) & (ev < x_alpha)]
+    ev = np.unique(np.concatenate([[x_beta, x_alpha], ev]))
+    lo, hi = ev[:-1], ev[1:]
+    keep = hi - lo > 1e-14 * prep.scale
+    lo, hi = lo[keep], hi[keep]
+    if len(lo) == 0:
+        return []
+    mid = 0.5 * (lo + hi)
+    hl, pla, plb, gla, glb = _ray_hits(prep, mid, _direction(alpha))
+    hr, pra, prb, gra, grb = _ray_hits(prep, mid, _direction(beta))
+    eps = 1e-12 * prep.scale**2
+    out: list[tuple[float, float, str]] = []
+    for k in range(len(lo)):
+        if not hl[k]:
+            out.append((lo[k], hi[k], "backward"))
+            continue
+        if not hr[k]:
+            out.append((lo[k], hi[k], "forward"))
+            continue
+        # topple b: cross(prb - c, plb - c) >= 0 required
+        u0, gu, w0, gw = prb[k] - c, grb[k], plb[k] - c, glb[k]
+        q = (_cross(u0, w0), _cross(gu, w0) + _cross(u0, gw), _cross(gu, gw))
+        for a, b in _neg_pieces(*q, lo[k], hi[k], eps):
+            out.append((a, b, "topple_b"))
+        u0, gu, w0, gw = pla[k] - c, gla[k], pra[k] - c, gra[k]
+        q = (_cross(u0, w0), _cross(gu, w0) + _cross(u0, gw), _cross(gu, gw))
+        for a, b in _neg_pieces(*q, lo[k], hi[k], eps):
+            out.append((a, b, "topple_a"))
+    out.sort()
+    merged: list[tuple[float, float, str]] = []
+    for a, b, kind in out:
+        if merged and a <= merged[-1][1] + 1e-14 * prep.scale:
+            pa, pb, pk = merged[-1]
+            merged[-1] = (pa, max(pb, b), pk if pk == kind else f"{pk}+{kind}")
+        else:
+            merged.append((a, b, kind))
+    return merged
+
+
+def trap_safe(prep: PreparedPose, alpha: float, beta: float) -> bool:
+    """True when every placement of T(alpha, beta) is safe: the trap passes the pose."""
+    min_len = 1e-12 * prep.scale
+    return all(b - a <= min_len for a, b, _ in unsafe_intervals(prep, alpha, beta))
+
+
+# --- critical trap functions -----------------------------------------------------------------------
+def fall_forward_beta(prep: PreparedPose, alpha: float) -> float:
+    """F_i^ff(alpha): l through C_i, r tangent to the star-hull's downstream side (section 3.2)."""
+    c = prep.c
+    x_s = c[0] + c[1] / np.tan(alpha)
+    return float(np.max(np.arctan2(prep.verts[:, 1], x_s - prep.verts[:, 0])))
+
+
+def fall_backward_beta(prep: PreparedPose, alpha: float) -> float:
+    """F_i^fb(alpha): l tangent to the upstream side as it leaves the part, r through C_i."""
+    c = prep.c
+    x_t = float(np.min(prep.verts[:, 0] + prep.verts[:, 1] / np.tan(alpha)))
+    return float(np.arctan2(c[1], x_t - c[0]))
+
+
+def critical_beta(prep: PreparedPose, alpha: float, beta_cap: float = BETA_MAX_RAD) -> float:
+    """F_i^c(alpha) (Def. 2): the largest beta (<= ``beta_cap``) for which T(alpha, beta) passes the pose.
+
+    Exact to :data:`BETA_TOL_RAD`.  Returns ``-inf`` for a pose that is not stable on the track.
+    """
+    if not prep.on_track:
+        return -np.inf
+    key = ("fc", float(alpha), float(beta_cap))
+    if key in prep._cache:
+        return prep._cache[key]
+    hi = min(beta_cap, fall_forward_beta(prep, alpha), fall_backward_beta(prep, alpha))
+    lo = alpha
+    if hi <= lo:
+        val = lo
+    elif trap_safe(prep, alpha, hi):
+        val = hi
+    else:
+        while hi - lo > BETA_TOL_RAD:
+            m = 0.5 * (lo + hi)
+            if trap_safe(prep, alpha, m):
+                lo = m
+            else:
+                hi = m
+        val = lo
+    prep._cache[key] = float(val)
+    return float(val)
+
+
+# --- the solution set ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class AlphaSolution:
+    """Sigma at one alpha: every beta in [beta_min, beta_max] feeds ``pose`` (None: no solution).
+
+    ``beta_min`` is the second-highest critical beta plus twice :data:`BETA_TOL_RAD` (so that the
+    runner-up pose is certainly rejected), ``beta_max`` the highest, F^s(alpha).
+    """
+
+    alpha: float
+    pose: int | None
+    beta_min: float
+    beta_max: float
+
+
+@dataclass
+class Design:
+    """The trap space of a part: critical betas per pose on an alpha grid, and Sigma.
+
+    Attributes:
+        alphas: sampled alphas (A,), radians.
+        critical: (k, A) F_i^c at each alpha (NaN where not computed: poses pruned from the top
+            two; -inf for poses not stable on the track).
+        solutions: Sigma on the alpha grid (only alphas where it is non-empty).
+        beta_range: the allowed beta interval.
+    """
+
+    alphas: np.ndarray
+    critical: np.ndarray
+    solutions: list[AlphaSolution]
+    beta_range: tuple[float, float]
+    preps: list[PreparedPose]
+
+    def fed_pose(self, alpha: float) -> int | None:
+        """P^s(alpha) at the nearest sampled alpha (None where Sigma is empty there)."""
+        i = int(np.argmin(np.abs(self.alphas - alpha)))
+        for s in self.solutions:
+            if s.alpha == self.alphas[i]:
+                return s.pose
+        return None
+
+
+def alpha_grid(alpha_range: tuple[float, float], step_rad: float) -> np.ndarray:
+    """Uniform alphas over the closed range with spacing <= ``step_rad``."""
+    a0, a1 = alpha_range
+    n = max(2, int(np.ceil((a1 - a0) / step_rad)) + 1)
+    return np.linspace(a0, a1, n)
+
+
+def solve_alpha(
+    preps: list[PreparedPose], alpha: float, beta_range: tuple[float, float], *, all_curves: bool = False
+) -> tuple[AlphaSolution | None, np.ndarray]:
+    """Sigma at one alpha: (solution or None, critical betas (k,), NaN for pruned poses)."""
+    b0, b1 = beta_range
+    cap = min(b1, BETA_MAX_RAD)
+    k = len(preps)
+    crit = np.full(k, np.nan)
+    ub = np.array(
+        [
+            -np.inf if not p.on_track else min(cap, fall_forward_beta(p, alpha), fall_backward_beta(p, alpha))
+            for p in preps
+        ]
+    )
+    order = np.argsort(-ub)
+    for j, i in enumerate(order):
+        if not all_curves:
+            done = np.sort(crit[~np.isnan(crit)])[::-1]
+            if len(done) >= 2 and done[1] >= ub[i]:
+                crit[order[j:]] = np.where(np.isfinite(ub[order[j:]]), np.nan, -np.inf)
+                break
+        crit[i] = critical_beta(preps[i], alpha, cap)
+    vals = np.where(np.isnan(crit), -np.inf, crit)
+    top = int(np.argmax(vals))
+    first = vals[top]
+    second = np.max(np.delete(vals, top)) if k > 1 else -np.inf
+    lo = max(second + 2 * BETA_TOL_RAD, b0, alpha + BETA_TOL_RAD)
+    hi = first
+    if not np.isfinite(first) or hi < lo:
+        return None, crit
+    return AlphaSolution(float(alpha), int(preps[top].pose.id), float(lo), float(hi)), crit
+
+
+def design(
+    poses: list[TrackPose],
+    width_m: float,
+    alpha_range: tuple[float, float],
+    beta_range: tuple[float, float],
+    *,
+    alpha_step_rad: float = np.deg2rad(0.25),
+    all_curves: bool = False,
+) -> Design:
+    """Sample Sigma over ``alpha_range`` (spacing <= ``alpha_step_rad``).
+
+    Args:
+        poses: from :func:`feedsim.bowl.poses.track_poses`.
+        width_m: track width (floor 0 <= y <= width).
+        alpha_range, beta_range: allowed trap angles, radians, 0 < a0 < a1 < pi etc.
+        all_curves: compute every pose's F_i^c (for plots) instead of only the top two.
+    """
+    preps = [prepare(p, width_m) for p in poses]
+    alphas = alpha_grid(alpha_range, alpha_step_rad)
+    crit = np.full((len(preps), len(alphas)), np.nan)
+    sols = []
+    for j, a in enumerate(alphas):
+        sol, crit[:, j] = solve_alpha(preps, float(a), beta_range, all_curves=all_curves)
+        if sol is not None:
+            sols.append(sol)
+    return Design(alphas, crit, sols, (float(beta_range[0]), float(beta_range[1])), preps)
+
+
+def check(poses: list[TrackPose], width_m: float, alpha: float, beta: float) -> list[dict]:
+    """``vtrap check``: which poses pass T(alpha, beta), with the unsafe placements of the others."""
+    out = []
+    for p in poses:
+        prep = prepare(p, width_m)
+        iv = unsafe_intervals(prep, alpha, beta)
+        min_len = 1e-12 * prep.scale
+        bad = [(a, b, k) for a, b, k in iv if b - a > min_len]
+        out.append(
+            {
+                "id": p.id,
+                "passes": not bad,
+                "on_track": prep.on_track,
+                "unsafe": [{"x0_from": a, "x0_to": b, "kind": k} for a, b, k in bad],
+            }
+        )
+    return out
