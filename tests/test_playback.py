@@ -44,7 +44,8 @@ def test_play_rrd_content_has_geometry_and_poses(recording, tmp_path):
     assert r.returncode == 0, r.stderr
     text = r.stdout
     for needle in ("/world/part/part_visual", "Mesh3D:vertex_positions", "Transform3D:quaternion",
-                   "/metrics/part_speed_m_s", "index_name: sim_time"):
+                   "/metrics/part_speed_m_s", "index_name: sim_time", "/world/predicted/part/rest_pose",
+                   "/checks", "TextDocument:text"):
         assert needle in text, needle
     # The part's pose column holds one row per /tf frame of the recording.
     rows = [int(m.group(1)) for m in re.finditer(r"with (\d+) rows .* - /world/part - ", text)]
@@ -65,3 +66,65 @@ def test_rerun_mcap_convert_accepts_our_file(recording, tmp_path):
 def test_play_rejects_wrong_suffix(recording, tmp_path, capsys):
     assert main(["play", str(recording), "--save", str(tmp_path / "x.txt")]) == 2
     assert ".rrd" in capsys.readouterr().err
+
+
+def test_flat_mesh_gives_each_face_its_own_normal():
+    import numpy as np
+    import trimesh
+
+    from feedsim.playback.shapes import feature_edges, flat_mesh
+
+    box = trimesh.creation.box(extents=(0.04, 0.03, 0.02))
+    pos, idx, normals = flat_mesh(box.vertices, box.faces)
+    assert pos.shape == (3 * len(box.faces), 3) and idx.shape == box.faces.shape
+    # the three corners of a face share its normal exactly, and it is the face's (trimesh) normal
+    np.testing.assert_allclose(normals.reshape(-1, 3, 3), np.repeat(box.face_normals[:, None], 3, axis=1), atol=1e-12)
+    # a box's outline is its 12 edges, not the diagonals of its triangulated faces
+    assert len(feature_edges(box.vertices, box.faces)) == 12
+
+
+def test_summary_text_shows_checks_and_never_a_unit_alone():
+    from feedsim.playback import summary as text
+
+    md = {"scenario": "drop-test", "seed": 1, "device": "testbed", "parameters": {"com": "", "friction": 0.5,
+                                                                                  "drop_height_m": 0.03},
+          "units": {"com": "m", "friction": None, "drop_height_m": "m"}}
+    checks = [{"name": "rest_com_height_m", "predicted": 0.01, "simulated": 0.0099, "tolerance": 1e-4, "passed": False}]
+    summary = {"metrics": {"settle_time_s": 0.37}, "checks": checks, "notes": ["a note"]}
+    info = text.info_markdown(md, summary)
+    assert "| com | — |" in info and "| drop_height_m | 0.03 m |" in info and "| settle_time_s | 0.37 |" in info
+    table = text.checks_markdown(summary)
+    assert "checks: 0/1 passed" in table and "| rest_com_height_m | 0.01 | 0.0099 | 1.000e-04 | **NO** |" in table
+    line = text.event_line({"kind": "summary", "data": summary})
+    assert line.startswith("summary: 0/1 checks passed (failed: rest_com_height_m)") and "settle_time_s = 0.37" in line
+    assert text.metric_groups(["part_speed_m_s", "part_angular_speed_rad_s", "tracking_error_max_m", "jets"]) == {
+        "angular speed (rad/s)": ["part_angular_speed_rad_s"],
+        "other": ["jets"],
+        "speed (m/s)": ["part_speed_m_s"],
+        "length (m)": ["tracking_error_max_m"],
+    }
+
+
+def test_blueprint_framing_is_device_driven(recording):
+    import numpy as np
+
+    from feedsim.playback import blueprints
+    from feedsim.playback.rerun_play import compile_attached_model
+    from feedsim.recording.geometry import drawable_geoms
+
+    rec = read_recording(recording)
+    shapes: dict = {}
+    for s in drawable_geoms(compile_attached_model(rec)):
+        shapes.setdefault(s.body, []).append(s)
+    assert blueprints.moving_bodies(rec) == ["part"]
+    cam = blueprints.framing_for(rec, shapes)
+    rest = rec.positions[-1, rec.frame_names.index("part")]
+    # testbed: the camera looks at the part at rest (within its size, ~3 cm) from above the plate
+    assert np.linalg.norm(cam.target_m - rest) < 0.03 and cam.eye_m[2] > rest[2]
+    assert 0.05 < np.linalg.norm(cam.eye_m - cam.target_m) < 0.6  # close enough to see the part's shape
+    # an unknown device falls back to the moving bodies' bounding box over the recording
+    rec.metadata["device"] = "no-such-device"
+    generic = blueprints.framing_for(rec, shapes)
+    track = rec.positions[:, rec.frame_names.index("part")]
+    assert np.all(generic.target_m >= track.min(axis=0) - 0.05) and np.all(generic.target_m <= track.max(axis=0) + 0.05)
+    assert blueprints.make_blueprint(rec, shapes) is not None

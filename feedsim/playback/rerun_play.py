@@ -1,13 +1,16 @@
 """Replay a feedsim MCAP recording in Rerun (``feedsim play``).
 
 The geometry is rebuilt from the attached compiled model (boxes, spheres,
-cylinders, capsules, meshes), the body poses go on a ``sim_time`` timeline as
+cylinders, capsules, flat-shaded meshes), the body poses go on a ``sim_time`` timeline as
 columns (one ``send_columns`` call per body, not one ``log`` per frame),
-metrics become ``Scalars`` time series and events a text log.
+metrics become ``Scalars`` time series, events a text log, predictions translucent
+ghosts (:mod:`feedsim.playback.predictions`), and the device's blueprint
+(:mod:`feedsim.playback.blueprints`) lays out the views.
 
 Entity layout: ``world/<body>`` carries the body's world pose over time,
 ``world/<body>/<geom>`` the static geom pose in the body and its shape;
-``metrics/<name>`` and ``events``.
+``world/predicted/<body>/<label>`` the predictions; ``metrics/<name>``, ``events``,
+``checks`` (the checks table) and ``info`` (parameters and final metrics).
 """
 
 from __future__ import annotations
@@ -18,51 +21,20 @@ import sys
 from pathlib import Path
 
 import mujoco
-import numpy as np
 import rerun as rr
-import trimesh
 
 from feedsim import outputs
 from feedsim.errors import InputError
+from feedsim.playback import summary as text
+from feedsim.playback.blueprints import make_blueprint
+from feedsim.playback.predictions import log_predictions
+from feedsim.playback.shapes import shape_archetype
 from feedsim.recording.geometry import GeomShape, drawable_geoms, wxyz_to_xyzw
 from feedsim.recording.reader import Recording, read_recording
 from feedsim.recording.topics import WORLD_FRAME
 
 APPLICATION_ID = "feedsim"
 TIMELINE = "sim_time"
-PLANE_HALF_EXTENT_M = 2.0
-
-
-def _rgba8(rgba: np.ndarray) -> list[int]:
-    return [int(round(255 * float(np.clip(c, 0, 1)))) for c in rgba]
-
-
-def _shape_archetype(s: GeomShape):
-    color = _rgba8(s.rgba)
-    size = s.size
-    if s.type == "box":
-        return rr.Boxes3D(half_sizes=[size], colors=[color], fill_mode="solid")
-    if s.type == "sphere":
-        return rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[color], fill_mode="solid")
-    if s.type == "ellipsoid":
-        return rr.Ellipsoids3D(half_sizes=[size], colors=[color], fill_mode="solid")
-    if s.type == "cylinder":
-        return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[color], fill_mode="solid")
-    if s.type == "capsule":
-        # Rerun's capsule runs from its origin along +z; MuJoCo's is centred.
-        return rr.Capsules3D(
-            lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[color], fill_mode="solid"
-        )
-    if s.type == "plane":
-        hx = size[0] if size[0] > 0 else PLANE_HALF_EXTENT_M
-        hy = size[1] if size[1] > 0 else PLANE_HALF_EXTENT_M
-        return rr.Boxes3D(half_sizes=[[hx, hy, 5e-5]], colors=[color], fill_mode="solid")
-    if s.type == "mesh":
-        normals = trimesh.Trimesh(s.vertices, s.faces, process=False).vertex_normals
-        return rr.Mesh3D(
-            vertex_positions=s.vertices, triangle_indices=s.faces, vertex_normals=normals, albedo_factor=color
-        )
-    return None
 
 
 def compile_attached_model(rec: Recording) -> mujoco.MjModel | None:
@@ -75,16 +47,21 @@ def compile_attached_model(rec: Recording) -> mujoco.MjModel | None:
         raise InputError(f"recording {rec.path}: attached model does not compile ({exc})") from None
 
 
-def log_recording(rec: Recording, stream: rr.RecordingStream) -> None:
-    """Send the whole recording to a Rerun stream."""
+def log_recording(rec: Recording, stream: rr.RecordingStream, *, blueprint: bool = True) -> None:
+    """Send the whole recording to a Rerun stream, with the device's blueprint (``blueprint``)."""
     stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    stream.log("info", rr.TextDocument(_info_text(rec), media_type="text/markdown"), static=True)
+    summary = text.summary_of(rec.events)
+    stream.log("info", rr.TextDocument(text.info_markdown(rec.metadata, summary), media_type="text/markdown"),
+               static=True)
+    stream.log("checks", rr.TextDocument(text.checks_markdown(summary), media_type="text/markdown"), static=True)
     model = compile_attached_model(rec)
+    body_shapes: dict[str, list[GeomShape]] = {}
     if model is not None:
         for s in drawable_geoms(model):
+            body_shapes.setdefault(s.body, []).append(s)
             base = "world" if s.body == WORLD_FRAME else f"world/{s.body}"
             path = f"{base}/{s.name}"
-            arche = _shape_archetype(s)
+            arche = shape_archetype(s)
             if arche is None:
                 continue
             stream.log(path, rr.Transform3D(translation=s.pos, quaternion=wxyz_to_xyzw(s.quat_wxyz)), static=True)
@@ -98,27 +75,20 @@ def log_recording(rec: Recording, stream: rr.RecordingStream) -> None:
                 indexes=[times],
                 columns=rr.Transform3D.columns(translation=rec.positions[:, j], quaternion=quats[:, j]),
             )
+    log_predictions(rec, stream, body_shapes, TIMELINE)
     for name, (t, v) in sorted(rec.metrics.items()):
         stream.send_columns(
             f"metrics/{name}", indexes=[rr.TimeColumn(TIMELINE, duration=t)], columns=rr.Scalars.columns(scalars=v)
         )
     if rec.events:
-        texts = [f"{e['kind']}: {e.get('message', '')}".rstrip(": ") for e in rec.events]
+        texts = [text.event_line(e) for e in rec.events]
         stream.send_columns(
             "events",
             indexes=[rr.TimeColumn(TIMELINE, duration=[e["t_s"] for e in rec.events])],
             columns=rr.TextLog.columns(text=texts, level=["INFO"] * len(texts)),
         )
-
-
-def _info_text(rec: Recording) -> str:
-    md = rec.metadata
-    lines = [f"# {md.get('scenario', '?')} (seed {md.get('seed', '?')})", "", "| parameter | value |", "|---|---|"]
-    units = md.get("units", {})
-    for k, v in md.get("parameters", {}).items():
-        unit = units.get(k)
-        lines.append(f"| {k} | {v}{' ' + unit if unit else ''} |")
-    return "\n".join(lines)
+    if blueprint:
+        stream.send_blueprint(make_blueprint(rec, body_shapes))
 
 
 def play(recording: Path | str, *, save: Path | str | None = None, spawn: bool = False) -> Path | None:

@@ -1,0 +1,132 @@
+"""Text shown beside the 3-D view: run info, the checks table, the summary line, metric groups.
+
+Pure formatting (no Rerun, no MuJoCo): markdown and plain strings from a recording's metadata
+and its final ``summary`` event (``data``: ``metrics``, ``checks``, ``notes``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+EMPTY = "—"  # an empty parameter value (the unit alone would read as a value)
+
+# Metric groups by the unit suffix of the name (longest suffix first): one time-series view each.
+_UNIT_GROUPS = (
+    ("_rad_s", "angular speed (rad/s)"),
+    ("_m_s", "speed (m/s)"),
+    ("_rad", "angle (rad)"),
+    ("_mm", "length (mm)"),
+    ("_m", "length (m)"),
+    ("_n", "force (N)"),
+    ("_s", "time (s)"),
+)
+
+
+def metric_group(name: str) -> str:
+    """The view a metric is plotted in, from its unit suffix (``part_speed_m_s`` -> speed)."""
+    lower = name.lower()
+    for suffix, group in _UNIT_GROUPS:
+        if lower.endswith(suffix):
+            return group
+    return "other"
+
+
+def metric_groups(names) -> dict[str, list[str]]:
+    """``{group: [metric names]}``, groups in first-seen order of the sorted names."""
+    out: dict[str, list[str]] = {}
+    for n in sorted(names):
+        out.setdefault(metric_group(n), []).append(n)
+    return out
+
+
+def fmt(value: Any) -> str:
+    """A compact, readable value: 4 significant digits for floats, ``—`` for None/empty."""
+    if value is None or value == "" or value == []:
+        return EMPTY
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "NaN"
+        if math.isinf(value):
+            return "∞" if value > 0 else "-∞"
+        if value != 0 and (abs(value) < 1e-3 or abs(value) >= 1e5):
+            return f"{value:.3e}"
+        return f"{value:.4g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(fmt(v) for v in value) + "]"
+    return str(value)
+
+
+def summary_of(events: list[dict]) -> dict | None:
+    """The ``data`` of the last ``summary`` event, or None."""
+    for e in reversed(events):
+        if e.get("kind") == "summary":
+            return e.get("data") or {}
+    return None
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def checks_markdown(summary: dict | None) -> str:
+    """The checks as a markdown table (name, predicted, simulated, tolerance, passed)."""
+    if summary is None:
+        return "# checks\n\nno summary in this recording (the run did not finish)"
+    checks = summary.get("checks") or []
+    passed = sum(1 for c in checks if c.get("passed"))
+    lines = [f"# checks: {passed}/{len(checks)} passed", "", "| check | predicted | simulated | tolerance | passed |",
+             "|---|---|---|---|---|"]
+    for c in checks:
+        mark = "yes" if c.get("passed") else "**NO**"
+        lines.append(
+            f"| {_cell(str(c.get('name')))} | {_cell(fmt(c.get('predicted')))} | {_cell(fmt(c.get('simulated')))} "
+            f"| {_cell(fmt(c.get('tolerance')))} | {mark} |"
+        )
+    notes = summary.get("notes") or []
+    if notes:
+        lines += ["", "**notes**", ""] + [f"- {_cell(str(n))}" for n in notes]
+    return "\n".join(lines)
+
+
+def info_markdown(metadata: dict, summary: dict | None) -> str:
+    """Scenario, seed, device, parameters (value and unit; ``—`` when empty) and final metrics."""
+    md = metadata
+    lines = [f"# {md.get('scenario', '?')} (seed {md.get('seed', '?')})", "", f"device: `{md.get('device', '?')}`",
+             "", "| parameter | value |", "|---|---|"]
+    units = md.get("units", {}) or {}
+    for k, v in (md.get("parameters") or {}).items():
+        text = fmt(v)
+        unit = units.get(k)
+        if unit and text != EMPTY:
+            text = f"{text} {unit}"
+        lines.append(f"| {_cell(k)} | {_cell(text)} |")
+    if summary is not None and summary.get("metrics"):
+        lines += ["", "| metric | final value |", "|---|---|"]
+        for k, v in summary["metrics"].items():
+            lines.append(f"| {_cell(k)} | {_cell(fmt(v))} |")
+    return "\n".join(lines)
+
+
+def summary_line(summary: dict) -> str:
+    """One line for the event log: checks passed and the metrics."""
+    checks = summary.get("checks") or []
+    passed = sum(1 for c in checks if c.get("passed"))
+    failed = [c.get("name") for c in checks if not c.get("passed")]
+    head = f"summary: {passed}/{len(checks)} checks passed"
+    if failed:
+        head += f" (failed: {', '.join(map(str, failed))})"
+    metrics = summary.get("metrics") or {}
+    if metrics:
+        head += "; " + ", ".join(f"{k} = {fmt(v)}" for k, v in metrics.items())
+    return head
+
+
+def event_line(event: dict) -> str:
+    """An event as one log line (the summary spelled out)."""
+    if event.get("kind") == "summary":
+        return summary_line(event.get("data") or {})
+    msg = event.get("message") or ""
+    return f"{event.get('kind')}: {msg}" if msg else str(event.get("kind"))
