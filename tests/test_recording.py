@@ -107,3 +107,30 @@ def test_reader_errors(tmp_path):
     junk.write_bytes(b"\x00" * 64)
     with pytest.raises(InputError, match="junk.mcap"):
         read_recording(junk)
+
+
+def test_data_section_crc_is_written_and_checks_the_bytes(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    import zlib
+    from pathlib import Path
+
+    from mcap.records import DataEnd, Footer
+    from mcap.stream_reader import StreamReader
+
+    path = Path(run_scenario("drop-test", seed=3, out=tmp_path / "crc.mcap")["recording"])
+    with path.open("rb") as fh:
+        records = list(StreamReader(fh).records)
+    data_end = next(r for r in records if isinstance(r, DataEnd))
+    footer = next(r for r in records if isinstance(r, Footer))
+    raw = path.read_bytes()
+    # DataEnd (opcode 1 B + length 8 B + crc 4 B) sits just before the summary section; its CRC
+    # is the CRC-32 of every byte before it (MCAP spec), magic included.
+    assert data_end.data_section_crc != 0
+    assert data_end.data_section_crc == zlib.crc32(raw[: footer.summary_start - 13])
+    assert read_recording(path).predictions  # our reader still accepts the file
+    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    if rerun is not None:
+        r = subprocess.run([rerun, "mcap", "check", str(path)], capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr

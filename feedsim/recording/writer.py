@@ -91,7 +91,9 @@ class Recorder:
         self._pending = outputs.begin(self.path, "wb", what="recording")
         self._tmp_path = self._pending.tmp_path
         self._fh = self._pending.file
-        self._writer = Writer(self._fh, compression=CompressionType.ZSTD)
+        # Data CRCs on: DataEnd.data_section_crc is the CRC-32 of everything before it, so a reader
+        # can tell a damaged file (chunk CRCs cover the chunks only).
+        self._writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
         self._writer.start(profile="", library="feedsim")
         self._channels: dict[str, int] = {}
         self._tf_msg: FrameTransforms | None = None
