@@ -65,8 +65,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _load(spec: str):
     from feedsim.planar import load_part
+    from feedsim.planar.limits import SQUEEZE_MAX_VERTICES
 
-    return load_part(spec)
+    return load_part(spec, max_vertices=SQUEEZE_MAX_VERTICES, command="squeeze")  # size envelope: docs/cli.md
 
 
 def _round(xs, nd: int = 12) -> list[float]:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from feedsim.errors import InputError
 from feedsim.planar.builtins import builtin_names, builtin_part
+from feedsim.planar.limits import MAX_PART_FILE_BYTES, MAX_VERTICES, check_vertex_count
 from feedsim.planar.part import PlanarPart, make_part
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
@@ -25,14 +26,24 @@ def load_part_file(path: str | Path) -> PlanarPart:
     """Read and validate a JSON part file; errors start with ``part file <path>:``."""
     path = Path(path)
     where = f"part file {path}"
+    if path.is_dir():
+        raise InputError(f"{where}: is a directory, not a part file")
     try:
+        size = path.stat().st_size
+        if size > MAX_PART_FILE_BYTES:
+            raise InputError(f"{where}: {size} bytes; part files are limited to {MAX_PART_FILE_BYTES} bytes "
+                             f"({MAX_VERTICES} vertices)")
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError(f"{where}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{where}: cannot read ({exc.__class__.__name__}: {exc})") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{where}: not a UTF-8 text file (a part file is JSON)") from None
+    except OSError as exc:
+        raise InputError(f"{where}: cannot read ({exc.strerror or exc.__class__.__name__})") from None
     try:
         data = json.loads(text, parse_constant=_reject_constant)
+    except RecursionError:
+        raise InputError(f"{where}: malformed JSON (nested too deeply)") from None
     except ValueError as exc:
         raise InputError(f"{where}: malformed JSON ({exc})") from None
     if not isinstance(data, dict):
@@ -49,20 +60,34 @@ def load_part_file(path: str | Path) -> PlanarPart:
     if not isinstance(holes, list):
         raise InputError(f"{where}: 'holes' must be a list of vertex lists")
     description = data.get("description", f"planar part from {path.name}")
+    count = sum(len(r) for r in [data["vertices"], *holes] if isinstance(r, list))
+    check_vertex_count(count, MAX_VERTICES, where=where)  # before the per-vertex checks
     return make_part(name, data["vertices"], holes, description=str(description), where=where)
 
 
-def load_part(spec: str) -> PlanarPart:
+def load_part(spec: str, *, max_vertices: int | None = None, command: str = "") -> PlanarPart:
     """A built-in part by name, or a part file by path (anything ending ``.json`` or existing).
 
+    Args:
+        spec: built-in name or path.
+        max_vertices: the calling command's own size limit (:mod:`feedsim.planar.limits`),
+            below :data:`~feedsim.planar.limits.MAX_VERTICES`; ``command`` names it in the message.
+
     Raises:
-        InputError: unknown name, unreadable or invalid file, or a 3-D mesh path.
+        InputError: unknown name, unreadable or invalid file, a 3-D mesh path, or too many vertices.
     """
+    if not spec.strip():
+        raise InputError("part: empty name (give a built-in name or a .json part file)")
     if spec in builtin_names():
-        return builtin_part(spec)
-    path = Path(spec)
-    if path.suffix.lower() in MESH_SUFFIXES:
-        raise InputError(f"part {spec!r} is a 3-D mesh; this command needs a planar part (JSON or built-in)")
-    if path.suffix.lower() == ".json" or path.exists() or "/" in spec:
-        return load_part_file(path)
-    raise InputError(f"unknown part {spec!r} (built-ins: {', '.join(builtin_names())}; or a .json part file)")
+        part = builtin_part(spec)
+    else:
+        path = Path(spec)
+        if path.suffix.lower() in MESH_SUFFIXES:
+            raise InputError(f"part {spec!r} is a 3-D mesh; this command needs a planar part (JSON or built-in)")
+        if not (path.suffix.lower() == ".json" or path.exists() or "/" in spec):
+            raise InputError(f"unknown part {spec!r} (built-ins: {', '.join(builtin_names())}; or a .json part file)")
+        part = load_part_file(path)
+    if max_vertices is not None:
+        count = len(part.vertices) + sum(len(h) for h in part.holes)
+        check_vertex_count(count, max_vertices, where=f"part {spec}", command=command)
+    return part

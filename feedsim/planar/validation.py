@@ -11,9 +11,11 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import shapely
 from shapely.geometry import LinearRing, Polygon
 
 from feedsim.errors import InputError
+from feedsim.planar.limits import MAX_VERTICES, check_vertex_count
 
 
 def _prefix(where: str) -> str:
@@ -28,6 +30,8 @@ def as_ring(raw: Any, *, where: str = "", what: str = "polygon") -> np.ndarray:
     pre = _prefix(where)
     if not isinstance(raw, (Sequence, np.ndarray)) or isinstance(raw, (str, bytes)):
         raise InputError(f"{pre}{what} must be a list of [x, y] vertices")
+    if len(raw) > MAX_VERTICES:
+        check_vertex_count(len(raw), MAX_VERTICES, where=f"{pre}{what}".rstrip(": "))
     pts = []
     for i, p in enumerate(raw):
         if (
@@ -74,11 +78,50 @@ def _segments_intersect(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarr
     return proper | on_seg(p, q, r, o1) | on_seg(p, q, s, o2) | on_seg(r, s, p, o3) | on_seg(r, s, q, o4)
 
 
+def _all_on_one_line(ring: np.ndarray, scale: float) -> bool:
+    """Whether every vertex lies on one line (O(n)): measured against the vertex farthest from vertex 0."""
+    d = ring - ring[0]
+    far = d[int(np.argmax(np.einsum("ij,ij->i", d, d)))]
+    cross = np.abs(far[0] * d[:, 1] - far[1] * d[:, 0])
+    return bool(np.max(cross) <= 1e-12 * scale * scale)
+
+
+def _first_crossing(ring: np.ndarray, nxt: np.ndarray, tol: float) -> tuple[int, int] | None:
+    """The first pair (i, j), i < j, in lexicographic order, of non-adjacent edges that touch or cross.
+
+    Candidate pairs come from an R-tree of the edges' bounding boxes (shapely's STRtree, GEOS),
+    queried for a block of edges at a time, so time and memory grow like n log n plus the
+    number of candidate pairs in one block, never like n^2.
+    """
+    n = len(ring)
+    segments = shapely.linestrings(np.stack([ring, nxt], axis=1))
+    tree = shapely.STRtree(segments)
+    lo = np.minimum(ring, nxt) - tol
+    hi = np.maximum(ring, nxt) + tol
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    block = 256
+    for start in range(0, n, block):
+        idx = np.arange(start, min(start + block, n))
+        q, j = tree.query(boxes[idx], predicate="intersects")
+        i = idx[q]
+        keep = (j > i + 1) & ~((i == 0) & (j == n - 1))  # adjacent edges share a vertex: checked as folds
+        i, j = i[keep], j[keep]
+        if i.size == 0:
+            continue
+        hit = _segments_intersect(ring[i], nxt[i], ring[j], nxt[j], tol)
+        if hit.any():
+            order = np.lexsort((j[hit], i[hit]))
+            k = int(order[0])
+            return int(i[hit][k]), int(j[hit][k])
+    return None
+
+
 def check_simple(ring: np.ndarray, *, where: str = "", what: str = "polygon") -> None:
     """Raise unless ``ring`` ``(N, 2)`` is a simple polygon of non-zero area.
 
     Reports repeated vertices, zero area and the first self-intersection, naming the
-    vertex that starts the later of the two offending edges.
+    vertex that starts the later of the two offending edges.  Cost O(n log n) (GEOS's
+    ``is_simple``; an R-tree of the edges to locate a crossing), memory O(n).
     """
     pre = _prefix(where)
     n = len(ring)
@@ -87,30 +130,26 @@ def check_simple(ring: np.ndarray, *, where: str = "", what: str = "polygon") ->
         raise InputError(f"{pre}{what} has zero area (all vertices coincide)")
     nxt = np.roll(ring, -1, axis=0)
     edge_len = np.hypot(*(nxt - ring).T)
-    for i in range(n):
-        if edge_len[i] <= 1e-12 * scale:
-            raise InputError(f"{pre}{what} has a repeated vertex {(i + 1) % n} (same as vertex {i})")
-    d = ring - ring[0]
-    if np.max(np.abs(d[:, 0, None] * d[None, :, 1] - d[:, 1, None] * d[None, :, 0])) <= 1e-12 * scale * scale:
+    short = np.nonzero(edge_len <= 1e-12 * scale)[0]
+    if short.size:
+        i = int(short[0])
+        raise InputError(f"{pre}{what} has a repeated vertex {(i + 1) % n} (same as vertex {i})")
+    if _all_on_one_line(ring, scale):
         raise InputError(f"{pre}{what} has zero area (all vertices on one line)")
     if LinearRing(ring).is_simple:
         if abs(signed_area(ring)) <= 1e-12 * scale * scale:
             raise InputError(f"{pre}{what} has zero area")
         return
     tol = 1e-12 * scale * scale
-    i_idx, j_idx = np.triu_indices(n, k=2)
-    keep = ~((i_idx == 0) & (j_idx == n - 1))  # first and last edge share vertex 0
-    i_idx, j_idx = i_idx[keep], j_idx[keep]
-    hit = _segments_intersect(ring[i_idx], nxt[i_idx], ring[j_idx], nxt[j_idx], tol)
     # adjacent edges may only share their common vertex: check they do not overlap (fold back)
     a, b, c = np.roll(ring, 1, axis=0), ring, nxt
     cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - b[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - b[:, 0])
     dot = (b[:, 0] - a[:, 0]) * (c[:, 0] - b[:, 0]) + (b[:, 1] - a[:, 1]) * (c[:, 1] - b[:, 1])
     folds = np.nonzero((np.abs(cross) <= tol) & (dot < 0))[0]
     first_fold = int(folds[0]) if folds.size else None
-    if hit.any():
-        k = int(np.argmax(hit))
-        i, j = int(i_idx[k]), int(j_idx[k])
+    crossing = _first_crossing(ring, nxt, tol)
+    if crossing is not None:
+        i, j = crossing
         if first_fold is None or j < first_fold:
             raise InputError(
                 f"{pre}{what} is self-intersecting at vertex {j} (edge {i}-{(i + 1) % n} meets edge {j}-{(j + 1) % n})"
@@ -136,7 +175,12 @@ def check_holes(outer: np.ndarray, holes: list[np.ndarray], *, where: str = "") 
             raise InputError(f"{pre}hole {h} crosses or touches the outer boundary")
         if not hp.within(outer_poly):
             raise InputError(f"{pre}hole {h} lies outside the outer boundary")
-        for g, other in enumerate(polys):
-            if hp.intersects(other):
-                raise InputError(f"{pre}holes {g} and {h} overlap or touch")
         polys.append(hp)
+    if len(polys) > 1:
+        # R-tree of the holes (not all pairs): report the first hole h meeting an earlier hole g.
+        a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
+        keep = a > b
+        if keep.any():
+            h_idx, g_idx = a[keep], b[keep]
+            k = int(np.lexsort((g_idx, h_idx))[0])
+            raise InputError(f"{pre}holes {int(g_idx[k])} and {int(h_idx[k])} overlap or touch")
