@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test lint bench clean
+.PHONY: venv demo test lint bench clean viewer-test
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -26,6 +26,11 @@ lint: $(STAMP)
 
 test: lint
 	MUJOCO_GL=egl $(BIN)/python -m pytest -q
+
+# The real Rerun viewer, headless (Xvfb + Mesa lavapipe): screenshot of drop-test seed 7 (the
+# demo's run) checked by its pixels, saved as recordings/viewer-drop-test.png.
+viewer-test: $(STAMP)
+	MUJOCO_GL=egl RERUN_ANALYTICS=0 $(BIN)/python -m pytest -q tests/test_viewer.py
 
 bench: $(STAMP)
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -106,7 +106,7 @@ def testbed_framing(scene: SceneInfo) -> Framing:
     lo, hi = final.min(axis=0) - radius, final.max(axis=0) + radius
     target = (lo + hi) / 2
     # the part(s) fill about a third of the view: the plate around them stays in sight
-    return framing_around(target, max(float(np.linalg.norm(hi - lo)) / 2, 0.01), elevation_deg=35.0, fill=0.45)
+    return framing_around(target, max(float(np.linalg.norm(hi - lo)) / 2, 0.01), elevation_deg=35.0, fill=0.6)
 
 
 def upm_framing(scene: SceneInfo) -> Framing:

@@ -1,0 +1,93 @@
+"""The real Rerun viewer, headless: a screenshot of a replayed drop-test, checked by its pixels.
+
+``rerun --renderer vulkan --window-size 1600x1000 --screenshot-to shot.png REC.rrd`` runs under
+Xvfb with Mesa's software Vulkan (:mod:`feedsim.playback.screenshot`); the picture is saved as
+``recordings/viewer-<scenario>.png`` for a reviewer to look at.  Run alone: ``make viewer-test``.
+
+Outside CI the test is skipped, with the reason, when Xvfb, Mesa's Vulkan driver or the viewer
+is missing; in CI (``CI`` set to true) a missing tool fails it (``.ci/run`` installs them).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+from feedsim.paths import RECORDINGS_DIR
+from feedsim.playback.rerun_play import play
+from feedsim.playback.screenshot import missing_tools, screenshot
+from feedsim.runner import run_scenario
+
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+# Regions of the 1600x1000 window, as fractions of the picture (the blueprint puts the 3-D view
+# in the left 3/5, below the 30-point top bar and above the time panel; views on the right).
+VIEW3D = (slice(0.06, 0.95), slice(0.01, 0.58))
+RIGHT = (slice(0.06, 0.95), slice(0.62, 0.99))
+# The drop-test part (rgba 0.85 0.45 0.15) must cover at least this share of the 3-D view: at
+# 1.5 % (~110 x 110 points of a ~930 x 890 view) its faces and edges are plainly visible.
+MIN_PART_SHARE = 0.015
+# The predicted rest pose's ghost outline (cyan) must show: a box's 12 edges at 1.5 points
+# cover well over 1000 pixels at 2x scale; 300 is a safe floor.
+MIN_GHOST_PIXELS = 300
+
+CASES = {
+    # scenario, seed (the demo's), overrides
+    "drop-test": ("drop-test", 7, {}),
+}
+
+
+def _region(img: np.ndarray, region) -> np.ndarray:
+    h, w = img.shape[:2]
+    ys, xs = region
+    return img[int(ys.start * h) : int(ys.stop * h), int(xs.start * w) : int(xs.stop * w)]
+
+
+def part_mask(rgb: np.ndarray) -> np.ndarray:
+    """Pixels of the part's orange under any shading: red dominant, green about half, little blue."""
+    r, g, b = (rgb[..., i].astype(float) for i in range(3))
+    return (r > 90) & (g > 0.35 * r) & (g < 0.72 * r) & (b < 0.4 * r)
+
+
+def ghost_mask(rgb: np.ndarray) -> np.ndarray:
+    """Pixels of the ghost outline's cyan (0.3, 0.95, 1.0)."""
+    r, g, b = (rgb[..., i].astype(int) for i in range(3))
+    return (g > 190) & (b > 190) & (r < 150)
+
+
+@pytest.fixture(scope="module")
+def tools():
+    missing = missing_tools()
+    if missing:
+        if IN_CI:
+            pytest.fail("viewer test in CI, but missing: " + "; ".join(missing))
+        pytest.skip("headless viewer not available, missing: " + "; ".join(missing))
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_viewer_screenshot_shows_part_ghost_and_panels(tools, tmp_path, case):
+    from PIL import Image
+
+    scenario, seed, overrides = CASES[case]
+    mcap = tmp_path / f"{case}.mcap"
+    run_scenario(scenario, seed=seed, overrides=overrides, out=mcap)
+    rrd = play(mcap, save=tmp_path / f"{case}.rrd")
+    png = screenshot(rrd, tmp_path / "shot.png")
+    RECORDINGS_DIR.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(png, RECORDINGS_DIR / f"viewer-{case}.png")
+
+    img = np.asarray(Image.open(png).convert("RGB"))
+    assert img.shape[1] >= 1600 and img.shape[0] >= 1000
+    view = _region(img, VIEW3D)
+    # not blank: many distinct colours and contrast (a blank view is one flat colour)
+    assert view.std() > 15.0
+    assert len(np.unique(view.reshape(-1, 3) // 16, axis=0)) > 20
+    share = part_mask(view).mean()
+    assert share >= MIN_PART_SHARE, f"part covers {share:.3%} of the 3-D view (< {MIN_PART_SHARE:.1%})"
+    assert ghost_mask(view).sum() >= MIN_GHOST_PIXELS, "no predicted-pose ghost outline in the 3-D view"
+    # the plots, checks table and event log on the right are drawn (text and lines, not blank)
+    right = _region(img, RIGHT)
+    assert right.std() > 10.0
