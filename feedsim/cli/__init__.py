@@ -26,6 +26,7 @@ _COMMAND_MODULES = (
     "feedsim.cli.squeeze",
     "feedsim.cli.upm",
     "feedsim.cli.sweep",
+    "feedsim.cli.vtrap",
 )
 
 

@@ -1,0 +1,153 @@
+"""Figures of the V-trap design (matplotlib, Agg): the trap space (the paper's Fig. 6) and each fed
+pose drawn over its best trap.  Angles are drawn in degrees, lengths in millimetres."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from feedsim.bowl.traps import Design, PreparedPose
+
+
+def best_traps(design: Design) -> dict[int, tuple[float, float]]:
+    """Per fed pose, the solution with the largest beta - alpha (widest V: best deflection, sec. 1).
+
+    The beta is the middle of that alpha's interval [beta_min, beta_max].
+    """
+    best: dict[int, tuple[float, float, float]] = {}
+    for s in design.solutions:
+        beta = 0.5 * (s.beta_min + s.beta_max)
+        score = beta - s.alpha
+        if s.pose not in best or score > best[s.pose][2]:
+            best[s.pose] = (s.alpha, beta, score)
+    return {k: (a, b) for k, (a, b, _) in best.items()}
+
+
+def _colors(n: int):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab20"]
+    return [cmap(i % 20) for i in range(n)]
+
+
+def plot_trap_space(design: Design, path: Path, title: str) -> None:
+    """Fig. 6: every pose's critical curve F_i^c and Sigma's cells coloured by the fed pose."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from feedsim.outputs import save_figure
+
+    k = design.critical.shape[0]
+    cols = _colors(k)
+    a_deg = np.rad2deg(design.alphas)
+    fig, ax = plt.subplots(figsize=(9, 6.5))
+    for i in range(k):
+        y = design.critical[i]
+        if not np.any(np.isfinite(y)):
+            continue
+        ax.plot(a_deg, np.rad2deg(y), color=cols[i], lw=1.0, alpha=0.9, label=f"F{i}c")
+    # Sigma cells: runs of consecutive sampled alphas feeding the same pose
+    by_alpha = {s.alpha: s for s in design.solutions}
+    runs: list[list] = []
+    for a in design.alphas:
+        s = by_alpha.get(float(a))
+        if s is None:
+            runs.append([])
+            continue
+        if runs and runs[-1] and runs[-1][-1].pose == s.pose:
+            runs[-1].append(s)
+        else:
+            runs.append([s])
+    labelled: set[int] = set()
+    for run in runs:
+        if not run:
+            continue
+        xs = np.rad2deg([s.alpha for s in run])
+        lo = np.rad2deg([s.beta_min for s in run])
+        hi = np.rad2deg([s.beta_max for s in run])
+        pose = run[0].pose
+        lab = None if pose in labelled else f"Sigma: feeds pose {pose}"
+        labelled.add(pose)
+        if len(run) == 1:
+            ax.vlines(xs, lo, hi, color=cols[pose], lw=3, label=lab)
+        else:
+            ax.fill_between(xs, lo, hi, color=cols[pose], alpha=0.45, lw=0, label=lab)
+    ax.plot(a_deg, a_deg, "k:", lw=0.8, label="beta = alpha")
+    b0, b1 = np.rad2deg(design.beta_range)
+    ax.set_ylim(max(b0, a_deg.min()) - 2, min(b1, 180) + 2)
+    ax.set_xlim(a_deg.min(), a_deg.max())
+    ax.set_xlabel("alpha (deg): left trap edge angle")
+    ax.set_ylabel("beta (deg): right trap edge angle")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=3, loc="lower right")
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+
+
+def _draw_features(ax, prep: PreparedPose, color) -> None:
+    from matplotlib.patches import Polygon as MplPolygon
+
+    f = prep.features
+    for poly, holes in zip(f.polygons, f.holes, strict=True):
+        ax.add_patch(MplPolygon(poly * 1e3, closed=True, fc=color, ec="k", lw=0.8, alpha=0.8))
+        for h in holes:
+            ax.add_patch(MplPolygon(h * 1e3, closed=True, fc="white", ec="k", lw=0.6))
+    for s in f.segments:
+        ax.plot(*(s * 1e3).T, color="k", lw=2.5)
+    for p in f.points:
+        ax.plot(*(p * 1e3), "o", color="k", ms=5)
+    ax.plot(*(prep.c * 1e3), "r+", ms=10, mew=2)
+
+
+def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
+    """Each fed pose's floor features over its best trap, the apex placed where C_i is over the gap."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Polygon as MplPolygon
+
+    from feedsim.outputs import save_figure
+
+    best = best_traps(design)
+    preps = {p.pose.id: p for p in design.preps}
+    k = max(1, len(best))
+    ncol = min(3, k)
+    nrow = int(np.ceil(k / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.6 * nrow), squeeze=False)
+    cols = _colors(len(design.preps))
+    for ax in axes.ravel():
+        ax.set_visible(False)
+    for ax, (pose, (a, b)) in zip(axes.ravel(), sorted(best.items()), strict=False):
+        ax.set_visible(True)
+        prep = preps[pose]
+        w = prep.width_m * 1e3
+        c = prep.c
+        x0 = c[0] + c[1] * 0.5 * (1 / np.tan(a) + 1 / np.tan(b))  # C midway across the gap
+        reach = prep.width_m / np.sin(max(min(a, b), 1e-3)) * 1e3 * 3
+        apex = np.array([x0 * 1e3, 0.0])
+        ax.axhspan(0, w, color="0.9")
+        cone = [
+            apex,
+            apex + reach * np.array([-np.cos(a), np.sin(a)]),
+            apex + reach * np.array([-np.cos(b), np.sin(b)]),
+        ]
+        ax.add_patch(MplPolygon(cone, closed=True, fc="0.35", ec="none", alpha=0.6))
+        _draw_features(ax, prep, cols[pose])
+        ax.axhline(0, color="k", lw=2)
+        span = max(prep.scale * 1e3, w)
+        ax.set_xlim(c[0] * 1e3 - span, c[0] * 1e3 + span)
+        ax.set_ylim(-3, w + 3)
+        ax.set_aspect("equal")
+        ax.set_title(f"pose {pose}: alpha {np.rad2deg(a):.1f}, beta {np.rad2deg(b):.1f} deg", fontsize=9)
+        ax.set_xlabel("x (mm), parts travel +x")
+        ax.set_ylabel("y (mm), wall at 0")
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

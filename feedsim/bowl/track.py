@@ -1,0 +1,51 @@
+"""The bowl feeder's track geometry and drive: one frozen dataclass shared by the design tools and
+the MuJoCo model generator (``models/bowl/``), so both use the same numbers.
+
+Sources of the values are in ``models/bowl/README.md``.  Metres, radians, hertz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class BowlTrack:
+    """Helical track of a vibratory bowl.
+
+    Attributes:
+        radius_m: radius of the track wall (the outer wall of the helix), m.
+        pitch_m: rise of the helix per turn, m.
+        turns: number of turns of the helix.
+        width_m: track width (floor 0 <= y <= width in the track frame), m.
+        wall_height_m: height of the track wall above the floor, m.
+        floor_thickness_m: thickness of the track plate, m.
+        tilt_rad: tilt of the floor towards the wall (the wall side is lower), radians.
+        freq_hz: drive frequency, Hz.
+        vib_angle_rad: angle of the vibration line above the track surface, radians.
+        accel_g: default drive: track acceleration amplitude along the vibration line, units of g.
+        mu: part-track Coulomb friction coefficient.
+    """
+
+    radius_m: float = 0.20
+    pitch_m: float = 0.04
+    turns: float = 1.0
+    width_m: float = 0.045
+    wall_height_m: float = 0.02
+    floor_thickness_m: float = 0.004
+    tilt_rad: float = float(np.deg2rad(3.0))
+    freq_hz: float = 60.0
+    vib_angle_rad: float = float(np.deg2rad(20.0))
+    accel_g: float = 1.5
+    mu: float = 0.4
+
+    @property
+    def slope_rad(self) -> float:
+        """Helix angle at the wall: the track's incline (positive: parts climb), radians."""
+        return float(np.arctan2(self.pitch_m, 2 * np.pi * self.radius_m))
+
+
+TRACK = BowlTrack()
+DEFAULT_WIDTH_M = TRACK.width_m

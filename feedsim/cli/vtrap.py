@@ -1,0 +1,265 @@
+"""``feedsim vtrap`` (V-trap design and check for 3-D parts) and ``feedsim bowl`` (conveying).
+
+Conventions (``docs/cli.md``, section "Vibratory bowl feeder"): track frame with the wall on the x
+axis, floor 0 <= y <= width, parts travel +x; trap apex (x0, 0), left edge along
+(-cos alpha, sin alpha), right edge along (-cos beta, sin beta), 0 < alpha < beta < pi, radians.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feedsim import validate
+from feedsim.cli import OneLineParser
+from feedsim.cli.output import add_json_flag, emit
+from feedsim.errors import InputError
+
+DEFAULT_ALPHA_RANGE = (math.radians(20.0), math.radians(160.0))
+DEFAULT_BETA_RANGE = (math.radians(20.0), math.radians(175.0))
+MAX_ALPHA_STEP_RAD = math.radians(0.5)  # the contract: solutions sampled at least every 0.5 degrees
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``feedsim vtrap {design,check}`` and ``feedsim bowl convey``."""
+    vt = subparsers.add_parser("vtrap", help="V-traps for 3-D parts on a vibratory bowl track")
+    subs = vt.add_subparsers(dest="vtrap_command", metavar="SUBCOMMAND", parser_class=OneLineParser)
+    subs.required = True
+
+    p = subs.add_parser(
+        "design",
+        help="every stable track pose and the V-traps (alpha, beta) that feed exactly one of them",
+        description="Track poses of a polyhedral part and the solution set Sigma of V-traps that reject "
+        "every pose but one (Goemans & van der Stappen), sampled in alpha; optionally with hopping "
+        "parts (--jump, --slide: section 4).",
+    )
+    p.add_argument("part", metavar="PART", help="built-in 3-D part name or a .stl/.obj/.ply file (metres)")
+    _common(p)
+    p.add_argument("--alpha-range", default=None, metavar="A0,A1", help="allowed alpha, radians (default 20-160 deg)")
+    p.add_argument("--beta-range", default=None, metavar="B0,B1", help="allowed beta, radians (default 20-175 deg)")
+    p.add_argument(
+        "--alpha-step", default=None, metavar="RAD", help="alpha sample spacing, radians, <= 0.5 deg (default 0.25 deg)"
+    )
+    p.add_argument("--jump", default=None, metavar="DJ", help="effective jump distance d_j of a hopping part, m")
+    p.add_argument("--slide", default=None, metavar="DS", help="slide distance d_s after landing, m (default 0)")
+    p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
+    p.add_argument(
+        "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
+    )
+    add_json_flag(p)
+    p.set_defaults(func=cmd_design)
+
+    p = subs.add_parser(
+        "check",
+        help="which stable poses pass the V-trap T(alpha, beta)",
+        description="For every stable track pose: does T(alpha, beta) pass it (every placement safe), and "
+        "where (apex positions x0) it is unsafe.  --sim also runs the MuJoCo straight-track rollouts.",
+    )
+    p.add_argument("part", metavar="PART", help="built-in 3-D part name or a .stl/.obj/.ply file (metres)")
+    p.add_argument("--alpha", required=True, metavar="A", help="left edge angle, radians")
+    p.add_argument("--beta", required=True, metavar="B", help="right edge angle, radians (alpha < beta < pi)")
+    _common(p)
+    _register_sim_flags(p)
+    add_json_flag(p)
+    p.set_defaults(func=cmd_check)
+
+    _register_bowl(subparsers)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--width", default=None, metavar="W", help="track width, m (default: the bowl model's)")
+    p.add_argument("--com", default=None, metavar="X,Y,Z", help="centre of mass in the part frame, m")
+
+
+def _register_sim_flags(p: argparse.ArgumentParser) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("feedsim.bowl.validation") is None:  # the MuJoCo side, when built
+        return
+    p.add_argument("--sim", action="store_true", help="also cross the trap in MuJoCo from every pose")
+    p.add_argument("--runs", default="3", metavar="N", help="--sim: seeded runs per pose (default 3)")
+
+
+def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
+    return
+
+
+# -- argument parsing -----------------------------------------------------------------------------------
+def parse_pair(flag: str, text: str | None, default: tuple[float, float]) -> tuple[float, float]:
+    """``A,B`` -> (A, B) with 0 < A < B < pi (radians)."""
+    if text is None:
+        return default
+    parts = str(text).split(",")
+    if len(parts) != 2:
+        raise InputError(f"{flag}: expected two numbers A,B, got {text!r}")
+    a, b = (validate.finite(flag, x) for x in parts)
+    if not (0 < a < b < math.pi):
+        raise InputError(f"{flag}: need 0 < A < B < pi (radians), got {a:g},{b:g}")
+    return a, b
+
+
+def parse_com(text: str | None) -> np.ndarray | None:
+    """``X,Y,Z`` -> (3,) array (metres), or None."""
+    if text is None:
+        return None
+    parts = str(text).split(",")
+    if len(parts) != 3:
+        raise InputError(f"--com: expected X,Y,Z, got {text!r}")
+    return np.array([validate.finite("--com", x) for x in parts])
+
+
+def parse_width(text: str | None) -> float:
+    from feedsim.bowl.track import DEFAULT_WIDTH_M
+
+    if text is None:
+        return DEFAULT_WIDTH_M
+    w = validate.positive("--width", text)
+    if w > 10.0:
+        raise InputError(f"--width: {w:g} m is not a bowl track (expected <= 10 m)")
+    return w
+
+
+def load_poses(spec: str, com_text: str | None):
+    from feedsim.bowl.poses import track_poses
+    from feedsim.parts3d.library import load_part3d
+
+    part = load_part3d(spec, com=parse_com(com_text))
+    poses = track_poses(part)
+    if not poses:
+        raise InputError(f"part {spec!r}: no stable track pose (no hull face supports the centre of mass)")
+    return part, poses
+
+
+# -- design -----------------------------------------------------------------------------------------------
+def cmd_design(args: argparse.Namespace) -> int:
+    from feedsim.bowl import hopping, traps
+
+    width = parse_width(args.width)
+    ar = parse_pair("--alpha-range", args.alpha_range, DEFAULT_ALPHA_RANGE)
+    br = parse_pair("--beta-range", args.beta_range, DEFAULT_BETA_RANGE)
+    step = math.radians(0.25) if args.alpha_step is None else validate.positive("--alpha-step", args.alpha_step)
+    if step > MAX_ALPHA_STEP_RAD + 1e-15:
+        raise InputError(f"--alpha-step: must be <= 0.5 deg ({MAX_ALPHA_STEP_RAD:.6f} rad), got {step:g}")
+    if step < 1e-5:
+        raise InputError(f"--alpha-step: must be >= 1e-5 rad, got {step:g}")
+    jump = None if args.jump is None else validate.non_negative("--jump", args.jump)
+    slide = 0.0 if args.slide is None else validate.non_negative("--slide", args.slide)
+    if args.slide is not None and jump is None:
+        raise InputError("--slide: needs --jump (the hopping model uses both)")
+    from feedsim.outputs import check_writable
+
+    for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
+        if out is not None:
+            check_writable(out, what=flag, suffixes=(".png",))
+    part, poses = load_poses(args.part, args.com)
+    d = traps.design(poses, width, ar, br, alpha_step_rad=step, all_curves=args.plot is not None)
+    sols = [{"pose": s.pose, "alpha": s.alpha, "beta_min": s.beta_min, "beta_max": s.beta_max} for s in d.solutions]
+    payload: dict[str, Any] = {
+        "part": part.name,
+        "width": width,
+        "poses": [{**p.describe(), "on_track": pr.on_track} for p, pr in zip(poses, d.preps, strict=True)],
+        "solutions": sols,
+        "fed_poses": sorted({s.pose for s in d.solutions}),
+        "alpha_range": list(ar),
+        "beta_range": list(br),
+        "alpha_step_rad": float(d.alphas[1] - d.alphas[0]) if len(d.alphas) > 1 else 0.0,
+        "beta_tolerance_rad": traps.BETA_TOL_RAD,
+        "exactness": "critical betas exact to beta_tolerance_rad at every sampled alpha (event sweep over "
+        "placements, bisection on beta); Sigma is reported at the sampled alphas only",
+        "hopping": None,
+    }
+    if jump is not None:
+        jv = []
+        for s in d.solutions:
+            chk = hopping.check_solution(d, s, jump, slide)
+            if not chk.jump_valid:
+                continue
+            lo, hi = s.beta_min, s.beta_max  # smallest beta still jump-valid (monotone in beta)
+            if hopping.check_solution(d, s, jump, slide, beta=lo).jump_valid:
+                b_min = lo
+            else:
+                for _ in range(20):
+                    m = 0.5 * (lo + hi)
+                    if hopping.check_solution(d, s, jump, slide, beta=m).jump_valid:
+                        hi = m
+                    else:
+                        lo = m
+                b_min = hi
+            jv.append({"pose": s.pose, "alpha": s.alpha, "beta_min": b_min, "beta_max": s.beta_max})
+        payload["hopping"] = {
+            "jump_m": jump,
+            "slide_m": slide,
+            "solutions_quasi_static": sols,
+            "jump_valid_alphas": [j["alpha"] for j in jv],
+        }
+        payload["solutions"] = jv
+        payload["fed_poses"] = sorted({j["pose"] for j in jv})
+    if args.plot is not None:
+        from feedsim.bowl.plots import plot_trap_space
+
+        plot_trap_space(d, args.plot, f"{part.name}: critical trap functions and Sigma (width {width * 1e3:.0f} mm)")
+        payload["plot"] = str(args.plot)
+    if args.poses_plot is not None:
+        from feedsim.bowl.plots import plot_poses_over_traps
+
+        plot_poses_over_traps(d, args.poses_plot, f"{part.name}: fed poses over their widest trap")
+        payload["poses_plot"] = str(args.poses_plot)
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [f"{p['part']}: {len(p['poses'])} stable track poses, width {p['width'] * 1e3:.1f} mm"]
+        if not p["solutions"]:
+            lines.append("no V-trap feeds this part" + (" with hopping" if p["hopping"] else ""))
+        for pose in p["fed_poses"]:
+            rows = [s for s in p["solutions"] if s["pose"] == pose]
+            a = np.rad2deg([r["alpha"] for r in rows])
+            lines.append(f"pose {pose}: fed for {len(rows)} sampled alphas in {a.min():.2f}..{a.max():.2f} deg")
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
+
+
+# -- check -----------------------------------------------------------------------------------------------
+def cmd_check(args: argparse.Namespace) -> int:
+    from feedsim.bowl import traps
+
+    width = parse_width(args.width)
+    alpha = validate.finite("--alpha", args.alpha)
+    beta = validate.finite("--beta", args.beta)
+    if not (0 < alpha < beta < math.pi):
+        raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
+    sim = bool(getattr(args, "sim", False))
+    runs = 0
+    if sim:
+        from feedsim.cli.upm import _positive_int
+
+        runs = _positive_int("--runs", args.runs, maximum=200)
+    part, poses = load_poses(args.part, args.com)
+    rows = traps.check(poses, width, alpha, beta)
+    payload: dict[str, Any] = {"part": part.name, "alpha": alpha, "beta": beta, "width": width, "poses": rows}
+    payload["fed_pose"] = (
+        rows[[r["passes"] for r in rows].index(True)]["id"] if sum(r["passes"] for r in rows) == 1 else None
+    )
+    if sim:
+        from feedsim.bowl import validation
+
+        results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
+        for r in rows:
+            r["sim"] = results.get(r["id"])
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [f"{p['part']}: T(alpha={alpha:.4f}, beta={beta:.4f}) rad, width {width * 1e3:.1f} mm"]
+        for r in p["poses"]:
+            s = "passes" if r["passes"] else ("rejected" if r["on_track"] else "not stable on the track")
+            extra = ""
+            if r.get("sim"):
+                extra = f"   sim: {r['sim']['passed']}/{r['sim']['runs']} passed"
+            lines.append(f"  pose {r['id']}: {s}{extra}")
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
