@@ -146,7 +146,7 @@ class RayExecutor:
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
                 raise InputError(f"--executor ray: cannot start or join Ray {where} ({first})") from None
             self._started = True
-        if self.address is not None:
+        if not self._started:  # joined a cluster (--address, or Ray already running here): use all its CPUs
             self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
         self._remote = ray.remote(num_cpus=1)(worker.run_task)
         return self
