@@ -90,7 +90,7 @@ def main() -> None:
     m_diag, kp, kv = gauge._drive_gains(model, h)
     g, w = gauge.two_sinusoid_field(t_s, *CASE, amplitude_m_s=cfg.amplitude_m_s, freq_hz=cfg.freq_hz)
     ref = gauge._reference_from_field(t_s, g, w)
-    press = (cfg.normal_load_g - 1.0) * gauge.PARTS[cfg.part].mass_kg * gauge.GRAVITY_M_S2
+    press = (cfg.normal_load_g - 1.0) * gauge.PARTS[cfg.part].mass_kg * float(np.linalg.norm(model.opt.gravity))
     ctrl = gauge._controls(model, ref, m_diag, kp, kv, press)
     state0 = gauge._initial_state(model, ref.q[0], ref.v[0], cfg)
     nstep = len(ctrl)

@@ -4,9 +4,8 @@ Reports the real-time factor (simulated / wall time) of the feedsim open-loop pa
 ratio to a bare ``mj_step`` loop on the same model, controls and step count (goal <= 1.2x),
 all measured in this run:
 
-* ``plant``: :func:`feedsim.upm.controller.rollout_open_loop` (one ``mujoco.rollout`` call);
-* ``simulation``: the runner's ``Simulation.run_open_loop`` (rollout in 100 Hz chunks, with the
-  divergence monitor; no recorder);
+* ``plant``: :meth:`feedsim.sim.plant.Plant.rollout`, the one open-loop path (``mujoco.rollout``
+  in 100 Hz chunks, with the divergence monitor; no recorder);
 * ``bare``: ``for n: d.ctrl[:] = u[n]; mj_step(m, d)``.
 
 Run: ``.venv/bin/python benchmarks/bench_upm_scene.py [--jets N]``.
@@ -24,21 +23,21 @@ import numpy as np
 from feedsim.sim.scene import compile_scene
 from feedsim.sim.simulation import Simulation
 from feedsim.upm import controller as uc
-from feedsim.upm import model as um
 from feedsim.upm import parts
+from feedsim.upm.plant import UpmPlant
 
 
 def build(n_chips: int = 8):
-    root = um.load_scene()
+    root = parts.load_scene()
     rng = np.random.default_rng(0)
     for i in range(n_chips):
         xy = np.array([-0.12 + 0.08 * (i % 4), -0.06 + 0.12 * (i // 4)]) + rng.uniform(-0.01, 0.01, 2)
         parts.add_chip(root, name=f"chip{i}", xy_m=xy, shade="light" if i % 2 else "dark")
-    um.apply_contact(root)
+    parts.apply_regime(root)
     return compile_scene(root)
 
 
-def jet_controls(plant: um.UpmPlant, n_jets: int) -> np.ndarray:
+def jet_controls(plant: UpmPlant, n_jets: int) -> np.ndarray:
     """``(nstep, 4)`` commands of ``n_jets`` two-period jets at the chips, with 30 ms rests."""
     calib = uc.CoilCalibration.nominal(plant.params)
     rows = []
@@ -65,14 +64,13 @@ def main() -> None:
     args = ap.parse_args()
     scene = build()
     m = scene.model
-    d = mujoco.MjData(m)
-    mujoco.mj_step(m, d, 1000)  # chips settled
-    plant = um.UpmPlant(m, d)
+    plant = UpmPlant(Simulation(scene, recorder=None))
+    d = plant.data
+    plant.sim.step(1000)  # chips settled
     state0 = plant.state()
     ctrl = jet_controls(plant, args.jets)
     nstep = len(ctrl)
-    full = np.zeros((nstep, m.nu))  # coils plus the parts' constant-load actuators (ignored ctrl)
-    full[:, plant._act] = ctrl
+    full = plant.coil_controls(ctrl)  # coils plus the parts' constant-load actuators (ignored ctrl)
     sim_s = nstep * m.opt.timestep
 
     def bare() -> None:
@@ -83,18 +81,10 @@ def main() -> None:
 
     def via_plant() -> None:
         plant.set_state(state0)
-        uc.rollout_open_loop(plant, ctrl)
-
-    sim = Simulation(scene, recorder=None)
-    sim_state0 = state0.copy()
-
-    def via_simulation() -> None:
-        mujoco.mj_setState(m, sim.data, sim_state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        mujoco.mj_forward(m, sim.data)
-        sim.run_open_loop(full)
+        plant.rollout(full)
 
     best = {}
-    for name, fn in (("bare", bare), ("plant", via_plant), ("simulation", via_simulation)):
+    for name, fn in (("bare", bare), ("plant", via_plant)):
         times = []
         for _ in range(args.repeats):
             t0 = time.perf_counter()

@@ -232,6 +232,12 @@ class Scenario:
             return None
         return self.setup(Params({k: params[k] for k in self.setup_params}))
 
+    def device_info(self):
+        """The :class:`feedsim.devices.Device` this scenario's ``device`` names (InputError if unknown)."""
+        from feedsim.devices import get_device
+
+        return get_device(self.device)
+
     def param(self, key: str) -> Param:
         """The parameter named ``key``; InputError listing the valid keys otherwise."""
         for p in self.params:

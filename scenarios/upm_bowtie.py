@@ -10,7 +10,7 @@ executed in parallel with part tracking and motion computation for the next part
 penny's goal ``lead_s`` ahead.  The tracking error is sampled for all three pennies after
 every jet: true position against the goal at that instant.
 
-Prediction: the flat-disc Coulomb model (:func:`feedsim.upm.manipulation.
+Prediction: the flat-disc Coulomb model (:func:`feedsim.contact.coulomb.
 predict_flat_disc_displacement`) of each jet's displacement of the focused penny and of the
 others.  Simulation: the MuJoCo rollout of the same jets through the voice-coil model.
 """
@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from feedsim.contact.upm import MU_PART
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
+from feedsim.upm.discs import PENNY
 
 GOAL_RMS_M = 0.005  # the issue's goal for the RMS tracking error
 
@@ -119,11 +121,12 @@ def run(ctx) -> ScenarioResult:
         man.history,
         p.n_predict,
         p.rho_m,
-        parts.MU_PART,
+        MU_PART,
         plant.params.timestep_s,
         settings.freq_hz,
-        radius_m=parts.PENNY.radius_m,
+        radius_m=PENNY.radius_m,
         coast_s=settings.gap_s,
+        gravity_m_s2=plant.gravity_m_s2(),
         part="penny",
         # Flat-disc Coulomb vs MuJoCo penny: 1-2 % isolated (docs/upm.md); in the scenario the
         # pennies start pulses still coasting (pipelined, no settle gap) and with tracking

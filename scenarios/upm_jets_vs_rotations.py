@@ -30,11 +30,14 @@ import math
 
 import numpy as np
 
+from feedsim.contact.coulomb import predict_free_part_displacement
+from feedsim.contact.upm import MU_PART
 from feedsim.errors import InputError
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 from feedsim.upm import manipulation as mp
 from feedsim.upm import parts, rotations
 from feedsim.upm import rotations_plant as rp
+from feedsim.upm.discs import PENNY
 
 
 def _layout(rng: np.random.Generator, n: int, half_m: float, gap_m: float) -> np.ndarray:
@@ -111,6 +114,7 @@ def run(ctx) -> ScenarioResult:
     run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     qpos0 = plant.data.qpos.copy()
+    g = plant.gravity_m_s2()
 
     # --- jets ---------------------------------------------------------------------------------
     sim.event("method", name="jets")
@@ -122,11 +126,12 @@ def run(ctx) -> ScenarioResult:
     _, _, xt_jets_pred, _ = mp.prediction_checks(
         jet_records[: p.n_predict],
         p.rho_m,
-        parts.MU_PART,
+        MU_PART,
         plant.params.timestep_s,
         settings.freq_hz,
-        radius_m=parts.PENNY.radius_m,
+        radius_m=PENNY.radius_m,
         coast_s=settings.gap_s,
+        gravity_m_s2=g,
     )
 
     # --- rotations, from the same start -------------------------------------------------------
@@ -142,7 +147,9 @@ def run(ctx) -> ScenarioResult:
         ]
     )
     r_mean = float(np.mean([np.hypot(*(start - c).T).mean() for c in centers]))
-    drift = rp.drift_speed_per_period(float(np.mean(omega0)), r_mean, parts.MU_PART, n_periods=p.drift_periods)
+    drift = rp.drift_speed_per_period(
+        float(np.mean(omega0)), r_mean, MU_PART, gravity_m_s2=g, n_periods=p.drift_periods
+    )
     fell_r = np.zeros(n, bool)
     log = {"cond": [], "total_s": [], "records": []}
     t_rot = _run_rotations(man, goals, centers, omega0, drift, p, fell_r, log)
@@ -157,7 +164,7 @@ def run(ctx) -> ScenarioResult:
             timestep_s=plant.params.timestep_s,
             sense=rec.sense,
         )
-        d = np.hypot(*mp.predict_free_part_displacement(traj, rec.xy_before, mu=parts.MU_PART, coast_s=0.03).T)
+        d = np.hypot(*predict_free_part_displacement(traj, rec.xy_before, mu=MU_PART, gravity_m_s2=g, coast_s=0.03).T)
         j = int(np.argmax(d))
         pred_ratios.append(float(np.delete(d, j).mean() / d[j]))
     xt_rot_pred = float(np.mean(pred_ratios)) if pred_ratios else math.nan

@@ -24,13 +24,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from feedsim.contact.upm import MU_PART
 from feedsim.errors import InputError
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
+from feedsim.upm.discs import CHIP_LIGHT
 
 GOAL_TIME_S = 30.0  # the goal (the paper sorts in about 30 s)
-CHIP_R = parts.CHIP_LIGHT.radius_m
+CHIP_R = CHIP_LIGHT.radius_m
 
 
 def random_layout(rng: np.random.Generator, n: int, half_m: float, min_gap_m: float) -> np.ndarray:
@@ -128,11 +130,12 @@ def run(ctx) -> ScenarioResult:
         man.history,
         p.n_predict,
         p.rho_m,
-        parts.MU_PART,
+        MU_PART,
         plant.params.timestep_s,
         settings.freq_hz,
         radius_m=CHIP_R,
         coast_s=settings.gap_s,
+        gravity_m_s2=plant.gravity_m_s2(),
         part="chip",
         # Flat-disc Coulomb vs MuJoCo chips: 3-5 % for an isolated chip (docs/upm.md); chips in
         # the sort also collide and start some pulses still coasting: 25 %.

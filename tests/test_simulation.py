@@ -9,6 +9,7 @@ import pytest
 from feedsim.errors import SimulationError
 from feedsim.recording.reader import read_recording
 from feedsim.recording.writer import Recorder
+from feedsim.sim.plant import Plant
 from feedsim.sim.scene import CompiledScene
 from feedsim.sim.simulation import Simulation
 
@@ -67,11 +68,11 @@ def test_hook_free_chunks_match_plain_stepping():
 
 
 def test_open_loop_matches_per_step_reference():
-    """run_open_loop (mujoco.rollout) reproduces a slow reference loop."""
+    """Plant.rollout (mujoco.rollout, chunked per frame) reproduces a slow reference loop."""
     rng = np.random.default_rng(0)
     ctrl = rng.uniform(-5, 5, size=(237, 1))  # not a multiple of the frame period
     sim = Simulation(_scene())
-    sensors = sim.run_open_loop(ctrl)
+    sensors = Plant(sim).rollout(ctrl)
     m = mujoco.MjModel.from_xml_string(SLIDER_XML)
     d = mujoco.MjData(m)
     ref = []
@@ -85,12 +86,47 @@ def test_open_loop_matches_per_step_reference():
     assert sim.time_s == pytest.approx(237 * 0.002, abs=1e-12)
 
 
+def test_plant_named_access_and_state_round_trip():
+    sim = Simulation(_scene())
+    plant = Plant(sim)
+    plant.actuator("push").ctrl[:] = 2.0
+    sim.step(37)
+    assert plant.joint("slide").qpos[0] > 0  # pushed along +x
+    assert plant.sensor("x").data[0] == sim.data.sensordata[plant.sensor_slice("x")][0]
+    saved = plant.state()
+    mujoco.mj_forward(sim.model, sim.data)  # derived quantities (xpos, cvel) of the current state
+    pos, quat = plant.part_pose("ball")
+    vel = plant.part_velocity("ball")
+    # free fall from rest for 37 steps of semi-implicit Euler: v = -g n h, linear part of (6,)
+    assert vel[2] == pytest.approx(-9.81 * 37 * 0.002, rel=1e-12)
+    np.testing.assert_array_equal(vel[3:], 0.0)
+    np.testing.assert_array_equal(quat, [1.0, 0.0, 0.0, 0.0])
+    sim.step(20)
+    assert plant.part_pose("ball")[0][2] < pos[2]
+    plant.set_state(saved)
+    np.testing.assert_array_equal(plant.part_pose("ball")[0], pos)
+    assert sim.time_s == pytest.approx(37 * 0.002, abs=1e-15)
+
+
+def test_plant_rollout_is_the_same_chunked_or_not_and_returns_states():
+    """Chunking at frames does not change the trajectory (one rollout vs frame-sized calls)."""
+    ctrl = np.random.default_rng(1).uniform(-5, 5, size=(123, 1))
+    a = Plant(Simulation(_scene(), tf_rate_hz=500.0))  # a frame every step: 123 chunks
+    b = Plant(Simulation(_scene(), tf_rate_hz=1.0))  # one chunk
+    sa, states = a.rollout(ctrl, return_states=True)
+    sb = b.rollout(ctrl)
+    np.testing.assert_array_equal(sa, sb)
+    np.testing.assert_array_equal(a.state_qpos(states[-1]), b.data.qpos)
+    with pytest.raises(ValueError, match="shape"):
+        a.rollout(np.zeros((3, 2)))
+
+
 def test_open_loop_records_frames_at_rate(tmp_path):
     path = tmp_path / "r.mcap"
     with Recorder(path) as rec:
         rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
         sim = Simulation(_scene(), recorder=rec, tf_rate_hz=100.0)
-        sim.run_open_loop(np.zeros((100, 1)))  # 0.2 s
+        Plant(sim).rollout(np.zeros((100, 1)))  # 0.2 s
         rec.commit()
     r = read_recording(path)
     np.testing.assert_allclose(r.tf_times_s, np.arange(21) * 0.01, atol=1e-9)

@@ -1,15 +1,15 @@
 """``feedsim upm``: the Universal Planar Manipulator's feeding-force theory and its MuJoCo gauge.
 
-Sub-commands here: ``force`` (eq. 7 for two sinusoids: Theorem 1, the exact numeric mean and
-the MuJoCo force gauge) and ``jet-map`` (Fig. 2: the gauge-measured jet force map beside
-eq. 2).  Machine commands (the voice-coil model, manipulation) live in
-``feedsim.upm.cli_machine`` and are added by :func:`_register_machine` when that module exists.
+Sub-commands: ``force`` (eq. 7 for two sinusoids: Theorem 1, the exact numeric mean and the
+MuJoCo force gauge), ``jet-map`` (Fig. 2: the gauge-measured jet force map beside eq. 2),
+``calibrate`` (the accelerometer calibration of §3 on seeded coil variation) and ``crosstalk``
+(one jet pulse on free discs: MuJoCo against the Coulomb references).  The handlers parse,
+call :mod:`feedsim.upm` and print.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,10 @@ from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
+CONDIMS = (3, 4, 6)  # part contact dimensionality: sliding; + torsional; + rolling (1 has no friction)
+MAX_AMPLITUDE_M_S = 1.0  # jet |d|: 2 |d| peak plate speed, beyond any coil-feasible jet on the UPM
+MAX_LOAD_FACTOR = 100.0  # normal-load scaling lambda: measured up to 40 (docs/upm.md); beyond, stiff contact
+MAX_ACCEL_NOISE_M_S2 = 100.0  # ~10 g of accelerometer noise: beyond, the calibration measures noise only
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -56,25 +60,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--grid", default="5", metavar="K", help="K x K measurement points (K >= 5, so at least 25; default 5)"
     )
-    p.add_argument(
-        "--extent", default="1", metavar="E", help="grid half-width in units of rho (default 1)"
-    )
+    p.add_argument("--extent", default="1", metavar="E", help="grid half-width in units of rho (default 1)")
     add_json_flag(p)
     p.set_defaults(func=cmd_jet_map)
 
-    _register_machine(subs)
-
-
-def _register_machine(subs: argparse._SubParsersAction) -> None:
-    """Let ``feedsim.upm.cli_machine`` (voice-coil model commands) add its sub-commands, if built."""
-    name = "feedsim.upm.cli_machine"
-    try:
-        module = importlib.import_module(name)
-    except ModuleNotFoundError as exc:
-        if exc.name == name:
-            return
-        raise
-    module.register(subs)
+    _register_machine_commands(subs)
 
 
 # -- argument checks ------------------------------------------------------------------
@@ -180,7 +170,13 @@ def cmd_jet_map(args: argparse.Namespace) -> int:
 
 
 def _plot_jet_map(
-    out: Path, pts: Any, sim: Any, theory_at_pts: Any, rho: float, direction: tuple[float, float], half: float,
+    out: Path,
+    pts: Any,
+    sim: Any,
+    theory_at_pts: Any,
+    rho: float,
+    direction: tuple[float, float],
+    half: float,
     spacing: float,
 ) -> None:
     """Fig. 2 side by side: gauge arrows (with eq. 2 at the same points, red) | dense eq. 2 map."""
@@ -208,8 +204,16 @@ def _plot_jet_map(
         a.set_xlabel("x (mm)")
         a.set_aspect("equal")
     axes[0].quiver(
-        pts[:, 0] * 1e3, pts[:, 1] * 1e3, theory_at_pts[:, 0], theory_at_pts[:, 1],
-        angles="xy", scale_units="xy", scale=scale, color="tab:red", width=0.003, label="eq. 2",
+        pts[:, 0] * 1e3,
+        pts[:, 1] * 1e3,
+        theory_at_pts[:, 0],
+        theory_at_pts[:, 1],
+        angles="xy",
+        scale_units="xy",
+        scale=scale,
+        color="tab:red",
+        width=0.003,
+        label="eq. 2",
     )
     axes[0].legend(loc="lower right")
     axes[0].set_ylabel("y (mm)")
@@ -223,3 +227,87 @@ def _plot_jet_map(
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
+
+
+# -- calibrate, crosstalk -------------------------------------------------------------------
+def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
+    """``calibrate`` and ``crosstalk``: the voice-coil model's commands."""
+    from feedsim.contact.upm import NORMAL_LOAD
+    from feedsim.upm.discs import DISCS
+
+    p = subs.add_parser(
+        "calibrate",
+        help="fit the four coils' gains and lags from the corner accelerometers (paper §3)",
+        description="Give the simulated coils seeded unit-to-unit variation, drive each alone with sinusoids "
+        "inside MuJoCo, and fit its gain and current time constant from the two accelerometers.",
+    )
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the coil variation and sensor noise (>= 0)")
+    p.add_argument("--spread", default="0.15", metavar="X", help="coil gain/lag variation, +-fraction (default 0.15)")
+    p.add_argument("--noise", default="0.2", metavar="A", help="accelerometer noise std, m/s^2 (default 0.2)")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_calibrate)
+
+    p = subs.add_parser(
+        "crosstalk",
+        help="one jet pulse on free discs: MuJoCo vs flat-disc Coulomb, point Coulomb and eq. 2",
+        description="Free discs at 0-12 cm from a jet centre; displacement per pulse in MuJoCo beside the "
+        "flat-face Coulomb integration, the point-part model and the at-rest map (docs/upm.md).",
+    )
+    p.add_argument("--part", default="penny", choices=sorted(DISCS), help="disc kind (default penny)")
+    p.add_argument("--amplitude", default="0.15", metavar="D", help="jet |d|, m/s (default 0.15)")
+    p.add_argument(
+        "--load-factor",
+        default=str(NORMAL_LOAD.factor),
+        metavar="L",
+        help=f"normal-load scaling, 1 = none (default {NORMAL_LOAD.factor:g})",
+    )
+    p.add_argument("--condim", default="3", metavar="C", help="part contact condim: 3, 4 or 6 (default 3)")
+    p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_crosstalk)
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text, 10)
+    except (TypeError, ValueError):
+        raise InputError(f"--seed: expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise InputError(f"--seed: must be >= 0, got {value}")
+    return value
+
+
+def _in_range(name: str, text: str, low: float, high: float, *, low_open: bool = False) -> float:
+    x = validate.finite(name, text)
+    if (x <= low if low_open else x < low) or x > high:
+        bracket = "(" if low_open else "["
+        raise InputError(f"{name}: must lie in {bracket}{low:g}, {high:g}], got {x:g}")
+    return x
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    """``feedsim upm calibrate``: fit coil gains and lags from the accelerometers (§3)."""
+    from feedsim.upm import controller
+
+    seed = _seed(args.seed)
+    spread = _in_range("--spread", args.spread, 0.0, controller.MAX_COIL_SPREAD)
+    noise = _in_range("--noise", args.noise, 0.0, MAX_ACCEL_NOISE_M_S2)
+    emit(controller.calibrate_seeded_unit(seed, spread, noise), as_json=args.json)
+    return 0
+
+
+def cmd_crosstalk(args: argparse.Namespace) -> int:
+    """``feedsim upm crosstalk``: :func:`feedsim.upm.crosstalk_study.pulse_study` with the given options."""
+    from feedsim.upm import crosstalk_study as cs
+
+    amp = _in_range("--amplitude", args.amplitude, 0.0, MAX_AMPLITUDE_M_S, low_open=True)
+    load = _in_range("--load-factor", args.load_factor, 1.0, MAX_LOAD_FACTOR)
+    try:
+        condim = int(args.condim, 10)
+    except (TypeError, ValueError):
+        raise InputError(f"--condim: expected one of 3, 4, 6, got {args.condim!r}") from None
+    if condim not in CONDIMS:
+        raise InputError(f"--condim: must be 3, 4 or 6, got {condim}")
+    opt = cs.StudyOptions(load_factor=load, condim=condim, multiccd=not args.no_multiccd)
+    emit(cs.pulse_study(args.part, amplitude_m_s=amp, options=opt), as_json=args.json, text=cs.study_text)
+    return 0

@@ -1,11 +1,12 @@
 """The stepping loop every scenario uses: hooks, recording, divergence checks.
 
 Time advances in MuJoCo steps of ``model.opt.timestep``.  Every
-``record_every`` steps (the recording rate, default 100 Hz of simulated time)
+``record_every`` steps (the recording rate, :data:`DEFAULT_TF_RATE_HZ` of simulated time)
 the world pose of every body goes to ``/tf`` and the state is checked for
 divergence.  Between frames, if no per-step hook is registered, MuJoCo steps
 the whole chunk itself (``mj_step(..., nstep)``), so the runner costs no
-per-step Python.
+per-step Python.  Open-loop control sequences run inside ``mujoco.rollout`` through
+:meth:`feedsim.sim.plant.Plant.rollout`, which reports its steps with :meth:`Simulation.advanced`.
 """
 
 from __future__ import annotations
@@ -14,12 +15,12 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
-from mujoco import rollout
 
-from feedsim.errors import SimulationError
 from feedsim.recording.writer import Recorder
 from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits, DivergenceMonitor
 from feedsim.sim.scene import CompiledScene
+
+DEFAULT_TF_RATE_HZ = 100.0  # recording frame rate in simulated time; divergence is checked at every frame
 
 Hook = Callable[[mujoco.MjModel, mujoco.MjData], None]
 
@@ -39,7 +40,7 @@ class Simulation:
         scene: CompiledScene,
         *,
         recorder: Recorder | None = None,
-        tf_rate_hz: float = 100.0,
+        tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
         limits: DivergenceLimits = DEFAULT_LIMITS,
     ) -> None:
         self.scene = scene
@@ -132,6 +133,22 @@ class Simulation:
             mujoco.mj_step(m, d)
             self._steps += 1
 
+    def steps_to_next_frame(self) -> int:
+        """Steps left until the next recorded frame (1 .. ``record_every``)."""
+        return self.record_every - self._steps % self.record_every
+
+    def advanced(self, n: int) -> None:
+        """Account for ``n`` steps MuJoCo took outside :meth:`step` (``mujoco.rollout``).
+
+        ``n`` must not cross a frame (at most :meth:`steps_to_next_frame`); the frame is
+        recorded and checked when ``n`` reaches it.
+        """
+        if not 0 <= n <= self.steps_to_next_frame():
+            raise ValueError(f"advanced({n}): must be between 0 and {self.steps_to_next_frame()} steps")
+        self._steps += int(n)
+        if n and self._steps % self.record_every == 0:
+            self._frame()
+
     def step(self, n: int = 1) -> None:
         """Advance ``n`` steps, recording a frame every ``record_every`` steps."""
         remaining = int(n)
@@ -163,46 +180,3 @@ class Simulation:
             if until is not None and self._steps % self.record_every == 0 and until(self):
                 return True
         return False
-
-    def run_open_loop(self, ctrl: np.ndarray) -> np.ndarray:
-        """Apply a precomputed control sequence inside MuJoCo (``mujoco.rollout``).
-
-        Per-step hooks are not called (the controls are the whole input).
-
-        Args:
-            ctrl: (nstep, nu) controls, one row per step.
-
-        Returns:
-            (nstep, nsensordata) sensor readings after each step.
-        """
-        ctrl = np.asarray(ctrl, dtype=float)
-        if ctrl.ndim != 2 or ctrl.shape[1] != self.model.nu:
-            raise ValueError(f"ctrl must have shape (nstep, {self.model.nu}), got {ctrl.shape}")
-        m, d = self.model, self.data
-        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-        nstate = mujoco.mj_stateSize(m, spec)
-        state0 = np.empty(nstate)
-        scratch = mujoco.MjData(m)
-        sensors = np.empty((len(ctrl), m.nsensordata))
-        start = 0
-        while start < len(ctrl):
-            to_frame = self.record_every - self._steps % self.record_every
-            k = min(len(ctrl) - start, to_frame)
-            mujoco.mj_getState(m, d, state0, spec)
-            states, sens = rollout.rollout(
-                m, scratch, state0[None], ctrl[None, start : start + k], initial_warmstart=d.qacc_warmstart[None]
-            )
-            mujoco.mj_setState(m, d, states[0, -1], spec)
-            d.ctrl[:] = ctrl[start + k - 1]
-            mujoco.mj_forward(m, d)
-            for w in range(int(mujoco.mjtWarning.mjNWARNING)):
-                d.warning[w].number += scratch.warning[w].number
-                scratch.warning[w].number = 0
-            sensors[start : start + k] = sens[0]
-            self._steps += k
-            start += k
-            if self._steps % self.record_every == 0:
-                self._frame()
-        if not np.all(np.isfinite(sensors)):
-            raise SimulationError(f"simulation diverged by t = {self.time_s:.6g} s: non-finite sensor data")
-        return sensors

@@ -27,13 +27,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import mujoco
-import mujoco.rollout
 import numpy as np
 from scipy.optimize import least_squares
 
 from feedsim.upm import jets
-from feedsim.upm.model import COILS, PlateParams, UpmPlant
+from feedsim.upm.plant import UpmPlant
+from feedsim.upm.plate import PlateParams
 
 
 # --------------------------------------------------------------------------------------------
@@ -367,20 +366,6 @@ def max_feasible_scale(traj: PlateTrajectory, params: PlateParams, calib: CoilCa
 # --------------------------------------------------------------------------------------------
 # Running it
 # --------------------------------------------------------------------------------------------
-def rollout_open_loop(plant: UpmPlant, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Run ``ctrl`` ``(n, 4)`` inside MuJoCo from the plant's current state; leave the data there.
-
-    Returns ``(state (n, nstate), sensordata (n, nsensordata))`` after each step.
-    """
-    full = np.zeros((len(ctrl), plant.model.nu))
-    full[:, plant._act] = ctrl
-    state0 = plant.state()
-    state, sens = mujoco.rollout.rollout(plant.model, plant.data, state0[None], full[None])
-    plant.set_state(state[0, -1])
-    plant.data.ctrl[plant._act] = ctrl[-1]
-    return state[0], sens[0]
-
-
 @dataclass(frozen=True)
 class PdGains:
     """Plate feedback gains on (x, y, yaw): stiffness ``kp`` and damping ``kd`` per axis."""
@@ -406,10 +391,10 @@ def run_closed_loop(
 
     Returns the measured plate pose/velocity ``(T, 6)`` at the reference samples (row 0: start).
     Slow path, for checks and closed-loop experiments; open-loop pulses use
-    :func:`rollout_open_loop`.
+    :meth:`feedsim.upm.plant.UpmPlant.run_coils`.
     """
     p = plant.params
-    ff = plan_feedforward(traj, p, calib, act0=plant.data.act[plant._act].copy())
+    ff = plan_feedforward(traj, p, calib, act0=plant.coil_states())
     pinv = np.linalg.pinv(p.allocation)
     out = np.empty((len(traj), 6))
     out[0] = np.concatenate([plant.plate_pose(), plant.plate_velocity()])
@@ -422,7 +407,7 @@ def run_closed_loop(
             wb = np.array([c * w[0] + s * w[1], -s * w[0] + c * w[1], w[2]])
             u += (pinv @ wb) / calib.gain
         plant.set_coil_commands(np.clip(u, -p.coil_limit_n, p.coil_limit_n))
-        mujoco.mj_step(plant.model, plant.data)
+        plant.sim.step(1)
         out[n + 1] = np.concatenate([plant.plate_pose(), plant.plate_velocity()])
     return out
 
@@ -538,9 +523,7 @@ def calibrate(
             ctrl = np.zeros((n, 4))
             ramp = 0.5 - 0.5 * np.cos(np.pi * np.clip(t_ctrl / (0.5 * n_settle), 0.0, 1.0))
             ctrl[:, i] = drive_n * ramp * np.sin(w * t_ctrl)
-            _, sens = rollout_open_loop(plant, ctrl)
-            adr = plant._acc_adr
-            acc = np.stack([sens[:, adr[0] : adr[0] + 2], sens[:, adr[1] : adr[1] + 2]], axis=1)
+            acc = plant.accelerometers_xy(plant.run_coils(ctrl))
             if accel_noise_m_s2 > 0:
                 g = rng if rng is not None else np.random.default_rng(0)
                 acc = acc + g.normal(0.0, accel_noise_m_s2, acc.shape)
@@ -565,12 +548,39 @@ def calibrate(
     return CalibrationReport(CoilCalibration(gains, taus), tuple(freqs_hz), response, resid)
 
 
-def perturb_coils(plant: UpmPlant, gain: np.ndarray, tau_s: np.ndarray) -> None:
-    """Set the *true* coil gains and time constants of the simulated hardware (unit variation).
+MAX_COIL_SPREAD = 0.45  # +-45 % unit variation: gains and lags stay well inside the fit's bounds
+CALIBRATION_NOISE_M_S2 = 0.2  # accelerometer noise std of a MEMS device at this bandwidth (assumed)
 
-    Changes the compiled model in place; the controller only learns them via :func:`calibrate`.
+
+def seeded_coils(rng: np.random.Generator, spread: float, nominal_tau_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Seeded unit-to-unit coil variation: ``(gain (4,), tau_s (4,))``, each ``1 +- spread`` uniform."""
+    if not (0.0 <= spread <= MAX_COIL_SPREAD):
+        raise ValueError(f"coil spread must lie in [0, {MAX_COIL_SPREAD}], got {spread!r}")
+    gain = 1.0 + spread * rng.uniform(-1, 1, 4)
+    tau = np.asarray(nominal_tau_s, float) * (1.0 + spread * rng.uniform(-1, 1, 4))
+    return gain, tau
+
+
+def calibrate_seeded_unit(seed: int, spread: float, accel_noise_m_s2: float) -> dict:
+    """Calibrate a bare UPM whose coils got :func:`seeded_coils` variation; JSON-ready result.
+
+    Returns ``coils``, the fitted ``gain``/``tau_s``, the ``true_gain``/``true_tau_s`` and the
+    fit's ``residual`` per coil, and the battery's ``freqs_hz``.
     """
-    for k, name in enumerate(COILS):
-        aid = plant.model.actuator(name).id
-        plant.model.actuator_gainprm[aid, 0] = gain[k]
-        plant.model.actuator_dynprm[aid, 0] = tau_s[k]
+    from feedsim.upm import parts
+    from feedsim.upm.plate import COILS
+
+    rng = np.random.default_rng(seed)
+    plant = UpmPlant.from_root(parts.apply_regime(parts.load_scene()), part_names=[])
+    gain, tau = seeded_coils(rng, spread, plant.params.coil_tau_s)
+    plant.set_true_coils(gain, tau)
+    rep = calibrate(plant, accel_noise_m_s2=accel_noise_m_s2, rng=rng)
+    return {
+        "coils": list(COILS),
+        "gain": rep.calib.gain.tolist(),
+        "tau_s": rep.calib.tau_s.tolist(),
+        "true_gain": gain.tolist(),
+        "true_tau_s": tau.tolist(),
+        "residual": rep.residual.tolist(),
+        "freqs_hz": list(rep.freqs_hz),
+    }

@@ -1,6 +1,6 @@
 """MuJoCo force gauge: the mean friction on parts held at rest above a vibrating plate.
 
-The scene (built here, programmatically, with :func:`feedsim.upm.contact.apply_contact_settings`
+The scene (built here, programmatically, with the regime :data:`feedsim.contact.upm.UPM_HELD`
 so it shares the contact model of ``models/upm/``):
 
 * ``rotor``: a body on a hinge about the world z axis through the jet centre ``C`` (the world
@@ -15,7 +15,7 @@ so it shares the contact model of ``models/upm/``):
   (39 mm x 3.3 mm, 4.1 g) lying flat, rotation locked, free to move vertically, pressed onto
   the plate with a constant vertical force so that its normal load is ``normal_load_g`` times
   its weight (keeps MuJoCo's sliding contact from lifting the part, see
-  :mod:`feedsim.upm.contact`; Coulomb force is per unit load, so results in ``mu N`` are
+  :mod:`feedsim.contact.upm`; Coulomb force is per unit load, so results in ``mu N`` are
   unchanged), and held horizontally by a stiff, critically damped spring to the world on a
   1 kg carriage (``hold="spring"``, default; the carriage's inertia saturates the friction
   constraint) or not at all (``hold="rigid"``).  It touches the plate with its flat face
@@ -30,7 +30,7 @@ points with the plate) averaged over ``n_cycles`` whole periods after ``settle_s
 How this relates to ``models/upm/``: the full model drives the plate with four voice coils
 through its flexures; here the plate follows the commanded motion exactly, so the gauge
 isolates MuJoCo's friction model (the quantity the theory predicts) from the controller's
-tracking error.  Both use the same :mod:`feedsim.upm.contact` settings.
+tracking error.  Both use the same :mod:`feedsim.contact.upm` settings.
 """
 
 from __future__ import annotations
@@ -45,31 +45,16 @@ import numpy as np
 from dm_control import mjcf
 from mujoco import rollout
 
-from feedsim.upm import contact
+from feedsim.contact import upm as contact
+from feedsim.upm.discs import CHIP_LIGHT, PENNY
 from feedsim.upm.jets import DEFAULT_FREQ_HZ, jet_waveforms
+from feedsim.upm.plate import PLATE_HALF_SIZE_M
 
-GRAVITY_M_S2 = 9.81
-PLATE_HALF_SIZE_M = 0.203  # 16 in square plate (0.406 m)
 PLATE_HALF_THICKNESS_M = 0.005
 _FOOT_RADIUS_M = 0.0005  # "point" contact: a 0.5 mm sphere under the part's centre
 PLATE_MASS_KG = 0.8  # honeycomb tile; only enters the drive gains (the plate is servoed)
-
-
-@dataclass(frozen=True)
-class DiscPart:
-    """A flat disc part: radius, half-thickness (m), mass (kg)."""
-
-    name: str
-    radius_m: float
-    half_height_m: float
-    mass_kg: float
-
-
-PARTS = {
-    "penny": DiscPart("penny", 0.01905 / 2, 0.00152 / 2, 0.0025),  # US cent: 19.05 x 1.52 mm, 2.5 g
-    # plastic poker chip 39 x 3.3 mm; 4.1 g = solid polystyrene (1050 kg/m^3), as in models/upm
-    "chip": DiscPart("chip", 0.039 / 2, 0.0033 / 2, 1050.0 * math.pi * (0.039 / 2) ** 2 * 0.0033),
-}
+# Gauge parts by name: the UPM's own disc specs (a light chip; colour does not enter).
+PARTS = {"penny": PENNY, "chip": CHIP_LIGHT}
 
 
 @dataclass(frozen=True)
@@ -79,7 +64,7 @@ class GaugeConfig:
     ``amplitude_m_s`` scales the normalised velocity (the ``cos(n1 t)`` term of the
     two-sinusoid motion, or ``|d|`` of eq. 4).  ``freq_hz`` is the fundamental: normalised
     time ``tau = 2 pi freq_hz t``.  ``contact_overrides`` replaces entries of
-    :func:`feedsim.upm.contact.option_attributes` / the contact-pair settings, for sweeps.
+    :data:`feedsim.contact.upm.UPM_SOLVER`'s option attributes / the contact-pair settings, for sweeps.
     """
 
     part: str = "penny"
@@ -137,11 +122,10 @@ def build_gauge_mjcf(points_xy: np.ndarray, config: GaugeConfig) -> mjcf.RootEle
     spec = PARTS[config.part]
     pts = np.atleast_2d(np.asarray(points_xy, dtype=float))
     root = mjcf.RootElement(model="upm_force_gauge")
-    contact.apply_contact_settings(root)
-    opt_over = {k: v for k, v in config.contact_overrides.items() if k in contact.option_attributes()}
+    contact.UPM_HELD.apply(root)
+    opt_over = {k: v for k, v in config.contact_overrides.items() if k in contact.UPM_SOLVER.option_attributes()}
     for key, value in opt_over.items():
         setattr(root.option, key, value)
-    root.option.gravity = [0.0, 0.0, -GRAVITY_M_S2]
     root.compiler.angle = "radian"
 
     rotor = root.worldbody.add("body", name="rotor")
@@ -271,7 +255,14 @@ def _reference_from_field(t_s: np.ndarray, g_xy: np.ndarray, omega: np.ndarray) 
 
 
 def two_sinusoid_field(
-    t_s: np.ndarray, n1: int, n2: int, psi: float, b: float, *, amplitude_m_s: float, freq_hz: float,
+    t_s: np.ndarray,
+    n1: int,
+    n2: int,
+    psi: float,
+    b: float,
+    *,
+    amplitude_m_s: float,
+    freq_hz: float,
     direction_xy: Sequence[float] = (1.0, 0.0),
 ) -> tuple[np.ndarray, np.ndarray]:
     """Translation ``A [cos(n1 tau) - b cos(n2 (tau - psi))] d`` (m/s, ``(N, 2)``) and zero rotation."""
@@ -362,12 +353,7 @@ def _plate_inverse_dynamics(model: mujoco.MjModel, q: np.ndarray, v: np.ndarray,
     def perp(x: np.ndarray) -> np.ndarray:
         return np.stack([-x[:, 1], x[:, 0]], axis=1)
 
-    f_u = (
-        (m + arm) * udd
-        + m * wd[:, None] * perp(u)
-        + 2.0 * m * w[:, None] * perp(ud)
-        - m * (w**2)[:, None] * u
-    )
+    f_u = (m + arm) * udd + m * wd[:, None] * perp(u) + 2.0 * m * w[:, None] * perp(ud) - m * (w**2)[:, None] * u
     cross = u[:, 0] * udd[:, 1] - u[:, 1] * udd[:, 0]
     tau = m * cross + 2.0 * m * np.sum(u * ud, axis=1) * w + (m * np.sum(u * u, axis=1) + inertia) * wd
     return np.column_stack([tau, f_u])
@@ -395,6 +381,11 @@ def _plate_inverse_dynamics_rne(model: mujoco.MjModel, q: np.ndarray, v: np.ndar
     return out
 
 
+def _gravity(model: mujoco.MjModel) -> float:
+    """``|g|`` of the model (``opt.gravity``), m/s^2."""
+    return float(np.linalg.norm(model.opt.gravity))
+
+
 def _press_ids(model: mujoco.MjModel) -> list[int]:
     return [a for a in range(model.nu) if model.actuator(a).name.startswith("press")]
 
@@ -413,7 +404,7 @@ def _initial_state(model: mujoco.MjModel, ref0_q: np.ndarray, ref0_v: np.ndarray
             d.qpos[model.jnt_qposadr[j]] = -1e-7
     drive = [model.actuator(f"drive_{n}").id for n in ("plate_rz", "plate_x", "plate_y")]
     d.ctrl[drive] = kp * ref0_q
-    d.ctrl[_press_ids(model)] = -(config.normal_load_g - 1.0) * spec.mass_kg * GRAVITY_M_S2
+    d.ctrl[_press_ids(model)] = -(config.normal_load_g - 1.0) * spec.mass_kg * _gravity(model)
     settle_steps = int(round(0.02 / model.opt.timestep))
     mujoco.mj_step(model, d, nstep=settle_steps)
     d.time = 0.0
@@ -438,12 +429,13 @@ def _measure(
     refs = [_reference_from_field(t_s, g, w) for g, w in fields]
     states = np.stack([_initial_state(model, r.q[0], r.v[0], config) for r in refs])
     spec = PARTS[config.part]
-    press_n = (config.normal_load_g - 1.0) * spec.mass_kg * GRAVITY_M_S2
+    g = _gravity(model)
+    press_n = (config.normal_load_g - 1.0) * spec.mass_kg * g
     ctrl = np.stack([_controls(model, r, m_diag, kp, kv, press_n) for r in refs])
     nthread = max(1, min(len(refs), os.cpu_count() or 1))
     datas = [mujoco.MjData(model) for _ in range(nthread)]
     _, sens = rollout.rollout(model, datas, states, ctrl)
-    mg = config.normal_load_g * spec.mass_kg * GRAVITY_M_S2  # nominal normal load
+    mg = config.normal_load_g * spec.mass_kg * g  # nominal normal load
     mug = config.mu * mg
     k0 = int(round(config.settle_s / h))
     n_meas = int(round(config.n_cycles * period_s / h))
@@ -547,7 +539,7 @@ def measure_jet_map(
 
 def free_part_config(**overrides) -> GaugeConfig:
     """Gauge settings for a *free* part under its own weight (no hold, no press), with the
-    free-part contact regime :data:`feedsim.upm.contact.FREE_PART_SOLREF` and a 1 s settle."""
+    free-part contact regime :data:`feedsim.contact.upm.FREE_PART_SOLREF` and a 1 s settle."""
     base = GaugeConfig(
         hold="free",
         normal_load_g=1.0,
@@ -557,9 +549,7 @@ def free_part_config(**overrides) -> GaugeConfig:
     return replace(base, **overrides)
 
 
-def measure_free_drift(
-    cases: Sequence[tuple[int, int, float, float]], config: GaugeConfig | None = None
-) -> np.ndarray:
+def measure_free_drift(cases: Sequence[tuple[int, int, float, float]], config: GaugeConfig | None = None) -> np.ndarray:
     """Mean velocity (m/s, along the motion) of a free part on the plate, per ``(n1, n2, psi, b)``.
 
     Compare with :func:`feedsim.upm.theory.coulomb_drift_velocity` (the same 1-D Coulomb

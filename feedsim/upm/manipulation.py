@@ -19,12 +19,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from feedsim.contact.coulomb import predict_flat_disc_displacement, predict_free_part_displacement
 from feedsim.scenario import Check
 from feedsim.upm import controller as ctl
 from feedsim.upm import jets
-from feedsim.upm.model import UpmPlant
-
-G_M_S2 = 9.81
+from feedsim.upm.plant import UpmPlant
 
 
 @dataclass(frozen=True)
@@ -99,9 +98,6 @@ class JetManipulator:
       plant: named access to the model and data being simulated.
       calib: the controller's coil calibration.
       settings: jet parameters.
-      run_ctrl: runs a ``(n, nu)`` control array inside MuJoCo from the current data and leaves
-        the data at the end (default: :func:`feedsim.upm.controller.rollout_open_loop`; the
-        scenarios pass the recorder's ``Simulation.run_open_loop``).
       tracking_noise_m: std of the Gaussian noise added to each tracked coordinate, m.
       rng: generator for the tracking noise.
     """
@@ -109,20 +105,14 @@ class JetManipulator:
     plant: UpmPlant
     calib: ctl.CoilCalibration
     settings: JetSettings = field(default_factory=JetSettings)
-    run_ctrl: Callable[[np.ndarray], object] | None = None
     tracking_noise_m: float = 0.0
     rng: np.random.Generator | None = None
     history: list[JetRecord] = field(default_factory=list)
     _frame: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def run_controls(self, ctrl4: np.ndarray) -> None:
-        """Run ``(n, 4)`` coil commands inside MuJoCo (through ``run_ctrl`` when given)."""
-        if self.run_ctrl is None:
-            ctl.rollout_open_loop(self.plant, ctrl4)
-            return
-        full = np.zeros((len(ctrl4), self.plant.model.nu))
-        full[:, self.plant._act] = ctrl4
-        self.run_ctrl(full)
+        """Run ``(n, 4)`` coil commands inside MuJoCo (the plant's one rollout path)."""
+        self.plant.run_coils(ctrl4)
 
     def track(self) -> np.ndarray:
         """``(N, 2)`` tracked part positions: the simulation's, plus tracking noise."""
@@ -137,7 +127,7 @@ class JetManipulator:
         p = self.plant.params
         q0, qd0 = self.plant.plate_pose(), self.plant.plate_velocity()
         traj = ctl.blend_initial_error(traj, q0, qd0)
-        act0 = self.plant.data.act[self.plant._act].copy()
+        act0 = self.plant.coil_states()
         return ctl.plan_feedforward(traj, p, self.calib, act0=act0)
 
     def frame(self) -> np.ndarray:
@@ -251,121 +241,6 @@ class JetManipulator:
         return out
 
 
-def predict_free_part_displacement(
-    traj: ctl.PlateTrajectory,
-    points_xy: np.ndarray,
-    *,
-    mu: float,
-    coast_s: float = 0.05,
-    g: float = G_M_S2,
-    v0_xy: np.ndarray | None = None,
-) -> np.ndarray:
-    """Coulomb prediction ``(N, 2)`` (m) of how far free point parts move under a plate motion.
-
-    Each part at ``points_xy`` ``(N, 2)`` feels ``mu g`` along its slip (plate velocity at the
-    part minus its own), sticks when the slip would reverse within a step, and coasts to rest on
-    the still plate for up to ``coast_s`` after the motion.  Unlike the at-rest map of eq. 2
-    it keeps the part's own velocity (the paper assumes it negligible).  ``v0_xy`` ``(N, 2)``:
-    the parts' velocities at the start (m/s; default at rest).  Pure numpy.
-    """
-    p = np.array(points_xy, float).reshape(-1, 2)
-    v = np.zeros_like(p) if v0_xy is None else np.array(v0_xy, float).reshape(p.shape)
-    h = float(traj.t_s[1] - traj.t_s[0])
-    dv_max = mu * g * h
-    start = p.copy()
-    for n in range(len(traj) - 1):
-        q, qd = traj.q[n], traj.qd[n]
-        r = p - q[:2]
-        vp = qd[:2] + qd[2] * np.column_stack([-r[:, 1], r[:, 0]])
-        slip = vp - v
-        s = np.hypot(slip[:, 0], slip[:, 1])
-        stick = s <= dv_max
-        v = np.where(stick[:, None], vp, v + dv_max * slip / np.maximum(s, 1e-300)[:, None])
-        p = p + v * h
-    for _ in range(int(round(coast_s / h))):
-        s = np.hypot(v[:, 0], v[:, 1])
-        if not np.any(s > 0):
-            break
-        stop = s <= dv_max
-        v = np.where(stop[:, None], 0.0, v - dv_max * v / np.maximum(s, 1e-300)[:, None])
-        p = p + v * h
-    return p - start
-
-
-def _disc_elements(radius_m: float, n_rings: int, n_sectors: int) -> np.ndarray:
-    """``(n_rings * n_sectors, 2)`` centres of equal-area cells of a disc, body frame, m."""
-    edges = radius_m * np.sqrt(np.linspace(0.0, 1.0, n_rings + 1))
-    mid = np.sqrt(0.5 * (edges[1:] ** 2 + edges[:-1] ** 2))  # radius halving each ring's area
-    cells = []
-    for i, r in enumerate(mid):
-        a = 2 * math.pi * (np.arange(n_sectors) + 0.5 * (i % 2)) / n_sectors
-        cells.append(np.column_stack([r * np.cos(a), r * np.sin(a)]))
-    return np.vstack(cells)
-
-
-def predict_flat_disc_displacement(
-    traj: ctl.PlateTrajectory,
-    points_xy: np.ndarray,
-    *,
-    radius_m: float,
-    mu: float,
-    coast_s: float = 0.05,
-    step_s: float = 1e-5,
-    slip_band_m_s: float = 3e-4,
-    n_rings: int = 6,
-    n_sectors: int = 16,
-    g: float = G_M_S2,
-    v0_xy: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Coulomb sliding of free flat discs (uniform pressure over the face) under a plate motion.
-
-    The physically exact reference for a coin or chip lying flat: each of ``n_rings x
-    n_sectors`` equal-area cells carries ``m g / n`` of the load and feels ``mu`` times it
-    along its own slip (plate velocity at the cell minus the disc's, including the disc's
-    spin), so the disc translates *and* spins (friction torque up to ``2/3 mu m g a``).
-    Coulomb's ``sgn`` is regularised as ``s / max(|s|, slip_band_m_s)``; explicit Euler with
-    ``step_s`` (``mu g step_s / slip_band_m_s`` = 0.1: stable, within 1 % of a smaller band).
-    The plate follows ``traj`` (linearly interpolated) and then rests for ``coast_s``.
-    ``v0_xy`` ``(N, 2)``: initial disc velocities, m/s (default at rest; initial spin zero).
-
-    Returns ``(displacement (N, 2) m, peak |spin| (N,) rad/s)``.
-    """
-    cells = _disc_elements(radius_m, n_rings, n_sectors)  # (E, 2)
-    w = 1.0 / len(cells)
-    inertia_per_mass = 0.5 * radius_m**2
-    p = np.array(points_xy, float).reshape(-1, 2)
-    start = p.copy()
-    th = np.zeros(len(p))
-    v = np.zeros_like(p) if v0_xy is None else np.array(v0_xy, float).reshape(p.shape)
-    om = np.zeros(len(p))
-    om_peak = np.zeros(len(p))
-    t_ref, h_ref = traj.t_s, float(traj.t_s[1] - traj.t_s[0])
-    for n in range(int(round((t_ref[-1] + coast_s) / step_s))):
-        t = n * step_s
-        if t < t_ref[-1]:
-            j = min(int(t / h_ref), len(t_ref) - 2)
-            f = (t - t_ref[j]) / h_ref
-            q = traj.q[j] * (1 - f) + traj.q[j + 1] * f
-            qd = traj.qd[j] * (1 - f) + traj.qd[j + 1] * f
-        else:
-            q, qd = traj.q[-1], np.zeros(3)
-        c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-        ex = c * cells[None, :, 0] - s * cells[None, :, 1]  # (N, E) world offsets of the cells
-        ey = s * cells[None, :, 0] + c * cells[None, :, 1]
-        rx, ry = p[:, None, 0] + ex - q[0], p[:, None, 1] + ey - q[1]
-        sx = qd[0] - qd[2] * ry - (v[:, None, 0] - om[:, None] * ey)
-        sy = qd[1] + qd[2] * rx - (v[:, None, 1] + om[:, None] * ex)
-        k = mu * g * w / np.maximum(np.hypot(sx, sy), slip_band_m_s)
-        acc = np.column_stack([(k * sx).sum(1), (k * sy).sum(1)])
-        alpha = (k * (ex * sy - ey * sx)).sum(1) / inertia_per_mass
-        v = v + step_s * acc
-        om = om + step_s * alpha
-        p = p + step_s * v
-        th = th + step_s * om
-        om_peak = np.maximum(om_peak, np.abs(om))
-    return p - start, om_peak
-
-
 def at_rest_force(record: JetRecord, rho_m: float) -> np.ndarray:
     """``(N, 2)`` averaged force of eq. 2 (units of mu m g) at every part's pre-jet position."""
     return jets.jet_force_map(
@@ -424,25 +299,23 @@ def prepare_run(
     controller learns only through :func:`feedsim.upm.controller.calibrate` run on the bare plate
     before the parts are placed (§3: "prior to an experiment").
     """
-    from feedsim.upm import model as um
+    from feedsim.upm import parts
 
     rng = ctx.rng
     gain = 1.0 + coil_spread * rng.uniform(-1, 1, 4)
     root = ctx.load_scene()
     names = add_parts(root)
-    um.apply_contact(root)
-    bare = um.load_scene()
-    um.apply_contact(bare)
+    parts.apply_regime(root)
+    bare = parts.load_scene()
+    parts.apply_regime(bare)
     bare_plant = UpmPlant.from_root(bare, part_names=[])
     tau = bare_plant.params.coil_tau_s * (1.0 + coil_spread * rng.uniform(-1, 1, 4))
-    ctl.perturb_coils(bare_plant, gain, tau)
+    bare_plant.set_true_coils(gain, tau)
     report = ctl.calibrate(bare_plant, accel_noise_m_s2=0.2, rng=rng)
     sim = ctx.simulate(root)
-    plant = UpmPlant(sim.model, sim.data, names)
-    ctl.perturb_coils(plant, gain, tau)
-    man = JetManipulator(
-        plant, report.calib, settings, run_ctrl=sim.run_open_loop, tracking_noise_m=tracking_noise_m, rng=rng
-    )
+    plant = UpmPlant(sim, names)
+    plant.set_true_coils(gain, tau)
+    man = JetManipulator(plant, report.calib, settings, tracking_noise_m=tracking_noise_m, rng=rng)
     sim.step(int(round(settle_s / sim.timestep_s)))
     return PreparedRun(sim, plant, man, report, gain, tau)
 
@@ -456,6 +329,7 @@ def prediction_checks(
     *,
     radius_m: float | None = None,
     coast_s: float = 0.05,
+    gravity_m_s2: float,
 ):
     """Coulomb predictions for ``records``: (focused along-displacement, crosstalk ratio) pairs.
 
@@ -480,13 +354,16 @@ def prediction_checks(
             freq_hz=freq_hz,
         )
         if radius_m is None:
-            pred = predict_free_part_displacement(traj, r.xy_before, mu=mu, coast_s=coast_s, v0_xy=r.v_before)
+            pred = predict_free_part_displacement(
+                traj, r.xy_before, mu=mu, gravity_m_s2=gravity_m_s2, coast_s=coast_s, v0_xy=r.v_before
+            )
         else:
             pred, _ = predict_flat_disc_displacement(
                 traj,
                 r.xy_before,
                 radius_m=radius_m,
                 mu=mu,
+                gravity_m_s2=gravity_m_s2,
                 coast_s=coast_s,
                 step_s=2e-5,
                 slip_band_m_s=6e-4,
@@ -520,6 +397,7 @@ def prediction_report(
     part: str,
     along_rel_tol: float,
     crosstalk_tol: float,
+    gravity_m_s2: float,
 ) -> tuple[dict[str, float], list[Check], str]:
     """The Coulomb-vs-MuJoCo part of a jet scenario's result.
 
@@ -530,7 +408,14 @@ def prediction_report(
     ``crosstalk_tol``, absolute) and a one-line note naming ``part`` ("penny", "chip").
     """
     pa, sa, pc, sc = prediction_checks(
-        history[:n_predict], rho_m, mu, timestep_s, freq_hz, radius_m=radius_m, coast_s=coast_s
+        history[:n_predict],
+        rho_m,
+        mu,
+        timestep_s,
+        freq_hz,
+        radius_m=radius_m,
+        coast_s=coast_s,
+        gravity_m_s2=gravity_m_s2,
     )
     metrics = {
         "focused_along_pred_m": pa,

@@ -21,10 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from feedsim.contact.coulomb import predict_free_part_displacement
 from feedsim.upm import controller as ctl
 from feedsim.upm import jets
 from feedsim.upm import manipulation as mp
-from feedsim.upm.model import UpmPlant
+from feedsim.upm.plant import UpmPlant
 
 
 def rotation_period_s(freq_hz: float = jets.DEFAULT_FREQ_HZ) -> float:
@@ -141,7 +142,13 @@ def run_rotation(
 
 
 def drift_speed_per_period(
-    omega0_rad_s: float, radius_m: float, mu: float, *, n_periods: int = 3, timestep_s: float = 1e-4
+    omega0_rad_s: float,
+    radius_m: float,
+    mu: float,
+    *,
+    gravity_m_s2: float,
+    n_periods: int = 3,
+    timestep_s: float = 1e-4,
 ) -> float:
     """Coulomb (point-part) drift of a part ``radius_m`` from the centre, per rotation period, m.
 
@@ -152,7 +159,7 @@ def drift_speed_per_period(
     traj = rotation_trajectory(
         center_xy=np.zeros(2), omega0_rad_s=omega0_rad_s, n_periods=n_periods, timestep_s=timestep_s
     )
-    d = mp.predict_free_part_displacement(traj, np.array([[radius_m, 0.0]]), mu=mu)
+    d = predict_free_part_displacement(traj, np.array([[radius_m, 0.0]]), mu=mu, gravity_m_s2=gravity_m_s2)
     return float(np.hypot(*d[0])) / n_periods
 
 

@@ -147,9 +147,7 @@ def sign_change_roots(n1: int, n2: int, psi: float, b: float = 1.0, offset: floa
     return np.sort(np.mod(0.5 * (lo + hi), TWO_PI))
 
 
-def mean_force_two_sinusoid(
-    n1: int, n2: int, psi: float, b: float = 1.0, part_velocity: float = 0.0
-) -> float:
+def mean_force_two_sinusoid(n1: int, n2: int, psi: float, b: float = 1.0, part_velocity: float = 0.0) -> float:
     """Exact eq. 7 for ``v = cos(n1 t) - b cos(n2 (t - psi))``, in units of ``mu m g``.
 
     ``part_velocity`` (normalised, same units as ``v``) gives the mean of ``sgn(v - v_p)``

@@ -8,8 +8,10 @@
 <mujoco model="upm">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 1e-4 s: the stiff, over-damped part contact needs it (feedsim/upm/contact.py may override). -->
-  <option timestep="1e-4" integrator="implicitfast" cone="elliptic" impratio="1">
+  <!-- Solver options: feedsim/contact/upm.py (UPM_SOLVER) applies the same values; 1e-4 s: the stiff,
+       over-damped part contact needs it. -->
+  <option timestep="1e-4" integrator="implicitfast" cone="elliptic" impratio="1" noslip_iterations="0"
+          solver="Newton" iterations="50" tolerance="1e-10">
     <flag multiccd="enable"/>
   </option>
 
@@ -35,16 +37,14 @@
         <geom type="box" group="3" friction="0.3 0.005 0.0001" condim="3"/>
       </default>
     </default>
-    <!-- Parts (feedsim/upm/parts.py, feedsim/sim/scene.py).  Coulomb mu = 0.3 (assumed for copper
-         and plastic on the plate's aluminium skin, README), realised as friction 0.3 / 20 = 0.015
-         under a normal load of 20 m g (parts.py adds the extra 19 m g as a constant force): the
-         friction force is mu m g, and MuJoCo's sliding-contact lift (mu' b |v|, which makes free
-         parts under their own weight bounce and random-walk) drops 400x (docs/upm.md).
-         contact.py sets the solver options; the part class keeps its own solref (priority 1 makes
-         it govern part-plate contacts; 5e-4 s: friction damping b = 4e3 /s, penetration 0.1 mm
-         under the scaled load). -->
+    <!-- Parts (feedsim/upm/parts.py, feedsim/sim/scene.py).  True Coulomb mu = 0.3 (assumed for
+         copper and plastic on the plate's aluminium skin, README).  Contact regime: feedsim/contact/upm.py
+         (UPM_FREE_PARTS, the same values as here); its normal-load scaling numerical device divides the
+         friction of a flat disc's plate-contact geom by the load factor when it adds the load.
+         Priority 1 makes the part's solref govern part-plate contacts (5e-4 s: friction damping
+         b = 4e3 /s, penetration 0.1 mm under the scaled load). -->
     <default class="part_collision">
-      <geom group="3" condim="3" friction="0.015 0.00025 0.0001" priority="1" solref="5e-4 1.5"/>
+      <geom group="3" condim="3" friction="0.3 0.005 0.0001" priority="1" solref="5e-4 1.5"/>
     </default>
     <default class="part_visual">
       <geom contype="0" conaffinity="0" group="2" density="0"/>

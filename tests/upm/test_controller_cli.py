@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from feedsim.cli import main
 
@@ -21,6 +22,35 @@ def test_calibrate_json_recovers_the_seeded_coils(capsys):
     np.testing.assert_allclose(p["tau_s"], p["true_tau_s"], rtol=2e-2)  # measured 0.3 %
 
 
-def test_calibrate_rejects_a_bad_spread(capsys):
-    assert main(["upm", "calibrate", "--spread", "0.7"]) != 0
-    assert "--spread must lie in [0, 0.5)" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--spread", "0.7"], "--spread: must lie in [0, 0.45], got 0.7"),
+        (["--noise", "-1"], "--noise: must lie in [0, 100], got -1"),
+        (["--noise", "nan"], "--noise: must be finite"),
+        (["--noise", "inf"], "--noise: must be finite"),
+        (["--noise", "abc"], "--noise: expected a number"),
+        (["--seed", "-1"], "--seed: must be >= 0"),
+        (["--seed", "x"], "--seed: expected a non-negative integer"),
+    ],
+)
+def test_calibrate_rejects_bad_numbers_in_one_line(capsys, argv, message):
+    assert main(["upm", "calibrate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--condim", "1"], "--condim: must be 3, 4 or 6"),
+        (["--condim", "x"], "--condim: expected one of 3, 4, 6"),
+        (["--amplitude", "0"], "--amplitude: must lie in (0, 1]"),
+        (["--load-factor", "0.5"], "--load-factor: must lie in [1, 100]"),
+        (["--load-factor", "nan"], "--load-factor: must be finite"),
+    ],
+)
+def test_crosstalk_rejects_bad_options_in_one_line(capsys, argv, message):
+    assert main(["upm", "crosstalk", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1

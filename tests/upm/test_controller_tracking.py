@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from feedsim.upm import controller as uc
-from feedsim.upm import model as um
+from feedsim.upm import parts
+from feedsim.upm.plant import UpmPlant
 
 TRUE_GAIN = np.array([0.85, 1.10, 0.95, 1.20])
 TRUE_TAU_S = np.array([6.0e-4, 9.0e-4, 1.2e-3, 7.5e-4])
@@ -15,9 +16,9 @@ POINTS = np.array([[0.1, -0.05], [0.2, 0.2], [-0.2, -0.2]])  # jet centre and tw
 
 @pytest.fixture(scope="module")
 def plant():
-    root = um.load_scene()
-    um.apply_contact(root)
-    return um.UpmPlant.from_root(root)
+    root = parts.load_scene()
+    parts.apply_regime(root)
+    return UpmPlant.from_root(root)
 
 
 def _jet(**kw):
@@ -29,9 +30,8 @@ def _jet(**kw):
 def _tracking_rms(plant, traj, calib):
     plant.reset()
     plan = uc.plan_feedforward(traj, plant.params, calib, act0=np.zeros(4))
-    state, _ = uc.rollout_open_loop(plant, plan.ctrl)
-    nq = plant.model.nq
-    err = uc.field_velocity_error(state[:, 1 + nq : 1 + nq + 3], traj.qd[1:], POINTS)
+    _, states = plant.run_coils(plan.ctrl, return_states=True)
+    err = uc.field_velocity_error(plant.plate_velocities(states), traj.qd[1:], POINTS)
     peak = uc.field_velocity_error(np.zeros_like(traj.qd), traj.qd, POINTS).max()
     return np.sqrt(np.mean(err**2, axis=0)) / peak, plan
 
@@ -67,7 +67,7 @@ def test_coil_command_inverse_matches_slow_filter_reference():
 
 
 def test_feedforward_tracks_the_jet_with_nominal_coils(plant):
-    uc.perturb_coils(plant, np.ones(4), np.full(4, 7.5e-4))
+    plant.set_true_coils(np.ones(4), np.full(4, 7.5e-4))
     rms, plan = _tracking_rms(plant, _jet(), uc.CoilCalibration.nominal(plant.params))
     assert plan.saturation < 1.0
     # 1 % of the peak field speed: the model is exact up to MuJoCo's integration (~0.1 % measured).
@@ -75,7 +75,7 @@ def test_feedforward_tracks_the_jet_with_nominal_coils(plant):
 
 
 def test_calibration_recovers_coil_gains_and_lags_from_accelerometers(plant):
-    uc.perturb_coils(plant, TRUE_GAIN, TRUE_TAU_S)
+    plant.set_true_coils(TRUE_GAIN, TRUE_TAU_S)
     rep = uc.calibrate(plant, accel_noise_m_s2=0.5, rng=np.random.default_rng(1))
     np.testing.assert_allclose(rep.calib.gain, TRUE_GAIN, rtol=0.005)  # measured 0.02 % with noise
     np.testing.assert_allclose(rep.calib.tau_s, TRUE_TAU_S, rtol=0.03)  # measured 0.3 %
@@ -84,11 +84,11 @@ def test_calibration_recovers_coil_gains_and_lags_from_accelerometers(plant):
     rms_cal, _ = _tracking_rms(plant, _jet(), rep.calib)
     assert np.all(rms_nom > 0.02)  # +-20 % coil spread: uncalibrated errors measure 3-8 % of peak
     assert np.all(rms_cal < 0.01)  # calibrated: within 1 % of the peak field speed
-    uc.perturb_coils(plant, np.ones(4), np.full(4, 7.5e-4))
+    plant.set_true_coils(np.ones(4), np.full(4, 7.5e-4))
 
 
 def test_pd_feedback_reduces_the_error_of_a_miscalibrated_feedforward(plant):
-    uc.perturb_coils(plant, TRUE_GAIN, TRUE_TAU_S)
+    plant.set_true_coils(TRUE_GAIN, TRUE_TAU_S)
     traj = _jet()
     nominal = uc.CoilCalibration.nominal(plant.params)
     plant.reset()
@@ -99,7 +99,7 @@ def test_pd_feedback_reduces_the_error_of_a_miscalibrated_feedforward(plant):
     e_cl = uc.field_velocity_error(closed[:, 3:], traj.qd, POINTS[:1])
     # 30 Hz PD against 20-60 % coil errors at 23-70 Hz: measured ratio 0.54.
     assert np.sqrt(np.mean(e_cl**2)) < 0.7 * np.sqrt(np.mean(e_ol**2))
-    uc.perturb_coils(plant, np.ones(4), np.full(4, 7.5e-4))
+    plant.set_true_coils(np.ones(4), np.full(4, 7.5e-4))
 
 
 def test_plate_acceleration_from_two_corner_accelerometers_closed_form():

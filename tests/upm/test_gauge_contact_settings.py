@@ -1,4 +1,4 @@
-"""``feedsim.upm.contact``: the settings reach a compiled model; the regime numbers."""
+"""``feedsim.contact.upm``: the UPM regimes reach a compiled model; the regime numbers."""
 
 from __future__ import annotations
 
@@ -9,36 +9,34 @@ import numpy as np
 import pytest
 from dm_control import mjcf
 
-from feedsim.upm import contact
+from feedsim.contact import upm as contact
 
 
 def _model(root: mjcf.RootElement) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(root.to_xml_string())
 
 
-def test_apply_contact_settings_compiles_into_the_model() -> None:
+def test_held_regime_compiles_into_the_model() -> None:
     root = mjcf.RootElement(model="t")
     body = root.worldbody.add("body", name="b")
     body.add("freejoint")
     body.add("geom", name="own", type="sphere", size=[0.01], solref=[0.05, 1.0])
     root.worldbody.add("geom", name="floor", type="plane", size=[1, 1, 0.1])
-    contact.apply_contact_settings(root)
+    contact.UPM_HELD.apply(root)
     m = _model(root)
     assert m.opt.timestep == contact.TIMESTEP_S
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     assert m.opt.impratio == contact.IMPRATIO
     assert m.opt.noslip_iterations == contact.NOSLIP_ITERATIONS
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert m.opt.iterations == contact.SOLVER_ITERATIONS and m.opt.tolerance == contact.SOLVER_TOLERANCE
     floor = m.geom("floor").id
     assert np.allclose(m.geom_solref[floor], contact.SOLREF)
     assert np.allclose(m.geom_solimp[floor], contact.SOLIMP)
-    assert np.allclose(m.geom_solref[m.geom("own").id], [0.05, 1.0])  # explicit values are kept ...
-    contact.apply_contact_settings(root, override_geoms=True)
-    assert np.allclose(_model(root).geom_solref[m.geom("own").id], contact.SOLREF)  # ... unless overridden
-    contact.apply_contact_settings(root, regime="free", override_geoms=True)  # geoms now carry explicit values
-    assert np.allclose(_model(root).geom_solref[floor], contact.FREE_PART_SOLREF)
-    with pytest.raises(ValueError):
-        contact.apply_contact_settings(root, regime="soft")
+    assert np.allclose(m.geom_solref[m.geom("own").id], [0.05, 1.0])  # explicit geom values are kept
+    meta = contact.UPM_HELD.as_metadata()
+    assert meta["name"] == "upm-held" and meta["solver"]["timestep_s"] == contact.TIMESTEP_S
+    assert meta["contacts"][0]["solref"] == list(contact.SOLREF)
 
 
 def test_regime_numbers() -> None:

@@ -12,7 +12,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from feedsim.upm import contact, gauge, theory
+from feedsim.contact import upm as contact
+from feedsim.upm import gauge, theory
 
 TOL = 0.02  # mu m g: the goal for every (n1, n2, psi, b) case
 SEED = 4  # chooses the default-run subset
@@ -63,7 +64,7 @@ def test_gauge_scene_uses_the_upm_contact_settings() -> None:
     # the regime conditions of contact.py hold for the gauge: no lift-off, small friction lead
     v_peak = cfg.amplitude_m_s * 2.5  # |cos| + b |cos| with b <= 1.5
     # measured (docs/upm-theory.md): errors stay < 0.012 mu m g up to Pi_lift ~ 8, 0.05 at Pi ~ 20
-    assert contact.lift_number(cfg.mu, v_peak, cfg.normal_load_g * gauge.GRAVITY_M_S2) < 2.0
+    assert contact.lift_number(cfg.mu, v_peak, cfg.normal_load_g * float(np.linalg.norm(model.opt.gravity))) < 2.0
     assert contact.lead_angle_rad(5 * 2 * math.pi * cfg.freq_hz) < 0.15
 
 

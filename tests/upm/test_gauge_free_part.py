@@ -11,7 +11,8 @@ import functools
 import numpy as np
 import pytest
 
-from feedsim.upm import contact, gauge, theory
+from feedsim.contact import upm as contact
+from feedsim.upm import gauge, theory
 
 CASES = [(1, 2, 0.0, 0.5), (1, 2, 0.0, 1.0), (1, 2, 0.5, 0.7), (2, 3, 0.0, 1.0), (1, 3, 0.3, 1.0)]
 AMP, MU, F = 0.2, 0.3, 35.0

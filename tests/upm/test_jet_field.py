@@ -53,8 +53,9 @@ def test_displacement_is_closed_and_integrates_the_velocity() -> None:
 
 
 def test_force_map_at_centre_is_corollary1_along_d() -> None:
-    f = jets.jet_force_map(np.array([KW["center_xy"]]), center_xy=KW["center_xy"],
-                           direction_xy=KW["direction_xy"], rho_m=0.04)[0]
+    f = jets.jet_force_map(
+        np.array([KW["center_xy"]]), center_xy=KW["center_xy"], direction_xy=KW["direction_xy"], rho_m=0.04
+    )[0]
     # midpoint rule on a sign with 4 jumps per period: error < 4 / 24000
     assert f == pytest.approx(np.array([0.6, 0.8]) / 3, abs=2e-4)
 
@@ -64,7 +65,8 @@ def test_force_map_matches_generic_integrator_and_is_amplitude_free() -> None:
     f = jets.jet_force_map(p, center_xy=(0, 0), direction_xy=(0, 1), rho_m=0.03)[0]
     for amp in (0.05, 0.7):
         fn = lambda t, amp=amp: jets.jet_velocity(  # noqa: E731
-            p, t, center_xy=(0, 0), direction_xy=(0, 1), amplitude_m_s=amp, rho_m=0.03)[:, 0]
+            p, t, center_xy=(0, 0), direction_xy=(0, 1), amplitude_m_s=amp, rho_m=0.03
+        )[:, 0]
         ref = theory.mean_coulomb_force(fn, jets.jet_period_s(), 60_000)
         assert np.allclose(f, ref, atol=3e-4)  # two quadratures of a field with jumps: O(1/n)
 

@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 from feedsim.cli import main
+from feedsim.contact import coulomb
 from feedsim.upm import controller as uc
-from feedsim.upm import manipulation as mp
-from feedsim.upm.cli_machine import StudyOptions, pulse_study
+from feedsim.upm.crosstalk_study import StudyOptions, pulse_study
+
+G = 9.81  # |g| of models/upm (MuJoCo's default gravity), m/s^2
 
 RADII = (0.0, 0.04, 0.08, 0.12)  # focus, inside 2 rho, at 2 rho - 2 cm, beyond
 
@@ -63,8 +65,10 @@ def test_flat_disc_reference_of_a_tiny_disc_is_the_point_part_model():
         timestep_s=1e-4,
     )
     pts = np.array([[0.0, 0.0], [0.05, -0.02], [-0.1, 0.07]])
-    point = mp.predict_free_part_displacement(traj, pts, mu=0.3)
-    tiny, _ = mp.predict_flat_disc_displacement(traj, pts, radius_m=1e-5, mu=0.3, n_rings=1, n_sectors=4)
+    point = coulomb.predict_free_part_displacement(traj, pts, mu=0.3, gravity_m_s2=G)
+    tiny, _ = coulomb.predict_flat_disc_displacement(
+        traj, pts, radius_m=1e-5, mu=0.3, gravity_m_s2=G, n_rings=1, n_sectors=4
+    )
     # Regularised sgn (band 0.3 mm/s) vs exact stick-slip: measured 0.03 mm on 4 mm.
     np.testing.assert_allclose(tiny, point, atol=1e-4)
 
@@ -79,8 +83,8 @@ def test_flat_disc_spins_less_than_the_plate_and_feeds_less_than_a_point_at_the_
         timestep_s=1e-4,
     )
     pts = np.zeros((1, 2))
-    point = mp.predict_free_part_displacement(traj, pts, mu=0.3)[0, 1]
-    chip, spin = mp.predict_flat_disc_displacement(traj, pts, radius_m=0.0195, mu=0.3)
+    point = coulomb.predict_free_part_displacement(traj, pts, mu=0.3, gravity_m_s2=G)[0, 1]
+    chip, spin = coulomb.predict_flat_disc_displacement(traj, pts, radius_m=0.0195, mu=0.3, gravity_m_s2=G)
     # Friction torque 2/3 mu m g a cannot follow the plate's +-6 rad/s at 23 Hz.
     assert 0.0 < spin[0] < 0.5 * 2 * 0.15 / 0.05
     assert 0.7 * point < chip[0, 1] < 0.95 * point  # measured 0.83: the face sees the spin slip
@@ -93,8 +97,3 @@ def test_cli_crosstalk_json(capsys):
     payload = json.loads(out)
     assert len(payload["sim_m"]) == len(payload["radii_m"]) == 7
     assert payload["crosstalk_sim"] < 0.5  # free pennies beyond 2 rho move far less than the focus
-
-
-def test_cli_crosstalk_rejects_bad_options(capsys):
-    assert main(["upm", "crosstalk", "--load-factor", "0.5"]) != 0
-    assert "--load-factor must be >= 1" in capsys.readouterr().err

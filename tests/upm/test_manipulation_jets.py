@@ -6,21 +6,24 @@ import mujoco
 import numpy as np
 import pytest
 
+from feedsim.contact import coulomb
 from feedsim.upm import controller as uc
 from feedsim.upm import manipulation as mp
-from feedsim.upm import model as um
 from feedsim.upm import parts
+from feedsim.upm.plant import UpmPlant
+
+G = 9.81  # |g| of models/upm (MuJoCo's default gravity), m/s^2
 
 START = np.array([[0.0, 0.0], [0.08, 0.03], [-0.05, 0.08]])
 
 
 @pytest.fixture()
 def manipulator():
-    root = um.load_scene()
+    root = parts.load_scene()
     for i, xy in enumerate(START):
         parts.add_penny(root, name=f"p{i}", xy_m=xy)
-    um.apply_contact(root)
-    plant = um.UpmPlant.from_root(root)
+    parts.apply_regime(root)
+    plant = UpmPlant.from_root(root)
     mujoco.mj_step(plant.model, plant.data, 1000)
     return mp.JetManipulator(plant, uc.CoilCalibration.nominal(plant.params), mp.JetSettings())
 
@@ -44,7 +47,9 @@ def test_focused_penny_moves_along_each_jet_direction_and_others_much_less(manip
 
 def test_coulomb_prediction_matches_mujoco_for_the_focused_penny(manipulator):
     recs = [manipulator.jet(0, manipulator.plant.part_xy()[0], np.array([0.0, 1.0]), 1) for _ in range(3)]
-    pa, sa, pc, sc = mp.prediction_checks(recs, 0.05, 0.3, 1e-4, 35.0, radius_m=parts.PENNY.radius_m)
+    pa, sa, pc, sc = mp.prediction_checks(
+        recs, 0.05, 0.3, 1e-4, 35.0, radius_m=parts.PENNY.radius_m, gravity_m_s2=manipulator.plant.gravity_m_s2()
+    )
     # Flat-disc Coulomb vs scaled-load MuJoCo penny: measured within 2 % (docs/upm.md); 10 %.
     assert sa == pytest.approx(pa, rel=0.1)
     assert sc == pytest.approx(pc, abs=0.05)  # cross-talk ratios: measured within 0.01
@@ -55,12 +60,12 @@ def test_alternating_spin_cancels_the_tangential_drift_of_far_parts():
     kw = dict(center_xy=np.zeros(2), direction_xy=np.array([0.0, 1.0]), amplitude_m_s=0.1, rho_m=0.05)
     same = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, alternate_spin=False, **kw)
     alt = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, **kw)
-    d_same = np.hypot(*mp.predict_free_part_displacement(same, far, mu=0.3).T)
-    d_alt = np.hypot(*mp.predict_free_part_displacement(alt, far, mu=0.3).T)
+    d_same = np.hypot(*coulomb.predict_free_part_displacement(same, far, mu=0.3, gravity_m_s2=G).T)
+    d_alt = np.hypot(*coulomb.predict_free_part_displacement(alt, far, mu=0.3, gravity_m_s2=G).T)
     # Drift mu g pi^2 / w1^2 = 1.3 mm per period without alternation (controller docstring).
     assert np.all(d_same > 2e-3)
     assert np.all(d_alt < 0.3 * d_same)
-    centre = mp.predict_free_part_displacement(alt, np.zeros((1, 2)), mu=0.3)[0]
+    centre = coulomb.predict_free_part_displacement(alt, np.zeros((1, 2)), mu=0.3, gravity_m_s2=G)[0]
     assert centre[1] > 5 * abs(centre[0]) and centre[1] > 2e-3  # the focused part still feeds along +y
 
 

@@ -6,11 +6,15 @@ import mujoco
 import numpy as np
 import pytest
 
+from feedsim.contact import coulomb
+from feedsim.contact.upm import MU_PART
 from feedsim.upm import controller as uc
 from feedsim.upm import manipulation as mp
-from feedsim.upm import model as um
 from feedsim.upm import parts
 from feedsim.upm import rotations_plant as rp
+from feedsim.upm.plant import UpmPlant
+
+G = 9.81  # |g| of models/upm (MuJoCo's default gravity), m/s^2
 
 CENTER = np.array([0.12, -0.05])
 
@@ -31,7 +35,7 @@ def test_free_parts_drift_tangentially_with_the_sense():
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
     for sense in (1.0, -1.0):
         traj = rp.rotation_trajectory(center_xy=CENTER, omega0_rad_s=2.0, n_periods=3, timestep_s=1e-4, sense=sense)
-        d = mp.predict_free_part_displacement(traj, pts, mu=0.3)
+        d = coulomb.predict_free_part_displacement(traj, pts, mu=0.3, gravity_m_s2=G)
         cos = (d * tangent).sum(1) / np.linalg.norm(d, axis=1)
         assert np.all(sense * cos > 0.98)  # along the unit tangential field of rotations.py
     # Every part moves about the same amount: the rotation field has unit magnitude everywhere.
@@ -40,12 +44,12 @@ def test_free_parts_drift_tangentially_with_the_sense():
 
 
 def test_run_rotation_through_the_voice_coils_moves_free_pennies_like_the_coulomb_model():
-    root = um.load_scene()
+    root = parts.load_scene()
     pts = np.array([[0.0, 0.0], [-0.08, 0.06]])
     for i, xy in enumerate(pts):
         parts.add_penny(root, name=f"p{i}", xy_m=xy)
-    um.apply_contact(root)
-    plant = um.UpmPlant.from_root(root)
+    parts.apply_regime(root)
+    plant = UpmPlant.from_root(root)
     mujoco.mj_step(plant.model, plant.data, 1000)
     calib = uc.CoilCalibration.nominal(plant.params)
     man = mp.JetManipulator(plant, calib, mp.JetSettings())
@@ -54,7 +58,7 @@ def test_run_rotation_through_the_voice_coils_moves_free_pennies_like_the_coulom
     rec = rp.run_rotation(man, CENTER, w0, 3, 1.0)
     assert rec.saturation < 1.0
     traj = rp.rotation_trajectory(center_xy=CENTER, omega0_rad_s=w0, n_periods=3, timestep_s=1e-4)
-    pred = mp.predict_free_part_displacement(traj, rec.xy_before, mu=parts.MU_PART, coast_s=0.03)
+    pred = coulomb.predict_free_part_displacement(traj, rec.xy_before, mu=MU_PART, gravity_m_s2=G, coast_s=0.03)
     sim = rec.xy_after - rec.xy_before
     # Scaled-load MuJoCo pennies vs point Coulomb: per-pulse agreement ~0.1 mm (docs/upm.md).
     np.testing.assert_allclose(sim, pred, atol=3e-4)

@@ -12,7 +12,7 @@ import math
 import pytest
 
 from feedsim.runner import run_scenario
-from feedsim.upm.parts import PLATE_HALF_SIZE_M
+from feedsim.upm.plate import PLATE_HALF_SIZE_M
 
 
 def _run(name, seed, **overrides):

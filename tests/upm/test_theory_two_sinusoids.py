@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 from feedsim.upm import theory
 
 # coprime pairs with exactly one even member (Theorem 1's hypothesis), n2 > n1
-FEEDING_PAIRS = [(n1, n2) for n1 in range(1, 5) for n2 in range(n1 + 1, 7)
-                 if math.gcd(n1, n2) == 1 and (n1 + n2) % 2 == 1]
+FEEDING_PAIRS = [
+    (n1, n2) for n1 in range(1, 5) for n2 in range(n1 + 1, 7) if math.gcd(n1, n2) == 1 and (n1 + n2) % 2 == 1
+]
 ODD_PAIRS = [(1, 3), (1, 5), (3, 5), (3, 7), (5, 7)]
 PSI_GRID = np.linspace(-math.pi, math.pi, 37)
 
@@ -43,9 +44,7 @@ def test_theorem1_matches_independent_sample_integration(n1: int, n2: int) -> No
 
 
 @settings(max_examples=60, deadline=None)
-@given(
-    n1=st.integers(1, 6), n2=st.integers(1, 6), psi=st.floats(-10, 10), b=st.floats(0, 3)
-)
+@given(n1=st.integers(1, 6), n2=st.integers(1, 6), psi=st.floats(-10, 10), b=st.floats(0, 3))
 def test_exact_integrator_agrees_with_sample_integrator(n1: int, n2: int, psi: float, b: float) -> None:
     # sample integrator: 2e5 samples, second order; near-tangent roots bound the error by ~1e-5
     assert theory.mean_force_two_sinusoid(n1, n2, psi, b) == pytest.approx(sampled(n1, n2, psi, b), abs=2e-5)
@@ -58,7 +57,8 @@ def test_theorem1_period_and_amplitude() -> None:
         assert theory.theorem1_force(n1, n2, 0.0) == pytest.approx(amp, abs=1e-15)
         assert theory.theorem1_force(n1, n2, period / 2) == pytest.approx(-amp, abs=1e-12)
         assert theory.mean_force_two_sinusoid(n1, n2, 0.3 + period, 1.0) == pytest.approx(
-            theory.mean_force_two_sinusoid(n1, n2, 0.3, 1.0), abs=1e-9)  # exact integral: root precision
+            theory.mean_force_two_sinusoid(n1, n2, 0.3, 1.0), abs=1e-9
+        )  # exact integral: root precision
 
 
 def test_figure9_values() -> None:
@@ -114,7 +114,10 @@ def test_lemma3_sign_sum_of_eq11() -> None:
 def test_corollary1_global_maximum_is_one_third() -> None:
     best = max(
         abs(theory.mean_force_two_sinusoid(n1, n2, psi, 1.0))
-        for n1 in range(1, 6) for n2 in range(1, 8) for psi in np.linspace(0, 2 * math.pi, 49) if n1 != n2
+        for n1 in range(1, 6)
+        for n2 in range(1, 8)
+        for psi in np.linspace(0, 2 * math.pi, 49)
+        if n1 != n2
     )
     assert best == pytest.approx(1 / 3, abs=1e-9)  # exact integral
     n1, n2, psi, f = theory.corollary1_best()
@@ -134,8 +137,7 @@ def test_corollary2_peak_alignment_gives_theorem1_extremum() -> None:
         # positive peak of cos(n1 t) at t = 0 meets the positive peak of cos(n2 (t - psi)) iff
         # n2 psi is a multiple of 2 pi: the theorem's +-1/(n2^2 - n1^2)
         psi = 2 * math.pi / n2
-        assert abs(theory.mean_force_two_sinusoid(n1, n2, psi, 1.0)) == pytest.approx(
-            1 / (n2 * n2 - n1 * n1), abs=1e-9)
+        assert abs(theory.mean_force_two_sinusoid(n1, n2, psi, 1.0)) == pytest.approx(1 / (n2 * n2 - n1 * n1), abs=1e-9)
 
 
 def test_paper_b_half_value_and_equilibrium_velocity() -> None:
@@ -159,10 +161,12 @@ def test_gcd_reduction_and_role_swap() -> None:
     # (2, 4) is (1, 2) in time 2t with phase 2 psi; swapping the roles flips the sign
     for psi in (0.0, 0.1, 0.7):
         assert theory.mean_force_two_sinusoid(2, 4, psi, 1.0) == pytest.approx(
-            theory.mean_force_two_sinusoid(1, 2, 2 * psi, 1.0), abs=1e-9)
+            theory.mean_force_two_sinusoid(1, 2, 2 * psi, 1.0), abs=1e-9
+        )
         assert theory.theory_force(2, 1, psi, 1.0) == pytest.approx(-theory.theorem1_force(1, 2, psi), abs=1e-12)
         assert theory.mean_force_two_sinusoid(2, 1, psi, 1.0) == pytest.approx(
-            theory.theory_force(2, 1, psi, 1.0), abs=1e-9)
+            theory.theory_force(2, 1, psi, 1.0), abs=1e-9
+        )
 
 
 def test_sign_change_roots_are_roots() -> None:

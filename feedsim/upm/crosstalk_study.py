@@ -1,31 +1,29 @@
-"""``feedsim upm`` machine commands: coil calibration and the free-part cross-talk study.
+"""The free-disc cross-talk study: one jet pulse on free discs, MuJoCo against Coulomb references.
 
-:func:`register` adds, to the ``feedsim upm`` sub-command set of :mod:`feedsim.cli.upm`:
+:func:`pulse_study` puts free discs at several radii from a jet centre, runs one jet pulse
+through the voice-coil model (inside MuJoCo) and compares each disc's displacement with the
+flat-disc Coulomb reference, the point-part Coulomb model and the at-rest map of eq. 2
+(docs/upm.md, "Cross-talk").  :class:`StudyOptions` varies the MuJoCo settings.  ``feedsim upm
+crosstalk`` prints it.
 
-* ``calibrate``: the accelerometer calibration of §3 on seeded unit-to-unit coil variation;
-* ``crosstalk``: one jet pulse on free discs at several radii from the jet centre, MuJoCo
-  against the flat-disc Coulomb reference, the point-part Coulomb model and eq. 2
-  (:func:`pulse_study`; docs/upm.md, "Cross-talk").
-
-Units: metres, seconds, radians; displacements are reported in metres.
+Units: metres, seconds, radians; displacements in metres.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass
 from typing import Any
 
-import mujoco
 import numpy as np
 
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.contact import coulomb
+from feedsim.contact.normal_load import NormalLoadScaling
+from feedsim.contact.upm import MU_PART, NORMAL_LOAD
 from feedsim.errors import InputError
 from feedsim.upm import controller as ctl
 from feedsim.upm import jets, parts
-from feedsim.upm import manipulation as mp
-from feedsim.upm import model as um
+from feedsim.upm.plant import UpmPlant
 
 STUDY_RADII_M = (0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12)  # pennies: from the focus to beyond 2 rho
 CHIP_STUDY_RADII_M = (0.0, 0.045, 0.06, 0.08, 0.10, 0.12, 0.14)  # 39 mm chips at these angles do not touch
@@ -37,7 +35,7 @@ class StudyOptions:
     """MuJoCo settings varied by the cross-talk study (defaults: the model's own).
 
     Attributes:
-      load_factor: normal-load scaling of :func:`feedsim.upm.parts.add_normal_load` (1 = none).
+      load_factor: the normal-load scaling device's factor (:mod:`feedsim.contact.normal_load`; 1 = none).
       condim: part contact dimensionality (3: sliding; 4: + torsional; 6: + rolling).
       solref: part contact ``(timeconst s, damping ratio)``.
       timestep_s: integration step, s.
@@ -46,7 +44,7 @@ class StudyOptions:
       impratio, noslip_iterations: solver options; None keeps contact.py's.
     """
 
-    load_factor: float = parts.NORMAL_LOAD_FACTOR
+    load_factor: float = NORMAL_LOAD.factor
     condim: int = 3
     solref: tuple[float, float] = (5e-4, 1.5)
     timestep_s: float = 1e-4
@@ -56,12 +54,12 @@ class StudyOptions:
     noslip_iterations: int | None = None
 
 
-def _study_plant(kind: str, points_xy: np.ndarray, opt: StudyOptions) -> um.UpmPlant:
-    root = um.load_scene()
+def _study_plant(kind: str, points_xy: np.ndarray, opt: StudyOptions) -> UpmPlant:
+    root = parts.load_scene()
     spec = parts.DISCS[kind]
     for i, xy in enumerate(points_xy):
-        parts.add_disc(root, spec, name=f"d{i}", xy_m=xy, load_factor=opt.load_factor)
-    um.apply_contact(root)
+        parts.add_disc(root, spec, name=f"d{i}", xy_m=xy, normal_load=NormalLoadScaling(opt.load_factor))
+    parts.apply_regime(root)
     for i in range(len(points_xy)):
         g = root.find("geom", f"d{i}_collision")
         g.condim = opt.condim
@@ -73,7 +71,7 @@ def _study_plant(kind: str, points_xy: np.ndarray, opt: StudyOptions) -> um.UpmP
     if opt.noslip_iterations is not None:
         root.option.noslip_iterations = opt.noslip_iterations
     root.option.flag.multiccd = "enable" if opt.multiccd else "disable"
-    return um.UpmPlant.from_root(root)
+    return UpmPlant.from_root(root)
 
 
 def pulse_study(
@@ -96,7 +94,7 @@ def pulse_study(
 
     Returns a dict with, per disc (lists in the order of ``radii_m``): ``sim_m`` ``(2,)``
     MuJoCo displacement; ``flat_disc_m`` the flat-face Coulomb reference
-    (:func:`feedsim.upm.manipulation.predict_flat_disc_displacement`); ``point_m`` the
+    (:func:`feedsim.contact.coulomb.predict_flat_disc_displacement`); ``point_m`` the
     point-part Coulomb model; ``map`` ``|f_bar|`` of eq. 2 (units of mu m g) at the start
     point; ``hop_m`` the largest rise of the disc above its rest height; ``spin_peak_rad_s``;
     and ``contacts_per_disc`` (at rest).  Also ``crosstalk_*``: the mean displacement of the
@@ -112,7 +110,7 @@ def pulse_study(
         raise InputError(f"study discs would overlap (closest centres {gap.min():.4f} m); use other radii")
     plant = _study_plant(kind, pts, opt)
     h = plant.params.timestep_s
-    mujoco.mj_step(plant.model, plant.data, int(round(0.1 / h)))  # settle onto the plate
+    plant.sim.step(int(round(0.1 / h)))  # settle onto the plate
     calib = ctl.CoilCalibration.nominal(plant.params)
     traj = ctl.jet_trajectory(
         center_xy=np.zeros(2),
@@ -122,22 +120,20 @@ def pulse_study(
         n_periods=n_periods,
         timestep_s=h,
     )
-    plan = ctl.plan_feedforward(traj, plant.params, calib, act0=plant.data.act[plant._act].copy())
+    plan = ctl.plan_feedforward(traj, plant.params, calib, act0=plant.coil_states())
     ctrl = np.vstack([plan.ctrl, np.zeros((int(round(0.05 / h)), 4))])
     contacts = plant.data.ncon / len(pts)
     xy0 = plant.part_xy()
     z0 = plant.part_positions()[:, 2].copy()
-    states, _ = ctl.rollout_open_loop(plant, ctrl)
-    nq = plant.model.nq
-    qpos = states[:, 1 : 1 + nq]
-    qvel = states[:, 1 + nq : 1 + nq + plant.model.nv]
-    hop = (qpos[:, plant._part_free_q + 2] - z0[None]).max(axis=0)
-    spin = np.abs(qvel[:, plant._part_free_v + 5]).max(axis=0)  # free joint: body-frame z spin
+    _, states = plant.run_coils(ctrl, return_states=True)
+    hop = (plant.part_heights(states) - z0[None]).max(axis=0)
+    spin = np.abs(plant.part_spins(states)).max(axis=0)
     sim = plant.part_xy() - xy0
-    point = mp.predict_free_part_displacement(traj, xy0, mu=parts.MU_PART)
+    g = plant.gravity_m_s2()
+    point = coulomb.predict_free_part_displacement(traj, xy0, mu=MU_PART, gravity_m_s2=g)
     if with_reference:
-        flat, flat_spin = mp.predict_flat_disc_displacement(
-            traj, xy0, radius_m=parts.DISCS[kind].radius_m, mu=parts.MU_PART
+        flat, flat_spin = coulomb.predict_flat_disc_displacement(
+            traj, xy0, radius_m=parts.DISCS[kind].radius_m, mu=MU_PART, gravity_m_s2=g
         )
     else:
         flat, flat_spin = np.full_like(sim, np.nan), np.full(len(sim), np.nan)
@@ -170,7 +166,7 @@ def pulse_study(
     }
 
 
-def _study_text(r: dict[str, Any]) -> str:
+def study_text(r: dict[str, Any]) -> str:
     lines = [
         f"{r['kind']}, |d| = {r['amplitude_m_s']} m/s, rho = {r['rho_m']} m, {r['n_periods']} periods, "
         f"{r['contacts_per_disc']:.0f} contacts per disc; options {r['options']}",
@@ -187,86 +183,3 @@ def _study_text(r: dict[str, Any]) -> str:
         f"{r['crosstalk_flat_disc']:.3f}, point {r['crosstalk_point']:.3f}"
     )
     return "\n".join(lines)
-
-
-def cmd_crosstalk(args: argparse.Namespace) -> None:
-    """``feedsim upm crosstalk``: :func:`pulse_study` with the given options."""
-    try:
-        amp = float(args.amplitude)
-        load = float(args.load_factor)
-        condim = int(args.condim)
-    except ValueError as exc:
-        raise InputError(f"bad number: {exc}") from None
-    if condim not in (1, 3, 4, 6):
-        raise InputError(f"--condim must be 1, 3, 4 or 6, got {condim}")
-    if not (0.0 < amp <= 1.0):
-        raise InputError(f"--amplitude must lie in (0, 1] m/s, got {amp}")
-    if load < 1.0:
-        raise InputError(f"--load-factor must be >= 1, got {load}")
-    opt = StudyOptions(load_factor=load, condim=condim, multiccd=not args.no_multiccd)
-    emit(pulse_study(args.part, amplitude_m_s=amp, options=opt), as_json=args.json, text=_study_text)
-
-
-def cmd_calibrate(args: argparse.Namespace) -> None:
-    """``feedsim upm calibrate``: fit coil gains and lags from the accelerometers (§3)."""
-    try:
-        seed = int(args.seed)
-        spread = float(args.spread)
-    except ValueError as exc:
-        raise InputError(f"bad number: {exc}") from None
-    if not (0.0 <= spread < 0.5):
-        raise InputError(f"--spread must lie in [0, 0.5), got {spread}")
-    rng = np.random.default_rng(seed)
-    root = um.load_scene()
-    um.apply_contact(root)
-    plant = um.UpmPlant.from_root(root, part_names=[])
-    gain = 1.0 + spread * rng.uniform(-1, 1, 4)
-    tau = plant.params.coil_tau_s * (1.0 + spread * rng.uniform(-1, 1, 4))
-    ctl.perturb_coils(plant, gain, tau)
-    rep = ctl.calibrate(plant, accel_noise_m_s2=float(args.noise), rng=rng)
-    emit(
-        {
-            "coils": list(um.COILS),
-            "gain": rep.calib.gain.tolist(),
-            "tau_s": rep.calib.tau_s.tolist(),
-            "true_gain": gain.tolist(),
-            "true_tau_s": tau.tolist(),
-            "residual": rep.residual.tolist(),
-            "freqs_hz": list(rep.freqs_hz),
-        },
-        as_json=args.json,
-    )
-
-
-def register(subs: argparse._SubParsersAction) -> None:
-    """Add the machine sub-commands to ``feedsim upm``'s sub-parser set ``subs``."""
-    p = subs.add_parser(
-        "calibrate",
-        help="fit the four coils' gains and lags from the corner accelerometers (paper §3)",
-        description="Give the simulated coils seeded unit-to-unit variation, drive each alone with sinusoids "
-        "inside MuJoCo, and fit its gain and current time constant from the two accelerometers.",
-    )
-    p.add_argument("--seed", default="0", metavar="S", help="seed of the coil variation and sensor noise")
-    p.add_argument("--spread", default="0.15", metavar="X", help="coil gain/lag variation, +-fraction (default 0.15)")
-    p.add_argument("--noise", default="0.2", metavar="A", help="accelerometer noise std, m/s^2 (default 0.2)")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_calibrate)
-
-    p = subs.add_parser(
-        "crosstalk",
-        help="one jet pulse on free discs: MuJoCo vs flat-disc Coulomb, point Coulomb and eq. 2",
-        description="Free discs at 0-12 cm from a jet centre; displacement per pulse in MuJoCo beside the "
-        "flat-face Coulomb integration, the point-part model and the at-rest map (docs/upm.md).",
-    )
-    p.add_argument("--part", default="penny", choices=sorted(parts.DISCS), help="disc kind (default penny)")
-    p.add_argument("--amplitude", default="0.15", metavar="D", help="jet |d|, m/s (default 0.15)")
-    p.add_argument(
-        "--load-factor",
-        default=str(parts.NORMAL_LOAD_FACTOR),
-        metavar="L",
-        help=f"normal-load scaling, 1 = none (default {parts.NORMAL_LOAD_FACTOR:g})",
-    )
-    p.add_argument("--condim", default="3", metavar="C", help="part contact condim: 3, 4 or 6 (default 3)")
-    p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_crosstalk)

@@ -1,4 +1,4 @@
-"""Contact and solver settings that make MuJoCo's friction match Coulomb's mean force on the UPM.
+"""The UPM's contact and solver regimes: where MuJoCo's friction matches Coulomb's on the plate.
 
 The feeding force of a vibrating plate is the time average of ``mu N sgn(v_rel)`` (eq. 7 of
 Reznik & Canny).  MuJoCo's friction is a *soft, acceleration-level* constraint, and three of
@@ -25,22 +25,31 @@ derivation: ``docs/upm-theory.md``; the instrument: :mod:`feedsim.upm.gauge`):
 
 Items 1 and 3 pull in opposite directions.  A *held* part's Coulomb force is proportional to
 its load and is reported per ``mu N``, so the force gauge presses its part onto the plate
-(:attr:`feedsim.upm.gauge.GaugeConfig.normal_load_g`, 150 m g) and keeps Pi ~ 1 at the paper's
-plate speeds.  For *free* parts under their own weight (``models/upm/`` scenes) at ~0.2 m/s
-slip, Pi ~ 60 with these settings: they hop and lose most of their drift.  The compromise
-measured best for free parts is :data:`FREE_PART_SOLREF` (``regime="free"``; drift within
-4 % of the plate amplitude of 1-D Coulomb physics).  No single setting gives the paper's
-amplitudes, own weight and held-part accuracy together; :func:`lift_number` and
-:func:`lead_angle_rad` quantify a scene's position in this trade-off.
+(the gauge's ``normal_load_g``, 150 m g) and keeps Pi ~ 1 at the paper's plate speeds.  For
+*free* parts under their own weight at ~0.2 m/s slip, Pi ~ 60 with :data:`SOLREF`: they hop
+and lose most of their drift.  The gauge's free-part measurement uses :data:`FREE_PART_SOLREF`
+(drift within 4 % of the plate amplitude of 1-D Coulomb physics).  The ``models/upm/`` scenes
+(free chips and pennies moved by jets) use :data:`UPM_FREE_PARTS`: the part class's
+:data:`PART_SOLREF` (b = 4e3 /s) with the normal-load scaling numerical device
+(:data:`NORMAL_LOAD`, :mod:`feedsim.contact.normal_load`), which keeps the Coulomb force and
+removes the lift.  :func:`lift_number` and :func:`lead_angle_rad` quantify a scene's position
+in this trade-off.
 
-These are *model-wide* settings: :func:`apply_contact_settings` writes them into a
-``dm_control.mjcf`` root; the force gauge and ``models/upm/`` both use it.
+The regimes (:class:`feedsim.contact.regime.Regime`):
+
+* :data:`UPM_HELD`: the force gauge (held parts, explicit contact pairs).
+* :data:`UPM_FREE_PARTS`: ``models/upm/`` scenes; ``models/upm/upm.xml`` carries the same
+  values (tests/upm/test_model_upm.py checks it), the XML keeps the true friction
+  :data:`PART_FRICTION`, and the plant applies :data:`NORMAL_LOAD` to each flat part.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+
+from feedsim.contact.normal_load import NAME as NORMAL_LOAD_NAME
+from feedsim.contact.normal_load import NormalLoadScaling
+from feedsim.contact.regime import ContactClass, Regime, SolverRegime
 
 TIMESTEP_S = 1e-4  # s; refsafe needs timeconst >= 2 timestep, and b = 1e4 /s needs timeconst 2e-4 s
 INTEGRATOR = "implicitfast"  # stable with stiff actuator feedback and flexures; contact is unaffected
@@ -52,9 +61,55 @@ SOLVER_ITERATIONS = 50  # Newton converges in a few; 50 is a ceiling, not a cost
 SOLVER_TOLERANCE = 1e-10  # tight: the friction sign must not depend on early termination
 SOLREF = (2e-4, 2.0)  # (timeconst s, damping ratio): b = 1e4 /s; over-damped normal row (less chatter)
 SOLIMP = (0.99, 0.999, 1e-4, 0.5, 2.0)  # near-hard impedance (R small) reached within 0.1 mm of depth
-FREE_PART_SOLREF = (2e-3, 1.0)  # free parts under own weight: Pi_lift ~ 6 at 0.2 m/s, drift within 5 %
+FREE_PART_SOLREF = (2e-3, 1.0)  # gauge's free part under own weight: Pi_lift ~ 6 at 0.2 m/s, drift within 5 %
 SOLREFFRICTION = None  # friction rows of explicit <pair>s: None = same as SOLREF (b above)
 CONDIM = 3  # sliding friction in the contact plane (no torsional/rolling resistance)
+# Free parts in models/upm: b = 4e3 /s (lead of the friction direction < 6 % at 2f), penetration
+# 0.1 mm under the scaled load; priority 1 makes the part's values govern part-plate contacts.
+PART_SOLREF = (5e-4, 1.5)
+PART_PRIORITY = 1
+# True Coulomb coefficients of parts on the plate (sliding, torsional, rolling); mu = 0.3 assumed
+# for copper and plastic on the aluminium skin (models/upm/README.md; the paper gives none).
+PART_FRICTION = (0.3, 0.005, 1e-4)
+MU_PART = PART_FRICTION[0]
+# Load factor lambda: lift/load = mu b |v| / (lambda^2 g) <= 0.25 for slips up to 0.8 m/s at
+# b = 4e3 /s (PART_SOLREF); measured: lambda = 10, 20, 40 give the same displacements (docs/upm.md).
+NORMAL_LOAD = NormalLoadScaling(20.0)
+
+UPM_SOLVER = SolverRegime(
+    timestep_s=TIMESTEP_S,
+    integrator=INTEGRATOR,
+    cone=CONE,
+    impratio=IMPRATIO,
+    noslip_iterations=NOSLIP_ITERATIONS,
+    solver=SOLVER,
+    iterations=SOLVER_ITERATIONS,
+    tolerance=SOLVER_TOLERANCE,
+)
+_TOP_LEVEL = ContactClass(dclass=None, solref=SOLREF, solimp=SOLIMP, condim=CONDIM)
+
+UPM_HELD = Regime(
+    name="upm-held",
+    solver=UPM_SOLVER,
+    contacts=(_TOP_LEVEL,),
+    description="held parts pressed onto the plate (the force gauge): b = 1e4 /s, lift number ~1",
+)
+UPM_FREE_PARTS = Regime(
+    name="upm-free-parts",
+    solver=SolverRegime(**{**UPM_SOLVER.__dict__, "multiccd": True}),
+    contacts=(
+        _TOP_LEVEL,
+        ContactClass(
+            dclass="part_collision",
+            solref=PART_SOLREF,
+            condim=CONDIM,
+            friction=PART_FRICTION,
+            priority=PART_PRIORITY,
+        ),
+    ),
+    numerical_devices=(NORMAL_LOAD_NAME,),
+    description="free chips and pennies on the UPM plate, normal-load scaling lambda = 20",
+)
 
 
 def friction_damping_per_s(solref: tuple[float, float] = SOLREF, solimp: tuple = SOLIMP) -> float:
@@ -75,53 +130,3 @@ def lead_angle_rad(omega_rad_s: float, *, b_per_s: float | None = None) -> float
     """Phase lead ``atan(omega / b)`` of the friction sign for a harmonic at ``omega`` (item 1)."""
     b = friction_damping_per_s() if b_per_s is None else b_per_s
     return math.atan2(omega_rad_s, b)
-
-
-def option_attributes() -> dict[str, Any]:
-    """The ``<option>`` attributes, for code that writes MJCF text rather than mjcf objects."""
-    return {
-        "timestep": TIMESTEP_S,
-        "integrator": INTEGRATOR,
-        "cone": CONE,
-        "impratio": IMPRATIO,
-        "noslip_iterations": NOSLIP_ITERATIONS,
-        "solver": SOLVER,
-        "iterations": SOLVER_ITERATIONS,
-        "tolerance": SOLVER_TOLERANCE,
-    }
-
-
-def geom_default_attributes() -> dict[str, Any]:
-    """The top-level ``<default><geom>`` attributes (solref, solimp, condim)."""
-    return {"solref": list(SOLREF), "solimp": list(SOLIMP), "condim": CONDIM}
-
-
-def apply_contact_settings(mjcf_root: Any, *, override_geoms: bool = False, regime: str = "held") -> Any:
-    """Write the UPM contact/solver settings into a ``dm_control.mjcf`` root element.
-
-    Sets ``<option>`` (timestep, integrator, cone, impratio, noslip, solver) and the
-    top-level default geom class (``solref``, ``solimp``, ``condim``).  Geoms or child default
-    classes that set their own ``solref``/``solimp`` keep them unless ``override_geoms`` is
-    true, in which case every geom in the model gets the values explicitly.  Friction
-    coefficients are left to the model.  Multi-point convex collision is on by default in
-    MuJoCo 4 (``mjDSBL_MULTICCD`` clear), so it is not set.  Returns the root.
-
-    ``regime="held"`` (default) uses :data:`SOLREF`, validated by the force gauge on held
-    parts; ``regime="free"`` uses :data:`FREE_PART_SOLREF`, the compromise measured best for
-    free parts under their own weight (docs/upm-theory.md, "Free parts").
-    """
-    if regime not in ("held", "free"):
-        raise ValueError(f"regime must be 'held' or 'free', got {regime!r}")
-    solref = SOLREF if regime == "held" else FREE_PART_SOLREF
-    opt = mjcf_root.option
-    for key, value in option_attributes().items():
-        setattr(opt, key, value)
-    geom_default = mjcf_root.default.geom
-    for key, value in geom_default_attributes().items():
-        setattr(geom_default, key, value)
-    geom_default.solref = list(solref)
-    if override_geoms:
-        for geom in mjcf_root.find_all("geom"):
-            geom.solref = list(solref)
-            geom.solimp = list(SOLIMP)
-    return mjcf_root

@@ -1,0 +1,37 @@
+"""The device registry: every scenario's device resolves, with a model, a plant and a regime."""
+
+from __future__ import annotations
+
+import pytest
+
+from feedsim.contact.regime import Regime
+from feedsim.devices import DEVICES, all_devices, get_device
+from feedsim.errors import InputError
+from feedsim.paths import MODELS_DIR
+from feedsim.registry import all_scenarios
+from feedsim.sim.plant import Plant
+
+
+def test_every_scenario_names_a_registered_device():
+    for sc in all_scenarios().values():
+        assert sc.device_info().name == sc.device
+
+
+@pytest.mark.parametrize("name", sorted(DEVICES))
+def test_device_entry_resolves(name):
+    d = get_device(name)
+    assert (MODELS_DIR / d.model / "scene.xml").is_file()
+    assert issubclass(d.plant_class(), Plant)
+    assert isinstance(d.contact_regime(), Regime)
+    assert d.description and "\n" not in d.description
+
+
+def test_unknown_device_is_one_line_input_error():
+    with pytest.raises(InputError, match=r"unknown device 'nope' \(known: .*upm") as exc:
+        get_device("nope")
+    assert "\n" not in str(exc.value)
+
+
+def test_all_devices_sorted():
+    names = [d.name for d in all_devices()]
+    assert names == sorted(names) and {"testbed", "upm"} <= set(names)
