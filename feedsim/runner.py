@@ -26,9 +26,8 @@ from feedsim.registry import get_scenario
 from feedsim.scenario import Params, Scenario, ScenarioResult
 from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits
 from feedsim.sim.scene import CompiledScene, compile_scene, load_scene
-from feedsim.sim.simulation import Simulation
+from feedsim.sim.simulation import DEFAULT_TF_RATE_HZ, Simulation
 
-DEFAULT_TF_RATE_HZ = 100.0
 _VERSIONED = ("mujoco", "dm-control", "numpy", "trimesh", "coacd", "mcap", "rerun-sdk")
 
 
@@ -236,6 +235,7 @@ def run_scenario(
                     "seed": int(seed),
                     "parameters": params.as_dict(),
                     "units": {p.name: p.unit for p in scenario.params},
+                    "contact_regime": scenario.device_info().contact_regime().as_metadata(),
                     "versions": package_versions(),
                 }
             )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from feedsim.contact.regime import Regime
@@ -35,3 +37,31 @@ def test_unknown_device_is_one_line_input_error():
 def test_all_devices_sorted():
     names = [d.name for d in all_devices()]
     assert names == sorted(names) and {"testbed", "upm"} <= set(names)
+
+
+def test_devices_cli_json_lists_every_device_with_its_scenarios(capsys):
+    from feedsim.cli import main
+
+    assert main(["devices", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and out.count("\n") == 1
+    rows = {d["name"]: d for d in json.loads(out)["devices"]}
+    assert set(rows) == set(DEVICES)
+    for d in rows.values():
+        assert set(d) == {"name", "description", "model", "scenarios"}
+    assert rows["upm"]["model"] == "upm"
+    assert {"upm-sort", "upm-bowtie", "upm-jets-vs-rotations"} <= set(rows["upm"]["scenarios"])
+    assert "drop-test" in rows["testbed"]["scenarios"]
+    assert main(["devices"]) == 0
+    assert "upm-sort" in capsys.readouterr().out
+
+
+def test_recording_metadata_names_the_applied_contact_regime(tmp_path):
+    from feedsim.recording.reader import read_recording
+    from feedsim.runner import run_scenario
+
+    path = tmp_path / "d.mcap"
+    run_scenario("drop-test", seed=0, out=path)
+    meta = read_recording(path).metadata
+    assert meta["contact_regime"] == get_device("testbed").contact_regime().as_metadata()
+    assert meta["contact_regime"]["name"] == "as-modelled"

@@ -1,4 +1,4 @@
-"""The ``feedsim`` command line (see ``docs/cli.md`` and ``../shared/cli-contract.md``).
+"""The ``feedsim`` command line (see ``docs/cli.md``).
 
 Every command family lives in its own module that exposes
 ``register(subparsers) -> None``; it adds its parsers and sets ``func`` (a
@@ -23,6 +23,7 @@ from feedsim.errors import InputError, SimulationError, Terminated
 # Command-family modules, in help order.  Each exposes ``register(subparsers)``.
 _COMMAND_MODULES = (
     "feedsim.cli.general",
+    "feedsim.cli.devices",
     "feedsim.cli.squeeze",
     "feedsim.cli.upm",
     "feedsim.cli.sweep",
@@ -49,13 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     for name in _COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:  # family not built yet
-                continue
-            raise
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 
