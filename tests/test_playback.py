@@ -128,3 +128,46 @@ def test_blueprint_framing_is_device_driven(recording):
     track = rec.positions[:, rec.frame_names.index("part")]
     assert np.all(generic.target_m >= track.min(axis=0) - 0.05) and np.all(generic.target_m <= track.max(axis=0) + 0.05)
     assert blueprints.make_blueprint(rec, shapes) is not None
+
+
+def _panels(node):
+    if node.get("type") == "panel":
+        yield node
+    for item in node.get("items", []):
+        yield from _panels(item["content"])
+
+
+def test_foxglove_layout_opens_3d_plots_log_and_checks_of_this_recording(recording, tmp_path):
+    import json
+
+    from foxglove_schemas_protobuf.Log_pb2 import Log
+    from mcap.reader import make_reader
+
+    out = tmp_path / "layout.json"
+    assert main(["play", str(recording), "--foxglove-layout", str(out)]) == 0
+    layout = json.loads(out.read_text())
+    panels = {p["panelType"]: p for p in _panels(layout["content"])}
+    assert set(panels) == {"ThreeDee", "Plot", "Table", "Log"}
+    with open(recording, "rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        schema_of = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        logs = [Log.FromString(m.data) for _, _, m in reader.iter_messages(topics=["/feedsim/log"])]
+    # every topic the layout shows is in the recording, with the schema its panel reads
+    for topic in panels["ThreeDee"]["config"]["topics"]:
+        assert schema_of[topic] == "foxglove.SceneUpdate"
+    assert schema_of[panels["Log"]["config"]["topicToRender"]] == "foxglove.Log"
+    rec = read_recording(recording)
+    plotted = {s["value"].removeprefix("/feedsim/metrics.values.") for p in _panels(layout["content"])
+               if p["panelType"] == "Plot" for s in p["config"]["paths"]}
+    assert plotted == set(rec.metrics)
+    # the log carries every event, the summary spelled out
+    assert len(logs) == len(rec.events) and logs[-1].message.startswith("summary: 4/4 checks passed")
+    cam = panels["ThreeDee"]["config"]["cameraState"]
+    rest = rec.positions[-1, rec.frame_names.index("part")]
+    assert abs(cam["target"][0] - rest[0]) < 0.03 and abs(cam["target"][1] - rest[1]) < 0.03
+
+
+def test_play_needs_an_output(recording, capsys):
+    assert main(["play", str(recording)]) == 2
+    assert "--save" in capsys.readouterr().err

@@ -33,9 +33,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("play", help="replay a recording in Rerun (save an .rrd or spawn the viewer)")
     p.add_argument("recording", type=Path, metavar="RECORDING.mcap")
-    g = p.add_mutually_exclusive_group(required=True)
+    g = p.add_mutually_exclusive_group()
     g.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a Rerun .rrd file (headless)")
     g.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
+    p.add_argument("--foxglove-layout", type=Path, metavar="OUT.json",
+                   help="also (or only) write a Foxglove layout for this recording")
     p.set_defaults(func=cmd_play)
 
     p = sub.add_parser("parts", help="list the built-in parts, or validate and describe one part")
@@ -120,6 +122,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_play(args: argparse.Namespace) -> int:
     from feedsim.playback.rerun_play import play
 
+    if args.foxglove_layout is not None:
+        from feedsim.playback.rerun_play import write_foxglove_layout
+
+        print(f"wrote {write_foxglove_layout(args.recording, args.foxglove_layout)}")
+        if args.save is None and not args.spawn:
+            return 0
     saved = play(args.recording, save=args.save, spawn=args.spawn)
     if saved is not None:
         print(f"wrote {saved}")

@@ -47,6 +47,23 @@ def compile_attached_model(rec: Recording) -> mujoco.MjModel | None:
         raise InputError(f"recording {rec.path}: attached model does not compile ({exc})") from None
 
 
+def body_shapes_of(model: mujoco.MjModel | None) -> dict[str, list[GeomShape]]:
+    """Drawable geoms per body name (in the body frame); empty without a model."""
+    out: dict[str, list[GeomShape]] = {}
+    for s in drawable_geoms(model) if model is not None else []:
+        out.setdefault(s.body, []).append(s)
+    return out
+
+
+def write_foxglove_layout(recording: Path | str, out: Path | str) -> Path:
+    """Write a Foxglove layout for ``recording`` to ``out`` (:mod:`feedsim.playback.foxglove_layout`)."""
+    from feedsim.playback.foxglove_layout import write_layout
+
+    outputs.check_writable(Path(out), what="--foxglove-layout")
+    rec = read_recording(recording)
+    return write_layout(rec, body_shapes_of(compile_attached_model(rec)), out)
+
+
 def log_recording(rec: Recording, stream: rr.RecordingStream, *, blueprint: bool = True) -> None:
     """Send the whole recording to a Rerun stream, with the device's blueprint (``blueprint``)."""
     stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)

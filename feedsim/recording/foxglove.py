@@ -12,6 +12,7 @@ from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
+from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.Point3_pb2 import Point3
 from foxglove_schemas_protobuf.Pose_pb2 import Pose
 from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
@@ -37,6 +38,20 @@ def sim_time_ns(t_s: float) -> int:
 def timestamp(t_ns: int) -> Timestamp:
     """A protobuf Timestamp for ``t_ns`` nanoseconds of simulated time."""
     return Timestamp(seconds=t_ns // 1_000_000_000, nanos=t_ns % 1_000_000_000)
+
+
+def event_log(t_ns: int, event: dict) -> Log:
+    """A ``/feedsim/events`` record as a ``foxglove.Log`` line (the summary spelled out; WARNING
+    when a check failed or the part did not settle / fell off)."""
+    from feedsim.playback.summary import event_line  # pure formatting, shared with the Rerun log
+
+    kind = event.get("kind")
+    bad = kind in ("not_settled", "fell_off") or (
+        kind == "summary" and not all(c.get("passed") for c in (event.get("data") or {}).get("checks", []))
+    )
+    return Log(
+        timestamp=timestamp(t_ns), level=Log.WARNING if bad else Log.INFO, message=event_line(event), name="feedsim"
+    )
 
 
 def tf_template(names: list[str]) -> FrameTransforms:

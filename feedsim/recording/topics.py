@@ -12,6 +12,7 @@ SCENE = "/scene"                 # foxglove.SceneUpdate: geometry, frame-locked 
 METADATA = "/feedsim/metadata"   # JSON: scenario, parameters, seed, versions
 EVENTS = "/feedsim/events"       # JSON: settled, fell off, plan step started, summary...
 METRICS = "/feedsim/metrics"     # JSON: named scalars sampled at one time per message
+LOG = "/feedsim/log"                             # foxglove.Log: the events as log lines (Foxglove's Log panel)
 PREDICTIONS = "/feedsim/predictions"              # JSON: what a planner predicted (poses, trajectories, fates)
 PREDICTIONS_SCENE = "/feedsim/predictions/scene"  # foxglove.SceneUpdate: the same predictions drawn as ghosts
 

@@ -27,6 +27,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
@@ -35,7 +36,7 @@ from mcap_protobuf.schema import register_schema
 from feedsim import outputs
 from feedsim.jsonable import jsonable
 from feedsim.recording import topics
-from feedsim.recording.foxglove import prediction_scene_update, scene_update, sim_time_ns, tf_template
+from feedsim.recording.foxglove import event_log, prediction_scene_update, scene_update, sim_time_ns, tf_template
 from feedsim.recording.geometry import GeomShape, body_names, drawable_geoms
 
 # Records are handed to the writer thread in batches: one hand-over per batch, not per
@@ -185,6 +186,10 @@ class Recorder:
         data = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
         self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, data)
 
+    def _do_event(self, t_ns: int, payload: dict) -> None:
+        self._do_json(topics.EVENTS, topics.EVENT_SCHEMA, t_ns, payload)
+        self._write(self._proto_channel(topics.LOG, Log), t_ns, event_log(t_ns, payload).SerializeToString())
+
     def _do_prediction(self, t_ns: int, payload: dict, shapes: list[GeomShape]) -> None:
         self._write(self._json_channel(topics.PREDICTIONS, topics.PREDICTION_SCHEMA), t_ns, _json_bytes(payload))
         scene = prediction_scene_update(payload, shapes).SerializeToString()
@@ -215,7 +220,7 @@ class Recorder:
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
         """An event on ``/feedsim/events`` (``kind`` e.g. ``settled``, ``fell_off``)."""
         payload = {"t_s": float(t_s), "kind": kind, "message": message, "data": jsonable(data)}
-        self._submit(self._do_json, topics.EVENTS, topics.EVENT_SCHEMA, sim_time_ns(t_s), payload)
+        self._submit(self._do_event, sim_time_ns(t_s), payload)
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
         """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
