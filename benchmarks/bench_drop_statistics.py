@@ -1,59 +1,54 @@
 """Monte-Carlo: rest-pose frequencies of simulated drops vs trimesh's quasi-static probabilities.
 
-For each built-in part, N seeded drops (drop-test, no recording) from two heights: 0 m
-(released just clear of the plate: the quasi-static situation the prediction models) and
-the scenario default.  Prints predicted and simulated frequency per stable-pose height
-class and their total-variation distance, with the sampling-noise scale sqrt(K / N) / 2
-for comparison.  Usage: python benchmarks/bench_drop_statistics.py [--drops 200]
+For each built-in part, a sweep of N seeded drops (drop-test on the sweep engine, no
+recordings, one worker per core) from two heights: 0 m (released just clear of the plate:
+the quasi-static situation the prediction models) and the scenario default.  Prints predicted
+and simulated frequency per stable-pose height class and their total-variation distance, with
+the sampling-noise scale sqrt(K / N) / 2 for comparison.
+Usage: python benchmarks/bench_drop_statistics.py [--drops 200] [--workers N] [--parts box ...]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import time
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from feedsim.parts3d import builtin_names, load_part3d  # noqa: E402
-from feedsim.parts3d.stable import stable_poses  # noqa: E402
-from feedsim.parts3d.statistics import group_by_height, total_variation  # noqa: E402
-from feedsim.runner import run_scenario  # noqa: E402
-
-
-def drop_frequencies(part: str, drops: int, height_m: float | None) -> np.ndarray:
-    """Rest-pose index frequencies over ``drops`` seeded drops."""
-    poses = stable_poses(load_part3d(part))
-    counts = np.zeros(len(poses))
-    overrides = {"part": part}
-    if height_m is not None:
-        overrides["drop_height_m"] = str(height_m)
-    for seed in range(drops):
-        s = run_scenario("drop-test", seed=seed, overrides=overrides, record=False)
-        counts[s["metrics"]["rest_pose_index"]] += 1
-    return counts / drops
+from feedsim.parts3d import builtin_names  # noqa: E402
+from feedsim.validation.drop_statistics import drop_rest_pose_study  # noqa: E402
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--drops", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--parts", nargs="*", default=builtin_names())
     args = ap.parse_args()
-    for part in args.parts:
-        poses = stable_poses(load_part3d(part))
-        h = np.array([p.height_m for p in poses])
-        classes, pred = group_by_height(h, np.array([p.probability for p in poses]))
-        noise = 0.5 * np.sqrt(len(classes) / args.drops)
-        for height, label in ((0.0, "drop 0 mm"), (None, "default drop")):
-            t0 = time.perf_counter()
-            _, sim = group_by_height(h, drop_frequencies(part, args.drops, height))
-            wall = time.perf_counter() - t0
-            tv = total_variation(pred, sim)
-            print(f"{part:<12} {label:<13} TV = {tv:.3f} (noise scale {noise:.3f})  "
-                  f"predicted {np.round(pred, 3).tolist()}  simulated {np.round(sim, 3).tolist()}  "
-                  f"[{args.drops} drops, {wall:.1f} s]")
+    with tempfile.TemporaryDirectory() as tmp:
+        for part in args.parts:
+            for height, label in ((0.0, "drop 0 mm"), (None, "default drop")):
+                t0 = time.perf_counter()
+                c, s = drop_rest_pose_study(
+                    part,
+                    range(args.drops),
+                    drop_height_m=height,
+                    workers=args.workers,
+                    out=Path(tmp) / f"{part}-{label.replace(' ', '_')}.parquet",
+                )
+                wall = time.perf_counter() - t0
+                print(
+                    f"{part:<14} {label:<13} TV = {c.tv:.3f} (noise scale {c.noise_scale:.3f}, "
+                    f"ratio {c.tv / c.noise_scale:.2f})  predicted {np.round(c.predicted, 3).tolist()}  "
+                    f"simulated {np.round(c.simulated, 3).tolist()}  "
+                    f"[{c.drops} drops, {s['errors']} errors, {s['workers']} workers, {wall:.1f} s]",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

@@ -1,10 +1,12 @@
 """Monte-Carlo: simulated rest-pose frequencies agree with trimesh's stable-pose probabilities.
 
-The quasi-static prediction and the dynamic MuJoCo drops are compared per
-stable-pose height class (symmetric faces are indistinguishable).  The bound
-is twice the sampling-noise scale 0.5 * sqrt(K / N) of the total-variation
-distance for K classes and N drops: a wrong centre of mass or stable set gives
-TV > 0.3, measured model error is < 0.06 at N = 200 (benchmarks/bench_drop_statistics.py).
+The drops are a sweep of drop-test over seeds (feedsim.validation); the quasi-static
+prediction and the dynamic MuJoCo drops are compared per stable-pose height class
+(symmetric faces are indistinguishable).  The bound is twice the sampling-noise scale
+0.5 * sqrt(K / N) of the total-variation distance for K classes and N drops: a wrong
+centre of mass or stable set gives TV > 0.3, measured model error is < 0.06 at N = 200
+(benchmarks/bench_drop_statistics.py).  CI runs 60 seeded drops of two parts; the full
+set (every built-in part, 300 drops) is marked slow.
 """
 
 from __future__ import annotations
@@ -14,21 +16,8 @@ import pytest
 
 from feedsim.parts3d import builtin_names, load_part3d
 from feedsim.parts3d.stable import stable_poses
-from feedsim.parts3d.statistics import group_by_height, total_variation
-from feedsim.runner import run_scenario
-
-
-def _tv(part: str, drops: int) -> tuple[float, float]:
-    poses = stable_poses(load_part3d(part))
-    counts = np.zeros(len(poses))
-    for seed in range(drops):
-        s = run_scenario("drop-test", seed=seed, overrides={"part": part}, record=False)
-        counts[s["metrics"]["rest_pose_index"]] += 1
-    h = np.array([p.height_m for p in poses])
-    _, pred = group_by_height(h, np.array([p.probability for p in poses]))
-    _, sim = group_by_height(h, counts / drops)
-    bound = 2 * 0.5 * np.sqrt(len(pred) / drops)
-    return total_variation(pred, sim), bound
+from feedsim.parts3d.statistics import compare_rest_poses, group_by_height, total_variation
+from feedsim.validation.drop_statistics import drop_rest_pose_study
 
 
 def test_group_by_height_and_tv():
@@ -38,14 +27,28 @@ def test_group_by_height_and_tv():
     assert total_variation([0.5, 0.5], [1.0, 0.0]) == pytest.approx(0.5)
 
 
+def test_compare_rest_poses_counts_per_class():
+    poses = stable_poses(load_part3d("box"))  # 6 faces, 3 height classes of 2 faces each
+    heights = np.array([p.height_m for p in poses])
+    lowest = np.flatnonzero(np.isclose(heights, heights.min()))
+    c = compare_rest_poses(poses, [lowest[0]] * 3 + [lowest[1]])  # all four drops on the lowest class
+    assert c.drops == 4 and len(c.class_heights_m) == 3
+    np.testing.assert_allclose(c.simulated, [1.0, 0.0, 0.0])
+    assert c.tv == pytest.approx(1.0 - c.predicted[0])
+    with pytest.raises(ValueError):
+        compare_rest_poses(poses, [len(poses)])
+
+
 @pytest.mark.parametrize("part", ["box", "l-block"])
-def test_drop_frequencies_small_sample(part):
-    tv, bound = _tv(part, 60)
-    assert tv <= bound, (tv, bound)
+def test_drop_frequencies_small_sample(part, tmp_path):
+    c, summary = drop_rest_pose_study(part, range(60), out=tmp_path / f"{part}.parquet")
+    assert summary["errors"] == 0 and c.drops == 60
+    assert c.tv <= 2 * c.noise_scale, (c.tv, c.noise_scale, c.predicted, c.simulated)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("part", builtin_names())
-def test_drop_frequencies_full(part):
-    tv, bound = _tv(part, 300)
-    assert tv <= bound, (tv, bound)
+def test_drop_frequencies_full(part, tmp_path):
+    c, summary = drop_rest_pose_study(part, range(300), out=tmp_path / f"{part}.parquet")
+    assert summary["errors"] == 0
+    assert c.tv <= 2 * c.noise_scale, (c.tv, c.noise_scale, c.predicted, c.simulated)
