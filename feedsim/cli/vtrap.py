@@ -85,7 +85,85 @@ def _register_sim_flags(p: argparse.ArgumentParser) -> None:
 
 
 def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
-    return
+    import importlib.util
+
+    bowl = subparsers.add_parser("bowl", help="vibratory bowl feeder: conveying on the vibrating track")
+    subs = bowl.add_subparsers(dest="bowl_command", metavar="SUBCOMMAND", parser_class=OneLineParser)
+    subs.required = True
+    p = subs.add_parser(
+        "convey",
+        help="motion form, mean speed, jump and slide distances of a part on the vibrating track",
+        description="Point part on a straight track vibrating along an inclined line (Boothroyd's "
+        "sliding/hopping analysis): the closed-form regime boundaries and the periodic steady state.",
+    )
+    p.add_argument(
+        "--accel-g", required=True, metavar="A", help="track acceleration amplitude along the vibration line, g"
+    )
+    p.add_argument("--freq", required=True, metavar="HZ", help="vibration frequency, Hz")
+    p.add_argument("--angle-deg", required=True, metavar="PSI", help="vibration line angle above the track, degrees")
+    p.add_argument("--slope-deg", required=True, metavar="THETA", help="track incline, degrees (positive: climbing)")
+    p.add_argument("--mu", required=True, metavar="MU", help="Coulomb friction coefficient (static = kinetic)")
+    if importlib.util.find_spec("feedsim.bowl.validation") is not None:
+        p.add_argument("--sim", action="store_true", help="also measure it on the MuJoCo straight track")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_convey)
+
+
+def parse_drive(args: argparse.Namespace) -> tuple[float, float, float, float, float]:
+    """Validated (accel_g, freq_hz, angle_rad, slope_rad, mu) of ``bowl convey``."""
+    a = validate.non_negative("--accel-g", args.accel_g)
+    if a > 50:
+        raise InputError(f"--accel-g: {a:g} g is beyond any vibratory feeder (expected <= 50)")
+    f = validate.positive("--freq", args.freq)
+    if not 1.0 <= f <= 1000.0:
+        raise InputError(f"--freq: expected 1..1000 Hz, got {f:g}")
+    psi = validate.finite("--angle-deg", args.angle_deg)
+    if not 0.0 <= psi < 90.0:
+        raise InputError(f"--angle-deg: expected 0 <= PSI < 90 degrees, got {psi:g}")
+    th = validate.finite("--slope-deg", args.slope_deg)
+    if not -45.0 < th < 45.0:
+        raise InputError(f"--slope-deg: expected -45 < THETA < 45 degrees, got {th:g}")
+    mu = validate.non_negative("--mu", args.mu)
+    if mu > 5:
+        raise InputError(f"--mu: {mu:g} is not a Coulomb coefficient of a part on steel (expected <= 5)")
+    return a, f, math.radians(psi), math.radians(th), mu
+
+
+def cmd_convey(args: argparse.Namespace) -> int:
+    from feedsim.bowl import conveying
+
+    a, f, psi, th, mu = parse_drive(args)
+    r = conveying.steady_state(a, f, psi, th, mu)
+    t = conveying.thresholds_g(psi, th, mu)
+    payload: dict[str, Any] = {
+        "motion": str(r.motion),
+        "form": str(r.form),
+        "speed_m_s": float(r.speed_m_s),
+        "jump_m": float(r.jump_m),
+        "slide_m": float(r.slide_m),
+        "flight_fraction": float(r.flight_fraction),
+        "thresholds_g": {k: float(v) for k, v in t.items()},
+        "converged": bool(r.converged),
+        "sim": None,
+    }
+    if getattr(args, "sim", False):
+        from feedsim.bowl import validation
+
+        m = validation.measure_conveying([(a, f, psi, th, mu)])[0]
+        payload["sim"] = {k: m[k] for k in ("speed_m_s", "jump_m", "slide_m", "motion")}
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [
+            f"motion {p['motion']} ({p['form']}): {p['speed_m_s'] * 1e3:.2f} mm/s up the track, "
+            f"jump {p['jump_m'] * 1e3:.3f} mm, slide {p['slide_m'] * 1e3:.3f} mm",
+            "thresholds (g): " + ", ".join(f"{k} {v:.3f}" for k, v in p["thresholds_g"].items()),
+        ]
+        if p["sim"]:
+            lines.append(f"MuJoCo: {p['sim']['speed_m_s'] * 1e3:.2f} mm/s, jump {p['sim']['jump_m'] * 1e3:.3f} mm")
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
 
 
 # -- argument parsing -----------------------------------------------------------------------------------

@@ -1,0 +1,95 @@
+"""``feedsim vtrap design|check`` and ``feedsim bowl convey``: contract fields, consistency, bad input."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+from feedsim.cli import main
+
+_spec = importlib.util.spec_from_file_location(
+    "cases_vtrap", Path(__file__).resolve().parents[1] / "corpus" / "cases_vtrap.py"
+)
+cases_vtrap = importlib.util.module_from_spec(_spec)
+sys.modules["cases_vtrap"] = cases_vtrap
+_spec.loader.exec_module(cases_vtrap)
+
+
+def _run(capsys, argv):
+    rc = main(argv)
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_design_contract_fields(capsys):
+    rc, out, err = _run(capsys, ["vtrap", "design", "l-block", "--alpha-range", "0.6,1.2", "--json"])
+    assert rc == 0, err
+    d = json.loads(out)
+    assert {"part", "width", "poses", "solutions"} <= set(d)
+    assert d["width"] == pytest.approx(0.045)
+    assert all({"id", "floor_features", "com"} <= set(p) for p in d["poses"])
+    assert all({"pose", "alpha", "beta_min", "beta_max"} <= set(s) for s in d["solutions"])
+    alphas = sorted(s["alpha"] for s in d["solutions"])
+    assert max(b - a for a, b in zip(alphas[:-1], alphas[1:])) <= math.radians(0.5) + 1e-12
+    # check agrees: a trap in the middle of a solution interval passes exactly its pose
+    s = d["solutions"][len(d["solutions"]) // 2]
+    beta = 0.5 * (s["beta_min"] + s["beta_max"])
+    rc, out, err = _run(
+        capsys, ["vtrap", "check", "l-block", "--alpha", repr(s["alpha"]), "--beta", repr(beta), "--json"]
+    )
+    assert rc == 0, err
+    c = json.loads(out)
+    assert [p["id"] for p in c["poses"] if p["passes"]] == [s["pose"]]
+
+
+def test_design_with_hopping_is_a_subset(capsys):
+    argv = ["vtrap", "design", "box", "--alpha-range", "0.6,0.8", "--json"]
+    rc, out, _ = _run(capsys, argv)
+    quasi = json.loads(out)["solutions"]
+    rc, out, err = _run(capsys, [*argv, "--jump", "0.004", "--slide", "0.001"])
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["hopping"]["solutions_quasi_static"] == quasi
+    qa = {s["alpha"]: s for s in quasi}
+    for s in d["solutions"]:
+        assert s["alpha"] in qa and qa[s["alpha"]]["beta_min"] <= s["beta_min"] <= s["beta_max"]
+
+
+def test_convey_fields(capsys):
+    rc, out, err = _run(
+        capsys,
+        [
+            "bowl",
+            "convey",
+            "--accel-g",
+            "3.5",
+            "--freq",
+            "60",
+            "--angle-deg",
+            "20",
+            "--slope-deg",
+            "3",
+            "--mu",
+            "0.4",
+            "--json",
+        ],
+    )
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["motion"] == "hop" and d["speed_m_s"] > 0 and d["jump_m"] != 0 and d["sim"] is None
+    assert set(d) >= {"motion", "speed_m_s", "jump_m", "slide_m", "sim"}
+
+
+@pytest.mark.parametrize("case", cases_vtrap.CASES, ids=[c[0] for c in cases_vtrap.CASES])
+def test_bad_input_corpus(case, capsys, tmp_path):
+    cases_vtrap.make_files(tmp_path)
+    _, argv, fragment = case
+    rc, out, err = _run(capsys, [a.replace("{tmp}", str(tmp_path)) for a in argv])
+    assert rc == 2, (out, err)
+    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err
+    assert fragment in err, err

@@ -1,0 +1,57 @@
+"""Section 4: hopping parts escape traps whose unsafe stretch they can jump."""
+
+from __future__ import annotations
+
+import numpy as np
+from vtrap_brute import placement_safe
+
+from feedsim.bowl import hopping, traps
+from feedsim.bowl.poses import track_poses
+from feedsim.parts3d.library import load_part3d
+
+W = 0.045
+
+
+def _design():
+    poses = track_poses(load_part3d("l-block"))
+    return traps.design(
+        poses, W, (np.deg2rad(40), np.deg2rad(60)), (np.deg2rad(20), np.deg2rad(175)), alpha_step_rad=np.deg2rad(10)
+    )
+
+
+def test_merge_false_safety():
+    iv = [(0.0, 1.0), (1.2, 2.0), (3.0, 3.5)]
+    assert hopping.merge_false_safety(iv, 0.3) == [(0.0, 2.0), (3.0, 3.5)]
+    assert hopping.merge_false_safety(iv, 0.1) == iv
+    assert hopping.longest_unsafe(hopping.merge_false_safety(iv, 1.5)) == 3.5
+
+
+def test_jump_longer_than_unsafe_stretch_escapes():
+    d = _design()
+    sol = d.solutions[0]
+    quasi = hopping.check_solution(d, sol, 0.0, 0.0)
+    assert quasi.jump_valid  # d_j = 0: the quasi-static design
+    lengths = quasi.longest_unsafe_m
+    shortest = min(lengths, key=lengths.get)
+    # a jump just shorter than every unsafe stretch: still feeds
+    assert hopping.check_solution(d, sol, 0.99 * lengths[shortest], 0.0).jump_valid
+    # a jump longer than the shortest stretch: that pose escapes, the trap no longer feeds
+    chk = hopping.check_solution(d, sol, 1.01 * lengths[shortest], 0.0)
+    assert not chk.jump_valid and shortest in chk.escapes
+    assert set(chk.escapes) == {i for i, L in lengths.items() if L <= 1.01 * lengths[shortest]}
+
+
+def test_unsafe_stretch_length_matches_brute_force():
+    """The exact unsafe x0 length equals a dense brute-force count (to 2 grid steps)."""
+    d = _design()
+    sol = d.solutions[0]
+    for prep in d.preps:
+        if prep.pose.id == sol.pose or not prep.on_track:
+            continue
+        iv = traps.unsafe_intervals(prep, sol.alpha, sol.beta_max)
+        c = prep.c
+        xs = np.linspace(c[0] + c[1] / np.tan(sol.beta_max), c[0] + c[1] / np.tan(sol.alpha), 1500)
+        step = xs[1] - xs[0]
+        bad = np.array([not placement_safe(prep.features.geometry(), c, sol.alpha, sol.beta_max, x) for x in xs])
+        assert abs(bad.sum() * step - sum(b - a for a, b, _ in iv)) <= 2 * step * max(1, len(iv))
+        break

@@ -1,0 +1,65 @@
+"""Bad-input cases for ``feedsim vtrap`` and ``feedsim bowl``: each row is (case id, argv, a fragment
+of the one-line error).  Every case must exit with status 2, one line on stderr, no traceback.
+
+``{tmp}`` in an argument is replaced by a fresh temporary folder (unreadable / malformed files are
+written there by :func:`make_files`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+DESIGN = ["vtrap", "design"]
+CHECK = ["vtrap", "check"]
+CONVEY = ["bowl", "convey", "--accel-g", "3", "--freq", "60", "--angle-deg", "20", "--slope-deg", "3", "--mu", "0.4"]
+
+
+def _convey(**over: str) -> list[str]:
+    args = list(CONVEY)
+    for k, v in over.items():
+        args[args.index("--" + k.replace("_", "-")) + 1] = v
+    return args
+
+
+CASES: list[tuple[str, list[str], str]] = [
+    ("design-unknown-part", [*DESIGN, "no-such-part"], "unknown part"),
+    ("design-missing-mesh", [*DESIGN, "{tmp}/missing.stl"], "no such file"),
+    ("design-malformed-mesh", [*DESIGN, "{tmp}/garbage.stl"], "part file"),
+    ("design-open-mesh", [*DESIGN, "{tmp}/open.stl"], "not closed"),
+    ("design-negative-width", [*DESIGN, "box", "--width", "-0.04"], "--width"),
+    ("design-nan-width", [*DESIGN, "box", "--width", "nan"], "--width"),
+    ("design-alpha-range-reversed", [*DESIGN, "box", "--alpha-range", "2.0,1.0"], "--alpha-range"),
+    ("design-alpha-range-beyond-pi", [*DESIGN, "box", "--alpha-range", "0.5,3.5"], "--alpha-range"),
+    ("design-beta-range-one-number", [*DESIGN, "box", "--beta-range", "1.0"], "--beta-range"),
+    ("design-beta-range-nan", [*DESIGN, "box", "--beta-range", "nan,2"], "--beta-range"),
+    ("design-alpha-step-too-coarse", [*DESIGN, "box", "--alpha-step", "0.1"], "--alpha-step"),
+    ("design-negative-jump", [*DESIGN, "box", "--jump", "-0.001"], "--jump"),
+    ("design-slide-without-jump", [*DESIGN, "box", "--slide", "0.001"], "--slide"),
+    ("design-bad-com", [*DESIGN, "box", "--com", "0,0"], "--com"),
+    ("design-com-outside", [*DESIGN, "box", "--com", "1,0,0"], "outside"),
+    ("design-unwritable-plot", [*DESIGN, "box", "--plot", "/nonexistent-dir/x.png"], "--plot"),
+    ("check-alpha-ge-beta", [*CHECK, "box", "--alpha", "2.0", "--beta", "1.0"], "alpha < beta"),
+    ("check-alpha-eq-beta", [*CHECK, "box", "--alpha", "1.0", "--beta", "1.0"], "alpha < beta"),
+    ("check-beta-ge-pi", [*CHECK, "box", "--alpha", "1.0", "--beta", "3.2"], "alpha < beta < pi"),
+    ("check-nan-alpha", [*CHECK, "box", "--alpha", "nan", "--beta", "2.0"], "--alpha"),
+    ("check-missing-beta", [*CHECK, "box", "--alpha", "1.0"], "--beta"),
+    ("check-unknown-part", [*CHECK, "nope", "--alpha", "1.0", "--beta", "2.0"], "unknown part"),
+    ("convey-nan-accel", _convey(accel_g="nan"), "--accel-g"),
+    ("convey-negative-accel", _convey(accel_g="-1"), "--accel-g"),
+    ("convey-zero-freq", _convey(freq="0"), "--freq"),
+    ("convey-negative-mu", _convey(mu="-0.1"), "--mu"),
+    ("convey-angle-90", _convey(angle_deg="90"), "--angle-deg"),
+    ("convey-slope-inf", _convey(slope_deg="inf"), "--slope-deg"),
+    ("convey-text-mu", _convey(mu="abc"), "--mu"),
+]
+
+
+def make_files(tmp: Path) -> None:
+    """Write the malformed inputs the cases refer to."""
+    (tmp / "garbage.stl").write_bytes(b"\x00\x01 this is not a mesh \xff" * 10)
+    # an open mesh: a box with its top face removed
+    import trimesh
+
+    box = trimesh.creation.box(extents=(0.02, 0.02, 0.02))
+    keep = box.face_normals[:, 2] < 0.5
+    trimesh.Trimesh(box.vertices, box.faces[keep], process=False).export(tmp / "open.stl")
