@@ -80,6 +80,26 @@ def _fig21() -> PlanarPart:
     return make_part("fig21", outer, holes, description="non-convex part with two holes, like Fig. 21")
 
 
+def _jag_triangle() -> PlanarPart:
+    # 1JAG (docs/throw.md): the paper's triangle exists only in its Fig. 4; this cm-scale scalene
+    # triangle (all edges stable) reproduces its cycle pattern at the paper's h, theta_dot, g.
+    return make_part(
+        "1jag-triangle",
+        [[0.0, 0.0], [0.048, 0.0], [0.003, 0.041]],
+        description="1JAG triangle: base 0.048 m, apex (0.003, 0.041) m; edges 0-1-2 from the origin, CCW",
+    )
+
+
+def _jag_bracket() -> PlanarPart:
+    # 1JAG (docs/throw.md): an L-bracket whose hull edge 2 (the 0.016 m top of the upright) is
+    # the one unstable edge, numbered from (0.041, 0) like the paper's Fig. 4 bracket.
+    return make_part(
+        "1jag-bracket",
+        [[0.041, 0.0], [0.041, 0.028], [0.016, 0.028], [0.016, 0.035], [0.0, 0.035], [0.0, 0.0]],
+        description="1JAG L-bracket 0.041 x 0.035 m (legs 0.028 m and 0.016 m thick); hull edge 2 unstable",
+    )
+
+
 _BUILTINS: dict[str, Callable[[], PlanarPart]] = {
     "R10": _rect_part(10),
     "R20": _rect_part(20),
@@ -90,6 +110,8 @@ _BUILTINS: dict[str, Callable[[], PlanarPart]] = {
     "L": _l_bracket,
     "T": _tee,
     "fig21": _fig21,
+    "1jag-triangle": _jag_triangle,
+    "1jag-bracket": _jag_bracket,
 }
 
 

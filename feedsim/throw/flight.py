@@ -1,0 +1,329 @@
+"""One throw and catch (§3.1.2, §3.2, §5): free flight, sticking impact, rolling until settled.
+
+Vectorised over N initial states ``(edge, R)``.  World frame ``F`` at the arm pivot, x along
+the horizontal arm, y opposite gravity (``g < 0`` along y), arm surface the line ``y = h``.
+Lengths m, times s, angles rad (CCW positive), rates rad/s, energies per unit mass (J/kg).
+
+The throw is impulsive at ``theta = 0`` (eq. 5).  The catch assumes sticking impacts (eqs.
+7-9): at every impact the impacting vertex stops, angular momentum about it is conserved, and
+the part then rolls without slipping about that vertex, a pendulum under gravity, until another
+vertex strikes the arm.  Rolling between impacts is solved exactly by energy conservation (no
+time stepping): a vertex pivot with angular rate ``omega`` reaches the next edge in its
+direction of rotation unless the centre of mass cannot climb over the pivot, in which case it
+swings back to the other neighbouring edge.  The part has settled when it lies flat on a stable
+edge with too little kinetic energy to roll over either vertex of that edge (every later rocking
+impact only removes energy).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from feedsim.throw.part import ThrowPart
+
+TWO_PI = 2.0 * math.pi
+_ANGLE_TOL = 1e-9  # rad: an orientation this close to an edge's rest orientation is "flat on it"
+
+
+def _rot(angle: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Rotate ``xy`` ``(N, 2)`` by ``angle`` ``(N,)`` rad CCW."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * xy[:, 0] - s * xy[:, 1], s * xy[:, 0] + c * xy[:, 1]], axis=1)
+
+
+def free_flight(
+    part: ThrowPart, i: int, R: float, t: np.ndarray, *, h: float, theta_dot: float, g: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. 5-6 for one state: centre of mass ``(T, 3)`` = (x, y, phi) and vertices ``(T, m, 2)``.
+
+    ``t``: ``(T,)`` times after release, s; ``phi`` is the rotation from the rest orientation.
+    """
+    t = np.asarray(t, dtype=float)
+    hd = h + float(part.d[i])
+    x = R - hd * theta_dot * t
+    y = hd + R * theta_dot * t + 0.5 * g * t * t
+    phi = theta_dot * t
+    uv = part.edge_frame(i)
+    c, s = np.cos(phi)[:, None], np.sin(phi)[:, None]
+    xv = x[:, None] + c * uv[None, :, 0] - s * uv[None, :, 1]
+    yv = y[:, None] + s * uv[None, :, 0] + c * uv[None, :, 1]
+    return np.stack([x, y, phi], axis=1), np.stack([xv, yv], axis=2)
+
+
+def sticking_impact(r: np.ndarray, v: np.ndarray, omega: np.ndarray, rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. 7-9: post-impact centre-of-mass velocity ``(N, 2)`` m/s and rate ``(N,)`` rad/s.
+
+    Args:
+        r: ``(N, 2)`` vector from the centre of mass to the impact vertex, m.
+        v: ``(N, 2)`` pre-impact centre-of-mass velocity, m/s.
+        omega: ``(N,)`` pre-impact angular rate, rad/s.
+        rho: radius of gyration, m.
+    """
+    r = np.atleast_2d(r)
+    v = np.atleast_2d(v)
+    rho2 = rho * rho
+    w_plus = (rho2 * omega + r[:, 1] * v[:, 0] - r[:, 0] * v[:, 1]) / (rho2 + np.sum(r * r, axis=1))
+    v_plus = np.stack([r[:, 1] * w_plus, -r[:, 0] * w_plus], axis=1)
+    return v_plus, w_plus
+
+
+@dataclass(frozen=True)
+class Impact:
+    """The first impact after an impulsive release, per state (all arrays ``(N,)`` unless noted).
+
+    Attributes:
+        t_s: flight time, s (nan where the throw is invalid).
+        vertex: hull index of the impacting vertex.
+        psi: part orientation at impact, rad (rest orientation of the start edge + flight angle).
+        com: ``(N, 2)`` centre of mass at impact, m.
+        vel: ``(N, 2)`` pre-impact centre-of-mass velocity, m/s.
+        omega: pre-impact angular rate, rad/s (= theta_dot).
+        r: ``(N, 2)`` centre of mass to impact vertex, m.
+        valid: False where a vertex of the resting edge starts downward (part not right of the pivot).
+    """
+
+    t_s: np.ndarray
+    vertex: np.ndarray
+    psi: np.ndarray
+    com: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+    r: np.ndarray
+    valid: np.ndarray
+
+
+def first_impact(
+    part: ThrowPart, edge: np.ndarray, R: np.ndarray, *, h: float, theta_dot: float, g: float, n_grid: int = 64
+) -> Impact:
+    """First vertex to strike the arm after release from ``(edge, R)`` (vectorised eqs. 5-6).
+
+    The earliest sign change of every vertex's height above the arm on an ``n_grid`` grid up to
+    a bound on the flight time, refined by bisection and Newton steps to machine precision.
+    """
+    edge = np.asarray(edge, dtype=int)
+    R = np.asarray(R, dtype=float)
+    n, m = len(R), part.n_edges
+    uv_all = part.edge_frames  # (m edges, m vertices, 2)
+    uv = uv_all[edge]  # (N, m, 2)
+    d = part.d[edge]
+    hd = h + d
+    vy0 = R * theta_dot
+    t_max = (vy0 + np.sqrt(vy0 * vy0 + 2.0 * abs(g) * (d + part.radius_m))) / abs(g)
+
+    def height(t: np.ndarray) -> np.ndarray:  # t (N, m) -> vertex heights above the arm (N, m)
+        ph = theta_dot * t
+        return d[:, None] + vy0[:, None] * t + 0.5 * g * t * t + uv[:, :, 0] * np.sin(ph) + uv[:, :, 1] * np.cos(ph)
+
+    tg = t_max[:, None] * (np.arange(1, n_grid + 1) / n_grid)[None, :]  # (N, G)
+    ph = theta_dot * tg
+    hv = (
+        d[:, None, None]
+        + vy0[:, None, None] * tg[:, None, :]
+        + 0.5 * g * tg[:, None, :] ** 2
+        + uv[:, :, 0, None] * np.sin(ph)[:, None, :]
+        + uv[:, :, 1, None] * np.cos(ph)[:, None, :]
+    )  # (N, m, G)
+    below = hv <= 0.0
+    below[:, :, -1] |= hv[:, :, -1] <= hv[:, :, -1].min(axis=1, keepdims=True)  # t_max bounds the flight
+    any_below = below.any(axis=1)  # (N, G)
+    jstar = np.argmax(any_below, axis=1)  # first grid cell with a vertex below
+    rows = np.arange(n)
+    hi = np.broadcast_to(tg[rows, jstar][:, None], (n, m)).copy()
+    lo = np.where(jstar > 0, tg[rows, np.maximum(jstar - 1, 0)], 0.0)[:, None] * np.ones((1, m))
+    crosses = below[rows, :, jstar]
+    hlo = height(lo)
+    crosses &= ~((lo == 0.0) & (hlo <= 1e-15))  # the resting edge's vertices start at zero height
+    for _ in range(12):  # bisection narrows the bracket to 1/4096 of a grid cell ...
+        mid = 0.5 * (lo + hi)
+        hm = height(mid)
+        up = hm > 0.0
+        lo = np.where(up, mid, lo)
+        hi = np.where(up, hi, mid)
+    tr = 0.5 * (lo + hi)
+    for _ in range(4):  # ... then Newton on the smooth height converges to machine precision
+        ph = theta_dot * tr
+        dh = vy0[:, None] + g * tr + theta_dot * (uv[:, :, 0] * np.cos(ph) - uv[:, :, 1] * np.sin(ph))
+        tr = np.clip(tr - height(tr) / np.where(dh == 0.0, -1.0, dh), lo, hi)
+    t_k = np.where(crosses, tr, np.inf)
+    k = np.argmin(t_k, axis=1)
+    t_f = t_k[rows, k]
+    valid = np.isfinite(t_f)
+    # resting-edge vertices must rise at release: x of both is > 0 (part right of the pivot)
+    ul = uv_all[edge, edge, 0]
+    valid &= (R + ul) > 0.0
+    t_f = np.where(valid, t_f, np.nan)
+    phi = theta_dot * t_f
+    com = np.stack([R - hd * theta_dot * t_f, hd + vy0 * t_f + 0.5 * g * t_f * t_f], axis=1)
+    vel = np.stack([-hd * theta_dot * np.ones(n), vy0 + g * t_f], axis=1)
+    r = _rot(phi, uv[rows, k])
+    psi = part.psi_rest[edge] + phi
+    return Impact(t_f, k, psi, com, vel, np.full(n, float(theta_dot)), r, valid)
+
+
+@dataclass(frozen=True)
+class Settled:
+    """Where rolling ends, per state (arrays ``(N,)``).
+
+    Attributes:
+        edge: the edge the part rests on (-1 where not settled).
+        psi: final orientation, rad, continuous from the start (the net rotation is
+            ``psi - psi_rest[start edge]``).
+        com_x: centre-of-mass x at rest (the new throwing radius R1), m.
+        impacts: number of impacts during rolling (the flight's first impact included).
+        settled: False where ``max_events`` was reached first.
+    """
+
+    edge: np.ndarray
+    psi: np.ndarray
+    com_x: np.ndarray
+    impacts: np.ndarray
+    settled: np.ndarray
+
+
+def _target(part: ThrowPart, k: np.ndarray, psi: np.ndarray, s: np.ndarray):
+    """Edge reached rolling about vertex ``k`` in direction ``s`` (-1 CW, +1 CCW): edge, new contact, angle."""
+    m = part.n_edges
+    cw = s < 0
+    j = np.where(cw, k, (k - 1) % m)
+    q = np.where(cw, (k + 1) % m, (k - 1) % m)
+    rest = part.psi_rest[j]
+    d_cw = -np.minimum(np.mod(psi - rest + _ANGLE_TOL, TWO_PI) - _ANGLE_TOL, TWO_PI)
+    d_ccw = np.mod(rest - psi + _ANGLE_TOL, TWO_PI) - _ANGLE_TOL
+    delta = np.where(cw, np.minimum(d_cw, 0.0), np.maximum(d_ccw, 0.0))
+    return j, q, delta
+
+
+def roll(
+    part: ThrowPart,
+    k: np.ndarray,
+    psi: np.ndarray,
+    px: np.ndarray,
+    omega: np.ndarray,
+    *,
+    g: float,
+    max_events: int = 200,
+) -> Settled:
+    """Roll without slipping about vertex ``k`` (at world x ``px``, on the arm) until settled.
+
+    Args:
+        k: ``(N,)`` hull index of the pivot vertex.
+        psi: ``(N,)`` orientation, rad.
+        px: ``(N,)`` world x of the pivot, m.
+        omega: ``(N,)`` angular rate right after the pivot's impact, rad/s.
+    """
+    H = part.hull
+    rho2 = part.rho_m**2
+    stable = part.stable
+    d = part.d
+    ga = abs(g)
+    n = len(k)
+    k = np.asarray(k, dtype=int).copy()
+    psi = np.asarray(psi, dtype=float).copy()
+    px = np.asarray(px, dtype=float).copy()
+    w = np.asarray(omega, dtype=float).copy()
+    edge_out = np.full(n, -1)
+    impacts = np.ones(n, dtype=int)
+    active = np.ones(n, dtype=bool)
+    for _ in range(max_events):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        kk, ps, ww = k[idx], psi[idx], w[idx]
+        hk = H[kk]
+        a = -_rot(ps, hk)  # pivot -> centre of mass, world
+        inertia = rho2 + np.sum(hk * hk, axis=1)
+        s = np.sign(ww)
+        s = np.where(s == 0, np.where(a[:, 0] > 0, -1.0, 1.0), s)
+        j, q, delta = _target(part, kk, ps, s)
+        a_land = _rot(delta, a)
+        beta0 = np.arctan2(a[:, 1], a[:, 0]) - 0.5 * math.pi
+        beta1 = beta0 + delta
+        lk = np.sqrt(np.sum(a * a, axis=1))
+        apex = np.where(beta0 * beta1 < 0.0, lk, np.maximum(a[:, 1], a_land[:, 1]))
+        blocked = 0.5 * inertia * ww * ww < ga * (apex - a[:, 1])
+        if blocked.any():
+            s = np.where(blocked, -s, s)
+            j2, q2, delta2 = _target(part, kk, ps, s)
+            j, q, delta = np.where(blocked, j2, j), np.where(blocked, q2, q), np.where(blocked, delta2, delta)
+            a_land = _rot(delta, a)
+        w2 = ww * ww + 2.0 * ga * (a[:, 1] - a_land[:, 1]) / inertia
+        w_land = s * np.sqrt(np.maximum(w2, 0.0))
+        ps_new = ps + delta
+        hq = H[q]
+        qx = px[idx] + _rot(ps_new, hq - hk)[:, 0]
+        kappa = (rho2 + np.sum(hq * hk, axis=1)) / (rho2 + np.sum(hq * hq, axis=1))
+        w_post = kappa * w_land
+        impacts[idx] += 1
+        psi[idx] = ps_new
+        # flat on edge j now; the new pivot is q unless the impact stops the part on the edge
+        stops = kappa <= 0.0
+        st = stable[j]
+        ke = 0.5 * (rho2 + np.sum(hq * hq, axis=1)) * w_post * w_post
+        bar_q = ga * (np.sqrt(np.sum(hq * hq, axis=1)) - d[j])
+        bar_k = ga * (np.sqrt(np.sum(hk * hk, axis=1)) - d[j])
+        done = st & (stops | (ke < np.minimum(bar_q, bar_k)))
+        # unstable edge, stopped: tip from rest about the vertex on the centre of mass's side
+        ur = part.u_r[j]
+        tip_k = np.where(ur <= 0.0, (j + 1) % part.n_edges, j)
+        left_v = j  # V^j is the left vertex of edge j
+        left_x = np.where(q == left_v, qx, px[idx])
+        tip_x = np.where(tip_k == left_v, left_x, left_x + (part.u_r[j] - part.u_l[j]))
+        new_k = np.where(stops & ~st, tip_k, q)
+        new_px = np.where(stops & ~st, tip_x, qx)
+        new_w = np.where(stops, 0.0, w_post)
+        k[idx] = new_k
+        px[idx] = new_px
+        w[idx] = new_w
+        edge_out[idx[done]] = j[done]
+        active[idx[done]] = False
+    # centre of mass x: pivot + (pivot -> com)
+    com_x = px - _rot(psi, H[k])[:, 0]
+    settled = ~active
+    return Settled(np.where(settled, edge_out, -1), psi, com_x, impacts, settled)
+
+
+@dataclass(frozen=True)
+class ThrowOutcome:
+    """A throw and catch from N states ``(edge0, R0)`` (arrays ``(N,)``).
+
+    Attributes:
+        edge1, r1_m: resting edge and throwing radius after the catch (-1 / nan where invalid).
+        jog: True for a jog (same edge, zero net rotation), False for a flip.
+        rotation_rad: net rotation during flight and rolling, rad.
+        valid: the throw is defined (``R0 >= R_grasp`` is checked by the caller) and settled.
+        impact: the first impact of the flight.
+        omega_plus: rate right after the first impact, rad/s.
+        impacts: impacts until settled.
+    """
+
+    edge1: np.ndarray
+    r1_m: np.ndarray
+    jog: np.ndarray
+    rotation_rad: np.ndarray
+    valid: np.ndarray
+    impact: Impact
+    omega_plus: np.ndarray
+    impacts: np.ndarray
+
+
+def throw(part: ThrowPart, edge0: np.ndarray, r0: np.ndarray, *, h: float, theta_dot: float, g: float) -> ThrowOutcome:
+    """Throw (impulsive, eq. 5) and catch (eqs. 7-9 and rolling) from every ``(edge0, r0)``."""
+    edge0 = np.atleast_1d(np.asarray(edge0, dtype=int))
+    r0 = np.atleast_1d(np.asarray(r0, dtype=float))
+    edge0, r0 = np.broadcast_arrays(edge0, r0)
+    imp = first_impact(part, edge0, r0, h=h, theta_dot=theta_dot, g=g)
+    ok = imp.valid
+    r = np.where(ok[:, None], imp.r, 0.0)
+    vel = np.where(ok[:, None], imp.vel, 0.0)
+    _, w_plus = sticking_impact(r, vel, imp.omega, part.rho_m)
+    px = np.where(ok, imp.com[:, 0] + r[:, 0], 0.0)
+    psi0 = np.where(ok, imp.psi, part.psi_rest[edge0])
+    st = roll(part, imp.vertex, psi0, px, w_plus, g=g)
+    valid = ok & st.settled
+    rotation = st.psi - part.psi_rest[edge0]
+    edge1 = np.where(valid, st.edge, -1)
+    jog = valid & (edge1 == edge0) & (np.abs(rotation) < math.pi)
+    return ThrowOutcome(edge1, np.where(valid, st.com_x, np.nan), jog, rotation, valid, imp, w_plus, st.impacts)
