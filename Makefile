@@ -22,7 +22,7 @@ demo: $(STAMP)
 	@echo "wrote recordings/drop-test.mcap and recordings/drop-test.rrd (view: $(BIN)/rerun recordings/drop-test.rrd)"
 
 lint: $(STAMP)
-	$(BIN)/ruff check feedsim scenarios tests benchmarks
+	$(BIN)/ruff check feedsim scenarios tests benchmarks && $(BIN)/lint-imports --no-cache
 
 test: lint
 	MUJOCO_GL=egl $(BIN)/python -m pytest -q

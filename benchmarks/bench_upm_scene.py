@@ -22,8 +22,9 @@ import numpy as np
 
 from feedsim.sim.scene import compile_scene
 from feedsim.sim.simulation import Simulation
-from feedsim.upm import controller as uc
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import parts
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 
@@ -39,12 +40,12 @@ def build(n_chips: int = 8):
 
 def jet_controls(plant: UpmPlant, n_jets: int) -> np.ndarray:
     """``(nstep, 4)`` commands of ``n_jets`` two-period jets at the chips, with 30 ms rests."""
-    calib = uc.CoilCalibration.nominal(plant.params)
+    calib = fwd.CoilCalibration.nominal(plant.params)
     rows = []
     xy = plant.part_xy()
     for k in range(n_jets):
         ang = 0.7 * k
-        traj = uc.jet_trajectory(
+        traj = tr.jet_trajectory(
             center_xy=xy[k % len(xy)],
             direction_xy=np.array([np.cos(ang), np.sin(ang)]),
             amplitude_m_s=0.12,
@@ -52,7 +53,7 @@ def jet_controls(plant: UpmPlant, n_jets: int) -> np.ndarray:
             n_periods=2,
             timestep_s=plant.params.timestep_s,
         )
-        rows.append(uc.plan_feedforward(traj, plant.params, calib).ctrl)
+        rows.append(fwd.plan_feedforward(traj, plant.params, calib).ctrl)
         rows.append(np.zeros((300, 4)))
     return np.vstack(rows)
 

@@ -287,12 +287,12 @@ def _in_range(name: str, text: str, low: float, high: float, *, low_open: bool =
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """``feedsim upm calibrate``: fit coil gains and lags from the accelerometers (§3)."""
-    from feedsim.upm import controller
+    from feedsim.upm import calibration
 
     seed = _seed(args.seed)
-    spread = _in_range("--spread", args.spread, 0.0, controller.MAX_COIL_SPREAD)
+    spread = _in_range("--spread", args.spread, 0.0, calibration.MAX_COIL_SPREAD)
     noise = _in_range("--noise", args.noise, 0.0, MAX_ACCEL_NOISE_M_S2)
-    emit(controller.calibrate_seeded_unit(seed, spread, noise), as_json=args.json)
+    emit(calibration.calibrate_seeded_unit(seed, spread, noise), as_json=args.json)
     return 0
 
 

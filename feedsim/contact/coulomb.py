@@ -5,7 +5,7 @@ rotations, the bowl's track).  Pure numpy, no MuJoCo.
 
 Plate motion: any object with ``t_s`` ``(T,)`` (s, uniform step), ``q`` ``(T, 3)`` plate pose
 (x m, y m, yaw rad) and ``qd`` ``(T, 3)`` its velocity (m/s, m/s, rad/s) -- e.g.
-:class:`feedsim.upm.controller.PlateTrajectory`.  The plate is a rigid planar body whose
+:class:`feedsim.upm.trajectory.PlateTrajectory`.  The plate is a rigid planar body whose
 centre is at ``q[:2]``; the velocity of the plate material at world point ``P`` is
 ``qd[:2] + qd[2] (P - q[:2])^perp``.  Frames: world xy, metres, seconds.
 """

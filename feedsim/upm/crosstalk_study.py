@@ -21,8 +21,9 @@ from feedsim.contact import coulomb
 from feedsim.contact.normal_load import NormalLoadScaling
 from feedsim.contact.upm import MU_PART, NORMAL_LOAD
 from feedsim.errors import InputError
-from feedsim.upm import controller as ctl
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import jets, parts
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 STUDY_RADII_M = (0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12)  # pennies: from the focus to beyond 2 rho
@@ -111,8 +112,8 @@ def pulse_study(
     plant = _study_plant(kind, pts, opt)
     h = plant.params.timestep_s
     plant.sim.step(int(round(0.1 / h)))  # settle onto the plate
-    calib = ctl.CoilCalibration.nominal(plant.params)
-    traj = ctl.jet_trajectory(
+    calib = fwd.CoilCalibration.nominal(plant.params)
+    traj = tr.jet_trajectory(
         center_xy=np.zeros(2),
         direction_xy=np.array([0.0, 1.0]),
         amplitude_m_s=amplitude_m_s,
@@ -120,7 +121,7 @@ def pulse_study(
         n_periods=n_periods,
         timestep_s=h,
     )
-    plan = ctl.plan_feedforward(traj, plant.params, calib, act0=plant.coil_states())
+    plan = fwd.plan_feedforward(traj, plant.params, calib, act0=plant.coil_states())
     ctrl = np.vstack([plan.ctrl, np.zeros((int(round(0.05 / h)), 4))])
     contacts = plant.data.ncon / len(pts)
     xy0 = plant.part_xy()

@@ -1,7 +1,7 @@
 """Parallel manipulation on the UPM by round-robin jets (Reznik & Canny §2, §4).
 
 Each jet is one open-loop pulse: a few closed periods of eq. 4 focused on one part and pointed
-at its goal (:func:`feedsim.upm.controller.jet_trajectory`), turned into coil commands by the
+at its goal (:func:`feedsim.upm.trajectory.jet_trajectory`), turned into coil commands by the
 plate controller's feed-forward and run inside MuJoCo in one call.  Between pulses the parts'
 poses are read from the simulation (the paper's overhead camera), optionally with Gaussian
 tracking noise, and the plate is brought back to rest at home.
@@ -21,8 +21,10 @@ import numpy as np
 
 from feedsim.contact.coulomb import predict_flat_disc_displacement, predict_free_part_displacement
 from feedsim.scenario import Check
-from feedsim.upm import controller as ctl
+from feedsim.upm import calibration as cal
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import jets
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 
@@ -33,7 +35,7 @@ class JetSettings:
     Attributes:
       amplitude_m_s: nominal ``|d|`` of eq. 4 (m/s); lowered per pulse where the coils saturate.
       rho_m: focus scale of eq. 4 (m); the paper's focus circle has radius ``2 rho``.
-      periods_per_pair: periods are run in (+spin, -spin) pairs (controller docstring).
+      periods_per_pair: periods are run in (+spin, -spin) pairs (:func:`feedsim.upm.trajectory.jet_trajectory`).
       max_pairs: largest pulse, in pairs of periods.
       metres_per_pair: expected displacement of the focused part per pair, used to size pulses.
       gap_s: plate settle time after each pulse (the parts coast to rest meanwhile), s; 0 runs
@@ -103,7 +105,7 @@ class JetManipulator:
     """
 
     plant: UpmPlant
-    calib: ctl.CoilCalibration
+    calib: fwd.CoilCalibration
     settings: JetSettings = field(default_factory=JetSettings)
     tracking_noise_m: float = 0.0
     rng: np.random.Generator | None = None
@@ -122,13 +124,13 @@ class JetManipulator:
             xy = xy + rng.normal(0.0, self.tracking_noise_m, xy.shape)
         return xy
 
-    def plan_pulse(self, traj: ctl.PlateTrajectory) -> ctl.FeedforwardPlan:
+    def plan_pulse(self, traj: tr.PlateTrajectory) -> fwd.FeedforwardPlan:
         """Feed-forward for ``traj`` from the measured plate state (pulse-start feedback)."""
         p = self.plant.params
         q0, qd0 = self.plant.plate_pose(), self.plant.plate_velocity()
-        traj = ctl.blend_initial_error(traj, q0, qd0)
+        traj = tr.blend_initial_error(traj, q0, qd0)
         act0 = self.plant.coil_states()
-        return ctl.plan_feedforward(traj, p, self.calib, act0=act0)
+        return fwd.plan_feedforward(traj, p, self.calib, act0=act0)
 
     def frame(self) -> np.ndarray:
         """``(N, 2)`` positions to aim the next jet with (:attr:`JetSettings.pipelined`).
@@ -160,13 +162,13 @@ class JetManipulator:
         dur = self.settings.gap_s if duration_s is None else duration_s
         if int(round(dur / self.plant.params.timestep_s)) < 1:
             return
-        plan = self.plan_pulse(ctl.rest_trajectory(dur, self.plant.params.timestep_s))
+        plan = self.plan_pulse(tr.rest_trajectory(dur, self.plant.params.timestep_s))
         self.run_controls(plan.ctrl)
 
     def amplitude_for(self, center_xy: np.ndarray, direction_xy: np.ndarray) -> float:
         """Largest ``|d|`` <= the nominal one that keeps a pulse within ``coil_margin`` of the limits."""
         s = self.settings
-        traj = ctl.jet_trajectory(
+        traj = tr.jet_trajectory(
             center_xy=center_xy,
             direction_xy=direction_xy,
             amplitude_m_s=s.amplitude_m_s,
@@ -175,7 +177,7 @@ class JetManipulator:
             timestep_s=self.plant.params.timestep_s,
             freq_hz=s.freq_hz,
         )
-        scale = ctl.max_feasible_scale(traj, self.plant.params, self.calib) * s.coil_margin
+        scale = fwd.max_feasible_scale(traj, self.plant.params, self.calib) * s.coil_margin
         return s.amplitude_m_s * min(1.0, scale)
 
     def jet(self, part: int, center_xy: np.ndarray, direction_xy: np.ndarray, n_pairs: int) -> JetRecord:
@@ -184,7 +186,7 @@ class JetManipulator:
         d = np.asarray(direction_xy, float)
         d = d / np.linalg.norm(d)
         amp = self.amplitude_for(center_xy, d)
-        traj = ctl.jet_trajectory(
+        traj = tr.jet_trajectory(
             center_xy=center_xy,
             direction_xy=d,
             amplitude_m_s=amp,
@@ -278,7 +280,7 @@ class PreparedRun:
     sim: object
     plant: UpmPlant
     manipulator: JetManipulator
-    calibration: ctl.CalibrationReport
+    calibration: cal.CalibrationReport
     true_gain: np.ndarray
     true_tau_s: np.ndarray
 
@@ -296,7 +298,7 @@ def prepare_run(
 
     ``add_parts(root) -> names`` adds the parts to the scene.  The simulated coils get seeded
     unit-to-unit variation (gain and time constant each ``1 +- coil_spread``, uniform), which the
-    controller learns only through :func:`feedsim.upm.controller.calibrate` run on the bare plate
+    controller learns only through :func:`feedsim.upm.calibration.calibrate` run on the bare plate
     before the parts are placed (§3: "prior to an experiment").
     """
     from feedsim.upm import parts
@@ -311,7 +313,7 @@ def prepare_run(
     bare_plant = UpmPlant.from_root(bare, part_names=[])
     tau = bare_plant.params.coil_tau_s * (1.0 + coil_spread * rng.uniform(-1, 1, 4))
     bare_plant.set_true_coils(gain, tau)
-    report = ctl.calibrate(bare_plant, accel_noise_m_s2=0.2, rng=rng)
+    report = cal.calibrate(bare_plant, accel_noise_m_s2=0.2, rng=rng)
     sim = ctx.simulate(root)
     plant = UpmPlant(sim, names)
     plant.set_true_coils(gain, tau)
@@ -344,7 +346,7 @@ def prediction_checks(
     """
     pa, sa, po, so = [], [], [], []
     for r in records:
-        traj = ctl.jet_trajectory(
+        traj = tr.jet_trajectory(
             center_xy=r.center_xy,
             direction_xy=r.direction_xy,
             amplitude_m_s=r.amplitude_m_s,

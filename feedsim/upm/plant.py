@@ -10,11 +10,14 @@ along their site's x axis, which turns with the plate.  Everything is read by na
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
 from feedsim.sim.plant import Plant
 from feedsim.sim.simulation import Simulation
+from feedsim.upm.feedforward import CoilCalibration, PdGains, plan_feedforward
 from feedsim.upm.plate import (
     ACCELEROMETERS,
     COILS,
@@ -23,6 +26,7 @@ from feedsim.upm.plate import (
     PLATE_TOP_Z_M,
     PlateParams,
 )
+from feedsim.upm.trajectory import PlateTrajectory
 
 OFF_PLATE_DROP_M = 0.005  # a part whose centre is this far below the plate top has fallen off
 
@@ -196,3 +200,34 @@ class UpmPlant(Plant):
         z = self.part_positions()[:, 2]
         inside = np.all(np.abs(xy) <= PLATE_HALF_SIZE_M - margin_m, axis=1)
         return inside & (z > PLATE_TOP_Z_M - OFF_PLATE_DROP_M)
+
+
+def run_closed_loop(
+    plant: UpmPlant,
+    traj: PlateTrajectory,
+    calib: CoilCalibration,
+    gains: PdGains | None,
+) -> np.ndarray:
+    """Step the plant along ``traj`` with feed-forward plus PD feedback, one Python call a step.
+
+    Returns the measured plate pose/velocity ``(T, 6)`` at the reference samples (row 0: start).
+    Slow path, for checks and closed-loop experiments; open-loop pulses use
+    :meth:`feedsim.upm.plant.UpmPlant.run_coils`.
+    """
+    p = plant.params
+    ff = plan_feedforward(traj, p, calib, act0=plant.coil_states())
+    pinv = np.linalg.pinv(p.allocation)
+    out = np.empty((len(traj), 6))
+    out[0] = np.concatenate([plant.plate_pose(), plant.plate_velocity()])
+    for n in range(len(traj) - 1):
+        u = ff.ctrl[n].copy()
+        if gains is not None:
+            q, qd = plant.plate_pose(), plant.plate_velocity()
+            w = gains.kp * (traj.q[n] - q) + gains.kd * (traj.qd[n] - qd)
+            c, s = math.cos(q[2]), math.sin(q[2])
+            wb = np.array([c * w[0] + s * w[1], -s * w[0] + c * w[1], w[2]])
+            u += (pinv @ wb) / calib.gain
+        plant.set_coil_commands(np.clip(u, -p.coil_limit_n, p.coil_limit_n))
+        plant.sim.step(1)
+        out[n + 1] = np.concatenate([plant.plate_pose(), plant.plate_velocity()])
+    return out

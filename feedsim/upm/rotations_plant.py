@@ -22,9 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from feedsim.contact.coulomb import predict_free_part_displacement
-from feedsim.upm import controller as ctl
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import jets
 from feedsim.upm import manipulation as mp
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 
@@ -41,8 +42,8 @@ def rotation_trajectory(
     timestep_s: float,
     sense: float = 1.0,
     freq_hz: float = jets.DEFAULT_FREQ_HZ,
-    lead_s: float = ctl.DEFAULT_LEAD_S,
-) -> ctl.PlateTrajectory:
+    lead_s: float = tr.DEFAULT_LEAD_S,
+) -> tr.PlateTrajectory:
     """Plate trajectory of ``n_periods`` feeding rotations about ``center_xy`` (module docstring).
 
     ``omega0_rad_s`` scales ``g`` (peak angular speed ``2 omega0``); ``sense`` +1 feeds parts
@@ -65,7 +66,7 @@ def rotation_trajectory(
         qdd = np.column_stack([-al * c_perp[0], -al * c_perp[1], al])
         return q, qd, qdd
 
-    return ctl.chain_periods(period, n_periods, rotation_period_s(freq_hz), timestep_s, lead_s=lead_s)
+    return tr.chain_periods(period, n_periods, rotation_period_s(freq_hz), timestep_s, lead_s=lead_s)
 
 
 @dataclass
@@ -95,14 +96,14 @@ class RotationRecord:
 
 
 def feasible_omega0(
-    plant: UpmPlant, calib: ctl.CoilCalibration, center_xy: np.ndarray, omega0_rad_s: float, coil_margin: float
+    plant: UpmPlant, calib: fwd.CoilCalibration, center_xy: np.ndarray, omega0_rad_s: float, coil_margin: float
 ) -> float:
     """Largest ``omega0 <= omega0_rad_s`` whose rotation about ``center_xy`` keeps the coils within
     ``coil_margin`` of their limits (the plate is linear: commands scale with ``omega0``)."""
     traj = rotation_trajectory(
         center_xy=center_xy, omega0_rad_s=omega0_rad_s, n_periods=2, timestep_s=plant.params.timestep_s
     )
-    scale = ctl.max_feasible_scale(traj, plant.params, calib) * coil_margin
+    scale = fwd.max_feasible_scale(traj, plant.params, calib) * coil_margin
     return omega0_rad_s * min(1.0, scale)
 
 
@@ -111,7 +112,7 @@ def run_rotation(
 ) -> RotationRecord:
     """Run one rotation through the manipulator's plant and controller (inside MuJoCo), then settle.
 
-    Uses the manipulator's pulse-start feedback (:func:`feedsim.upm.controller.blend_initial_error`),
+    Uses the manipulator's pulse-start feedback (:func:`feedsim.upm.trajectory.blend_initial_error`),
     runner hook and settle time, exactly as its jets do.
     """
     plant = man.plant

@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from feedsim.upm import controller as uc
+from feedsim.upm import calibration as cal
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import parts
+from feedsim.upm import plant as upm_plant
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 TRUE_GAIN = np.array([0.85, 1.10, 0.95, 1.20])
@@ -24,15 +27,15 @@ def plant():
 def _jet(**kw):
     args = dict(center_xy=np.array([0.1, -0.05]), direction_xy=np.array([0.6, 0.8]), amplitude_m_s=0.15, rho_m=0.05)
     args.update(kw)
-    return uc.jet_trajectory(n_periods=2, timestep_s=1e-4, **args)
+    return tr.jet_trajectory(n_periods=2, timestep_s=1e-4, **args)
 
 
 def _tracking_rms(plant, traj, calib):
     plant.reset()
-    plan = uc.plan_feedforward(traj, plant.params, calib, act0=np.zeros(4))
+    plan = fwd.plan_feedforward(traj, plant.params, calib, act0=np.zeros(4))
     _, states = plant.run_coils(plan.ctrl, return_states=True)
-    err = uc.field_velocity_error(plant.plate_velocities(states), traj.qd[1:], POINTS)
-    peak = uc.field_velocity_error(np.zeros_like(traj.qd), traj.qd, POINTS).max()
+    err = fwd.field_velocity_error(plant.plate_velocities(states), traj.qd[1:], POINTS)
+    peak = fwd.field_velocity_error(np.zeros_like(traj.qd), traj.qd, POINTS).max()
     return np.sqrt(np.mean(err**2, axis=0)) / peak, plan
 
 
@@ -56,8 +59,8 @@ def test_jet_trajectory_matches_jets_module_and_is_closed():
 def test_coil_command_inverse_matches_slow_filter_reference():
     rng = np.random.default_rng(3)
     forces = rng.normal(0, 50, (200, 4))
-    calib = uc.CoilCalibration(TRUE_GAIN, TRUE_TAU_S)
-    u = uc.coil_commands(forces, calib, 1e-4)
+    calib = fwd.CoilCalibration(TRUE_GAIN, TRUE_TAU_S)
+    u = fwd.coil_commands(forces, calib, 1e-4)
     act = forces[0] / TRUE_GAIN
     out = [TRUE_GAIN * act]
     for n in range(len(u)):  # MuJoCo's filterexact, written out step by step
@@ -68,7 +71,7 @@ def test_coil_command_inverse_matches_slow_filter_reference():
 
 def test_feedforward_tracks_the_jet_with_nominal_coils(plant):
     plant.set_true_coils(np.ones(4), np.full(4, 7.5e-4))
-    rms, plan = _tracking_rms(plant, _jet(), uc.CoilCalibration.nominal(plant.params))
+    rms, plan = _tracking_rms(plant, _jet(), fwd.CoilCalibration.nominal(plant.params))
     assert plan.saturation < 1.0
     # 1 % of the peak field speed: the model is exact up to MuJoCo's integration (~0.1 % measured).
     assert np.all(rms < 0.01), rms
@@ -76,11 +79,11 @@ def test_feedforward_tracks_the_jet_with_nominal_coils(plant):
 
 def test_calibration_recovers_coil_gains_and_lags_from_accelerometers(plant):
     plant.set_true_coils(TRUE_GAIN, TRUE_TAU_S)
-    rep = uc.calibrate(plant, accel_noise_m_s2=0.5, rng=np.random.default_rng(1))
+    rep = cal.calibrate(plant, accel_noise_m_s2=0.5, rng=np.random.default_rng(1))
     np.testing.assert_allclose(rep.calib.gain, TRUE_GAIN, rtol=0.005)  # measured 0.02 % with noise
     np.testing.assert_allclose(rep.calib.tau_s, TRUE_TAU_S, rtol=0.03)  # measured 0.3 %
     assert np.all(rep.residual < 0.01)  # the first-order coil model explains the response
-    rms_nom, _ = _tracking_rms(plant, _jet(), uc.CoilCalibration.nominal(plant.params))
+    rms_nom, _ = _tracking_rms(plant, _jet(), fwd.CoilCalibration.nominal(plant.params))
     rms_cal, _ = _tracking_rms(plant, _jet(), rep.calib)
     assert np.all(rms_nom > 0.02)  # +-20 % coil spread: uncalibrated errors measure 3-8 % of peak
     assert np.all(rms_cal < 0.01)  # calibrated: within 1 % of the peak field speed
@@ -90,13 +93,13 @@ def test_calibration_recovers_coil_gains_and_lags_from_accelerometers(plant):
 def test_pd_feedback_reduces_the_error_of_a_miscalibrated_feedforward(plant):
     plant.set_true_coils(TRUE_GAIN, TRUE_TAU_S)
     traj = _jet()
-    nominal = uc.CoilCalibration.nominal(plant.params)
+    nominal = fwd.CoilCalibration.nominal(plant.params)
     plant.reset()
-    open_loop = uc.run_closed_loop(plant, traj, nominal, None)
+    open_loop = upm_plant.run_closed_loop(plant, traj, nominal, None)
     plant.reset()
-    closed = uc.run_closed_loop(plant, traj, nominal, uc.PdGains.for_bandwidth(plant.params))
-    e_ol = uc.field_velocity_error(open_loop[:, 3:], traj.qd, POINTS[:1])
-    e_cl = uc.field_velocity_error(closed[:, 3:], traj.qd, POINTS[:1])
+    closed = upm_plant.run_closed_loop(plant, traj, nominal, fwd.PdGains.for_bandwidth(plant.params))
+    e_ol = fwd.field_velocity_error(open_loop[:, 3:], traj.qd, POINTS[:1])
+    e_cl = fwd.field_velocity_error(closed[:, 3:], traj.qd, POINTS[:1])
     # 30 Hz PD against 20-60 % coil errors at 23-70 Hz: measured ratio 0.54.
     assert np.sqrt(np.mean(e_cl**2)) < 0.7 * np.sqrt(np.mean(e_ol**2))
     plant.set_true_coils(np.ones(4), np.full(4, 7.5e-4))
@@ -106,15 +109,15 @@ def test_plate_acceleration_from_two_corner_accelerometers_closed_form():
     sites = np.array([[0.19, 0.19], [-0.19, -0.19]])
     ac, alpha, w = np.array([3.0, -2.0]), 40.0, 5.0
     acc = np.array([ac + alpha * np.array([-p[1], p[0]]) - w**2 * p for p in sites])
-    np.testing.assert_allclose(uc.plate_acceleration_from_accelerometers(acc, sites), [3.0, -2.0, 40.0])
+    np.testing.assert_allclose(cal.plate_acceleration_from_accelerometers(acc, sites), [3.0, -2.0, 40.0])
     with pytest.raises(ValueError, match="symmetrically"):
-        uc.plate_acceleration_from_accelerometers(acc, np.array([[0.19, 0.19], [0.1, -0.19]]))
+        cal.plate_acceleration_from_accelerometers(acc, np.array([[0.19, 0.19], [0.1, -0.19]]))
 
 
 def test_blend_starts_at_the_measured_state_and_returns_to_the_reference():
     traj = _jet()
     q0, qd0 = np.array([1e-4, -2e-4, 1e-3]), np.array([0.01, 0.0, -0.05])
-    b = uc.blend_initial_error(traj, q0, qd0, blend_time_s=0.01)
+    b = tr.blend_initial_error(traj, q0, qd0, blend_time_s=0.01)
     np.testing.assert_allclose(b.q[0], q0, atol=1e-15)
     np.testing.assert_allclose(b.qd[0], qd0, atol=1e-15)
     late = b.t_s > 0.15

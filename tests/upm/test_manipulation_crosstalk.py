@@ -9,7 +9,7 @@ import pytest
 
 from feedsim.cli import main
 from feedsim.contact import coulomb
-from feedsim.upm import controller as uc
+from feedsim.upm import trajectory as tr
 from feedsim.upm.crosstalk_study import StudyOptions, pulse_study
 
 G = 9.81  # |g| of models/upm (MuJoCo's default gravity), m/s^2
@@ -56,7 +56,7 @@ def test_unscaled_free_contact_lifts_and_random_walks(penny_scaled):
 
 
 def test_flat_disc_reference_of_a_tiny_disc_is_the_point_part_model():
-    traj = uc.jet_trajectory(
+    traj = tr.jet_trajectory(
         center_xy=np.zeros(2),
         direction_xy=np.array([0.6, 0.8]),
         amplitude_m_s=0.2,
@@ -74,7 +74,7 @@ def test_flat_disc_reference_of_a_tiny_disc_is_the_point_part_model():
 
 
 def test_flat_disc_spins_less_than_the_plate_and_feeds_less_than_a_point_at_the_focus():
-    traj = uc.jet_trajectory(
+    traj = tr.jet_trajectory(
         center_xy=np.zeros(2),
         direction_xy=np.array([0.0, 1.0]),
         amplitude_m_s=0.15,

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from feedsim.contact import coulomb
-from feedsim.upm import controller as uc
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
+from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
 G = 9.81  # |g| of models/upm (MuJoCo's default gravity), m/s^2
@@ -25,7 +26,7 @@ def manipulator():
     parts.apply_regime(root)
     plant = UpmPlant.from_root(root)
     mujoco.mj_step(plant.model, plant.data, 1000)
-    return mp.JetManipulator(plant, uc.CoilCalibration.nominal(plant.params), mp.JetSettings())
+    return mp.JetManipulator(plant, fwd.CoilCalibration.nominal(plant.params), mp.JetSettings())
 
 
 def test_focused_penny_moves_along_each_jet_direction_and_others_much_less(manipulator):
@@ -58,11 +59,11 @@ def test_coulomb_prediction_matches_mujoco_for_the_focused_penny(manipulator):
 def test_alternating_spin_cancels_the_tangential_drift_of_far_parts():
     far = np.array([[0.12, 0.0], [0.0, 0.12], [-0.12, 0.0]])
     kw = dict(center_xy=np.zeros(2), direction_xy=np.array([0.0, 1.0]), amplitude_m_s=0.1, rho_m=0.05)
-    same = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, alternate_spin=False, **kw)
-    alt = uc.jet_trajectory(n_periods=2, timestep_s=1e-4, **kw)
+    same = tr.jet_trajectory(n_periods=2, timestep_s=1e-4, alternate_spin=False, **kw)
+    alt = tr.jet_trajectory(n_periods=2, timestep_s=1e-4, **kw)
     d_same = np.hypot(*coulomb.predict_free_part_displacement(same, far, mu=0.3, gravity_m_s2=G).T)
     d_alt = np.hypot(*coulomb.predict_free_part_displacement(alt, far, mu=0.3, gravity_m_s2=G).T)
-    # Drift mu g pi^2 / w1^2 = 1.3 mm per period without alternation (controller docstring).
+    # Drift mu g pi^2 / w1^2 = 1.3 mm per period without alternation (feedsim.upm.trajectory.jet_trajectory).
     assert np.all(d_same > 2e-3)
     assert np.all(d_alt < 0.3 * d_same)
     centre = coulomb.predict_free_part_displacement(alt, np.zeros((1, 2)), mu=0.3, gravity_m_s2=G)[0]

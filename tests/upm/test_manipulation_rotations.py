@@ -8,7 +8,7 @@ import pytest
 
 from feedsim.contact import coulomb
 from feedsim.contact.upm import MU_PART
-from feedsim.upm import controller as uc
+from feedsim.upm import feedforward as fwd
 from feedsim.upm import manipulation as mp
 from feedsim.upm import parts
 from feedsim.upm import rotations_plant as rp
@@ -51,7 +51,7 @@ def test_run_rotation_through_the_voice_coils_moves_free_pennies_like_the_coulom
     parts.apply_regime(root)
     plant = UpmPlant.from_root(root)
     mujoco.mj_step(plant.model, plant.data, 1000)
-    calib = uc.CoilCalibration.nominal(plant.params)
+    calib = fwd.CoilCalibration.nominal(plant.params)
     man = mp.JetManipulator(plant, calib, mp.JetSettings())
     w0 = rp.feasible_omega0(plant, calib, CENTER, 3.0, 0.9)
     assert 0 < w0 <= 3.0
