@@ -8,7 +8,6 @@ and ``passed``.
 
 from __future__ import annotations
 
-import copy
 import importlib.metadata
 import time
 from collections import OrderedDict
@@ -80,20 +79,19 @@ class RunContext:
     ) -> Simulation:
         """Compile ``scene`` (an MJCF tree or a :class:`CompiledScene`) and start its simulation.
 
-        One simulation per run: it is the one the recording shows.  A :class:`CompiledScene`
-        (e.g. from ``Scenario.setup``, shared between runs) is simulated on a fresh copy of
-        its model, so a run never changes what the next run starts from.
+        One simulation per run: it is the one the recording shows.  Every run gets fresh
+        ``MjData``.  A :class:`CompiledScene` from ``Scenario.setup`` is shared by a sweep
+        worker's runs and is not copied (copying its textures costs more than the physics of
+        a drop): a run must not change its model, except through ``qpos0`` here.
 
         Args:
-            qpos0: optional (nq,) initial generalized positions of this run (set as the
-                copy's ``qpos0``, so the first recorded frame already shows them).
+            qpos0: optional (nq,) initial generalized positions of this run, written to the
+                model's ``qpos0`` (so the first recorded frame already shows them); a scenario
+                that passes it for a shared model passes it on every run.
         """
         if self.simulation is not None:
             raise RuntimeError("a scenario run records one simulation; simulate() was already called")
-        if isinstance(scene, CompiledScene):
-            compiled = CompiledScene(model=copy.copy(scene.model), xml=scene.xml, assets=scene.assets)
-        else:
-            compiled = compile_scene(scene)
+        compiled = scene if isinstance(scene, CompiledScene) else compile_scene(scene)
         if qpos0 is not None:
             q = np.asarray(qpos0, dtype=float)
             if q.shape != (compiled.model.nq,):

@@ -11,6 +11,8 @@ matches a stable facet normal), and the centre of mass rests at that facet's hei
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -42,8 +44,16 @@ def _com(text: str) -> np.ndarray | None:
     return np.array(values)
 
 
-def _check_part(spec: str) -> str:
+@lru_cache(maxsize=64)
+def _checked_part(spec: str, stamp: tuple[int, int] | None) -> None:
     load_part3d(spec)  # raises InputError naming what is wrong
+
+
+def _check_part(spec: str) -> str:
+    # Checked once per part (and file version): a sweep resolves the parameters of every run.
+    path = Path(spec)
+    stat = path.stat() if path.suffix and path.is_file() else None
+    _checked_part(spec, None if stat is None else (stat.st_mtime_ns, stat.st_size))
     return spec
 
 
@@ -93,6 +103,7 @@ class DropSetup:
         poses: its predicted stable poses (trimesh).
         scene: the testbed with the part compiled in, parked at :data:`PARKED_POS_M`; each
             run sets its own release pose as the model's ``qpos0``.
+        qpos0: (nq,) the compiled model's own ``qpos0`` (each run starts from a copy of it).
         qpos_adr: index of the part's free joint in ``qpos`` (position (3,), quaternion wxyz (4,)).
         radius_m: largest distance of a mesh vertex from the centre of mass, m.
     """
@@ -100,6 +111,7 @@ class DropSetup:
     part: Part3D
     poses: list
     scene: CompiledScene
+    qpos0: np.ndarray
     qpos_adr: int
     radius_m: float
 
@@ -121,7 +133,9 @@ def setup(p: Params) -> DropSetup:
     scene = compile_scene(root)
     adr = int(scene.model.jnt_qposadr[scene.model.joint("part_free").id])
     radius = float(np.max(np.linalg.norm(part.mesh.vertices - part.com, axis=1)))
-    return DropSetup(part=part, poses=poses, scene=scene, qpos_adr=adr, radius_m=radius)
+    qpos0 = scene.model.qpos0.copy()
+    qpos0.flags.writeable = False
+    return DropSetup(part=part, poses=poses, scene=scene, qpos0=qpos0, qpos_adr=adr, radius_m=radius)
 
 
 def run(ctx: RunContext) -> ScenarioResult:
@@ -138,7 +152,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     mujoco.mju_quat2Mat(rot, quat)
     com_world = np.array([0.0, 0.0, p.drop_height_m + prep.radius_m])
     origin = com_world - rot.reshape(3, 3) @ part.com
-    qpos0 = prep.scene.model.qpos0.copy()
+    qpos0 = prep.qpos0.copy()
     qpos0[prep.qpos_adr : prep.qpos_adr + 3] = origin
     qpos0[prep.qpos_adr + 3 : prep.qpos_adr + 7] = quat
     sim = ctx.simulate(prep.scene, qpos0=qpos0)
