@@ -10,6 +10,7 @@ matches a stable facet normal), and the centre of mass rests at that facet's hei
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -158,13 +159,14 @@ def run(ctx: RunContext) -> ScenarioResult:
     sim = ctx.simulate(prep.scene, qpos0=qpos0)
     sim.event("released", f"{part.name} released", quat_wxyz=quat.tolist(), com_height_m=float(com_world[2]))
 
-    body = sim.data.body("part")
+    cvel = sim.data.cvel[sim.model.body("part").id]  # view, updated in place: (angular (3,), linear (3,))
     window = max(1, int(round(p.settle_window_s * ctx.tf_rate_hz)))
     calm = {"frames": 0}
 
     def at_rest(s) -> bool:
-        v = np.linalg.norm(body.cvel[3:])
-        w = np.linalg.norm(body.cvel[:3])
+        lin, ang = cvel[3:], cvel[:3]
+        v = math.sqrt(float(lin @ lin))  # what np.linalg.norm computes, without its overhead per frame
+        w = math.sqrt(float(ang @ ang))
         s.metrics(part_speed_m_s=v, part_angular_speed_rad_s=w)
         calm["frames"] = calm["frames"] + 1 if (v < p.settle_speed_m_s and w < p.settle_angular_speed_rad_s) else 0
         return calm["frames"] >= window
@@ -178,7 +180,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     com_height = float((R @ part.com + pos)[2])  # plate top is z = 0
     idx, angle = match_rest_pose(poses, down_in_part)
     match = poses[idx]
-    ctx.predict_pose("part", sim.time_s, *predicted_rest_pose(match, part.com, R, pos), label="rest_pose")
+    if ctx.recorder is not None:  # the ghost is for the viewer: skip its maths when nothing is recorded
+        ctx.predict_pose("part", sim.time_s, *predicted_rest_pose(match, part.com, R, pos), label="rest_pose")
     sim.event(
         "settled" if settled else "not_settled",
         f"rest pose {idx} (angle {angle:.4f} rad to its facet normal)",
