@@ -116,7 +116,7 @@ def upm_framing(scene: SceneInfo) -> Framing:
     centre = scene.track("plate").mean(axis=0)
     half = max((float(np.max(np.abs(s.size[:2]))) for s in scene.body_shapes.get("plate", []) if s.type == "box"),
                default=0.2)
-    return framing_around(centre, half * 1.2, azimuth_deg=-90.0, elevation_deg=55.0, fill=0.85)
+    return framing_around(centre, half * 1.15, azimuth_deg=-90.0, elevation_deg=62.0, fill=0.9)
 
 
 FRAMINGS: dict[str, Callable[[SceneInfo], Framing]] = {
@@ -167,5 +167,6 @@ def make_blueprint(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> r
         rrb.Horizontal(view3d, rrb.Vertical(*right, row_shares=shares), column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(state="collapsed", timeline="sim_time"),
+        # following: the time cursor opens at the end of the run (rest pose, summary, all checks)
+        rrb.TimePanel(state="collapsed", timeline="sim_time", play_state="following"),
     )

@@ -21,7 +21,9 @@ from feedsim.recording.reader import Recording
 PREDICTED_ROOT = "world/predicted"
 GHOST_ALPHA = 0.35
 OUTLINE_RGBA = (0.3, 0.95, 1.0, 1.0)  # cyan: nothing in the scenes uses it
-TRAJECTORY_RGBA = (0.3, 0.95, 1.0, 0.9)
+# trajectories: one colour per label, in sorted label order (cyan, yellow, magenta, green)
+TRAJECTORY_PALETTE = ((0.3, 0.95, 1.0, 0.9), (1.0, 0.85, 0.2, 0.9), (1.0, 0.35, 0.85, 0.9), (0.4, 1.0, 0.4, 0.9))
+MAX_LABELLED_GHOSTS = 2  # more ghosts than this: no text labels (they would cover the scene)
 FATE_RGBA = (1.0, 0.85, 0.2, 1.0)
 
 
@@ -41,6 +43,9 @@ def log_predictions(
     by_path: dict[str, list[dict]] = defaultdict(list)
     for pred in rec.predictions:
         by_path[prediction_path(pred)].append(pred)
+    n_ghosts = sum(1 for preds in by_path.values() if preds[0]["kind"] == "pose")
+    traj_labels = sorted({p["label"] for p in rec.predictions if p["kind"] == "trajectory"})
+    traj_color = {lb: rgba8(TRAJECTORY_PALETTE[i % len(TRAJECTORY_PALETTE)]) for i, lb in enumerate(traj_labels)}
     for path, preds in sorted(by_path.items()):
         for pred in preds:
             stream.set_time(timeline, duration=pred["t_s"])
@@ -51,17 +56,18 @@ def log_predictions(
                 if path not in shaped:
                     # logged at the first prediction's time, so no ghost shows before it exists
                     _log_ghost_geometry(stream, path, body_shapes.get(pred["name"], []))
-                    stream.log(
-                        f"{path}/label",
-                        rr.Points3D([[0, 0, 0]], radii=[rr.Radius.ui_points(0.5)], colors=[rgba8(OUTLINE_RGBA)],
-                                    labels=[f"predicted {pred['label'] or 'pose'}"], show_labels=True),
-                    )
+                    if n_ghosts <= MAX_LABELLED_GHOSTS:
+                        stream.log(
+                            f"{path}/label",
+                            rr.Points3D([[0, 0, 0]], radii=[rr.Radius.ui_points(0.5)], colors=[rgba8(OUTLINE_RGBA)],
+                                        labels=[f"predicted {pred['label'] or 'pose'}"], show_labels=True),
+                        )
                     shaped.add(path)
             elif kind == "trajectory":
                 stream.log(
                     path,
-                    rr.LineStrips3D([pred["points_m"]], colors=[rgba8(TRAJECTORY_RGBA)],
-                                    radii=[rr.Radius.ui_points(2.0)], labels=[pred["label"] or pred["name"]]),
+                    rr.LineStrips3D([pred["points_m"]], colors=[traj_color[pred["label"]]],
+                                    radii=[rr.Radius.ui_points(2.0)]),
                 )
             elif kind == "fate":
                 where = pred["pos_m"] if pred["pos_m"] is not None else _body_position(rec, pred)
