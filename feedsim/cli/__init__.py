@@ -25,9 +25,11 @@ _COMMAND_MODULES = (
     "feedsim.cli.general",
     "feedsim.cli.devices",
     "feedsim.cli.squeeze",
+    "feedsim.cli.chladni",
     "feedsim.cli.upm",
     "feedsim.cli.sweep",
     "feedsim.cli.vtrap",
+    "feedsim.cli.throw",
 )
 
 

@@ -1,0 +1,368 @@
+"""``feedsim throw cycle|map|design``: the 1JAG throwing arm (see ``docs/cli.md``, ``docs/throw.md``).
+
+Conventions: edge i joins hull vertices i and i+1, counter-clockwise from the part's first hull
+vertex as given; R is the throwing radius (m, centre of mass x from the pivot with the arm
+horizontal); ``--h`` the arm-surface offset (m), ``--theta-dot`` the release rate (rad/s),
+``--g`` the gravity along the tilted table (m/s^2, < 0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from feedsim.cli.output import add_json_flag, emit
+from feedsim.errors import InputError
+
+
+def _finite(name: str):
+    def finite_number(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise InputError(f"{name}: expected a number, got {text!r}") from None
+        if not math.isfinite(v):
+            raise InputError(f"{name}: must be finite, got {text!r}")
+        return v
+
+    return finite_number
+
+
+def _range(name: str):
+    def number_pair(text: str) -> tuple[float, float]:
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise InputError(f"{name}: expected A,B, got {text!r}")
+        a, b = (_finite(name)(p) for p in parts)
+        if not a < b:
+            raise InputError(f"{name}: need A < B, got {text!r}")
+        return a, b
+
+    return number_pair
+
+
+def _common(p: argparse.ArgumentParser, *, g_mu: bool = True) -> None:
+    from feedsim.throw.throwmap import DEFAULT_MU, PAPER_G, PAPER_H_M, PAPER_THETA_DOT
+
+    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
+    p.add_argument(
+        "--h",
+        type=_finite("--h"),
+        default=PAPER_H_M,
+        metavar="H",
+        help=f"arm surface offset from the pivot, m (default {PAPER_H_M})",
+    )
+    p.add_argument(
+        "--theta-dot",
+        type=_finite("--theta-dot"),
+        default=PAPER_THETA_DOT,
+        metavar="TD",
+        help=f"release angular rate, rad/s (default 80 deg/s = {PAPER_THETA_DOT:.6f})",
+    )
+    if g_mu:
+        p.add_argument(
+            "--g",
+            type=_finite("--g"),
+            default=PAPER_G,
+            metavar="G",
+            help=f"gravity along the table, m/s^2, < 0 (default {PAPER_G})",
+        )
+        p.add_argument(
+            "--mu",
+            type=_finite("--mu"),
+            default=DEFAULT_MU,
+            metavar="MU",
+            help=f"arm-part friction coefficient (default {DEFAULT_MU})",
+        )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``throw`` command family to the root parser's ``subparsers``."""
+    parser = subparsers.add_parser(
+        "throw",
+        help="1JAG throwing arm: throw map, limit cycles, throw design",
+        description="Repeated impulsive throws and sticking catches of a planar part on a one-joint arm.",
+    )
+    sub = parser.add_subparsers(dest="throw_command", metavar="SUBCOMMAND", parser_class=type(parser))
+    sub.required = True
+
+    p = sub.add_parser(
+        "cycle",
+        help="the limit cycle reached from a grid of initial states",
+        description="Iterate the throw map from every stable edge and a grid of radii; report the "
+        "common cycle (edge sequence), its throws per cycle and the fraction of states that reach it.",
+    )
+    _common(p)
+    p.add_argument("--grid", type=int, default=20, metavar="N", help="initial radii per stable edge (default 20)")
+    p.add_argument("--sim", action="store_true", help="also throw the part on the MuJoCo arm")
+    p.add_argument(
+        "--sim-states",
+        type=int,
+        default=4,
+        metavar="N",
+        help="initial states thrown on the MuJoCo arm with --sim (default 4)",
+    )
+    p.add_argument(
+        "--sim-throws",
+        type=int,
+        default=60,
+        metavar="N",
+        help="throws per initial state on the MuJoCo arm with --sim (default 60)",
+    )
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="write Fig. 5 (R against throw number, coloured by edge) and the basin",
+    )
+    add_json_flag(p)
+    p.set_defaults(func=cmd_cycle)
+
+    p = sub.add_parser(
+        "map",
+        help="the throw map R -> R1 per stable edge with R_grasp, R_flip, R_max",
+        description="Sample f(i, R) on every stable edge between max(R_grasp, R_clear) and R_max.",
+    )
+    _common(p)
+    p.add_argument("--samples", type=int, default=40, metavar="N", help="radii sampled per edge (default 40)")
+    p.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="write the jog/flip map plot")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_map)
+
+    p = sub.add_parser(
+        "design",
+        help="search (theta_dot, h) so every initial state ends on a chosen edge",
+        description="Search release rate and offset within bounds for a limit set that brings "
+        "every initial state of a grid to rest on edge I after a known number of throws.",
+    )
+    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
+    p.add_argument("--edge", type=int, required=True, metavar="I", help="wanted final (stable) edge")
+    p.add_argument(
+        "--theta-dot-range",
+        type=_range("--theta-dot-range"),
+        default=None,
+        metavar="A,B",
+        help="release-rate bounds, rad/s (default 0.35,2.8: 20-160 deg/s)",
+    )
+    p.add_argument(
+        "--h-range",
+        type=_range("--h-range"),
+        default=None,
+        metavar="A,B",
+        help="offset bounds, m (default -0.005,0.02)",
+    )
+    p.add_argument("--g", type=_finite("--g"), default=None, metavar="G", help="gravity, m/s^2 (default -2.2)")
+    p.add_argument("--mu", type=_finite("--mu"), default=None, metavar="MU", help="friction (default 1.0)")
+    p.add_argument("--sim", action="store_true", help="confirm the design on the MuJoCo arm")
+    p.add_argument(
+        "--sim-states",
+        type=int,
+        default=50,
+        metavar="N",
+        help="random initial states for the MuJoCo confirmation (default 50)",
+    )
+    add_json_flag(p)
+    p.set_defaults(func=cmd_design)
+
+
+def _count(name: str, v: int, lo: int, hi: int) -> int:
+    if not lo <= v <= hi:
+        raise InputError(f"{name}: must be in {lo}..{hi}, got {v}")
+    return v
+
+
+def _settings(args: argparse.Namespace):
+    from feedsim.throw.throwmap import ThrowSettings
+
+    return ThrowSettings(h=args.h, theta_dot=args.theta_dot, g=args.g, mu=args.mu).check()
+
+
+def _part(spec: str):
+    from feedsim.throw.part import load_throw_part
+
+    part = load_throw_part(spec)
+    if not part.stable_edges:
+        raise InputError(f"part {part.name}: no stable edge")
+    return part
+
+
+def _check_plot(path: Path | None) -> Path | None:
+    if path is None:
+        return None
+    from feedsim.outputs import check_writable
+
+    return check_writable(path, what="--plot", suffixes=(".png",))
+
+
+def _check_h(part, h: float) -> None:
+    if h + part.d_min <= 0:
+        raise InputError(
+            f"--h {h}: the arm surface must lie below the centre of mass on every stable edge "
+            f"(h > -d_min = {-part.d_min:.6g} m)"
+        )
+
+
+def cmd_cycle(args: argparse.Namespace) -> int:
+    from feedsim.throw.grasp import friction_need
+    from feedsim.throw.throwmap import limit_set, r_clear_all, r_grasp_all
+
+    s = _settings(args)
+    _count("--grid", args.grid, 2, 500)
+    _count("--sim-states", args.sim_states, 1, 1000)
+    _count("--sim-throws", args.sim_throws, 1, 2000)
+    plot = _check_plot(args.plot)
+    part = _part(args.part)
+    _check_h(part, s.h)
+    ls = limit_set(part, s, n_r=args.grid)
+    rg, rc = r_grasp_all(part, s), r_clear_all(part)
+    need = friction_need(part, h=s.h)
+    payload: dict[str, Any] = {
+        "part": part.name,
+        "stable_edges": part.stable_edges,
+        "r_grasp": {str(i): float(rg[i]) for i in part.stable_edges},
+        "cycle": list(ls.cycle),
+        "throws_per_cycle": None if not ls.cycle else int(round(ls.throws_per_cycle)),
+        "converged_fraction": ls.converged_fraction,
+        "throws_per_cycle_mean": None if not ls.cycle else ls.throws_per_cycle,
+        "thickness": {str(e): list(b) for e, b in sorted(ls.thickness_m.items())},
+        "r_clear": {str(i): float(rc[i]) for i in part.stable_edges},
+        "mu_min": need.mu_min,
+        "r_grasp_all": need.r_all_m,
+        "initial_states": int(len(ls.r0_m)),
+        "h": s.h,
+        "theta_dot": s.theta_dot,
+        "g": s.g,
+        "mu": s.mu,
+        "sim": None,
+    }
+    if args.sim:
+        from feedsim.throw.plant import compare_cycle
+
+        sim = compare_cycle(part, s, ls, n_states=args.sim_states, n_throws=args.sim_throws)
+        sim.pop("_arrays")
+        payload["sim"] = sim
+    if plot is not None:
+        from feedsim.throw.plots import plot_cycle
+
+        plot_cycle(part, s, ls, plot)
+        payload["plot"] = str(plot)
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [
+            f"part {p['part']}: stable edges {p['stable_edges']}, R_grasp (m) "
+            + ", ".join(f"{k}: {v:.4f}" for k, v in p["r_grasp"].items())
+        ]
+        if p["cycle"]:
+            lines.append(
+                f"cycle {' -> '.join(map(str, p['cycle']))} ({p['throws_per_cycle_mean']:.1f} throws), "
+                f"reached from {100 * p['converged_fraction']:.0f} % of {p['initial_states']} states"
+            )
+        else:
+            lines.append("no cycle found")
+        if p["sim"] is not None:
+            sim = p["sim"]
+            lines.append(
+                f"MuJoCo: cycle {sim['cycle']} ({sim['throws_per_cycle']} throws), "
+                f"same landing edge {100 * sim['same_edge_fraction']:.0f} %, "
+                f"median |dR1| {1000 * sim['median_abs_dr1_m']:.2f} mm"
+            )
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
+
+
+def cmd_map(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from feedsim.throw.throwmap import GRID_MARGIN_M, edge_ranges, r_min_all, throw_map
+
+    s = _settings(args)
+    _count("--samples", args.samples, 2, 5000)
+    plot = _check_plot(args.plot)
+    part = _part(args.part)
+    _check_h(part, s.h)
+    ranges = edge_ranges(part, s)
+    rmin = r_min_all(part, s)
+    edges = []
+    for i, er in ranges.items():
+        hi = er.r_max if math.isfinite(er.r_max) else 2.0 * rmin[i]
+        rs = np.linspace(rmin[i] + GRID_MARGIN_M, hi, args.samples)  # at R_clear a vertex sits on the pivot
+        res = throw_map(part, np.full(len(rs), i), rs, s)
+        samples = [
+            {"r": float(r), "edge1": int(e), "r1": None if not v else float(r1), "kind": str(k) if v else None}
+            for r, e, r1, k, v in zip(rs, res.edge1, res.r1_m, res.kind, res.valid, strict=True)
+        ]
+        edges.append(
+            {
+                "edge": i,
+                "r_grasp": er.r_grasp,
+                "r_flip": er.r_flip,
+                "r_max": er.r_max,
+                "r_min": float(rmin[i]),
+                "samples": samples,
+            }
+        )
+    payload = {"part": part.name, "h": s.h, "theta_dot": s.theta_dot, "g": s.g, "mu": s.mu, "edges": edges}
+    if plot is not None:
+        from feedsim.throw.plots import plot_map
+
+        plot_map(part, s, payload, plot)
+        payload["plot"] = str(plot)
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [f"part {p['part']}"]
+        for e in p["edges"]:
+            n_jog = sum(1 for q in e["samples"] if q["kind"] == "jog")
+            lines.append(
+                f"edge {e['edge']}: R_grasp {e['r_grasp']:.4f} m, R_flip {e['r_flip']:.4f} m, "
+                f"R_max {e['r_max']:.4f} m; {n_jog}/{len(e['samples'])} samples jog"
+            )
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
+
+
+def cmd_design(args: argparse.Namespace) -> int:
+    from feedsim.throw.design import DEFAULT_H_RANGE_M, DEFAULT_THETA_DOT_RANGE, design_throw
+    from feedsim.throw.throwmap import DEFAULT_MU, PAPER_G, ThrowSettings
+
+    g = PAPER_G if args.g is None else args.g
+    mu = DEFAULT_MU if args.mu is None else args.mu
+    ThrowSettings(g=g, mu=mu).check()
+    td_range = args.theta_dot_range or DEFAULT_THETA_DOT_RANGE
+    h_range = args.h_range or DEFAULT_H_RANGE_M
+    if td_range[0] <= 0:
+        raise InputError(f"--theta-dot-range: rates must be > 0 rad/s, got {td_range[0]}")
+    _count("--sim-states", args.sim_states, 1, 1000)
+    part = _part(args.part)
+    part.check_edge(args.edge)
+    result = design_throw(part, args.edge, theta_dot_range=td_range, h_range=h_range, g=g, mu=mu)
+    payload = result.as_payload()
+    payload["sim_success_rate"] = None
+    if args.sim and result.theta_dot is not None:
+        from feedsim.throw.plant import confirm_design
+
+        sim = confirm_design(part, result, n_states=args.sim_states)
+        sim.pop("_arrays", None)
+        payload["sim"] = sim
+        payload["sim_success_rate"] = payload["sim"]["success_rate"]
+
+    def text(p: dict[str, Any]) -> str:
+        if p["theta_dot"] is None:
+            return f"part {p['part']}, edge {p['edge']}: no setting found ({p['reason']})"
+        line = (
+            f"part {p['part']}, edge {p['edge']}: theta_dot {p['theta_dot']:.4f} rad/s, h {p['h']:.5f} m: every "
+            f"initial state rests on edge {p['edge']} after {p['throws']} throws "
+            f"({100 * p['converged_fraction']:.0f} % of the grid)"
+        )
+        if p["sim_success_rate"] is not None:
+            line += f"; MuJoCo {100 * p['sim_success_rate']:.0f} %"
+        return line
+
+    emit(payload, as_json=args.json, text=text)
+    return 0

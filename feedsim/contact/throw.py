@@ -1,0 +1,56 @@
+"""The 1JAG catch: contact and solver regime that makes MuJoCo's impacts (nearly) stick.
+
+The paper's catch assumes *sticking impacts* (eqs. 7-9): at impact the part's vertex stops dead
+(no bounce, no slip) and the part then rolls without slipping about it - physically a thin
+sheet of slow-recovery foam on the arm.  MuJoCo's contacts are soft and regularised, so the
+regime below is chosen to approach that limit, and the plant measures how close it gets on
+every throw (``slip_m``, ``bounce_m`` of the first impact; ``docs/throw.md`` has the numbers):
+
+- **No bounce**: the catch class's ``solref = (timeconst, dampratio)`` with a damping ratio
+  above critical (2.0): the contact spring-damper absorbs the normal velocity without rebound.
+  A short time constant (4 ms) keeps the penetration at a fraction of a millimetre.
+- **No slip**: a high friction coefficient (mu = 1.0, above the grasp's mu_min and the impact's
+  tangential-to-normal impulse ratio), the elliptic cone, ``impratio = 20`` (a stiffer friction
+  constraint than the normal one, so tangential slip during the short impact is small) and the
+  noslip post-solver (20 iterations) that removes the residual creep of a part resting on the
+  arm (see ``../shared/mujoco-friction-notes.md``: 169 um/s at defaults).
+- **Timestep** 0.25 ms: an impact lasts a few contact time constants; ~16 steps per time
+  constant resolve it.
+
+Numerical devices: none beyond the noslip post-pass (a documented MuJoCo option, applied here
+and only to this device's scenes; its cost is in ``benchmarks/bench_throw.py``).
+"""
+
+from __future__ import annotations
+
+from feedsim.contact.regime import ContactClass, Regime, SolverRegime
+
+CATCH_MU = 1.0  # Coulomb friction of the catch foam (part on arm)
+CATCH_SOLREF = (0.004, 2.0)  # (timeconst s, damping ratio): overdamped, no rebound
+CATCH_SOLIMP = (0.95, 0.99, 0.0005, 0.5, 2.0)
+
+STICKING_CATCH = Regime(
+    name="1jag-sticking-catch",
+    solver=SolverRegime(
+        timestep_s=0.00025,
+        integrator="implicitfast",
+        cone="elliptic",
+        impratio=20.0,
+        noslip_iterations=20,
+        solver="Newton",
+        iterations=50,
+        tolerance=1e-10,
+    ),
+    contacts=(
+        ContactClass(
+            dclass="catch",
+            solref=CATCH_SOLREF,
+            solimp=CATCH_SOLIMP,
+            condim=3,
+            friction=(CATCH_MU, 0.005, 0.0001),
+            priority=1,
+        ),
+    ),
+    numerical_devices=(),
+    description="overdamped, high-friction catch foam: impacts stick (eqs. 7-9); noslip removes resting creep",
+)

@@ -1,0 +1,566 @@
+"""The MuJoCo 1JAG arm: scene with a part, named accessors, throws inside ``mujoco.rollout``.
+
+The only MuJoCo-facing module of :mod:`feedsim.throw`.  Frames: world x along the horizontal
+arm from the pivot, world z opposite gravity (the paper's y), plane of motion x-z.  The part
+body's joints are ``part_x``, ``part_z`` (slides, m: its centre of mass) and ``part_rot``
+(hinge about -y, rad: the paper's CCW orientation ``psi``), so ``qpos`` of the part *is* the
+analytic state ``(x, y, psi)``.  The arm joint ``arm_hinge`` (about -y, rad, CCW positive) is
+held by the stiff servo ``arm_servo``.
+
+Contact geometry: the part touches the arm through small spheres at its hull vertices, inset
+by their radius so that the rounded hull's edges coincide with the true edges (resting heights
+are exact).  That is the paper's contact model (only hull vertices meet a flat arm); the prism
+is the visual geometry and its mass properties are set explicitly (radius of gyration of the
+real part, not of its hull).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+from mujoco import rollout as mj_rollout
+
+from feedsim.contact.regime import Regime
+from feedsim.contact.throw import STICKING_CATCH
+from feedsim.sim.plant import STATE_SPEC, Plant
+from feedsim.throw.part import ThrowPart
+
+SPHERE_RADIUS_M = 0.0005  # vertex contact spheres: small against the part (cm) and the 3 mm goal
+PART_THICKNESS_M = 0.005  # prism depth along y (visual and mass only)
+PART_DENSITY = 1200.0  # kg/m^3, acrylic-like plastic
+SETTLE_SPEED = 2e-3  # m/s: |v| of the centre of mass below this ...
+SETTLE_RATE = 2e-2  # rad/s: ... and |omega| below this ...
+SETTLE_WINDOW_S = 0.05  # ... for this long, after the first impact: settled
+PART_JOINTS = ("part_x", "part_z", "part_rot")
+CONTACT_GAP_M = 2e-5  # a vertex sphere closer than this to the arm counts as touching
+
+
+def inset_hull(hull: np.ndarray, r: float) -> np.ndarray:
+    """``(m, 2)`` the convex polygon ``hull`` (CCW) offset inward by ``r`` (m): sphere centres."""
+    m = len(hull)
+    out = np.empty_like(hull)
+    for k in range(m):
+        p0, p1, p2 = hull[k - 1], hull[k], hull[(k + 1) % m]
+        e0, e1 = p1 - p0, p2 - p1
+        n0 = np.array([-e0[1], e0[0]]) / np.hypot(*e0)  # inward normals (CCW polygon: left)
+        n1 = np.array([-e1[1], e1[0]]) / np.hypot(*e1)
+        # intersection of the two offset lines
+        a = np.array([n0, n1])
+        b = np.array([n0 @ p1 + r, n1 @ p1 + r])
+        out[k] = np.linalg.solve(a, b)
+    return out
+
+
+def _prism_mesh(hull: np.ndarray, depth: float) -> tuple[np.ndarray, np.ndarray]:
+    m = len(hull)
+    verts = [(x, -depth / 2, z) for x, z in hull] + [(x, depth / 2, z) for x, z in hull]
+    faces = []
+    for k in range(1, m - 1):
+        faces.append((0, k + 1, k))
+        faces.append((m, m + k, m + k + 1))
+    for k in range(m):
+        j = (k + 1) % m
+        faces.append((k, j, m + j))
+        faces.append((k, m + j, m + k))
+    return np.array(verts, dtype=float), np.array(faces, dtype=int)
+
+
+def build_scene(
+    part: ThrowPart,
+    *,
+    h: float,
+    regime: Regime = STICKING_CATCH,
+    sphere_radius: float = SPHERE_RADIUS_M,
+) -> mjcf.RootElement:
+    """``models/1jag/scene.xml`` with the catch surface at offset ``h`` (m) and ``part`` added.
+
+    The part body ``part`` starts at the origin; place it with :meth:`ThrowPlant.place`.
+    """
+    from feedsim.sim.scene import load_scene
+
+    root = load_scene("1jag")
+    catch = root.find("geom", "catch_surface")
+    half = float(catch.size[2])
+    catch.pos = [catch.pos[0], catch.pos[1], h - half]
+    beam = root.find("geom", "arm_beam_visual")
+    beam.pos = [beam.pos[0], beam.pos[1], h - 2 * half - float(beam.size[2])]
+    root.find("site", "arm_surface").pos = [0.0, 0.0, h]
+    body = root.worldbody.add("body", name="part", childclass="part")
+    body.add("joint", name="part_x", type="slide", axis=[1, 0, 0])
+    body.add("joint", name="part_z", type="slide", axis=[0, 0, 1])
+    body.add("joint", name="part_rot", type="hinge", axis=[0, -1, 0])
+    area = abs(
+        0.5
+        * float(
+            np.sum(
+                part.vertices_given[:, 0] * np.roll(part.vertices_given[:, 1], -1)
+                - np.roll(part.vertices_given[:, 0], -1) * part.vertices_given[:, 1]
+            )
+        )
+    )
+    mass = PART_DENSITY * PART_THICKNESS_M * area
+    iyy = mass * part.rho_m**2
+    body.add("inertial", pos=[0, 0, 0], mass=mass, diaginertia=[iyy, iyy + mass * PART_THICKNESS_M**2 / 12, iyy])
+    verts, faces = _prism_mesh(part.hull, PART_THICKNESS_M)
+    root.asset.add("mesh", name="part_prism", vertex=verts.ravel(), face=faces.ravel())
+    body.add("geom", name="part_visual", type="mesh", mesh="part_prism", dclass="part_visual", mass=0)
+    for k, (x, z) in enumerate(inset_hull(part.hull, sphere_radius)):
+        body.add(
+            "geom",
+            name=f"part_vertex{k}",
+            type="sphere",
+            size=[sphere_radius],
+            pos=[x, 0, z],
+            dclass="part_collision",
+            mass=0,
+        )
+    regime.apply(root)
+    return root
+
+
+@dataclass(frozen=True)
+class SimThrows:
+    """Throws simulated from N states (arrays ``(N,)``).
+
+    Attributes:
+        edge1, r1_m: resting edge and centre-of-mass x after the catch (-1 / nan: not settled).
+        rotation_rad: net rotation of the part, rad.
+        jog: same edge and |rotation| < pi.
+        settled: came to rest within the simulated time.
+        orient_err_rad: |psi - psi_rest[edge1]| at rest (how flat the part lies).
+        t_impact_s, t_settle_s: first contact after release and settling, s after release.
+        slip_m: horizontal travel of the first impact's vertex during the 20 ms after impact.
+        bounce_m: the largest height of that vertex above the arm in those 20 ms.
+        release_rate: the arm's rate at release (actuated mode), rad/s; nan for impulsive throws.
+        grasp_ok: the carry stayed in a dynamic grasp (actuated mode; True for impulsive throws).
+    """
+
+    edge1: np.ndarray
+    r1_m: np.ndarray
+    rotation_rad: np.ndarray
+    jog: np.ndarray
+    settled: np.ndarray
+    orient_err_rad: np.ndarray
+    t_impact_s: np.ndarray
+    t_settle_s: np.ndarray
+    slip_m: np.ndarray
+    bounce_m: np.ndarray
+
+
+class ThrowPlant(Plant):
+    """The arm with one part: named accessors and batched throws.
+
+    Args:
+        sim: a simulation of a :func:`build_scene` model.
+        part: the part in it; ``h``: the catch surface offset, m.
+    """
+
+    def __init__(self, sim, *, part: ThrowPart, h: float, sphere_radius: float = SPHERE_RADIUS_M) -> None:
+        super().__init__(sim)
+        self.part = part
+        self.h = float(h)
+        self.sphere_radius = float(sphere_radius)
+        self._qadr = np.array([self.model.joint(n).qposadr[0] for n in PART_JOINTS])
+        self._vadr = np.array([self.model.joint(n).dofadr[0] for n in PART_JOINTS])
+        self._arm_q = int(self.model.joint("arm_hinge").qposadr[0])
+        self._arm_v = int(self.model.joint("arm_hinge").dofadr[0])
+        self._centres = inset_hull(part.hull, sphere_radius)
+        self._datas: list[mujoco.MjData] = []
+
+    @classmethod
+    def for_part(cls, part: ThrowPart, *, h: float, regime: Regime = STICKING_CATCH) -> ThrowPlant:
+        """An unrecorded plant for ``part`` with the catch surface at ``h`` (m)."""
+        from feedsim.sim.scene import compile_scene
+        from feedsim.sim.simulation import Simulation
+
+        return cls(Simulation(compile_scene(build_scene(part, h=h, regime=regime))), part=part, h=h)
+
+    # -- named state -------------------------------------------------------------------
+    def arm_angle(self) -> float:
+        """Arm angle theta, rad (CCW from horizontal)."""
+        return float(self.data.qpos[self._arm_q])
+
+    def arm_rate(self) -> float:
+        """Arm rate, rad/s."""
+        return float(self.data.qvel[self._arm_v])
+
+    def part_state(self) -> np.ndarray:
+        """``(3,)`` the part's (x m, y m, psi rad): centre of mass and CCW orientation."""
+        return self.data.qpos[self._qadr].copy()
+
+    def part_rates(self) -> np.ndarray:
+        """``(3,)`` the part's (x_dot, y_dot m/s, psi_dot rad/s)."""
+        return self.data.qvel[self._vadr].copy()
+
+    def rest_state(self, edge: int, r: float) -> np.ndarray:
+        """``(3,)`` the part's qpos resting on ``edge`` at throwing radius ``r`` (m)."""
+        return np.array([r, self.h + float(self.part.d[edge]), float(self.part.psi_rest[edge])])
+
+    def place(self, edge: int, r: float, *, rates: np.ndarray | None = None) -> None:
+        """Put the part at rest (or with ``rates``) on ``edge`` at radius ``r``, arm horizontal and still."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[self._qadr] = self.rest_state(edge, r)
+        if rates is not None:
+            self.data.qvel[self._vadr] = rates
+        mujoco.mj_forward(self.model, self.data)
+
+    def release_rates(self, edge: int, r: float, theta_dot: float) -> np.ndarray:
+        """Eq. 5: ``(3,)`` the part's velocity right after an impulsive throw at ``theta_dot`` (rad/s)."""
+        hd = self.h + float(self.part.d[edge])
+        return np.array([-hd * theta_dot, r * theta_dot, theta_dot])
+
+    # -- batched throws ------------------------------------------------------------------
+    def initial_states(self, edges: np.ndarray, rs: np.ndarray, theta_dot: float) -> np.ndarray:
+        """``(N, nstate)`` full-physics states right after impulsive throws from ``(edges, rs)``."""
+        out = []
+        for e, r in zip(edges, rs, strict=True):
+            self.place(int(e), float(r), rates=self.release_rates(int(e), float(r), theta_dot))
+            out.append(self.state())
+        return np.array(out)
+
+    def _thread_datas(self, n: int) -> list[mujoco.MjData]:
+        while len(self._datas) < n:
+            self._datas.append(mujoco.MjData(self.model))
+        return self._datas[:n]
+
+    def rollout_states(self, states0: np.ndarray, nstep: int, *, threads: int = 2) -> np.ndarray:
+        """``(N, nstep, nstate)`` states of N free rollouts (arm servo held at 0) inside ``mujoco.rollout``."""
+        ctrl = np.zeros((len(states0), nstep, self.model.nu))
+        datas = self._thread_datas(max(1, min(threads, len(states0))))
+        st, _ = mj_rollout.rollout(self.model, datas if len(datas) > 1 else datas[0], states0, ctrl)
+        return st
+
+    def analyse(self, states0: np.ndarray, states: np.ndarray, edge0: np.ndarray) -> SimThrows:
+        """Landing edge, radius, rotation, settling and first-impact slip/bounce from rollout states."""
+        dt = float(self.model.opt.timestep)
+        nq = self.model.nq
+        q = states[:, :, 1 : 1 + nq][:, :, self._qadr]  # (N, T, 3)
+        v = states[:, :, 1 + nq : 1 + nq + self.model.nv][:, :, self._vadr]
+        n, T, _ = q.shape
+        c, s = np.cos(q[:, :, 2]), np.sin(q[:, :, 2])
+        cx = (
+            q[:, :, 0, None]
+            + c[:, :, None] * self._centres[None, None, :, 0]
+            - s[:, :, None] * self._centres[None, None, :, 1]
+        )
+        cz = (
+            q[:, :, 1, None]
+            + s[:, :, None] * self._centres[None, None, :, 0]
+            + c[:, :, None] * self._centres[None, None, :, 1]
+        )
+        gap = cz - self.sphere_radius - self.h  # (N, T, m) sphere bottom height above the arm
+        touching = gap.min(axis=2) < CONTACT_GAP_M
+        lifted = np.cumsum(~touching, axis=1) > 0  # has left the arm since release
+        contact_after = touching & lifted
+        t_imp_i = np.where(contact_after.any(axis=1), np.argmax(contact_after, axis=1), -1)
+        speed = np.hypot(v[:, :, 0], v[:, :, 1])
+        still = (speed < SETTLE_SPEED) & (np.abs(v[:, :, 2]) < SETTLE_RATE)
+        win = max(1, int(round(SETTLE_WINDOW_S / dt)))
+        cs = np.concatenate([np.zeros((n, 1)), np.cumsum(still, axis=1)], axis=1)
+        run = cs[:, win:] - cs[:, :-win]  # run[t] = still steps in [t, t + win)
+        ok_run = run >= win
+        # a part whose vertex never clears the arm by CONTACT_GAP_M (tiny throws near R_clear) pivots
+        # about it instead of flying: its "impact" is the release itself
+        after = np.arange(T - win + 1)[None, :] > np.maximum(t_imp_i, 0)[:, None]
+        ok_run &= after
+        settled = ok_run.any(axis=1)
+        t_set_i = np.where(settled, np.argmax(ok_run, axis=1), -1)
+        rows = np.arange(n)
+        psi_end = q[rows, np.maximum(t_set_i, 0), 2]
+        x_end = q[rows, np.maximum(t_set_i, 0), 0]
+        rest = self.part.psi_rest
+        diff = np.angle(np.exp(1j * (psi_end[:, None] - rest[None, :])))
+        edge1 = np.argmin(np.abs(diff), axis=1)
+        err = np.abs(diff[rows, edge1])
+        settled &= err < 0.05
+        psi0 = states0[:, 1 : 1 + nq][:, self._qadr][:, 2]
+        rot = psi_end - psi0
+        edge1 = np.where(settled, edge1, -1)
+        jog = settled & (edge1 == edge0) & (np.abs(rot) < math.pi)
+        # first impact: slip and bounce of the vertex that struck first, over 20 ms
+        w = max(1, int(round(0.02 / dt)))
+        slip = np.full(n, np.nan)
+        bounce = np.full(n, np.nan)
+        for k in range(n):
+            t0 = t_imp_i[k]
+            if t0 < 0:
+                continue
+            vk = int(np.argmin(gap[k, t0]))
+            seg = slice(t0, min(T, t0 + w))
+            slip[k] = float(np.max(np.abs(cx[k, seg, vk] - cx[k, t0, vk])))
+            bounce[k] = float(max(0.0, np.max(gap[k, seg, vk])))
+        t_rel = states0[:, 0]
+        t_imp = np.where(t_imp_i >= 0, states[rows, np.maximum(t_imp_i, 0), 0] - t_rel, np.nan)
+        t_set = np.where(settled, states[rows, np.maximum(t_set_i, 0), 0] - t_rel, np.nan)
+        return SimThrows(edge1, np.where(settled, x_end, np.nan), rot, jog, settled, err, t_imp, t_set, slip, bounce)
+
+    def throw_batch(
+        self,
+        edges: np.ndarray,
+        rs: np.ndarray,
+        theta_dot: float,
+        *,
+        duration_s: float = 1.0,
+        max_duration_s: float = 6.0,
+        threads: int = 2,
+    ) -> SimThrows:
+        """Impulsive throws (eq. 5 velocities at theta = 0) from every ``(edges, rs)``, caught and settled.
+
+        Rolls out ``duration_s`` at a time (inside ``mujoco.rollout``, ``threads`` threads) until every
+        part has settled or ``max_duration_s`` has passed.
+        """
+        edges = np.asarray(edges, dtype=int)
+        rs = np.asarray(rs, dtype=float)
+        s0 = self.initial_states(edges, rs, theta_dot)
+        nstep = int(math.ceil(duration_s / self.model.opt.timestep))
+        chunks = [self.rollout_states(s0, nstep, threads=threads)]
+        while True:
+            st = np.concatenate(chunks, axis=1)
+            res = self.analyse(s0, st, edges)
+            if res.settled.all() or st.shape[1] * self.model.opt.timestep >= max_duration_s:
+                return res
+            chunks.append(self.rollout_states(st[:, -1], nstep, threads=threads))
+
+    def chain(
+        self, edge0: np.ndarray, r0: np.ndarray, theta_dot: float, n_throws: int, *, threads: int = 2
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[SimThrows]]:
+        """``n_throws`` successive throws from every initial state, each from the last simulated rest state.
+
+        Each throw starts from the measured ``(edge1, R1)`` with the part placed exactly at rest there
+        (the sub-millimetre settling residuals of height and angle are not carried over).
+
+        Returns:
+            edges ``(T+1, N)``, radii ``(T+1, N)`` m, flips ``(T, N)`` (-1 / nan after a failure),
+            and every throw's :class:`SimThrows`.
+        """
+        e = np.asarray(edge0, dtype=int).copy()
+        r = np.asarray(r0, dtype=float).copy()
+        n = len(r)
+        edges = np.full((n_throws + 1, n), -1)
+        radii = np.full((n_throws + 1, n), np.nan)
+        flips = np.zeros((n_throws, n), dtype=bool)
+        edges[0], radii[0] = e, r
+        alive = np.ones(n, dtype=bool)
+        log = []
+        for t in range(n_throws):
+            idx = np.flatnonzero(alive)
+            if idx.size == 0:
+                break
+            res = self.throw_batch(e[idx], r[idx], theta_dot, threads=threads)
+            log.append(res)
+            ok = res.settled & self.part.stable[np.maximum(res.edge1, 0)]
+            alive[idx[~ok]] = False
+            good = idx[ok]
+            e[good], r[good] = res.edge1[ok], res.r1_m[ok]
+            edges[t + 1, good], radii[t + 1, good] = e[good], r[good]
+            flips[t, good] = ~res.jog[ok]
+        return edges, radii, flips, log
+
+    # -- actuated throw --------------------------------------------------------------------
+    def actuated_throw(
+        self,
+        edge: int,
+        r: float,
+        theta_dot: float,
+        *,
+        carry_angle: float = 0.02,
+        stop_decel: float = 2000.0,
+        mu: float,
+        duration_s: float = 3.0,
+    ) -> dict:
+        """A throw by the arm's motor: accelerate from ``-carry_angle`` (rad) to ``theta_dot`` at theta = 0,
+        then stop at ``stop_decel`` (rad/s^2) and hold theta = 0 for the catch.
+
+        The part starts at rest on the tilted arm, centre of mass at radius ``r`` along the arm.
+        Returns the measured release rate, whether the carry stayed in a dynamic grasp (the wrench
+        cone test on the arm's measured (theta, theta_dot, theta_ddot) with friction ``mu``, and
+        the part's slip along the arm during the carry), and the landing ``SimThrows`` fields.
+        """
+        from feedsim.throw.grasp import is_dynamic_grasp
+
+        m, d = self.model, self.data
+        dt = float(m.opt.timestep)
+        alpha = theta_dot**2 / (2.0 * carry_angle)
+        t1 = theta_dot / alpha
+        t2 = t1 + theta_dot / stop_decel
+        n = int(math.ceil(duration_s / dt))
+        t = (np.arange(n) + 1) * dt
+        th = np.where(
+            t < t1,
+            -carry_angle + 0.5 * alpha * t**2,
+            np.where(t < t2, theta_dot * (t - t1) - 0.5 * stop_decel * (t - t1) ** 2, theta_dot**2 / (2 * stop_decel)),
+        )
+        thd = np.where(t < t1, alpha * t, np.where(t < t2, theta_dot - stop_decel * (t - t1), 0.0))
+        thdd = np.where(t < t1, alpha, np.where(t < t2, -stop_decel, 0.0))
+        back = t >= t2 + 0.002  # return to exactly 0 after the stop (well before any landing)
+        th = np.where(back, 0.0, th)
+        thd = np.where(back, 0.0, thd)
+        act = m.actuator("arm_servo")
+        kp, kv = float(act.gainprm[0]), -float(act.biasprm[2])
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._arm_q] = -carry_angle
+        inertia = self._arm_inertia()
+        ctrl = (th + kv / kp * thd + inertia / kp * thdd)[:, None]
+        c, s = math.cos(-carry_angle), math.sin(-carry_angle)
+        hd = self.h + float(self.part.d[edge])
+        d.qpos[self._qadr] = [c * r - s * hd, s * r + c * hd, float(self.part.psi_rest[edge]) - carry_angle]
+        d.ctrl[:] = ctrl[0]
+        mujoco.mj_forward(m, d)
+        s0 = self.state()[None]
+        datas = self._thread_datas(1)
+        st, _ = mj_rollout.rollout(m, datas[0], s0, ctrl[None])
+        nq = m.nq
+        q = st[0, :, 1 : 1 + nq]
+        v = st[0, :, 1 + nq : 1 + nq + m.nv]
+        arm_q, arm_v = q[:, self._arm_q], v[:, self._arm_v]
+        arm_a = np.gradient(arm_v, dt)
+        # the part in the arm frame: radius along the arm and slip during the carry
+        pq = q[:, self._qadr]
+        ca, sa = np.cos(arm_q), np.sin(arm_q)
+        u_arm = ca * pq[:, 0] + sa * pq[:, 1]
+        carry = t < t1
+        slip = float(np.max(np.abs(u_arm[carry] - u_arm[0]))) if carry.any() else 0.0
+        grasp = all(
+            is_dynamic_grasp(
+                self.part,
+                edge,
+                float(u_arm[k]),
+                h=self.h,
+                g=float(m.opt.gravity[2]),
+                mu=mu,
+                theta=float(arm_q[k]),
+                theta_dot=float(arm_v[k]),
+                theta_ddot=float(arm_a[k]),
+            )
+            for k in np.flatnonzero(carry)[5:]  # skip the servo's first steps
+        )
+        k_rel = int(np.argmin(np.abs(t - t1)))
+        res = self.analyse(st[0, k_rel][None], st[:, k_rel:], np.array([edge]))
+        return {
+            "release_rate": float(arm_v[k_rel]),
+            "release_angle": float(arm_q[k_rel]),
+            "carry_slip_m": slip,
+            "grasp_ok": bool(grasp and slip < 1e-4),
+            "edge1": int(res.edge1[0]),
+            "r1_m": float(res.r1_m[0]),
+            "jog": bool(res.jog[0]),
+            "settled": bool(res.settled[0]),
+            "arm_still_at_catch": bool(np.max(np.abs(arm_v[k_rel + int(0.01 / dt) :])) < 1e-3),
+        }
+
+    def _arm_inertia(self) -> float:
+        """The arm's moment of inertia about its hinge, kg m^2 (from the compiled model)."""
+        b = self.model.body("arm")
+        com = np.asarray(b.ipos)
+        iyy = float(b.inertia[1])
+        return iyy + float(b.mass[0]) * float(com[0] ** 2 + com[2] ** 2)
+
+
+# -- comparisons with the analytic model (used by the CLI's --sim and the scenarios) -------------
+def compare_map(part: ThrowPart, s, *, n_r: int = 12, threads: int = 2) -> dict:
+    """MuJoCo against the analytic throw map on a grid of (stable edge, R) from R_min to R_max.
+
+    Returns a JSON-ready dict: ``same_edge_fraction``, ``same_kind_fraction``, ``median_abs_dr1_m``,
+    ``p95_abs_dr1_m``, first-impact ``slip_m``/``bounce_m`` medians and maxima, and
+    ``disagreements`` (every grid state whose landing edge or jog/flip differs, or |dR1| > 3 mm).
+    """
+    from feedsim.throw.throwmap import initial_grid, throw_map
+
+    e0, r0 = initial_grid(part, s, n_r)
+    an = throw_map(part, e0, r0, s)
+    plant = ThrowPlant.for_part(part, h=s.h)
+    sim = plant.throw_batch(e0, r0, s.theta_dot, threads=threads)
+    both = an.valid & sim.settled
+    same = both & (an.edge1 == sim.edge1)
+    dr = np.abs(an.r1_m - sim.r1_m)
+    dis = []
+    for k in np.flatnonzero(~same | (dr > 0.003) | (an.jog != sim.jog)):
+        dis.append(
+            {
+                "edge": int(e0[k]),
+                "r": float(r0[k]),
+                "analytic": {"edge1": int(an.edge1[k]), "r1": float(an.r1_m[k]), "kind": str(an.kind[k])},
+                "sim": {"edge1": int(sim.edge1[k]), "r1": float(sim.r1_m[k]), "kind": "jog" if sim.jog[k] else "flip"},
+            }
+        )
+    return {
+        "states": int(len(r0)),
+        "same_edge_fraction": float(np.mean(same)),
+        "same_kind_fraction": float(np.mean(both & (an.jog == sim.jog))),
+        "median_abs_dr1_m": float(np.nanmedian(np.where(same, dr, np.nan))),
+        "p95_abs_dr1_m": float(np.nanpercentile(np.where(same, dr, np.nan), 95)),
+        "slip_median_m": float(np.nanmedian(sim.slip_m)),
+        "slip_max_m": float(np.nanmax(sim.slip_m)),
+        "bounce_median_m": float(np.nanmedian(sim.bounce_m)),
+        "bounce_max_m": float(np.nanmax(sim.bounce_m)),
+        "disagreements": dis,
+        "_arrays": {"edge0": e0, "r0": r0, "analytic": an, "sim": sim},
+    }
+
+
+def compare_cycle(part: ThrowPart, s, ls, *, n_states: int = 4, n_throws: int = 60, threads: int = 2) -> dict:
+    """Chain ``n_throws`` MuJoCo throws from ``n_states`` of the limit set's initial states.
+
+    Each simulated throw is also predicted by the analytic map from the same simulated state.
+    Returns the MuJoCo cycle (:func:`feedsim.throw.throwmap.find_cycle`), throws per cycle, the
+    fraction of states reaching the analytic cycle, and per-throw agreement.
+    """
+    from collections import Counter
+
+    from feedsim.throw.throwmap import find_cycle, throw_map
+
+    pick = np.linspace(0, len(ls.r0_m) - 1, n_states).round().astype(int)
+    plant = ThrowPlant.for_part(part, h=s.h)
+    edges, radii, flips, _ = plant.chain(ls.edge0[pick], ls.r0_m[pick], s.theta_dot, n_throws, threads=threads)
+    tail = max(2, min(n_throws // 2, 150))
+    cycles = [find_cycle(edges[:, k], radii[:, k], flips[:, k], tail=tail) for k in range(n_states)]
+    # throw-by-throw: the analytic map from every simulated state
+    ok = (edges[:-1] >= 0) & (edges[1:] >= 0)
+    pe, pr = edges[:-1][ok], radii[:-1][ok]
+    pred = throw_map(part, pe, pr, s)
+    same = pred.edge1 == edges[1:][ok]
+    dr = np.abs(pred.r1_m - radii[1:][ok])
+    counts = Counter(c.edges for c in cycles if c.edges)
+    best = counts.most_common(1)[0][0] if counts else ()
+    tpc = [c.throws_per_cycle for c in cycles if c.edges == best]
+    return {
+        "states": int(n_states),
+        "throws_per_state": int(n_throws),
+        "cycle": list(best),
+        "throws_per_cycle": None if not tpc else float(np.mean(tpc)),
+        "same_cycle_as_analytic": tuple(best) == tuple(ls.cycle),
+        "converged_fraction": float(np.mean([c.edges == tuple(ls.cycle) for c in cycles])),
+        "throws": int(ok.sum()),
+        "same_edge_fraction": float(np.mean(same)) if same.size else float("nan"),
+        "median_abs_dr1_m": float(np.nanmedian(np.where(same, dr, np.nan))) if same.size else float("nan"),
+        "_arrays": {"edges": edges, "radii": radii, "flips": flips},
+    }
+
+
+def state_size(model: mujoco.MjModel) -> int:
+    """Length of a full-physics state vector of ``model``."""
+    return int(mujoco.mj_stateSize(model, STATE_SPEC))
+
+
+def confirm_design(part: ThrowPart, design, *, n_states: int = 50, seed: int = 0, threads: int = 2) -> dict:
+    """Throw ``n_states`` random initial states ``design.throws`` times on the MuJoCo arm.
+
+    ``success_rate``: the fraction resting on ``design.edge`` after those throws.
+    """
+    from feedsim.throw.throwmap import ThrowSettings, initial_grid
+
+    s = ThrowSettings(h=design.h, theta_dot=design.theta_dot, g=design.g, mu=design.mu)
+    e_all, r_all = initial_grid(part, s, 50)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(r_all), size=n_states, replace=n_states > len(r_all))
+    plant = ThrowPlant.for_part(part, h=s.h)
+    edges, _, _, _ = plant.chain(e_all[pick], r_all[pick], s.theta_dot, int(design.throws), threads=threads)
+    return {
+        "states": int(n_states),
+        "throws": int(design.throws),
+        "success_rate": float(np.mean(edges[-1] == design.edge)),
+    }
