@@ -1,0 +1,471 @@
+"""The bowl feeder's MuJoCo side: the straight track segment (conveying and V-trap tests).
+
+The only module of :mod:`feedsim.bowl` that imports MuJoCo.  ``models/bowl/straight.xml`` holds the
+track skeleton (a track body on a slide joint along the vibration line, the wall); this module sets
+the slope, tilt and vibration axis from a :class:`~feedsim.bowl.track.BowlTrack`, adds the floor
+(one box, or the two convex pieces either side of a V-trap), the parts and their sensors, and
+drives the track with the force M a(t) + k s(t) - M g.axis that makes it follow
+s(t) = -(A / omega^2) sin(omega t) along the vibration line (acceleration A sin(omega t)).
+
+Frames: world z up; the body ``track_frame`` is the design tools' track frame (x along the track,
+parts travel +x; the wall face at y = 0; floor surface z = 0), rotated by the slope (about y) and
+the tilt towards the wall (about x).  Metres, seconds, radians; quaternions wxyz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from feedsim.bowl.poses import TrackPose
+from feedsim.bowl.track import TRACK, BowlTrack
+from feedsim.parts3d.part import Part3D
+from feedsim.paths import MODELS_DIR
+from feedsim.sim.plant import Plant
+from feedsim.sim.scene import add_part
+
+G = 9.81
+TRACK_MASS_KG = 20.0  # models/bowl/straight.xml
+DRIVE_STIFFNESS_N_M = 2000.0  # models/bowl/straight.xml, class "drive"
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Track vibration: acceleration amplitude (g) along the line at ``angle_rad`` above the floor."""
+
+    accel_g: float
+    freq_hz: float
+    angle_rad: float
+
+    @property
+    def omega(self) -> float:
+        return 2 * np.pi * self.freq_hz
+
+    def s(self, t: np.ndarray) -> np.ndarray:
+        """Displacement along the vibration line (m)."""
+        return -(self.accel_g * G / self.omega**2) * np.sin(self.omega * t)
+
+    def sdot(self, t: np.ndarray) -> np.ndarray:
+        return -(self.accel_g * G / self.omega) * np.cos(self.omega * t)
+
+    def sddot(self, t: np.ndarray) -> np.ndarray:
+        return self.accel_g * G * np.sin(self.omega * t)
+
+
+@dataclass(frozen=True)
+class Trap:
+    """A V-trap cut into the straight floor: apex at track-frame (x_apex_m, 0)."""
+
+    alpha: float
+    beta: float
+    x_apex_m: float
+
+
+def frame_rotation(slope_rad: float, tilt_rad: float) -> np.ndarray:
+    """Track frame -> world: R_y(-slope) R_x(tilt) (x climbs by the slope, +y side raised by the tilt)."""
+    cs, ss = np.cos(slope_rad), np.sin(slope_rad)
+    ct, st = np.cos(tilt_rad), np.sin(tilt_rad)
+    ry = np.array([[cs, 0, -ss], [0, 1, 0], [ss, 0, cs]])
+    rx = np.array([[1, 0, 0], [0, ct, -st], [0, st, ct]])
+    return ry @ rx
+
+
+def _quat(R: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).reshape(-1))
+    return q
+
+
+def floor_pieces(track: BowlTrack, length_m: float, trap: Trap | None) -> list[np.ndarray]:
+    """Floor outlines in the track frame (x, y), each a convex polygon (k, 2); x from -L/2 to L/2."""
+    x0, x1, w = -length_m / 2, length_m / 2, track.width_m
+    if trap is None:
+        return [np.array([[x0, 0], [x1, 0], [x1, w], [x0, w]], float)]
+    xa = trap.x_apex_m
+    xl = xa - w / np.tan(trap.alpha)  # left edge at y = w
+    xr = xa - w / np.tan(trap.beta)  # right edge at y = w
+    if not (x0 < xl and xr < x1 and x0 < xa < x1):
+        raise ValueError("trap does not fit on the straight segment")
+    up = np.array([[x0, 0], [xa, 0], [xl, w], [x0, w]], float)
+    down = np.array([[xa, 0], [x1, 0], [x1, w], [xr, w]], float)
+    return [up, down]
+
+
+def build_straight(
+    *,
+    track: BowlTrack = TRACK,
+    drive: Drive,
+    slope_rad: float | None = None,
+    length_m: float = 0.6,
+    trap: Trap | None = None,
+    timestep_s: float | None = None,
+    regime=None,
+) -> mjcf.RootElement:
+    """The straight-segment scene (no parts yet): slope, tilt, vibration axis and floor set."""
+    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "scene.xml"))
+    slope = track.slope_rad if slope_rad is None else slope_rad
+    R = frame_rotation(slope, track.tilt_rad)
+    root.find("body", "track_frame").quat = _quat(R)
+    psi = drive.angle_rad
+    root.find("joint", "vibration").axis = [np.cos(psi), 0.0, np.sin(psi)]
+    tb = root.find("body", "track")
+    h = track.floor_thickness_m
+    for i, poly in enumerate(floor_pieces(track, length_m, trap)):
+        verts = np.vstack([np.c_[poly, np.zeros(len(poly))], np.c_[poly, np.full(len(poly), -h)]])
+        for kind, cls in (("collision", "collision"), ("visual", "visual")):
+            name = f"floor{i}_{kind}"
+            mesh = root.asset.add("mesh", name=name, vertex=verts.ravel())
+            tb.add("geom", name=name, type="mesh", mesh=mesh, dclass=cls)
+    wall_len = length_m / 2
+    for g in ("wall_collision", "wall_visual"):
+        geom = root.find("geom", g)
+        geom.size = [wall_len, 0.005, track.wall_height_m / 2]
+        geom.pos = [0.0, -0.005, track.wall_height_m / 2 - h]
+    if regime is not None:
+        regime.apply(root)
+    if timestep_s is not None:
+        root.option.timestep = timestep_s
+    root.find("geom", "wall_collision").friction = [track.mu, 0.005, 0.0001]
+    root.default.find("default", "bowl").geom.friction = [track.mu, 0.005, 0.0001]
+    root.default.find("default", "part").geom.friction = [track.mu, 0.005, 0.0001]
+    return root
+
+
+def _add_sensors(root: mjcf.RootElement, name: str) -> None:
+    root.sensor.add("framepos", name=f"{name}_pos", objtype="body", objname=name, reftype="xbody", refname="track")
+    root.sensor.add("framequat", name=f"{name}_quat", objtype="xbody", objname=name, reftype="xbody", refname="track_frame")
+
+
+def add_coupon(
+    root: mjcf.RootElement,
+    name: str,
+    *,
+    track: BowlTrack,
+    slope_rad: float,
+    size_m=(0.01, 0.01, 0.0025),
+    x_m: float = 0.0,
+) -> None:
+    """A flat box part (the conveying theory's point part) resting on the floor, with a touch sensor.
+
+    ``size_m``: half sizes; it starts 0.1 mm above the floor, 1 mm from the wall, at track x ``x_m``.
+    """
+    R_f = frame_rotation(slope_rad, track.tilt_rad)
+    pos = R_f @ np.array([x_m, size_m[1] + 0.001, size_m[2] + 1e-4])
+    body = root.worldbody.add("body", name=name, pos=pos, quat=_quat(R_f))
+    body.add("freejoint", name=f"{name}_free")
+    pc, pv = root.find("default", "part_collision"), root.find("default", "part_visual")
+    body.add("geom", name=f"{name}_collision", type="box", size=list(size_m), dclass=pc, density=1200)
+    body.add("geom", name=f"{name}_visual", type="box", size=list(size_m), dclass=pv, density=0)
+    s = [size_m[0] * 1.02, size_m[1] * 1.02, size_m[2] * 1.5]
+    body.add("site", name=f"{name}_touch_zone", type="box", size=s, group=5)
+    root.sensor.add("touch", name=f"{name}_touch", site=f"{name}_touch_zone")
+    _add_sensors(root, name)
+
+
+def pose_world(track: BowlTrack, slope_rad: float, pose: TrackPose, x_m: float, y_gap_m: float = 5e-4,
+               z_gap_m: float = 2e-4) -> tuple[np.ndarray, np.ndarray]:
+    """World (origin pos (3,), quat wxyz) of a part frame placed in ``pose`` with C at track x ``x_m``."""
+    R_f = frame_rotation(slope_rad, track.tilt_rad)
+    T = pose.transform
+    p_track = T[:3, 3] + np.array([x_m, y_gap_m, z_gap_m])
+    return R_f @ p_track, _quat(R_f @ T[:3, :3])
+
+
+def add_posed_part(root: mjcf.RootElement, part: Part3D, pose: TrackPose, name: str, *, track: BowlTrack,
+                   slope_rad: float, x_m: float, yaw_jitter_rad: float = 0.0) -> None:
+    """Add a mesh part resting in ``pose`` (C at track x ``x_m``), with its sensors."""
+    pos, quat = pose_world(track, slope_rad, pose, x_m)
+    if yaw_jitter_rad:
+        # turn about the track-frame normal through C
+        R_f = frame_rotation(slope_rad, track.tilt_rad)
+        c_world = R_f @ (pose.com + np.array([x_m, 5e-4, 2e-4]))
+        n = R_f[:, 2]
+        qj = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(qj, n, yaw_jitter_rad)
+        Rj = np.zeros(9)
+        mujoco.mju_quat2Mat(Rj, qj)
+        Rj = Rj.reshape(3, 3)
+        pos = c_world + Rj @ (pos - c_world)
+        q2 = np.zeros(4)
+        mujoco.mju_mulQuat(q2, qj, quat)
+        quat = q2
+    add_part(root, part, name=name, pos=pos, quat_wxyz=quat)
+    _add_sensors(root, name)
+
+
+class BowlPlant(Plant):
+    """Named access to the straight-track scene (see the module docstring).
+
+    Args:
+        sim: the simulation (``ctx.simulate(root)`` or :meth:`Plant.from_root`).
+        drive: the track vibration the controls realise.
+    """
+
+    def __init__(self, sim, drive: Drive) -> None:
+        super().__init__(sim)
+        self.drive = drive
+        self._ctrl_id = self.model.actuator("vibration_drive").id
+        axis_world = self.data.joint("vibration")
+        del axis_world
+        jid = self.model.joint("vibration").id
+        body = self.model.jnt_bodyid[jid]
+        mujoco.mj_kinematics(self.model, self.data)
+        axis_local = self.model.jnt_axis[jid]
+        R = self.data.xmat[body].reshape(3, 3)
+        self.axis_world = R @ axis_local
+        self.track_mass_kg = float(self.model.body_subtreemass[body])
+
+    def start_drive(self) -> None:
+        """Put the track at s = 0 with the sinusoid's initial velocity (phase 0) and forward."""
+        d = self.data
+        adr_q = self.model.jnt_qposadr[self.model.joint("vibration").id]
+        adr_v = self.model.jnt_dofadr[self.model.joint("vibration").id]
+        d.qpos[adr_q] = float(self.drive.s(np.array(d.time)))
+        d.qvel[adr_v] = float(self.drive.sdot(np.array(d.time)))
+        mujoco.mj_forward(self.model, d)
+
+    def controls(self, nstep: int) -> np.ndarray:
+        """``(nstep, nu)`` motor forces realising the drive over the next ``nstep`` steps."""
+        dt = self.model.opt.timestep
+        t = self.data.time + dt * np.arange(nstep)  # force applied during step k acts over [t_k, t_k+1]
+        tm = t + 0.5 * dt
+        g_axis = float(np.dot(self.model.opt.gravity, self.axis_world))
+        stiff = float(self.model.jnt_stiffness[self.model.joint("vibration").id])
+        f = self.track_mass_kg * self.drive.sddot(tm) + stiff * self.drive.s(tm) - self.track_mass_kg * g_axis
+        ctrl = np.zeros((nstep, self.model.nu))
+        ctrl[:, self._ctrl_id] = f
+        return ctrl
+
+    def track_s(self) -> float:
+        """Track displacement along the vibration line (m)."""
+        return float(self.data.joint("vibration").qpos[0])
+
+    def part_in_track(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(COM position (3,) in the vibrating track's frame, m; orientation wxyz relative to the track frame)."""
+        return self.data.sensor(f"{name}_pos").data.copy(), self.data.sensor(f"{name}_quat").data.copy()
+
+
+# --- measurements ------------------------------------------------------------------------------------
+def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, stop) index runs where ``mask`` is True."""
+    m = np.concatenate([[False], mask, [False]])
+    d = np.diff(m.astype(int))
+    return list(zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0], strict=True))
+
+
+def measure_conveying(
+    settings: list[tuple[float, float, float, float, float]],
+    *,
+    track: BowlTrack = TRACK,
+    cycles: int = 40,
+    measure_cycles: int = 10,
+) -> list[dict]:
+    """Convey the flat box part on the straight track for each (accel_g, freq_hz, angle_rad, slope_rad, mu).
+
+    Returns per setting: ``speed_m_s`` (mean over the last ``measure_cycles`` periods, relative to
+    the track), ``motion`` (stick/slide/hop), ``jump_m`` (mean relative displacement per flight),
+    ``slide_m`` (forward slide in contact per period, when hopping), ``flight_fraction``,
+    ``accel_g_measured`` (the track's realised amplitude), ``wall_s``.
+    """
+    import time
+    from dataclasses import replace
+
+    from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
+
+    out = []
+    for a_g, f, psi, slope, mu in settings:
+        trk = replace(track, mu=float(mu))
+        drive = Drive(float(a_g), float(f), float(psi))
+        root = build_straight(track=trk, drive=drive, slope_rad=slope, regime=BOWL_TRACK)
+        half = (0.01, 0.01, 0.0025)
+        add_coupon(root, "coupon", track=trk, slope_rad=slope, size_m=half, x_m=-0.2)
+        plant = BowlPlant.from_root(root, drive=drive)
+        plant.start_drive()
+        dt = plant.model.opt.timestep
+        per = int(round(1.0 / (f * dt)))
+        nstep = per * cycles
+        t0 = time.perf_counter()
+        sens = plant.rollout(plant.controls(nstep))
+        wall = time.perf_counter() - t0
+        pos = sens[:, plant.sensor_slice("coupon_pos")]
+        s = sens[:, plant.sensor_slice("track_s")][:, 0]
+        last = slice(nstep - measure_cycles * per, nstep)
+        x = pos[:, 0]
+        speed = (x[-1] - x[nstep - measure_cycles * per - 1]) / (measure_cycles * per * dt)
+        z = pos[last, 2] - half[2]
+        fly = z > FLIGHT_THRESHOLD_M
+        xl = x[nstep - measure_cycles * per - 1 :]
+        dx = np.diff(xl)
+        flights = _segments(fly)
+        jumps = [xl[b] - xl[a] for a, b in flights if b < len(fly)]
+        v = dx / dt
+        moving = np.abs(v) > 1e-3
+        hop = fly.mean() > 0.01
+        slide_fwd = float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / measure_cycles
+        motion = "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick")
+        amp = 0.5 * np.ptp(s[last]) * (2 * np.pi * f) ** 2 / G
+        out.append({
+            "accel_g": float(a_g), "freq_hz": float(f), "angle_rad": float(psi), "slope_rad": float(slope), "mu": float(mu),
+            "speed_m_s": float(speed),
+            "motion": motion,
+            "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
+            "slide_m": slide_fwd if hop else 0.0,
+            "flight_fraction": float(fly.mean()),
+            "max_rise_m": float(z.max()),
+            "accel_g_measured": float(amp),
+            "wall_s": wall,
+            "steps": nstep,
+        })
+    return out
+
+
+def measure_creep(*, track: BowlTrack = TRACK, slope_rad: float | None = None, duration_s: float = 2.0,
+                  settle_s: float = 0.3) -> dict:
+    """A resting box part on the tilted, sloped, still track: its creep speed (m/s) along and across."""
+    from feedsim.contact.bowl import BOWL_TRACK
+
+    slope = track.slope_rad if slope_rad is None else slope_rad
+    drive = Drive(0.0, 30.0, track.vib_angle_rad)
+    root = build_straight(track=track, drive=drive, slope_rad=slope, regime=BOWL_TRACK)
+    add_coupon(root, "coupon", track=track, slope_rad=slope)
+    plant = BowlPlant.from_root(root, drive=drive)
+    plant.start_drive()
+    dt = plant.model.opt.timestep
+    n0, n1 = int(settle_s / dt), int(duration_s / dt)
+    plant.rollout(plant.controls(n0))
+    p0, _ = plant.part_in_track("coupon")
+    plant.rollout(plant.controls(n1))
+    p1, _ = plant.part_in_track("coupon")
+    v = (p1 - p0) / (n1 * dt)
+    return {"along_m_s": float(v[0]), "across_m_s": float(v[1]), "slope_rad": slope, "tilt_rad": track.tilt_rad}
+
+
+TRAP_DRIVE = Drive(accel_g=2.5, freq_hz=20.0, angle_rad=float(np.deg2rad(20.0)))  # sliding regime (< 2.92 g hop)
+
+
+def trap_run_extent(pose: TrackPose, trap: Trap, width_m: float, margin_m: float = 0.004) -> tuple[float, float]:
+    """(start, finish) track x of C_i: at the start no floor feature is over the trap's left edge,
+    at the finish every floor feature lies past its right edge."""
+    from feedsim.bowl.traps import prepare
+
+    prep = prepare(pose, width_m)
+    v = prep.verts - prep.c
+    start = trap.x_apex_m - float(np.max(v[:, 0] + v[:, 1] / np.tan(trap.alpha))) - margin_m
+    finish = trap.x_apex_m - float(np.min(v[:, 0] + v[:, 1] / np.tan(trap.beta))) + margin_m
+    return start, finish
+
+
+def cross_trap(
+    part: Part3D,
+    pose: TrackPose,
+    trap: Trap,
+    *,
+    seed: int,
+    track: BowlTrack = TRACK,
+    drive: Drive = TRAP_DRIVE,
+    max_time_s: float = 12.0,
+    start_jitter_m: float = 0.004,
+    yaw_jitter_rad: float = float(np.deg2rad(1.0)),
+    sim=None,
+) -> dict:
+    """Convey one part, started in ``pose``, across the V-trap on the vibrating straight track.
+
+    The seed draws the start offset (0..``start_jitter_m`` further upstream), a yaw jitter and the
+    drive's phase.  Fates: ``passed`` (C_i past the trap, on the track, in the start pose),
+    ``reoriented`` (past the trap or at rest on the track, in another pose: the part was not
+    rejected although the trap made it unstable), ``rejected`` (fell through the trap),
+    ``stuck`` (neither within ``max_time_s``).
+
+    Returns:
+        ``{"fate", "time_s", "x_m" (C_i's track x at the fate), "tilt_rad" (rotation from the start
+        pose), "wall_s", "steps"}``.
+    """
+    import time
+
+    from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.sim.scene import compile_scene
+    from feedsim.sim.simulation import Simulation
+
+    rng = np.random.default_rng(seed)
+    start, finish = trap_run_extent(pose, trap, track.width_m)
+    x0 = start - rng.uniform(0.0, start_jitter_m)
+    yaw = rng.uniform(-yaw_jitter_rad, yaw_jitter_rad)
+    phase_t = rng.uniform(0.0, 1.0 / drive.freq_hz)
+    slope = track.slope_rad
+    length = 2 * max(abs(x0), abs(finish), abs(trap.x_apex_m - track.width_m / np.tan(trap.alpha)),
+                     abs(trap.x_apex_m - track.width_m / np.tan(trap.beta))) + 0.1
+    root = build_straight(track=track, drive=drive, slope_rad=slope, length_m=length, trap=trap, regime=BOWL_TRACK)
+    add_posed_part(root, part, pose, "part", track=track, slope_rad=slope, x_m=x0, yaw_jitter_rad=yaw)
+    if sim is None:
+        plant = BowlPlant.from_root(root, drive=drive)
+    else:
+        plant = BowlPlant(sim(compile_scene(root)) if callable(sim) else Simulation(compile_scene(root)), drive=drive)
+    plant.data.time = phase_t
+    plant.start_drive()
+    _, q_start = plant.part_in_track("part")
+    dt = plant.model.opt.timestep
+    chunk = int(round(0.25 / dt))
+    t0 = time.perf_counter()
+    steps = 0
+    fate, x_fate = "stuck", float("nan")
+    tilt = 0.0
+    while steps * dt < max_time_s:
+        plant.rollout(plant.controls(chunk))
+        steps += chunk
+        p, q = plant.part_in_track("part")
+        c_track = p  # COM in the vibrating track frame
+        dq = np.zeros(4)
+        qi = q_start.copy()
+        qi[1:] *= -1
+        mujoco.mju_mulQuat(dq, q, qi)
+        tilt = float(2 * np.arccos(np.clip(abs(dq[0]), 0.0, 1.0)))
+        # the tilt about the floor normal (yaw) is not a pose change; measure the floor normal's turn
+        Rq = np.zeros(9)
+        mujoco.mju_quat2Mat(Rq, dq)
+        normal_turn = float(np.arccos(np.clip(Rq.reshape(3, 3)[2, 2], -1.0, 1.0)))
+        if c_track[2] < -0.01:
+            fate, x_fate = "rejected", float(c_track[0])
+            break
+        if c_track[0] > finish:
+            fate = "passed" if normal_turn < 0.2 else "reoriented"
+            x_fate = float(c_track[0])
+            tilt = normal_turn
+            break
+        tilt = normal_turn
+    else:
+        x_fate = float(plant.part_in_track("part")[0][0])
+        if tilt > 0.2:
+            fate = "reoriented"
+    return {
+        "fate": fate,
+        "time_s": steps * dt,
+        "x_m": x_fate,
+        "tilt_rad": tilt,
+        "wall_s": time.perf_counter() - t0,
+        "steps": steps,
+        "x_start_m": x0,
+        "x_finish_m": finish,
+    }
+
+
+def cross_trap_all(part: Part3D, poses: list[TrackPose], alpha: float, beta: float, *, width_m: float,
+                   runs: int, first_seed: int = 0) -> dict[int, dict]:
+    """``vtrap check --sim``: ``runs`` seeded crossings per stable pose; per pose id the fate counts."""
+    from dataclasses import replace
+
+    track = replace(TRACK, width_m=width_m)
+    trap = Trap(alpha, beta, 0.0)
+    out: dict[int, dict] = {}
+    for pose in poses:
+        fates = [cross_trap(part, pose, trap, seed=first_seed + k, track=track)["fate"] for k in range(runs)]
+        out[pose.id] = {
+            "runs": runs,
+            "passed": fates.count("passed"),
+            "rejected": fates.count("rejected"),
+            "reoriented": fates.count("reoriented"),
+            "stuck": fates.count("stuck"),
+        }
+    return out
