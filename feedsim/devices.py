@@ -70,6 +70,14 @@ DEVICES: dict[str, Device] = {
             cli="upm",
             description="Universal Planar Manipulator: a voice-coil-driven plate that feeds parts by friction jets",
         ),
+        Device(
+            name="bowl",
+            model="bowl",
+            plant="feedsim.bowl.plant:BowlPlant",
+            contact="feedsim.contact.bowl:BOWL_TRACK",
+            cli="vtrap",
+            description="vibratory bowl feeder track with V-traps: a straight vibrating segment conveys 3-D parts across a trap",
+        ),
     )
 }
 

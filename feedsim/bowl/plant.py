@@ -136,7 +136,9 @@ def build_straight(
 
 def _add_sensors(root: mjcf.RootElement, name: str) -> None:
     root.sensor.add("framepos", name=f"{name}_pos", objtype="body", objname=name, reftype="xbody", refname="track")
-    root.sensor.add("framequat", name=f"{name}_quat", objtype="xbody", objname=name, reftype="xbody", refname="track_frame")
+    root.sensor.add(
+        "framequat", name=f"{name}_quat", objtype="xbody", objname=name, reftype="xbody", refname="track_frame"
+    )
 
 
 def add_coupon(
@@ -165,8 +167,9 @@ def add_coupon(
     _add_sensors(root, name)
 
 
-def pose_world(track: BowlTrack, slope_rad: float, pose: TrackPose, x_m: float, y_gap_m: float = 5e-4,
-               z_gap_m: float = 2e-4) -> tuple[np.ndarray, np.ndarray]:
+def pose_world(
+    track: BowlTrack, slope_rad: float, pose: TrackPose, x_m: float, y_gap_m: float = 5e-4, z_gap_m: float = 2e-4
+) -> tuple[np.ndarray, np.ndarray]:
     """World (origin pos (3,), quat wxyz) of a part frame placed in ``pose`` with C at track x ``x_m``."""
     R_f = frame_rotation(slope_rad, track.tilt_rad)
     T = pose.transform
@@ -174,8 +177,17 @@ def pose_world(track: BowlTrack, slope_rad: float, pose: TrackPose, x_m: float, 
     return R_f @ p_track, _quat(R_f @ T[:3, :3])
 
 
-def add_posed_part(root: mjcf.RootElement, part: Part3D, pose: TrackPose, name: str, *, track: BowlTrack,
-                   slope_rad: float, x_m: float, yaw_jitter_rad: float = 0.0) -> None:
+def add_posed_part(
+    root: mjcf.RootElement,
+    part: Part3D,
+    pose: TrackPose,
+    name: str,
+    *,
+    track: BowlTrack,
+    slope_rad: float,
+    x_m: float,
+    yaw_jitter_rad: float = 0.0,
+) -> None:
     """Add a mesh part resting in ``pose`` (C at track x ``x_m``), with its sensors."""
     pos, quat = pose_world(track, slope_rad, pose, x_m)
     if yaw_jitter_rad:
@@ -307,23 +319,30 @@ def measure_conveying(
         slide_fwd = float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / measure_cycles
         motion = "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick")
         amp = 0.5 * np.ptp(s[last]) * (2 * np.pi * f) ** 2 / G
-        out.append({
-            "accel_g": float(a_g), "freq_hz": float(f), "angle_rad": float(psi), "slope_rad": float(slope), "mu": float(mu),
-            "speed_m_s": float(speed),
-            "motion": motion,
-            "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
-            "slide_m": slide_fwd if hop else 0.0,
-            "flight_fraction": float(fly.mean()),
-            "max_rise_m": float(z.max()),
-            "accel_g_measured": float(amp),
-            "wall_s": wall,
-            "steps": nstep,
-        })
+        out.append(
+            {
+                "accel_g": float(a_g),
+                "freq_hz": float(f),
+                "angle_rad": float(psi),
+                "slope_rad": float(slope),
+                "mu": float(mu),
+                "speed_m_s": float(speed),
+                "motion": motion,
+                "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
+                "slide_m": slide_fwd if hop else 0.0,
+                "flight_fraction": float(fly.mean()),
+                "max_rise_m": float(z.max()),
+                "accel_g_measured": float(amp),
+                "wall_s": wall,
+                "steps": nstep,
+            }
+        )
     return out
 
 
-def measure_creep(*, track: BowlTrack = TRACK, slope_rad: float | None = None, duration_s: float = 2.0,
-                  settle_s: float = 0.3) -> dict:
+def measure_creep(
+    *, track: BowlTrack = TRACK, slope_rad: float | None = None, duration_s: float = 2.0, settle_s: float = 0.3
+) -> dict:
     """A resting box part on the tilted, sloped, still track: its creep speed (m/s) along and across."""
     from feedsim.contact.bowl import BOWL_TRACK
 
@@ -358,7 +377,27 @@ def trap_run_extent(pose: TrackPose, trap: Trap, width_m: float, margin_m: float
     return start, finish
 
 
-def cross_trap(
+@dataclass(frozen=True)
+class Crossing:
+    """One seeded trap crossing, set up (see :func:`trap_scene`).
+
+    Attributes:
+        root: the MJCF scene (part named ``part`` in its start pose).
+        drive: the track drive.
+        trap: the trap.
+        x_start_m, x_finish_m: C_i's track x at the start and where it counts as across.
+        phase_s: the drive's start time (the seed's phase).
+    """
+
+    root: mjcf.RootElement
+    drive: Drive
+    trap: Trap
+    x_start_m: float
+    x_finish_m: float
+    phase_s: float
+
+
+def trap_scene(
     part: Part3D,
     pose: TrackPose,
     trap: Trap,
@@ -366,77 +405,79 @@ def cross_trap(
     seed: int,
     track: BowlTrack = TRACK,
     drive: Drive = TRAP_DRIVE,
-    max_time_s: float = 12.0,
     start_jitter_m: float = 0.004,
     yaw_jitter_rad: float = float(np.deg2rad(1.0)),
-    sim=None,
-) -> dict:
-    """Convey one part, started in ``pose``, across the V-trap on the vibrating straight track.
+) -> Crossing:
+    """The straight track with ``trap`` and the part resting in ``pose`` upstream of it.
 
     The seed draws the start offset (0..``start_jitter_m`` further upstream), a yaw jitter and the
-    drive's phase.  Fates: ``passed`` (C_i past the trap, on the track, in the start pose),
-    ``reoriented`` (past the trap or at rest on the track, in another pose: the part was not
-    rejected although the trap made it unstable), ``rejected`` (fell through the trap),
-    ``stuck`` (neither within ``max_time_s``).
-
-    Returns:
-        ``{"fate", "time_s", "x_m" (C_i's track x at the fate), "tilt_rad" (rotation from the start
-        pose), "wall_s", "steps"}``.
+    drive's phase.
     """
-    import time
-
     from feedsim.contact.bowl import BOWL_TRACK
-    from feedsim.sim.scene import compile_scene
-    from feedsim.sim.simulation import Simulation
 
     rng = np.random.default_rng(seed)
     start, finish = trap_run_extent(pose, trap, track.width_m)
     x0 = start - rng.uniform(0.0, start_jitter_m)
     yaw = rng.uniform(-yaw_jitter_rad, yaw_jitter_rad)
     phase_t = rng.uniform(0.0, 1.0 / drive.freq_hz)
-    slope = track.slope_rad
-    length = 2 * max(abs(x0), abs(finish), abs(trap.x_apex_m - track.width_m / np.tan(trap.alpha)),
-                     abs(trap.x_apex_m - track.width_m / np.tan(trap.beta))) + 0.1
-    root = build_straight(track=track, drive=drive, slope_rad=slope, length_m=length, trap=trap, regime=BOWL_TRACK)
-    add_posed_part(root, part, pose, "part", track=track, slope_rad=slope, x_m=x0, yaw_jitter_rad=yaw)
-    if sim is None:
-        plant = BowlPlant.from_root(root, drive=drive)
-    else:
-        plant = BowlPlant(sim(compile_scene(root)) if callable(sim) else Simulation(compile_scene(root)), drive=drive)
-    plant.data.time = phase_t
+    w = track.width_m
+    length = (
+        2
+        * max(
+            abs(x0),
+            abs(finish),
+            abs(trap.x_apex_m - w / np.tan(trap.alpha)),
+            abs(trap.x_apex_m - w / np.tan(trap.beta)),
+        )
+        + 0.1
+    )
+    root = build_straight(
+        track=track, drive=drive, slope_rad=track.slope_rad, length_m=length, trap=trap, regime=BOWL_TRACK
+    )
+    add_posed_part(root, part, pose, "part", track=track, slope_rad=track.slope_rad, x_m=x0, yaw_jitter_rad=yaw)
+    return Crossing(root, drive, trap, float(x0), float(finish), float(phase_t))
+
+
+def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12.0) -> dict:
+    """Drive ``plant`` (built from ``crossing.root``) until the part passes, falls or time runs out.
+
+    Fates: ``passed`` (C_i past the trap, on the track, floor face still down), ``reoriented``
+    (past the trap or left on the track with another face down: not rejected although the trap
+    unsettled it), ``rejected`` (fell through the trap, C_i 10 mm below the floor), ``stuck``.
+
+    Returns:
+        ``{"fate", "time_s" (drive time), "x_m" (C_i's track x at the fate), "tilt_rad" (turn of
+        the floor normal from the start pose), "wall_s", "steps"}``.
+    """
+    import time
+
+    plant.data.time = crossing.phase_s
     plant.start_drive()
     _, q_start = plant.part_in_track("part")
+    qi = q_start.copy()
+    qi[1:] *= -1
     dt = plant.model.opt.timestep
     chunk = int(round(0.25 / dt))
     t0 = time.perf_counter()
     steps = 0
-    fate, x_fate = "stuck", float("nan")
-    tilt = 0.0
+    fate, x_fate, tilt = "stuck", float("nan"), 0.0
     while steps * dt < max_time_s:
         plant.rollout(plant.controls(chunk))
         steps += chunk
         p, q = plant.part_in_track("part")
-        c_track = p  # COM in the vibrating track frame
         dq = np.zeros(4)
-        qi = q_start.copy()
-        qi[1:] *= -1
         mujoco.mju_mulQuat(dq, q, qi)
-        tilt = float(2 * np.arccos(np.clip(abs(dq[0]), 0.0, 1.0)))
-        # the tilt about the floor normal (yaw) is not a pose change; measure the floor normal's turn
         Rq = np.zeros(9)
         mujoco.mju_quat2Mat(Rq, dq)
-        normal_turn = float(np.arccos(np.clip(Rq.reshape(3, 3)[2, 2], -1.0, 1.0)))
-        if c_track[2] < -0.01:
-            fate, x_fate = "rejected", float(c_track[0])
+        tilt = float(np.arccos(np.clip(Rq.reshape(3, 3)[2, 2], -1.0, 1.0)))  # the floor normal's turn
+        x_fate = float(p[0])
+        if p[2] < -0.01:
+            fate = "rejected"
             break
-        if c_track[0] > finish:
-            fate = "passed" if normal_turn < 0.2 else "reoriented"
-            x_fate = float(c_track[0])
-            tilt = normal_turn
+        if p[0] > crossing.x_finish_m:
+            fate = "passed" if tilt < 0.2 else "reoriented"
             break
-        tilt = normal_turn
     else:
-        x_fate = float(plant.part_in_track("part")[0][0])
         if tilt > 0.2:
             fate = "reoriented"
     return {
@@ -446,13 +487,30 @@ def cross_trap(
         "tilt_rad": tilt,
         "wall_s": time.perf_counter() - t0,
         "steps": steps,
-        "x_start_m": x0,
-        "x_finish_m": finish,
+        "x_start_m": crossing.x_start_m,
+        "x_finish_m": crossing.x_finish_m,
     }
 
 
-def cross_trap_all(part: Part3D, poses: list[TrackPose], alpha: float, beta: float, *, width_m: float,
-                   runs: int, first_seed: int = 0) -> dict[int, dict]:
+def cross_trap(
+    part: Part3D,
+    pose: TrackPose,
+    trap: Trap,
+    *,
+    seed: int,
+    track: BowlTrack = TRACK,
+    drive: Drive = TRAP_DRIVE,
+    max_time_s: float = 12.0,
+) -> dict:
+    """One unrecorded seeded crossing (:func:`trap_scene` then :func:`run_crossing`)."""
+    crossing = trap_scene(part, pose, trap, seed=seed, track=track, drive=drive)
+    plant = BowlPlant.from_root(crossing.root, drive=drive)
+    return run_crossing(plant, crossing, max_time_s=max_time_s)
+
+
+def cross_trap_all(
+    part: Part3D, poses: list[TrackPose], alpha: float, beta: float, *, width_m: float, runs: int, first_seed: int = 0
+) -> dict[int, dict]:
     """``vtrap check --sim``: ``runs`` seeded crossings per stable pose; per pose id the fate counts."""
     from dataclasses import replace
 

@@ -78,7 +78,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 def _register_sim_flags(p: argparse.ArgumentParser) -> None:
     import importlib.util
 
-    if importlib.util.find_spec("feedsim.bowl.validation") is None:  # the MuJoCo side, when built
+    if importlib.util.find_spec("mujoco") is None:  # the MuJoCo side
         return
     p.add_argument("--sim", action="store_true", help="also cross the trap in MuJoCo from every pose")
     p.add_argument("--runs", default="3", metavar="N", help="--sim: seeded runs per pose (default 3)")
@@ -103,7 +103,7 @@ def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--angle-deg", required=True, metavar="PSI", help="vibration line angle above the track, degrees")
     p.add_argument("--slope-deg", required=True, metavar="THETA", help="track incline, degrees (positive: climbing)")
     p.add_argument("--mu", required=True, metavar="MU", help="Coulomb friction coefficient (static = kinetic)")
-    if importlib.util.find_spec("feedsim.bowl.validation") is not None:
+    if importlib.util.find_spec("mujoco") is not None:
         p.add_argument("--sim", action="store_true", help="also measure it on the MuJoCo straight track")
     add_json_flag(p)
     p.set_defaults(func=cmd_convey)
@@ -147,7 +147,7 @@ def cmd_convey(args: argparse.Namespace) -> int:
         "sim": None,
     }
     if getattr(args, "sim", False):
-        from feedsim.bowl import validation
+        from feedsim.bowl import plant as validation
 
         m = validation.measure_conveying([(a, f, psi, th, mu)])[0]
         payload["sim"] = {k: m[k] for k in ("speed_m_s", "jump_m", "slide_m", "motion")}
@@ -323,7 +323,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         rows[[r["passes"] for r in rows].index(True)]["id"] if sum(r["passes"] for r in rows) == 1 else None
     )
     if sim:
-        from feedsim.bowl import validation
+        from feedsim.bowl import plant as validation
 
         results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
         for r in rows:
