@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -113,6 +113,10 @@ class SqueezeField(Field):
     def wrench(self, p0, p1, owner, centres):
         return interaction.squeeze_wrench(p0, p1, owner, centres, np.asarray(self.point), self.normal, self.magnitude)
 
+    def wrench_at_poses(self, fp, poses):
+        """Fast path: wrench on footprints ``fp`` at ``poses`` ``(n, 3)`` (body-frame clipping)."""
+        return interaction.squeeze_wrench_at_poses(fp, poses, np.asarray(self.point), self.normal, self.magnitude)
+
     def regions(self, extent_m: float = 10.0):
         e = float(extent_m)
         t, n, p = self.direction, self.normal, np.asarray(self.point)
@@ -155,6 +159,20 @@ class SumField(Field):
             moment += mo
         return force, moment
 
+    def wrench_at_poses(self, fp, poses):
+        """Sum of the terms' wrenches at ``poses`` (their fast paths where they have one)."""
+        force = np.zeros((len(poses), 2))
+        moment = np.zeros(len(poses))
+        for f in self.terms:
+            if hasattr(f, "wrench_at_poses"):
+                fo, mo = f.wrench_at_poses(fp, poses)
+            else:
+                p0, p1 = fp.placed(poses[:, :2], poses[:, 2])
+                fo, mo = f.wrench(p0, p1, fp.owner, poses[:, :2])
+            force += fo
+            moment += mo
+        return force, moment
+
     def regions(self, extent_m: float = 10.0):
         # overlay: every combination of the terms' pieces, with the vectors summed
         pieces = [
@@ -172,6 +190,34 @@ class SumField(Field):
                         nxt.append((g, vec + v2))
             pieces = nxt
         return pieces
+
+
+class SqueezeBatch(Field):
+    """One squeeze field per footprint (vectorised planning: many poses, each in its own field).
+
+    Args:
+        fields: ``n`` squeeze fields, field k acting on footprint k only.
+    """
+
+    def __init__(self, fields: Sequence[SqueezeField]) -> None:
+        self.fields = tuple(fields)
+        self.name = "batch"
+        self.points = np.array([f.point for f in self.fields], dtype=float).reshape(-1, 2)
+        self.normals = np.array([f.normal for f in self.fields], dtype=float).reshape(-1, 2)
+        self.magnitudes = np.array([f.magnitude for f in self.fields], dtype=float)
+
+    def subset(self, idx: np.ndarray) -> SqueezeBatch:
+        """The batch for footprints ``idx`` (renumbered in that order)."""
+        return SqueezeBatch([self.fields[i] for i in np.asarray(idx, dtype=int)])
+
+    def wrench(self, p0, p1, owner, centres):
+        if len(centres) != len(self.fields):
+            raise ValueError(f"batch of {len(self.fields)} fields for {len(centres)} footprints")
+        return interaction.squeeze_wrench(p0, p1, owner, centres, self.points, self.normals, self.magnitudes)
+
+    def wrench_at_poses(self, fp, poses):
+        """Fast path: wrench on footprints ``fp`` at ``poses`` ``(n, 3)`` (body-frame clipping)."""
+        return interaction.squeeze_wrench_at_poses(fp, poses, self.points, self.normals, self.magnitudes)
 
 
 @dataclass(frozen=True)

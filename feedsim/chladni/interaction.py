@@ -82,17 +82,25 @@ def halfplane_moments(
         p0, p1: ``(E, 2)`` directed boundary edges, m (material on the left).
         owner: ``(E,)`` footprint index of each edge.
         centres: ``(n, 2)`` reference points (the centres of area), m.
-        point: ``(2,)`` a point on the line, m.
-        normal: ``(2,)`` unit normal of the line (pointing into the half-plane).
+        point: ``(2,)`` a point on the line, m, or ``(n, 2)``: one line per footprint.
+        normal: ``(2,)`` unit normal of the line (pointing into the half-plane), or ``(n, 2)``.
 
     Returns:
         ``(area (n,) m^2, first moment about centres (n, 2) m^3)``, exact up to rounding.
     """
     n = len(centres)
-    nx, ny = float(normal[0]), float(normal[1])
+    point = np.asarray(point, dtype=float)
+    normal = np.asarray(normal, dtype=float)
+    if normal.ndim == 2:  # one line per footprint
+        nxf, nyf = normal[:, 0], normal[:, 1]
+        d = (centres[:, 0] - point[:, 0]) * nxf + (centres[:, 1] - point[:, 1]) * nyf
+        nx, ny = nxf[owner], nyf[owner]
+    else:
+        nxf, nyf = float(normal[0]), float(normal[1])
+        nx, ny = nxf, nyf
+        d = (centres[:, 0] - point[0]) * nx + (centres[:, 1] - point[1]) * ny  # signed distance of centres
     tx, ty = ny, -nx  # line direction with (t, n) right-handed: s along t, u along n
     c = centres[owner]
-    d = (centres[:, 0] - point[0]) * nx + (centres[:, 1] - point[1]) * ny  # signed distance of centres
     dd = d[owner]
     q0x, q0y = p0[:, 0] - c[:, 0], p0[:, 1] - c[:, 1]
     q1x, q1y = p1[:, 0] - c[:, 0], p1[:, 1] - c[:, 1]
@@ -100,26 +108,11 @@ def halfplane_moments(
     s1 = q1x * tx + q1y * ty
     u0 = q0x * nx + q0y * ny + dd
     u1 = q1x * nx + q1y * ny + dd
-    in0 = u0 >= 0
-    in1 = u1 >= 0
-    cross = in0 != in1
-    t = np.divide(u0, u0 - u1, out=np.zeros_like(u0), where=cross)
-    sq = s0 + t * (s1 - s0)
-    ss = np.where(in0, s0, sq)
-    us = np.where(in0, u0, 0.0)
-    se = np.where(in1, s1, sq)
-    ue = np.where(in1, u1, 0.0)
-    drop = ~in0 & ~in1
-    ss = np.where(drop, 0.0, ss)
-    se = np.where(drop, 0.0, se)
-    du = ue - us
-    area = np.bincount(owner, 0.5 * (ss + se) * du, n)
-    m_s = np.bincount(owner, du * (ss * ss + ss * se + se * se), n) / 6.0
-    m_u = -np.bincount(owner, (se - ss) * (us * us + us * ue + ue * ue), n) / 6.0
+    area, m_s, m_u = _clip_sums(s0, u0, s1, u1, owner, n)
     # back to the centred x, y frame: r - c = s t + (u - d) n
     m_u -= d * area
-    sx = m_s * tx + m_u * nx
-    sy = m_s * ty + m_u * ny
+    sx = m_s * nyf + m_u * nxf
+    sy = -m_s * nxf + m_u * nyf
     return area, np.stack([sx, sy], axis=1)
 
 
@@ -134,17 +127,81 @@ def squeeze_wrench(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Wrench of the squeeze field ``f = -magnitude sign(normal . (r - point)) normal`` on footprints.
 
+    ``point``, ``normal`` (and ``magnitude``) may be given per footprint (``(n, 2)``, ``(n,)``).
+
     Returns ``(force (n, 2), moment (n,))`` (N and N m for ``magnitude`` in N/m^2), moment
     about ``centres``.  The field points toward the line from both sides (Definition 1).
     """
     a_pos, s_pos = halfplane_moments(p0, p1, owner, centres, point, normal)
     a_all, s_all = footprint_moments(p0, p1, owner, centres)
-    nvec = np.asarray(normal, dtype=float)
+    nvec = np.broadcast_to(np.asarray(normal, dtype=float), (len(centres), 2))
+    mag = np.asarray(magnitude, dtype=float)
     # positive side pushed along -n, negative side along +n
-    force = magnitude * (a_all - 2.0 * a_pos)[:, None] * nvec[None, :]
+    force = (mag * (a_all - 2.0 * a_pos))[:, None] * nvec
     s = s_all - 2.0 * s_pos
-    moment = magnitude * (s[:, 0] * nvec[1] - s[:, 1] * nvec[0])
+    moment = mag * (s[:, 0] * nvec[:, 1] - s[:, 1] * nvec[:, 0])
     return force, moment
+
+
+def squeeze_wrench_at_poses(
+    fp: Footprints,
+    poses: np.ndarray,
+    point: np.ndarray,
+    normal: np.ndarray,
+    magnitude: float | np.ndarray = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`squeeze_wrench` on footprints at ``poses`` ``(n, 3)`` (centre of area x, y; theta),
+    computed in each body's frame: the line is turned into the body frame instead of the
+    boundary being turned into the world, so the edges are never moved (the fast path of the
+    first-order simulator and the MuJoCo hook).  Same result as placing the footprints.
+    ``point``, ``normal``, ``magnitude`` as in :func:`squeeze_wrench` (one, or one per footprint).
+    """
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    n = len(poses)
+    nw = np.broadcast_to(np.asarray(normal, dtype=float), (n, 2))
+    pt = np.broadcast_to(np.asarray(point, dtype=float), (n, 2))
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    # body-frame normal R(theta)^T n and signed distance of the centre from the line
+    nbx = c * nw[:, 0] + s * nw[:, 1]
+    nby = -s * nw[:, 0] + c * nw[:, 1]
+    d = (poses[:, 0] - pt[:, 0]) * nw[:, 0] + (poses[:, 1] - pt[:, 1]) * nw[:, 1]
+    owner = fp.owner
+    ex, ey = nbx[owner], nby[owner]
+    x0, y0, x1, y1 = fp.p0[:, 0], fp.p0[:, 1], fp.p1[:, 0], fp.p1[:, 1]
+    s0 = x0 * ey - y0 * ex  # s = t_b . b with t_b = (n_by, -n_bx)
+    s1 = x1 * ey - y1 * ex
+    dd = d[owner]
+    u0 = x0 * ex + y0 * ey + dd
+    u1 = x1 * ex + y1 * ey + dd
+    area, m_s, m_u = _clip_sums(s0, u0, s1, u1, owner, n)
+    m_u -= d * area
+    # first moment of the positive side about the centre, world frame: t m_s + n m_u
+    spx = m_s * nw[:, 1] + m_u * nw[:, 0]
+    spy = -m_s * nw[:, 0] + m_u * nw[:, 1]
+    mag = np.asarray(magnitude, dtype=float)
+    # the whole footprint's first moment about its own centre of area is zero
+    force = (mag * (fp.area - 2.0 * area))[:, None] * nw
+    moment = mag * (-2.0) * (spx * nw[:, 1] - spy * nw[:, 0])
+    return force, moment
+
+
+def _clip_sums(s0, u0, s1, u1, owner, n):
+    """Green's-theorem sums over edges clipped to u >= 0: (area, integral s dA, integral u dA)."""
+    in0 = u0 >= 0
+    in1 = u1 >= 0
+    cross = in0 != in1
+    t = np.divide(u0, u0 - u1, out=np.zeros_like(u0), where=cross)
+    sq = s0 + t * (s1 - s0)
+    keep = in0 | in1
+    ss = np.where(in0, s0, sq) * keep
+    se = np.where(in1, s1, sq) * keep
+    us = np.where(in0, u0, 0.0)
+    ue = np.where(in1, u1, 0.0)
+    du = ue - us
+    area = np.bincount(owner, 0.5 * (ss + se) * du, n)
+    m_s = np.bincount(owner, du * (ss * ss + ss * se + se * se), n) / 6.0
+    m_u = -np.bincount(owner, (se - ss) * (us * us + us * ue + ue * ue), n) / 6.0
+    return area, m_s, m_u
 
 
 def place(fp: Footprints, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

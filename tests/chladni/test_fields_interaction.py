@@ -101,3 +101,17 @@ def test_paper_vocabulary_geometry():
     np.testing.assert_allclose(v["F"].line_intersection(v["G"]), [-0.06, -0.04], atol=1e-15)
     with pytest.raises(ValueError, match="parallel"):
         v["B"].line_intersection(v["F"])
+
+
+def test_body_frame_fast_path_equals_placed_footprints():
+    part = builtin_part("fig21")
+    rng = np.random.default_rng(3)
+    poses = np.column_stack([rng.uniform(-0.05, 0.05, 30), rng.uniform(-0.05, 0.05, 30), rng.uniform(-7, 7, 30)])
+    fp = interaction.tiled(interaction.footprints_of([part]), len(poses))
+    p0, p1, c = interaction.place(fp, poses)
+    for f in (paper_vocabulary()["D"], paper_vocabulary()["A"] + paper_vocabulary()["F"]):
+        f1, m1 = f.wrench(p0, p1, fp.owner, c)
+        f2, m2 = f.wrench_at_poses(fp, poses)
+        # tolerance: rounding (the two paths sum the same terms in different frames)
+        np.testing.assert_allclose(f2, f1, atol=1e-17)
+        np.testing.assert_allclose(m2, m1, atol=1e-19)
