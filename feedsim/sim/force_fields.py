@@ -48,6 +48,12 @@ class PlanarField(Protocol):
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
 
+# A field may also offer ``wrench_at_poses(footprints, poses (n, 3)) -> (force, moment)``: the same
+# wrench from the :class:`Footprints` (body frame, centred) and the poses (x, y of the centres, yaw),
+# e.g. by turning the field into each body frame instead of moving the edges.  The applier uses it
+# when present.
+
+
 def _ring_area_moment(ring: np.ndarray) -> tuple[float, np.ndarray]:
     x, y = ring[:, 0], ring[:, 1]
     xn, yn = np.roll(x, -1), np.roll(y, -1)
@@ -193,6 +199,9 @@ class FieldApplier:
         if self.field is None:
             return np.zeros((n, 2)), np.zeros(n)
         xy, yaw = self.poses()
+        fast = getattr(self.field, "wrench_at_poses", None)
+        if fast is not None:
+            return fast(self.footprints, np.column_stack([xy, yaw]))
         p0, p1 = self.footprints.placed(xy, yaw)
         return self.field.wrench(p0, p1, self.footprints.owner, xy)
 
