@@ -27,10 +27,10 @@ lint: $(STAMP)
 test: lint
 	MUJOCO_GL=egl $(BIN)/python -m pytest -q
 
-# The real Rerun viewer, headless (Xvfb + Mesa lavapipe): screenshot of drop-test seed 7 (the
-# demo's run) checked by its pixels, saved as recordings/viewer-drop-test.png.
+# The real Rerun viewer, headless (Xvfb + Mesa lavapipe): screenshots of drop-test seed 7 (the
+# demo's run) and a short upm-bowtie checked by their pixels, saved as recordings/viewer-*.png.
 viewer-test: $(STAMP)
-	MUJOCO_GL=egl RERUN_ANALYTICS=0 $(BIN)/python -m pytest -q tests/test_viewer.py
+	MUJOCO_GL=egl RERUN_ANALYTICS=0 $(BIN)/python -m pytest -q -m "slow or not slow" tests/test_viewer.py
 
 bench: $(STAMP)
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

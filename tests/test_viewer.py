@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
@@ -27,16 +28,35 @@ IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 # in the left 3/5, below the 30-point top bar and above the time panel; views on the right).
 VIEW3D = (slice(0.06, 0.95), slice(0.01, 0.58))
 RIGHT = (slice(0.06, 0.95), slice(0.62, 0.99))
-# The drop-test part (rgba 0.85 0.45 0.15) must cover at least this share of the 3-D view: at
-# 1.5 % (~110 x 110 points of a ~930 x 890 view) its faces and edges are plainly visible.
-MIN_PART_SHARE = 0.015
-# The predicted rest pose's ghost outline (cyan) must show: a box's 12 edges at 1.5 points
-# cover well over 1000 pixels at 2x scale; 300 is a safe floor.
+# The predicted pose's ghost outline and the planned paths (cyan) must show: a box's 12 edges
+# at 1.5 points cover well over 1000 pixels at 2x scale; 300 is a safe floor.
 MIN_GHOST_PIXELS = 300
 
+
+@dataclass(frozen=True)
+class Case:
+    """One device's recording and what its 3-D view must show.
+
+    min_part_share: share of the 3-D view in the part's colour (orange: the drop-test part
+    rgba 0.85 0.45 0.15, the UPM penny's copper).  min_plate_share: share in the plate's colour
+    (None: not checked).
+    """
+
+    scenario: str
+    seed: int
+    overrides: dict = field(default_factory=dict)
+    min_part_share: float = 0.0
+    min_plate_share: float | None = None
+
+
 CASES = {
-    # scenario, seed (the demo's), overrides
-    "drop-test": ("drop-test", 7, {}),
+    # testbed, the demo's run (make demo: drop-test seed 7).  At 1.5 % of the 3-D view (~110 x 110
+    # points of ~930 x 890) the part's faces and edges are plainly visible.
+    "drop-test": Case("drop-test", 7, min_part_share=0.015),
+    # upm: 3 s of the bowtie (16 jets).  The camera frames the whole plate (0.41 m square: over a
+    # quarter of the view); three 19 mm pennies on it cover about 0.1 % (floor: 0.06 %).
+    "upm-bowtie": Case("upm-bowtie", 0, {"max_time_s": "3", "n_predict": "4"}, min_part_share=0.0006,
+                       min_plate_share=0.25),
 }
 
 
@@ -50,6 +70,12 @@ def part_mask(rgb: np.ndarray) -> np.ndarray:
     """Pixels of the part's orange under any shading: red dominant, green about half, little blue."""
     r, g, b = (rgb[..., i].astype(float) for i in range(3))
     return (r > 90) & (g > 0.35 * r) & (g < 0.72 * r) & (b < 0.4 * r)
+
+
+def plate_mask(rgb: np.ndarray) -> np.ndarray:
+    """Pixels of the UPM plate's light grey (honeycomb rgba 0.78 0.78 0.74, lit)."""
+    r, g, b = (rgb[..., i].astype(int) for i in range(3))
+    return (np.abs(r - g) < 12) & (r > 150) & (b > 140) & (b <= r + 5)
 
 
 def ghost_mask(rgb: np.ndarray) -> np.ndarray:
@@ -67,13 +93,15 @@ def tools():
         pytest.skip("headless viewer not available, missing: " + "; ".join(missing))
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+# drop-test runs in the default suite (the issue's acceptance); the upm case (~20 s more) with
+# make viewer-test or -m slow.
+@pytest.mark.parametrize("case", [c if c == "drop-test" else pytest.param(c, marks=pytest.mark.slow) for c in CASES])
 def test_viewer_screenshot_shows_part_ghost_and_panels(tools, tmp_path, case):
     from PIL import Image
 
-    scenario, seed, overrides = CASES[case]
+    c = CASES[case]
     mcap = tmp_path / f"{case}.mcap"
-    run_scenario(scenario, seed=seed, overrides=overrides, out=mcap)
+    run_scenario(c.scenario, seed=c.seed, overrides=c.overrides, out=mcap)
     rrd = play(mcap, save=tmp_path / f"{case}.rrd")
     png = screenshot(rrd, tmp_path / "shot.png")
     RECORDINGS_DIR.mkdir(parents=True, exist_ok=True)
@@ -86,7 +114,10 @@ def test_viewer_screenshot_shows_part_ghost_and_panels(tools, tmp_path, case):
     assert view.std() > 15.0
     assert len(np.unique(view.reshape(-1, 3) // 16, axis=0)) > 20
     share = part_mask(view).mean()
-    assert share >= MIN_PART_SHARE, f"part covers {share:.3%} of the 3-D view (< {MIN_PART_SHARE:.1%})"
+    assert share >= c.min_part_share, f"part covers {share:.3%} of the 3-D view (< {c.min_part_share:.2%})"
+    if c.min_plate_share is not None:
+        plate = plate_mask(view).mean()
+        assert plate >= c.min_plate_share, f"plate covers {plate:.1%} of the 3-D view (< {c.min_plate_share:.0%})"
     assert ghost_mask(view).sum() >= MIN_GHOST_PIXELS, "no predicted-pose ghost outline in the 3-D view"
     # the plots, checks table and event log on the right are drawn (text and lines, not blank)
     right = _region(img, RIGHT)

@@ -71,3 +71,16 @@ def screenshot(rrd: Path | str, png: Path | str, *, window=DEFAULT_WINDOW, timeo
     if r.returncode != 0 or not png.is_file():
         raise RuntimeError(f"rerun screenshot failed (exit {r.returncode}):\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
     return png
+
+
+def readme_image(png: Path | str, out: Path | str, *, width: int = 1200, colors: int = 128) -> Path:
+    """A small copy of a screenshot for the README: ``width`` pixels wide, ``colors``-colour PNG."""
+    from PIL import Image
+
+    img = Image.open(png).convert("RGB")
+    img = img.resize((width, round(img.height * width / img.width)), Image.Resampling.LANCZOS)
+    img = img.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    img.save(out, optimize=True)
+    return out
