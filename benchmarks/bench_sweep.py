@@ -88,9 +88,15 @@ def strip(rows):
     return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
 
 
+def best(results: list[dict]) -> dict:
+    """The repetition with the least steady-state time per run (least disturbed by other load)."""
+    return min(results, key=lambda r: r["steady_s_per_run"])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--reps", type=int, default=3, help="interleaved repetitions; the best of each is reported")
     ap.add_argument("--no-ray", action="store_true")
     args = ap.parse_args()
     n = args.runs
@@ -98,14 +104,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         timed_sweep(tmp / "warm.parquet", 4, workers=2)  # start the fork server (imports feedsim once)
-        one = timed_sweep(tmp / "w1.parquet", n, workers=1)
-        two = timed_sweep(tmp / "w2.parquet", n, workers=2)
-        assert strip(one["rows"]) == strip(two["rows"])
+        ones, twos, ones_b1, phys = [], [], [], []
+        for rep in range(args.reps):  # interleaved, so slow phases of the machine hit every variant
+            ones.append(timed_sweep(tmp / f"w1-{rep}.parquet", n, workers=1))
+            twos.append(timed_sweep(tmp / f"w2-{rep}.parquet", n, workers=2))
+            ones_b1.append(timed_sweep(tmp / f"w1b1-{rep}.parquet", n, workers=1, batch=1))
+            phys.append(physics_seconds(n))
+        one, two, one_b1 = best(ones), best(twos), best(ones_b1)
+        assert strip(one["rows"]) == strip(two["rows"]) == strip(one_b1["rows"])
         eff = one["steady_s_per_run"] / (2 * two["steady_s_per_run"])
         eff_wall = one["wall_s"] / (2 * two["wall_s"])
         print(
             f"sweep of {n} drop-tests, 1 worker : wall {one['wall_s']:.2f} s (first row after "
-            f"{one['first_row_s']:.2f} s), steady {1e3 * one['steady_s_per_run']:.2f} ms/run"
+            f"{one['first_row_s']:.2f} s), steady {1e3 * one['steady_s_per_run']:.2f} ms/run "
+            f"(batches of {min(8, n // 8)})"
         )
         print(
             f"sweep of {n} drop-tests, 2 workers: wall {two['wall_s']:.2f} s (first row after "
@@ -115,21 +127,27 @@ def main() -> None:
             f"parallel efficiency 2 vs 1 workers: {eff:.2f} steady state, {eff_wall:.2f} on wall time "
             f"incl. start-up (goal >= 0.85)"
         )
+        print(
+            f"1 worker, one run per hand-over: steady {1e3 * one_b1['steady_s_per_run']:.2f} ms/run "
+            f"({one_b1['steady_s_per_run'] / one['steady_s_per_run']:.2f}x the batched sweep)"
+        )
 
-        phys, wall_inproc, steps = physics_seconds(n)
-        per_phys = phys / n
+        phys_s, wall_inproc, steps = min(phys, key=lambda t: t[1])
+        per_phys = phys_s / n
         overhead = (one["steady_s_per_run"] - per_phys) / per_phys
+        inproc_overhead = (wall_inproc / n - per_phys) / per_phys
         fresh = fresh_seconds_per_run(min(n, 50))
         print(
             f"physics (inside mj_step): {1e3 * per_phys:.2f} ms/run ({steps / n:.0f} steps/run); "
-            f"in-process run with reused setup {1e3 * wall_inproc / n:.2f} ms/run"
+            f"in-process run with reused setup {1e3 * wall_inproc / n:.2f} ms/run "
+            f"(overhead {100 * inproc_overhead:.0f} % of the physics)"
         )
         print(
             f"per-run overhead beyond physics, sweep with compile-once (1 worker): {100 * overhead:.0f} % "
             f"(goal <= 20 %)"
         )
         print(
-            f"feedsim run path (setup every run): {1e3 * fresh:.2f} ms/run = "
+            f"feedsim run path (setup every run, in-process): {1e3 * fresh:.2f} ms/run = "
             f"{fresh / one['steady_s_per_run']:.1f}x the compile-once sweep's time per run"
         )
 
@@ -143,9 +161,10 @@ def main() -> None:
             ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
             startup = time.perf_counter() - t0
             try:
-                r = timed_sweep(tmp / "ray.parquet", n, executor="ray")
+                rays = [timed_sweep(tmp / f"ray-{rep}.parquet", n, executor="ray") for rep in range(args.reps)]
             finally:
                 ray.shutdown()
+            r = best(rays)
             assert strip(r["rows"]) == strip(two["rows"])
             print(f"ray start-up (ray.init, 2 CPUs): {startup:.2f} s")
             print(

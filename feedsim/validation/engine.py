@@ -14,7 +14,7 @@ from feedsim import outputs
 from feedsim.errors import InputError
 from feedsim.registry import get_scenario
 from feedsim.validation import statistics
-from feedsim.validation.executors import default_workers, make_executor
+from feedsim.validation.executors import batch_size, default_workers, make_executor
 from feedsim.validation.plan import RunSpec, make_plan
 from feedsim.validation.store import ResultsStore
 from feedsim.validation.worker import Task
@@ -65,6 +65,7 @@ def run_sweep(
     record: str = "none",
     progress: bool | None = None,
     flush_interval_s: float = 2.0,
+    batch: int | None = None,
     on_row: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepResult:
     """Run ``scenario`` for every seed in ``seeds`` and every ``grid`` point; rows go to ``out``.
@@ -79,6 +80,7 @@ def run_sweep(
         address: Ray cluster to join (``--executor ray`` only).
         record: ``none``, ``failures`` (keep the MCAPs of runs whose checks failed) or ``all``.
         progress: draw a progress bar on stderr (default: when stderr is a terminal).
+        batch: runs handed to a worker at once (default: about 8 batches per worker, at most 8 runs).
         on_row: called with each new row as it is stored (tests, custom progress).
 
     Raises:
@@ -116,6 +118,7 @@ def run_sweep(
         for s in todo
     )
     ex = make_executor(executor, workers, address)
+    ex.batch = batch_size(len(todo), workers) if batch is None else int(batch)
     bar = None
     if todo:
         if progress is None:

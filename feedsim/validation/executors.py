@@ -9,6 +9,7 @@ cache (compile once per worker).
 from __future__ import annotations
 
 import contextlib
+import itertools
 import multiprocessing
 import os
 import sys
@@ -19,7 +20,20 @@ from typing import Any
 from feedsim.errors import InputError
 from feedsim.validation import worker
 
-IN_FLIGHT_PER_WORKER = 2  # tasks queued per worker: keeps workers busy, bounds what a stop loses
+IN_FLIGHT_PER_WORKER = 2  # batches queued per worker: keeps workers busy, bounds what a stop loses
+MAX_BATCH = 8  # runs handed to a worker at once (fewer hand-overs; a stop loses at most this many per slot)
+
+
+def batch_size(runs: int, workers: int) -> int:
+    """Runs per hand-over: about 8 batches per worker, between 1 and :data:`MAX_BATCH`."""
+    return max(1, min(MAX_BATCH, runs // (8 * max(1, workers))))
+
+
+def batches(tasks: Iterable[worker.Task], size: int) -> Iterator[list[worker.Task]]:
+    """``tasks`` in lists of ``size`` (the last one shorter)."""
+    it = iter(tasks)
+    while chunk := list(itertools.islice(it, size)):
+        yield chunk
 
 
 def default_workers() -> int:
@@ -55,6 +69,7 @@ class LocalExecutor:
 
     def __init__(self, workers: int) -> None:
         self.workers = int(workers)
+        self.batch = 1
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalExecutor:
@@ -83,20 +98,20 @@ class LocalExecutor:
     def map_unordered(self, tasks: Iterable[worker.Task]) -> Iterator[dict[str, Any]]:
         """Run every task; yield each row as its run finishes."""
         assert self._pool is not None, "use LocalExecutor as a context manager"
-        todo = iter(tasks)
+        todo = batches(tasks, self.batch)
         pending: set = set()
         limit = self.workers * IN_FLIGHT_PER_WORKER
         while True:
             while len(pending) < limit:
-                task = next(todo, None)
-                if task is None:
+                chunk = next(todo, None)
+                if chunk is None:
                     break
-                pending.add(self._pool.submit(worker.run_task, task))
+                pending.add(self._pool.submit(worker.run_batch, chunk))
             if not pending:
                 return
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                yield fut.result()
+                yield from fut.result()
 
 
 class RayExecutor:
@@ -116,6 +131,7 @@ class RayExecutor:
         except ImportError:
             raise InputError("--executor ray needs Ray: pip install 'feedsim[ray]'") from None
         self.workers = int(workers)
+        self.batch = 1
         self.address = address
         self._started = False
         self._remote = None
@@ -148,7 +164,7 @@ class RayExecutor:
             self._started = True
         if not self._started:  # joined a cluster (--address, or Ray already running here): use all its CPUs
             self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        self._remote = ray.remote(num_cpus=1)(worker.run_task)
+        self._remote = ray.remote(num_cpus=1)(worker.run_batch)
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
@@ -164,21 +180,21 @@ class RayExecutor:
         import ray
 
         assert self._remote is not None, "use RayExecutor as a context manager"
-        todo = iter(tasks)
+        todo = batches(tasks, self.batch)
         pending: list = []
         limit = self.workers * IN_FLIGHT_PER_WORKER
         try:
             while True:
                 while len(pending) < limit:
-                    task = next(todo, None)
-                    if task is None:
+                    chunk = next(todo, None)
+                    if chunk is None:
                         break
-                    pending.append(self._remote.remote(task))
+                    pending.append(self._remote.remote(chunk))
                 if not pending:
                     return
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:
-                    yield ray.get(ref)
+                    yield from ray.get(ref)
         except BaseException:
             for ref in pending:
                 with contextlib.suppress(Exception):

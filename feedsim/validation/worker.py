@@ -69,6 +69,11 @@ def run_task(task: Task) -> dict[str, Any]:
     return R.from_summary(summary, recording=recording)
 
 
+def run_batch(tasks: list[Task]) -> list[dict[str, Any]]:
+    """Run several tasks in order (one hand-over to the worker for all of them)."""
+    return [run_task(t) for t in tasks]
+
+
 def cache_stats() -> dict[str, int]:
     """This worker's setup-cache hits and misses (for benchmarks and tests)."""
     return {"hits": _CACHE.hits, "misses": _CACHE.misses, "pid": os.getpid()}
