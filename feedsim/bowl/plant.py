@@ -261,6 +261,16 @@ class BowlPlant(Plant):
 
 
 # --- measurements ------------------------------------------------------------------------------------
+def realised_accel_g(s: np.ndarray, dt: float, freq_hz: float) -> float:
+    """Acceleration amplitude (g) of the track's displacement record ``s`` (whole periods, step ``dt``):
+    the least-squares sinusoid at the drive frequency (a slow drift of the spring mode drops out)."""
+    t = dt * np.arange(len(s))
+    w = 2 * np.pi * freq_hz
+    basis = np.c_[np.sin(w * t), np.cos(w * t), np.ones_like(t), t]
+    coef, *_ = np.linalg.lstsq(basis, s, rcond=None)
+    return float(np.hypot(coef[0], coef[1]) * w * w / G)
+
+
 def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, stop) index runs where ``mask`` is True."""
     m = np.concatenate([[False], mask, [False]])
@@ -318,7 +328,7 @@ def measure_conveying(
         hop = fly.mean() > 0.01
         slide_fwd = float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / measure_cycles
         motion = "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick")
-        amp = 0.5 * np.ptp(s[last]) * (2 * np.pi * f) ** 2 / G
+        amp = realised_accel_g(s[last], dt, f)
         out.append(
             {
                 "accel_g": float(a_g),
