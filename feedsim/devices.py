@@ -78,6 +78,14 @@ DEVICES: dict[str, Device] = {
             cli="vtrap",
             description="vibratory bowl feeder track with V-traps: a straight vibrating segment conveys 3-D parts across a trap",
         ),
+        Device(
+            name="1jag",
+            model="1jag",
+            plant="feedsim.throw.plant:ThrowPlant",
+            contact="feedsim.contact.throw:STICKING_CATCH",
+            cli="throw",
+            description="1JAG one-joint arm that throws and catches a planar part (limit cycles of the throw map)",
+        ),
     )
 }
 

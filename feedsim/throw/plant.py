@@ -422,7 +422,7 @@ class ThrowPlant(Plant):
         pq = q[:, self._qadr]
         ca, sa = np.cos(arm_q), np.sin(arm_q)
         u_arm = ca * pq[:, 0] + sa * pq[:, 1]
-        carry = t < t1
+        carry = (t < t1 - 0.001) & (t > 0.002)  # the carry, without the servo's start and the stop
         slip = float(np.max(np.abs(u_arm[carry] - u_arm[0]))) if carry.any() else 0.0
         grasp = all(
             is_dynamic_grasp(
@@ -436,12 +436,16 @@ class ThrowPlant(Plant):
                 theta_dot=float(arm_v[k]),
                 theta_ddot=float(arm_a[k]),
             )
-            for k in np.flatnonzero(carry)[5:]  # skip the servo's first steps
+            for k in np.flatnonzero(carry)
         )
         k_rel = int(np.argmin(np.abs(t - t1)))
         res = self.analyse(st[0, k_rel][None], st[:, k_rel:], np.array([edge]))
+        # the release rate is the part's own rate in free flight (constant there), 3-6 ms after t1
+        fl = (t > t1 + 0.003) & (t < t1 + 0.006)
+        rate = float(np.mean(v[fl][:, self._vadr[2]]))
+        k_imp = k_rel + int(round(res.t_impact_s[0] / dt)) if np.isfinite(res.t_impact_s[0]) else n - 1
         return {
-            "release_rate": float(arm_v[k_rel]),
+            "release_rate": rate,
             "release_angle": float(arm_q[k_rel]),
             "carry_slip_m": slip,
             "grasp_ok": bool(grasp and slip < 1e-4),
@@ -449,7 +453,10 @@ class ThrowPlant(Plant):
             "r1_m": float(res.r1_m[0]),
             "jog": bool(res.jog[0]),
             "settled": bool(res.settled[0]),
-            "arm_still_at_catch": bool(np.max(np.abs(arm_v[k_rel + int(0.01 / dt) :])) < 1e-3),
+            "arm_rate_at_impact": float(arm_v[min(k_imp, n - 1)]),
+            "arm_angle_at_impact": float(arm_q[min(k_imp, n - 1)]),
+            "r_release_m": float(pq[k_rel, 0]),
+            "psi_release": float(pq[k_rel, 2]),
         }
 
     def _arm_inertia(self) -> float:
