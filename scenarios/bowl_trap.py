@@ -95,7 +95,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     if res["fate"] == "reoriented":
         notes.append(
             f"pose {idx} was unsettled by the trap but stayed on the track in another pose (floor normal turned "
-            f"{res['tilt_rad']:.2f} rad): the paper's idealisation that rejected parts always leave the track fails here"
+            f"{res['tilt_rad']:.2f} rad): the paper's idealisation that rejected parts always leave the track "
+            "fails here"
         )
     if res["fate"] == "stuck":
         notes.append(f"pose {idx} neither crossed nor fell within {p.max_time_s:g} s (caught at the trap edge?)")

@@ -35,7 +35,7 @@ def test_design_contract_fields(capsys):
     assert all({"id", "floor_features", "com"} <= set(p) for p in d["poses"])
     assert all({"pose", "alpha", "beta_min", "beta_max"} <= set(s) for s in d["solutions"])
     alphas = sorted(s["alpha"] for s in d["solutions"])
-    assert max(b - a for a, b in zip(alphas[:-1], alphas[1:])) <= math.radians(0.5) + 1e-12
+    assert max(b - a for a, b in zip(alphas[:-1], alphas[1:], strict=True)) <= math.radians(0.5) + 1e-12
     # check agrees: a trap in the middle of a solution interval passes exactly its pose
     s = d["solutions"][len(d["solutions"]) // 2]
     beta = 0.5 * (s["beta_min"] + s["beta_max"])

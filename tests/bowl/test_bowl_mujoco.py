@@ -1,0 +1,76 @@
+"""The straight track in MuJoCo: creep, conveying regimes and speed against the theory, trap crossings."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from feedsim.bowl import conveying as cv
+from feedsim.bowl import plant as bp
+from feedsim.runner import run_scenario
+
+PSI, F, MU = np.deg2rad(20.0), 30.0, 0.4
+
+
+def test_creep_on_tilted_track():
+    """A resting part on the still, sloped (1.8 deg) and tilted (3 deg) track, regime BOWL_TRACK:
+    Coulomb says it never moves (tan of both < mu).  Measured creep must stay below 20 um/s, i.e.
+    < 0.2 % of the 10-60 mm/s conveying speeds it would bias."""
+    c = bp.measure_creep(duration_s=1.0)
+    assert abs(c["along_m_s"]) < 20e-6
+    assert abs(c["across_m_s"]) < 20e-6
+
+
+def test_regime_boundaries_in_mujoco():
+    """Below A_f the part sticks (speed < 0.5 mm/s: creep-level); at 0.96 A_n it never rises 20 um
+    off the floor (no flight while A sin psi < g); at 1.2 A_n it flies."""
+    t = cv.thresholds_g(PSI, 0.0, MU)
+    a_stick = 0.8 * min(t["forward_slide"], t["backward_slide"])
+    res = bp.measure_conveying(
+        [(a_stick, F, PSI, 0.0, MU), (0.96 * t["hop"], F, PSI, 0.0, MU), (1.2 * t["hop"], F, PSI, 0.0, MU)],
+        cycles=25,
+        measure_cycles=8,
+    )
+    assert res[0]["motion"] == "stick" and abs(res[0]["speed_m_s"]) < 5e-4
+    assert res[1]["motion"] == "slide" and res[1]["max_rise_m"] < 20e-6
+    assert res[2]["motion"] == "hop" and res[2]["flight_fraction"] > 0.05
+
+
+@pytest.mark.parametrize("accel_g", [1.0, 2.0])
+def test_sliding_speed_matches_theory(accel_g):
+    """Sliding regime: MuJoCo's mean speed within 15 % of the point-mass theory at the realised amplitude
+    (the issue's goal; measured 5 % and 1 %)."""
+    r = bp.measure_conveying([(accel_g, F, PSI, 0.0, MU)], cycles=30, measure_cycles=10)[0]
+    th = cv.steady_state(r["accel_g_measured"], F, PSI, 0.0, MU)
+    assert r["motion"] == th.motion == "slide"
+    assert r["speed_m_s"] == pytest.approx(float(th.speed_m_s), rel=0.15)
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5])
+def test_bowl_trap_scenario_fates(seed):
+    """The designed l-block trap (alpha 1.0, beta 2.79): pose seed mod 9 meets its predicted fate."""
+    s = run_scenario("bowl-trap", seed=seed, record=False)
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
+
+
+def test_bowl_trap_check_fails_when_prediction_is_wrong():
+    """The fate check is live: inverting the predicted fates makes it fail."""
+    from feedsim.registry import get_scenario
+
+    get_scenario("bowl-trap")
+    mod = sys.modules["feedsim_scenarios.bowl_trap"]
+    real = mod.setup
+
+    def wrong(p):
+        s = real(p)
+        return mod.TrapSetup(s.part, s.poses, [not x for x in s.passes], s.unsafe, s.speed_m_s)
+
+    sc = get_scenario("bowl-trap")
+    object.__setattr__(sc, "setup", wrong)  # Scenario is frozen; restored below
+    try:
+        s = run_scenario("bowl-trap", seed=3, record=False)
+    finally:
+        object.__setattr__(sc, "setup", real)
+    assert not s["checks"][0]["passed"]
