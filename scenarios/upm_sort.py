@@ -107,7 +107,19 @@ def run(ctx) -> ScenarioResult:
             if dist < 1e-4:
                 continue
             edge_jets += int(np.any(np.abs(xy) > p.safe_half_m))
-            man.jet(i, xy, err / dist, man.pairs_for(dist))
+            pairs = man.pairs_for(dist)
+            # predictions for the viewer: this jet's goal and the pulse-sizing model's expected
+            # displacement (pairs x metres_per_pair along the jet)
+            name, z = plant.part_names[i], float(plant.part_positions()[i, 2])
+            ctx.predict_pose(name, sim.time_s, [*goal, z], sim.body_pose(name)[1], label="goal")
+            reach = xy + err / dist * pairs * p.metres_per_pair
+            ctx.predict_trajectory(name, sim.time_s, [[*xy, z], [*reach, z]], label="planned_displacement")
+            man.jet(i, xy, err / dist, pairs)
+            now_xy = plant.part_xy()  # metrics over time: chips on their side (final: chips_sorted)
+            sim.metrics(
+                chips_sorted=float(np.sum((side * now_xy[:, 0] > 0) & ~fell)),
+                max_abs_coordinate_m=float(np.max(np.abs(now_xy[~fell]))) if (~fell).any() else float("nan"),
+            )
             progressed = True
             lost = ~plant.parts_on_plate() & ~fell
             if lost.any():
