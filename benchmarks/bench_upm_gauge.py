@@ -21,14 +21,21 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from feedsim.upm import gauge, theory
+from feedsim.sim.plant import Plant
+from feedsim.upm import gauge, gauge_drive, theory
 
 CASE = (1, 2, 0.0, 0.5)
 BATCH = [(1, 2, 0.0, 1.0), (1, 2, 0.0, 0.5), (1, 3, 0.3, 1.0), (2, 3, 0.1, 1.0), (1, 4, 0.2, 1.0), (2, 5, 0.0, 1.0)]
 REPEATS = 3
 SWEEP_CASES = [
-    (1, 2, 0.0, 1.0), (1, 2, 0.0, 0.5), (1, 3, 0.3, 1.0), (2, 3, 0.1, 1.0),
-    (1, 2, math.pi / 4, 0.7), (1, 2, 1.0, 1.0), (1, 4, 0.2, 1.0), (2, 5, 0.0, 1.0),
+    (1, 2, 0.0, 1.0),
+    (1, 2, 0.0, 0.5),
+    (1, 3, 0.3, 1.0),
+    (2, 3, 0.1, 1.0),
+    (1, 2, math.pi / 4, 0.7),
+    (1, 2, 1.0, 1.0),
+    (1, 4, 0.2, 1.0),
+    (2, 5, 0.0, 1.0),
 ]
 SWEEP = [
     ("chosen (contact.py)", {}, {}),
@@ -84,15 +91,15 @@ def main() -> None:
 
     # the stepping itself, rollout vs a Python loop, on the gauge's own model and controls
     period_s = 1.0 / cfg.freq_hz
-    h = gauge._timestep(cfg)
-    t_s = gauge._time_grid(cfg, period_s, h)
-    model = gauge._compile(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg))
-    m_diag, kp, kv = gauge._drive_gains(model, h)
+    h = gauge.timestep_s(cfg)
+    t_s = gauge.time_grid(cfg, period_s, h)
+    model = Plant.from_root(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg)).model
+    m_diag, kp, kv = gauge_drive.drive_gains(model, h)
     g, w = gauge.two_sinusoid_field(t_s, *CASE, amplitude_m_s=cfg.amplitude_m_s, freq_hz=cfg.freq_hz)
-    ref = gauge._reference_from_field(t_s, g, w)
-    press = (cfg.normal_load_g - 1.0) * gauge.PARTS[cfg.part].mass_kg * float(np.linalg.norm(model.opt.gravity))
-    ctrl = gauge._controls(model, ref, m_diag, kp, kv, press)
-    state0 = gauge._initial_state(model, ref.q[0], ref.v[0], cfg)
+    ref = gauge_drive.reference_from_field(t_s, g, w)
+    press = (cfg.normal_load_g - 1.0) * gauge.PARTS[cfg.part].mass_kg * gauge_drive.gravity_m_s2(model)
+    ctrl = gauge_drive.controls(model, ref, m_diag, kp, kv, press)
+    state0 = gauge_drive.initial_state(model, ref.q[0], ref.v[0], cfg)
     nstep = len(ctrl)
     data = mujoco.MjData(model)
 

@@ -76,7 +76,9 @@ DEVICES: dict[str, Device] = {
             plant="feedsim.bowl.plant:BowlPlant",
             contact="feedsim.contact.bowl:BOWL_TRACK",
             cli="vtrap",
-            description="vibratory bowl feeder track with V-traps: a straight vibrating segment conveys 3-D parts across a trap",
+            description=(
+                "vibratory bowl feeder track with V-traps: a straight vibrating segment conveys 3-D parts across a trap"
+            ),
         ),
         Device(
             name="1jag",

@@ -21,8 +21,7 @@ import numpy as np
 
 from feedsim.contact.upm import MU_PART
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
-from feedsim.upm import manipulation as mp
-from feedsim.upm import parts
+from feedsim.upm import parts, runs
 from feedsim.upm.discs import PENNY
 
 GOAL_RMS_M = 0.005  # the goal for the RMS tracking error
@@ -54,16 +53,8 @@ def run(ctx) -> ScenarioResult:
             parts.add_penny(root, name=f"penny{k}", xy_m=starts[k])
         return [f"penny{k}" for k in range(3)]
 
-    settings = mp.JetSettings(
-        amplitude_m_s=p.amplitude_m_s,
-        rho_m=p.rho_m,
-        max_pairs=p.max_pairs,
-        metres_per_pair=p.metres_per_pair,
-        gap_s=0.0 if p.pipelined else 0.03,
-        coil_margin=p.coil_margin,
-        pipelined=bool(p.pipelined),
-    )
-    run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
+    settings = runs.jet_settings(p)
+    run_ = runs.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     sim.event("calibrated", gain=run_.calibration.calib.gain.tolist(), tau_s=run_.calibration.calib.tau_s.tolist())
     curve_z = float(plant.part_positions()[0, 2])
@@ -128,7 +119,7 @@ def run(ctx) -> ScenarioResult:
     rms = float(np.sqrt(np.nanmean(err**2)))
     progress = sigma / length
     loop_time = float(elapsed / progress) if progress > 0 else float("inf")
-    pred_metrics, pred_checks, pred_note = mp.prediction_report(
+    pred_metrics, pred_checks, pred_note = runs.prediction_report(
         man.history,
         p.n_predict,
         p.rho_m,
@@ -189,7 +180,7 @@ SCENARIO = Scenario(
     device="upm",
     description="three pennies follow a bowtie curve, equidistant, by round-robin jets (Reznik & Canny §4)",
     params=(
-        Param("loops", float, 1.0, unit=None, help="bowtie loops to complete", minimum=0.0),
+        Param("loops", float, 1.0, unit=None, help="bowtie loops to complete", minimum=0.0, maximum=5.0),
         Param("a_m", float, 0.09, unit="m", help="bowtie half-width along x", minimum=0.02, maximum=0.17),
         Param("b_m", float, 0.07, unit="m", help="bowtie lobe half-height along y", minimum=0.01, maximum=0.17),
         Param(
@@ -199,30 +190,29 @@ SCENARIO = Scenario(
             unit="m/s",
             help="speed of the goals along the curve (L / 65 s)",
             minimum=0.0,
-        ),
-        Param("hold_gate_m", float, 0.008, unit="m", help="goals wait while an error exceeds this", minimum=0.0),
-        Param("lead_s", float, 0.3, unit="s", help="jets aim at the goal this far ahead", minimum=0.0),
-        Param("deadband_m", float, 0.001, unit="m", help="no jet for a penny this close to its aim", minimum=0.0),
-        Param(
-            "amplitude_m_s", float, 0.3, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
+            maximum=0.1,  # 10 cm/s: ten times the paper's speed, beyond what jets deliver
         ),
         Param(
-            "coil_margin",
+            "hold_gate_m",
             float,
-            0.95,
-            unit=None,
-            help="fraction of the 222 N coil limit a jet may use",
-            minimum=0.1,
-            maximum=1.0,
+            0.008,
+            unit="m",
+            help="goals wait while an error exceeds this",
+            minimum=0.0,
+            maximum=0.1,
         ),
-        Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
-        Param("max_pairs", int, 1, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
-        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair", minimum=1e-4),
-        Param("pipelined", bool, True, help="track the next penny while a jet runs (paper §4)"),
-        Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
-        Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
-        Param("max_time_s", float, 240.0, unit="s", help="simulated time limit", minimum=0.0),
-        Param("n_predict", int, 12, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
+        Param("lead_s", float, 0.3, unit="s", help="jets aim at the goal this far ahead", minimum=0.0, maximum=10.0),
+        Param(
+            "deadband_m",
+            float,
+            0.001,
+            unit="m",
+            help="no jet for a penny this close to its aim",
+            minimum=0.0,
+            maximum=0.02,
+        ),
+        *runs.jet_params(amplitude_m_s=0.3, rho_m=0.05, max_pairs=1, metres_per_pair=0.006, what="penny"),
+        *runs.hardware_params(n_predict=12, max_time_s=240.0),
     ),
     run=run,
 )

@@ -32,26 +32,19 @@ import numpy as np
 
 from feedsim.contact.coulomb import predict_free_part_displacement
 from feedsim.contact.upm import MU_PART
-from feedsim.errors import InputError
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
-from feedsim.upm import manipulation as mp
-from feedsim.upm import parts, rotations
+from feedsim.upm import parts, rotations, runs
 from feedsim.upm import rotations_plant as rp
 from feedsim.upm.discs import PENNY
+from feedsim.upm.manipulator import JetManipulator, JetSettings
+from feedsim.upm.predictions import crosstalk_ratio, prediction_checks
+
+START_GAP_M = 0.03  # pennies start at least 3 cm apart (1.5 cm rim to rim)
+GOAL_HALF_M = 0.15  # goals stay within +-15 cm, 5 cm inside the plate edge
+METRES_PER_PAIR = 0.006  # pulse sizing per pair of jet periods, as in upm-sort and upm-bowtie
 
 
-def _layout(rng: np.random.Generator, n: int, half_m: float, gap_m: float) -> np.ndarray:
-    pts: list[np.ndarray] = []
-    for _ in range(20000):
-        c = rng.uniform(-half_m, half_m, 2)
-        if all(np.hypot(*(c - q)) >= gap_m for q in pts):
-            pts.append(c)
-            if len(pts) == n:
-                return np.array(pts)
-    raise InputError(f"cannot place {n} pennies {gap_m} m apart within +-{half_m} m")
-
-
-def _run_jets(man: mp.JetManipulator, goals: np.ndarray, p, fell: np.ndarray) -> float:
+def _run_jets(man: JetManipulator, goals: np.ndarray, p, fell: np.ndarray) -> float:
     """Round-robin jets until all pennies are within ``tol_m``; returns the time taken (inf if not)."""
     plant = man.plant
     t0 = plant.data.time
@@ -66,7 +59,7 @@ def _run_jets(man: mp.JetManipulator, goals: np.ndarray, p, fell: np.ndarray) ->
 
 
 def _run_rotations(
-    man: mp.JetManipulator, goals: np.ndarray, centers: np.ndarray, omega0: np.ndarray, drift: float, p, fell, log
+    man: JetManipulator, goals: np.ndarray, centers: np.ndarray, omega0: np.ndarray, drift: float, p, fell, log
 ) -> float:
     """Rotation updates until all pennies are within ``tol_m``; returns the time taken (inf if not)."""
     plant = man.plant
@@ -97,10 +90,10 @@ def _run_rotations(
 def run(ctx) -> ScenarioResult:
     p = ctx.params
     n = p.n_parts
-    start = _layout(ctx.rng, n, p.start_half_m, 0.03)
+    start = runs.random_layout(ctx.rng, n, p.start_half_m, START_GAP_M, what="pennies")
     ang = ctx.rng.uniform(0.0, 2 * math.pi, n)
     goals = start + p.move_m * np.column_stack([np.cos(ang), np.sin(ang)])
-    goals = np.clip(goals, -0.15, 0.15)
+    goals = np.clip(goals, -GOAL_HALF_M, GOAL_HALF_M)
 
     def add(root):
         for i in range(n):
@@ -108,10 +101,15 @@ def run(ctx) -> ScenarioResult:
         return [f"penny{i}" for i in range(n)]
 
     amp = p.peak_speed_m_s / 2.0  # jet translation peaks at 2 |d|
-    settings = mp.JetSettings(
-        amplitude_m_s=amp, rho_m=p.rho_m, max_pairs=p.max_pairs, metres_per_pair=0.006, coil_margin=p.coil_margin
+    settings = JetSettings(
+        amplitude_m_s=amp,
+        rho_m=p.rho_m,
+        max_pairs=p.max_pairs,
+        metres_per_pair=METRES_PER_PAIR,
+        gap_s=runs.SETTLED_GAP_S,
+        coil_margin=p.coil_margin,
     )
-    run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
+    run_ = runs.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     qpos0 = plant.data.qpos.copy()
     g = plant.gravity_m_s2()
@@ -122,8 +120,8 @@ def run(ctx) -> ScenarioResult:
     t_jets = _run_jets(man, goals, p, fell_j)
     err_j = np.hypot(*(goals - plant.part_xy()).T)
     jet_records = list(man.history)
-    xt_jets = mp.crosstalk_ratio(jet_records)
-    _, _, xt_jets_pred, _ = mp.prediction_checks(
+    xt_jets = crosstalk_ratio(jet_records)
+    _, _, xt_jets_pred, _ = prediction_checks(
         jet_records[: p.n_predict],
         p.rho_m,
         MU_PART,
@@ -136,7 +134,7 @@ def run(ctx) -> ScenarioResult:
 
     # --- rotations, from the same start -------------------------------------------------------
     sim.reset_to(qpos0, np.zeros_like(plant.data.qvel), act=np.zeros_like(plant.data.act))
-    man.settle(0.1)
+    man.settle(runs.SETTLE_S)
     sim.event("method", name="rotations")
     centers = rotations.ring_centers(start, p.rotations_per_part * n, radius_m=p.ring_m)
     r_max = np.array([np.hypot(*(start - c).T).max() + p.move_m for c in centers])
@@ -164,7 +162,9 @@ def run(ctx) -> ScenarioResult:
             timestep_s=plant.params.timestep_s,
             sense=rec.sense,
         )
-        d = np.hypot(*predict_free_part_displacement(traj, rec.xy_before, mu=MU_PART, gravity_m_s2=g, coast_s=0.03).T)
+        d = np.hypot(
+            *predict_free_part_displacement(traj, rec.xy_before, mu=MU_PART, gravity_m_s2=g, coast_s=settings.gap_s).T
+        )
         j = int(np.argmax(d))
         pred_ratios.append(float(np.delete(d, j).mean() / d[j]))
     xt_rot_pred = float(np.mean(pred_ratios)) if pred_ratios else math.nan
@@ -235,7 +235,15 @@ SCENARIO = Scenario(
         Param("n_parts", int, 4, unit=None, help="pennies on the plate", minimum=1, maximum=8),
         Param("start_half_m", float, 0.1, unit="m", help="pennies start in [-h, h]^2", minimum=0.03, maximum=0.14),
         Param("move_m", float, 0.03, unit="m", help="desired displacement of every penny", minimum=0.005, maximum=0.1),
-        Param("tol_m", float, 0.004, unit="m", help="done when every penny is this close to its goal", minimum=5e-4),
+        Param(
+            "tol_m",
+            float,
+            0.004,
+            unit="m",
+            help="done when every penny is this close to its goal",
+            minimum=5e-4,
+            maximum=0.02,
+        ),
         Param(
             "peak_speed_m_s",
             float,
@@ -254,16 +262,25 @@ SCENARIO = Scenario(
             minimum=0.1,
             maximum=1.0,
         ),
-        Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=1e-3),
-        Param("max_pairs", int, 2, unit=None, help="largest jet, in pairs of periods", minimum=1),
-        Param("rotations_per_part", int, 4, unit=None, help="M / N (the method needs M >= 2N)", minimum=2),
-        Param("ring_m", float, 0.15, unit="m", help="radius of the ring of rotation centres", minimum=0.05),
-        Param("update_s", float, 1.5, unit="s", help="longest rotation sequence per update", minimum=0.05),
-        Param("drift_periods", int, 3, unit=None, help="pulse length at which the drift speed is modelled", minimum=1),
-        Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
-        Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
-        Param("max_time_s", float, 60.0, unit="s", help="simulated time limit per method", minimum=0.0),
-        Param("n_predict", int, 8, unit=None, help="primitives compared with the Coulomb prediction", minimum=1),
+        Param("rho_m", float, 0.05, unit="m", help="jet focus scale rho (eq. 4)", minimum=5e-3, maximum=0.2),
+        Param("max_pairs", int, 2, unit=None, help="largest jet, in pairs of periods", minimum=1, maximum=20),
+        Param("rotations_per_part", int, 4, unit=None, help="M / N (the method needs M >= 2N)", minimum=2, maximum=16),
+        Param(
+            "ring_m", float, 0.15, unit="m", help="radius of the ring of rotation centres", minimum=0.05, maximum=0.5
+        ),
+        Param(
+            "update_s", float, 1.5, unit="s", help="longest rotation sequence per update", minimum=0.05, maximum=30.0
+        ),
+        Param(
+            "drift_periods",
+            int,
+            3,
+            unit=None,
+            help="pulse length at which the drift speed is modelled",
+            minimum=1,
+            maximum=50,
+        ),
+        *runs.hardware_params(n_predict=8, max_time_s=60.0),
     ),
     run=run,
 )

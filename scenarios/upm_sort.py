@@ -27,29 +27,20 @@ import numpy as np
 from feedsim.contact.upm import MU_PART
 from feedsim.errors import InputError
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
-from feedsim.upm import manipulation as mp
-from feedsim.upm import parts
+from feedsim.upm import parts, runs
 from feedsim.upm.discs import CHIP_LIGHT
 
 GOAL_TIME_S = 30.0  # the issue's goal (the paper sorts in about 30 s)
 CHIP_R = CHIP_LIGHT.radius_m
-
-
-def random_layout(rng: np.random.Generator, n: int, half_m: float, min_gap_m: float) -> np.ndarray:
-    """``(n, 2)`` uniform random chip centres in ``[-half_m, half_m]^2`` at least ``min_gap_m`` apart."""
-    pts: list[np.ndarray] = []
-    for _ in range(20000):
-        c = rng.uniform(-half_m, half_m, 2)
-        if all(np.hypot(*(c - q)) >= min_gap_m for q in pts):
-            pts.append(c)
-            if len(pts) == n:
-                return np.array(pts)
-    raise InputError(f"cannot place {n} chips {min_gap_m} m apart within +-{half_m} m")
+START_GAP_M = 0.01  # chips start at least 1 cm apart (rim to rim)
+EDGE_INSET_M = 0.01  # a chip outside the safe box is sent back to 1 cm inside it
+MIN_JET_DISTANCE_M = 1e-4  # a chip closer than this to its goal gets no jet
+REFRESH_S = 0.01  # with a stale pipelined frame and nothing to do, rest this long and re-track
 
 
 def chip_goal(xy: np.ndarray, side: float, p, safe_half_m: float) -> np.ndarray | None:
     """Goal ``(2,)`` for one chip at ``xy``, or None when it needs no jet (sorted and safe)."""
-    inset = safe_half_m - 0.01  # back into the box with 1 cm to spare
+    inset = safe_half_m - EDGE_INSET_M
     if np.any(np.abs(xy) > safe_half_m):
         return np.clip(xy, -inset, inset)
     if side * xy[0] >= p.done_x_m:
@@ -63,7 +54,7 @@ def run(ctx) -> ScenarioResult:
     if p.goal_x_m <= p.done_x_m:
         raise InputError(f"goal_x_m ({p.goal_x_m}) must exceed done_x_m ({p.done_x_m})")
     shades = np.array(["light" if i % 2 == 0 else "dark" for i in range(n)])
-    layout = random_layout(ctx.rng, n, p.start_half_m, 2 * CHIP_R + 0.01)
+    layout = runs.random_layout(ctx.rng, n, p.start_half_m, 2 * CHIP_R + START_GAP_M, what="chips")
     side = np.where(shades == "light", 1.0, -1.0)
 
     def add(root):
@@ -71,17 +62,8 @@ def run(ctx) -> ScenarioResult:
             parts.add_chip(root, name=f"chip{i}_{shades[i]}", xy_m=layout[i], shade=shades[i])
         return [f"chip{i}_{shades[i]}" for i in range(n)]
 
-    settings = mp.JetSettings(
-        amplitude_m_s=p.amplitude_m_s,
-        rho_m=p.rho_m,
-        max_pairs=p.max_pairs,
-        metres_per_pair=p.metres_per_pair,
-        gap_s=0.0 if p.pipelined else 0.03,
-        coil_margin=p.coil_margin,
-        pipelined=bool(p.pipelined),
-        safe_half_m=p.safe_half_m,
-    )
-    run_ = mp.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
+    settings = runs.jet_settings(p, safe_half_m=p.safe_half_m)
+    run_ = runs.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     t0 = sim.time_s
     fell = np.zeros(n, bool)
@@ -104,7 +86,7 @@ def run(ctx) -> ScenarioResult:
                 continue
             err = goal - xy
             dist = float(np.hypot(*err))
-            if dist < 1e-4:
+            if dist < MIN_JET_DISTANCE_M:
                 continue
             edge_jets += int(np.any(np.abs(xy) > p.safe_half_m))
             pairs = man.pairs_for(dist)
@@ -132,13 +114,13 @@ def run(ctx) -> ScenarioResult:
             if all_sorted():
                 sorted_at = sim.time_s - t0
             else:
-                man.settle(0.01)  # stale pipelined frame: let it refresh
+                man.settle(REFRESH_S)  # stale pipelined frame: let it refresh
                 man.refresh_frame()
     elapsed = sim.time_s - t0
     xy = plant.part_xy()
     n_sorted = int(np.sum((side * xy[:, 0] > 0) & ~fell))
     max_abs = float(np.max(np.abs(xy[~fell]))) if (~fell).any() else float("nan")
-    pred_metrics, pred_checks, pred_note = mp.prediction_report(
+    pred_metrics, pred_checks, pred_note = runs.prediction_report(
         man.history,
         p.n_predict,
         p.rho_m,
@@ -190,7 +172,15 @@ SCENARIO = Scenario(
     params=(
         Param("n_chips", int, 8, unit=None, help="number of chips (alternately light and dark)", minimum=2, maximum=16),
         Param("start_half_m", float, 0.15, unit="m", help="chips start in [-h, h]^2", minimum=0.03, maximum=0.15),
-        Param("done_x_m", float, 0.05, unit="m", help="a chip is sorted at |x| >= this on its side", minimum=0.0),
+        Param(
+            "done_x_m",
+            float,
+            0.05,
+            unit="m",
+            help="a chip is sorted at |x| >= this on its side",
+            minimum=0.0,
+            maximum=0.15,
+        ),
         Param("goal_x_m", float, 0.1, unit="m", help="jets aim at x = +-this", minimum=0.0, maximum=0.15),
         Param("goal_y_m", float, 0.12, unit="m", help="jets keep |y| <= this", minimum=0.0, maximum=0.15),
         Param(
@@ -202,33 +192,8 @@ SCENARIO = Scenario(
             minimum=0.05,
             maximum=0.18,
         ),
-        Param(
-            "amplitude_m_s", float, 0.4, unit="m/s", help="jet |d| (eq. 4), lowered where coils saturate", minimum=0.0
-        ),
-        Param(
-            "coil_margin",
-            float,
-            0.95,
-            unit=None,
-            help="fraction of the 222 N coil limit a jet may use",
-            minimum=0.1,
-            maximum=1.0,
-        ),
-        Param(
-            "rho_m",
-            float,
-            0.08,
-            unit="m",
-            help="jet focus scale rho (eq. 4); larger: more |d| within the coils",
-            minimum=1e-3,
-        ),
-        Param("max_pairs", int, 4, unit=None, help="largest pulse, in pairs of jet periods", minimum=1),
-        Param("metres_per_pair", float, 0.006, unit="m", help="pulse sizing: expected metres per pair", minimum=1e-4),
-        Param("pipelined", bool, True, help="track the next chip while a jet runs (paper §4)"),
-        Param("coil_spread", float, 0.15, unit=None, help="coil gain/lag unit variation (+-)", minimum=0.0),
-        Param("tracking_noise_m", float, 0.0005, unit="m", help="tracking noise std", minimum=0.0),
-        Param("max_time_s", float, 60.0, unit="s", help="simulated time limit", minimum=0.0),
-        Param("n_predict", int, 12, unit=None, help="jets compared with the Coulomb prediction", minimum=1),
+        *runs.jet_params(amplitude_m_s=0.4, rho_m=0.08, max_pairs=4, metres_per_pair=0.006, what="chip"),
+        *runs.hardware_params(n_predict=12, max_time_s=60.0),
     ),
     run=run,
 )

@@ -117,47 +117,17 @@ def cmd_force(args: argparse.Namespace) -> int:
 
 # -- jet-map ------------------------------------------------------------------------------
 def cmd_jet_map(args: argparse.Namespace) -> int:
+    """``feedsim upm jet-map``: the gauge-measured jet force map beside eq. 2 (Fig. 2)."""
+    from feedsim.outputs import check_writable
+    from feedsim.upm import jet_map
+
     rho = validate.positive("--rho", args.rho)
-    k = _positive_int("--grid", args.grid, maximum=15)
-    if k < 5:
-        raise InputError(f"--grid: must be >= 5 (at least 25 points), got {k}")
+    k = _positive_int("--grid", args.grid, maximum=jet_map.MAX_GRID)
+    if k < jet_map.MIN_GRID:
+        raise InputError(f"--grid: must be >= {jet_map.MIN_GRID} (at least 25 points), got {k}")
     extent = validate.positive("--extent", args.extent)
-    out = Path(args.out)
-    if out.suffix.lower() != ".png":
-        raise InputError(f"--out {out}: expected a .png file name")
-    if not out.parent.exists():
-        raise InputError(f"--out {out}: folder {out.parent} does not exist")
-
-    import numpy as np
-
-    from feedsim.upm import gauge, jets
-
-    half = extent * rho
-    spacing = 2.0 * half / (k - 1)
-    min_spacing = 2.0 * gauge.PARTS["penny"].radius_m * 1.05
-    if spacing < min_spacing:
-        raise InputError(
-            f"--grid/--extent/--rho: points {spacing * 1e3:.1f} mm apart, pennies need {min_spacing * 1e3:.1f} mm"
-        )
-    if half + gauge.PARTS["penny"].radius_m > gauge.PLATE_HALF_SIZE_M * 0.9:
-        raise InputError(f"--extent {extent:g} x --rho {rho:g} m: grid does not fit on the 0.406 m plate")
-    ax = np.linspace(-half, half, k)
-    pts = np.array([[x, y] for y in ax for x in ax])
-    direction = (0.0, 1.0)  # Fig. 2: feeding along +y
-    result = gauge.measure_jet_map(pts, direction_xy=direction, rho_m=rho, config=gauge.GaugeConfig(contact="point"))
-    model = jets.jet_force_map(pts, center_xy=(0.0, 0.0), direction_xy=direction, rho_m=rho)
-    err = np.linalg.norm(result.force - model, axis=1)
-    _plot_jet_map(out, pts, result.force, model, rho, direction, half, spacing)
-    payload = {
-        "out": str(out),
-        "rho_m": rho,
-        "points": pts.tolist(),
-        "sim": result.force.tolist(),
-        "theory": model.tolist(),
-        "max_error": float(err.max()),
-        "mean_error": float(err.mean()),
-        "focus_radius_m": jets.jet_focus_radius_m(rho),
-    }
+    out = check_writable(args.out, what="--out", suffixes=(".png",))
+    payload = jet_map.measure_and_plot(out, rho_m=rho, grid=k, extent=extent)
 
     def text(p: dict[str, Any]) -> str:
         return (
@@ -167,66 +137,6 @@ def cmd_jet_map(args: argparse.Namespace) -> int:
 
     emit(payload, as_json=args.json, text=text)
     return 0
-
-
-def _plot_jet_map(
-    out: Path,
-    pts: Any,
-    sim: Any,
-    theory_at_pts: Any,
-    rho: float,
-    direction: tuple[float, float],
-    half: float,
-    spacing: float,
-) -> None:
-    """Fig. 2 side by side: gauge arrows (with eq. 2 at the same points, red) | dense eq. 2 map."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from feedsim.upm import jets
-
-    dense_ax = np.linspace(-half, half, 17)
-    dense = np.array([[x, y] for y in dense_ax for x in dense_ax])
-    field = jets.jet_force_map(dense, center_xy=(0.0, 0.0), direction_xy=direction, rho_m=rho, n_samples=6000)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4), sharex=True, sharey=True)
-    scale = 0.25 / (spacing * 1e3)  # 0.25 mu m g spans one measurement-grid cell, in both panels
-    dense_scale = 0.25 / ((dense_ax[1] - dense_ax[0]) * 1e3)
-    for a, title, p, f, sc in (
-        (axes[0], "MuJoCo force gauge (penny, point contact)", pts, sim, scale),
-        (axes[1], "eq. 2 (Coulomb, part at rest; finer grid)", dense, field, dense_scale),
-    ):
-        a.quiver(p[:, 0] * 1e3, p[:, 1] * 1e3, f[:, 0], f[:, 1], angles="xy", scale_units="xy", scale=sc)
-        a.add_patch(plt.Circle((0, 0), 2 * rho * 1e3, fill=False, ls=":", color="tab:blue"))
-        a.set_title(title)
-        a.set_xlabel("x (mm)")
-        a.set_aspect("equal")
-    axes[0].quiver(
-        pts[:, 0] * 1e3,
-        pts[:, 1] * 1e3,
-        theory_at_pts[:, 0],
-        theory_at_pts[:, 1],
-        angles="xy",
-        scale_units="xy",
-        scale=scale,
-        color="tab:red",
-        width=0.003,
-        label="eq. 2",
-    )
-    axes[0].legend(loc="lower right")
-    axes[0].set_ylabel("y (mm)")
-    fig.suptitle(
-        f"Jet force field, feeding along +y, rho = {rho * 1e3:g} mm (dotted: 2 rho); "
-        "arrows: mean friction, 0.25 mu m g = one grid cell"
-    )
-    lim = 1.1 * max(half, 2 * rho) * 1e3
-    axes[0].set_xlim(-lim, lim)
-    axes[0].set_ylim(-lim, lim)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 # -- calibrate, crosstalk -------------------------------------------------------------------

@@ -17,6 +17,7 @@ recording and the divergence checks see every frame, exactly as stepping would.
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -116,7 +117,14 @@ class Plant:
         return np.asarray(states)[..., 1 : 1 + self.model.nq]
 
     # -- the one open-loop path --------------------------------------------------------------
-    def rollout(self, ctrl: np.ndarray, *, return_states: bool = False):
+    def rollout(
+        self,
+        ctrl: np.ndarray,
+        *,
+        return_states: bool = False,
+        initial_states: np.ndarray | None = None,
+        nthread: int | None = None,
+    ):
         """Apply a precomputed control sequence inside MuJoCo (``mujoco.rollout``).
 
         Runs from the current state, chunked at the simulation's recorded frames (each chunk
@@ -124,9 +132,16 @@ class Plant:
         and leaves the data at the end with ``ctrl`` set to the last row.  Per-step hooks of
         the simulation are not called (the controls are the whole input).
 
+        Batched, with ``initial_states``: ``B`` independent rollouts from those states in one
+        ``mujoco.rollout`` call on ``nthread`` threads (default one per state, at most one per
+        core); unrecorded, the plant's data is left as it was.  For measurements (the UPM force
+        gauge) that need many runs of one model.
+
         Args:
-            ctrl: ``(nstep, nu)`` controls, one row per step.
+            ctrl: ``(nstep, nu)`` controls, one row per step (batched: ``(B, nstep, nu)``).
             return_states: also return the ``(nstep, nstate)`` full-physics states.
+            initial_states: ``(B, nstate)`` full-physics start states of a batched rollout.
+            nthread: threads of a batched rollout.
 
         Returns:
             ``(nstep, nsensordata)`` sensor readings after each step, or
@@ -137,6 +152,8 @@ class Plant:
         """
         ctrl = np.asarray(ctrl, dtype=float)
         m, d, sim = self.model, self.data, self.sim
+        if initial_states is not None:
+            return self._rollout_batch(np.asarray(initial_states, float), ctrl, return_states, nthread)
         if ctrl.ndim != 2 or ctrl.shape[1] != m.nu:
             raise ValueError(f"ctrl must have shape (nstep, {m.nu}), got {ctrl.shape}")
         if self._scratch is None:
@@ -165,4 +182,15 @@ class Plant:
             start += k
         if not np.all(np.isfinite(sensors)):
             raise SimulationError(f"simulation diverged by t = {sim.time_s:.6g} s: non-finite sensor data")
+        return (sensors, states) if return_states else sensors
+
+    def _rollout_batch(self, states0: np.ndarray, ctrl: np.ndarray, return_states: bool, nthread: int | None):
+        m = self.model
+        if ctrl.ndim != 3 or ctrl.shape[0] != len(states0) or ctrl.shape[2] != m.nu:
+            raise ValueError(f"batched ctrl must have shape ({len(states0)}, nstep, {m.nu}), got {ctrl.shape}")
+        n = nthread if nthread is not None else min(len(states0), os.cpu_count() or 1)
+        datas = [mujoco.MjData(m) for _ in range(max(1, n))]
+        states, sensors = mj_rollout.rollout(m, datas, states0, ctrl)
+        if not np.all(np.isfinite(sensors)):
+            raise SimulationError("batched rollout diverged: non-finite sensor data")
         return (sensors, states) if return_states else sensors

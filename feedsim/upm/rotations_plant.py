@@ -24,7 +24,7 @@ import numpy as np
 from feedsim.contact.coulomb import predict_free_part_displacement
 from feedsim.upm import feedforward as fwd
 from feedsim.upm import jets
-from feedsim.upm import manipulation as mp
+from feedsim.upm import manipulator as mp
 from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 

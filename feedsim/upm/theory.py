@@ -37,6 +37,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from feedsim.contact.coulomb import drift_velocity_1d
+
 TWO_PI = 2.0 * math.pi
 MAX_HARMONIC = 500  # polynomial degree 2n: np.roots stays fast and accurate up to here
 _MERGE_RAD = 1e-4  # rad: candidates closer than this are one (multiple) root; bisection refines it
@@ -342,7 +344,7 @@ def coulomb_drift_velocity(
     amplitude_m_s: float,
     mu: float,
     freq_hz: float,
-    gravity_m_s2: float = 9.81,
+    gravity_m_s2: float,
     n_settle: int = 40,
     n_average: int = 10,
     steps_per_period: int = 20_000,
@@ -353,7 +355,8 @@ def coulomb_drift_velocity(
     the plate's acceleration stays below ``mu g``) on a fine fixed step, for ``n_settle``
     periods, then averages ``v_p`` over ``n_average`` periods.  Unlike footnote 2's
     :func:`equilibrium_velocity` (a constant part velocity), this keeps the part's velocity
-    ripple; the two agree when ``mu g / (2 pi f) << A``.
+    ripple; the two agree when ``mu g / (2 pi f) << A``.  The stick-slip integration is
+    :func:`feedsim.contact.coulomb.drift_velocity_1d`.
     """
     n1, n2 = _check_pair(n1, n2)
     for name, x in (("amplitude_m_s", amplitude_m_s), ("mu", mu), ("freq_hz", freq_hz), ("gravity_m_s2", gravity_m_s2)):
@@ -361,17 +364,8 @@ def coulomb_drift_velocity(
             raise ValueError(f"{name} must be finite and > 0, got {x!r}")
     w = TWO_PI * freq_hz
     h = 1.0 / (freq_hz * steps_per_period)
-    dv = mu * gravity_m_s2 * h
     n_total = (n_settle + n_average) * steps_per_period
     t = np.arange(n_total) * h
     plate = amplitude_m_s * two_sinusoid_velocity(w * t, n1, n2, psi, b)
-    vp = 0.0
-    out = np.empty(n_total)
-    for k in range(n_total):  # sequential stick-slip update; ~1e6 cheap steps
-        rel = plate[k] - vp
-        if abs(rel) <= dv:
-            vp = plate[k]
-        else:
-            vp += dv if rel > 0 else -dv
-        out[k] = vp
+    out = drift_velocity_1d(plate, h, mu=mu, gravity_m_s2=gravity_m_s2)
     return float(out[n_settle * steps_per_period :].mean())

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from feedsim.contact import upm as contact
-from feedsim.upm import gauge, theory
+from feedsim.upm import gauge, gauge_drive, theory
 
 TOL = 0.02  # mu m g: the goal for every (n1, n2, psi, b) case
 SEED = 4  # chooses the default-run subset
@@ -131,8 +131,8 @@ def test_plate_feedforward_matches_mujoco_inverse_dynamics() -> None:
     model = mujoco.MjModel.from_xml_string(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg).to_xml_string())
     t = np.arange(2001) * model.opt.timestep
     g, w = gauge.jet_field(t, direction_xy=(0.3, 0.954), amplitude_m_s=0.3, rho_m=0.02, freq_hz=35.0)
-    ref = gauge._reference_from_field(t, g, w)
+    ref = gauge_drive.reference_from_field(t, g, w)
     acc = np.diff(ref.v, axis=0) / model.opt.timestep
-    fast = gauge._plate_inverse_dynamics(model, ref.q[:-1], ref.v[:-1], acc)
-    slow = gauge._plate_inverse_dynamics_rne(model, ref.q[:-1], ref.v[:-1], acc)
+    fast = gauge_drive.plate_inverse_dynamics(model, ref.q[:-1], ref.v[:-1], acc)
+    slow = gauge_drive.plate_inverse_dynamics_rne(model, ref.q[:-1], ref.v[:-1], acc)
     assert np.allclose(fast, slow, rtol=1e-9, atol=1e-7)  # same equations; float round-off only

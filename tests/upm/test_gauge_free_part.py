@@ -16,11 +16,14 @@ from feedsim.upm import gauge, theory
 
 CASES = [(1, 2, 0.0, 0.5), (1, 2, 0.0, 1.0), (1, 2, 0.5, 0.7), (2, 3, 0.0, 1.0), (1, 3, 0.3, 1.0)]
 AMP, MU, F = 0.2, 0.3, 35.0
+G = 9.81  # |g| of the gauge model (MuJoCo's default opt.gravity)
 
 
 @functools.lru_cache(maxsize=1)
 def _coulomb() -> np.ndarray:
-    return np.array([theory.coulomb_drift_velocity(*c, amplitude_m_s=AMP, mu=MU, freq_hz=F) for c in CASES])
+    return np.array(
+        [theory.coulomb_drift_velocity(*c, amplitude_m_s=AMP, mu=MU, freq_hz=F, gravity_m_s2=G) for c in CASES]
+    )
 
 
 def test_coulomb_drift_reference_agrees_with_footnote2() -> None:

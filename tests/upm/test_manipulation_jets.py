@@ -8,8 +8,8 @@ import pytest
 
 from feedsim.contact import coulomb
 from feedsim.upm import feedforward as fwd
-from feedsim.upm import manipulation as mp
-from feedsim.upm import parts
+from feedsim.upm import manipulator as mp
+from feedsim.upm import parts, predictions
 from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 
@@ -48,7 +48,7 @@ def test_focused_penny_moves_along_each_jet_direction_and_others_much_less(manip
 
 def test_coulomb_prediction_matches_mujoco_for_the_focused_penny(manipulator):
     recs = [manipulator.jet(0, manipulator.plant.part_xy()[0], np.array([0.0, 1.0]), 1) for _ in range(3)]
-    pa, sa, pc, sc = mp.prediction_checks(
+    pa, sa, pc, sc = predictions.prediction_checks(
         recs, 0.05, 0.3, 1e-4, 35.0, radius_m=parts.PENNY.radius_m, gravity_m_s2=manipulator.plant.gravity_m_s2()
     )
     # Flat-disc Coulomb vs scaled-load MuJoCo penny: measured within 2 % (docs/upm.md); 10 %.

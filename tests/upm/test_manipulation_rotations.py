@@ -9,7 +9,7 @@ import pytest
 from feedsim.contact import coulomb
 from feedsim.contact.upm import MU_PART
 from feedsim.upm import feedforward as fwd
-from feedsim.upm import manipulation as mp
+from feedsim.upm import manipulator as mp
 from feedsim.upm import parts
 from feedsim.upm import rotations_plant as rp
 from feedsim.upm.plant import UpmPlant

@@ -49,11 +49,12 @@ def test_sort_four_chips_reach_their_halves_away_from_the_edges(tmp_path):
     assert checks["crosstalk_ratio"]["passed"]  # flat-disc Coulomb vs MuJoCo within 0.1
 
 
-def test_sort_is_deterministic():
-    kw = dict(n_chips=2, start_half_m=0.06, max_time_s=1.5, n_predict=2)
-    a, _ = _run("upm-sort", 5, **kw)
-    b, _ = _run("upm-sort", 5, **kw)
-    assert a == b
+def test_sort_is_deterministic_to_the_recording_byte(tmp_path):
+    kw = {"n_chips": "2", "start_half_m": "0.06", "max_time_s": "1.5", "n_predict": "2"}
+    a = run_scenario("upm-sort", seed=5, overrides=kw, out=tmp_path / "a.mcap")
+    b = run_scenario("upm-sort", seed=5, overrides=kw, out=tmp_path / "b.mcap")
+    assert a["metrics"] == b["metrics"]
+    assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
 
 
 def test_jets_beat_rotations_on_time_and_crosstalk():
@@ -89,3 +90,33 @@ def test_jets_vs_rotations_default_task():
     m, checks = _run("upm-jets-vs-rotations", 0)
     assert checks["jets_faster_than_rotations"]["passed"]
     assert checks["jets_less_crosstalk_than_rotations"]["passed"]
+
+
+@pytest.mark.parametrize("name", ["upm-sort", "upm-bowtie", "upm-jets-vs-rotations"])
+def test_every_numeric_parameter_has_physical_bounds(name):
+    from feedsim.registry import get_scenario
+
+    for p in get_scenario(name).params:
+        if p.type in (int, float):
+            assert p.minimum is not None and p.maximum is not None, p.name
+            assert p.minimum <= p.default <= p.maximum, p.name
+
+
+@pytest.mark.parametrize(
+    "sets, message",
+    [
+        (["amplitude_m_s=1e308", "max_time_s=0.5"], "parameter amplitude_m_s: must be <= 1"),
+        (["tracking_noise_m=1e308"], "parameter tracking_noise_m: must be <= 0.01"),
+        (["coil_spread=0.7"], "parameter coil_spread: must be <= 0.45"),
+        (["rho_m=nan"], "parameter rho_m: must be finite"),
+    ],
+)
+def test_out_of_range_parameters_are_one_line_exit_2(capsys, sets, message):
+    from feedsim.cli import main
+
+    argv = ["run", "upm-sort", "--no-record"]
+    for s in sets:
+        argv += ["--set", s]
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and message in err
