@@ -108,7 +108,7 @@ def main() -> None:
         for rep in range(args.reps):  # interleaved, so slow phases of the machine hit every variant
             ones.append(timed_sweep(tmp / f"w1-{rep}.parquet", n, workers=1))
             twos.append(timed_sweep(tmp / f"w2-{rep}.parquet", n, workers=2))
-            ones_b1.append(timed_sweep(tmp / f"w1b1-{rep}.parquet", n, workers=1, batch=1))
+            ones_b1.append(timed_sweep(tmp / f"w1b8-{rep}.parquet", n, workers=1, batch=8))
             phys.append(physics_seconds(n))
         one, two, one_b1 = best(ones), best(twos), best(ones_b1)
         assert strip(one["rows"]) == strip(two["rows"]) == strip(one_b1["rows"])

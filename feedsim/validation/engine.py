@@ -80,7 +80,8 @@ def run_sweep(
         address: Ray cluster to join (``--executor ray`` only).
         record: ``none``, ``failures`` (keep the MCAPs of runs whose checks failed) or ``all``.
         progress: draw a progress bar on stderr (default: when stderr is a terminal).
-        batch: runs handed to a worker at once (default: about 8 batches per worker, at most 8 runs).
+        batch: runs handed to a worker at once (default: 1 for the local pool; for Ray about 8
+            batches per worker, at most 8 runs each).
         on_row: called with each new row as it is stored (tests, custom progress).
 
     Raises:
@@ -118,7 +119,11 @@ def run_sweep(
         for s in todo
     )
     ex = make_executor(executor, workers, address)
-    ex.batch = batch_size(len(todo), workers) if batch is None else int(batch)
+    if batch is None:  # local: one run per hand-over (a stop loses least); Ray: batches amortise its ~1 ms per task
+        batch = 1 if executor == "local" else batch_size(len(todo), workers)
+    if batch < 1:
+        raise InputError(f"batch must be >= 1, got {batch}")
+    ex.batch = int(batch)
     bar = None
     if todo:
         if progress is None:

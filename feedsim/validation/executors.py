@@ -21,7 +21,7 @@ from feedsim.errors import InputError
 from feedsim.validation import worker
 
 IN_FLIGHT_PER_WORKER = 2  # batches queued per worker: keeps workers busy, bounds what a stop loses
-MAX_BATCH = 8  # runs handed to a worker at once (fewer hand-overs; a stop loses at most this many per slot)
+MAX_BATCH = 8  # most runs handed to a worker at once (fewer hand-overs; a stop loses up to this many per slot)
 
 
 def batch_size(runs: int, workers: int) -> int:
