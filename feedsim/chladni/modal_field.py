@@ -369,6 +369,10 @@ def scaled_to_peak(field: ModalField, peak_n_m2: float) -> ModalField:
 # ---------------------------------------------------------------------------------------------
 
 
+#: Grid margin (m) for node-line extraction: the edge rows are 0.5 mm inside the plate.
+NODE_MARGIN_M = 5e-4
+
+
 def zero_contours(xs: np.ndarray, ys: np.ndarray, values: np.ndarray, *, min_points: int = 3) -> list[np.ndarray]:
     """Zero level lines of ``values`` (ny, nx) on the grid ``xs`` (nx,), ``ys`` (ny,): list of (k, 2) m."""
     import contourpy
@@ -378,22 +382,39 @@ def zero_contours(xs: np.ndarray, ys: np.ndarray, values: np.ndarray, *, min_poi
     return [np.asarray(ln, dtype=float) for ln in lines if len(ln) >= min_points]
 
 
-def node_lines_of(values_fn, plate: Plate, n: int = 201) -> list[np.ndarray]:
-    """Node lines (list of polylines (k, 2), m) of a real deflection ``values_fn(points (N, 2)) -> (N,)``."""
+def node_lines_of(values_fn, plate: Plate, n: int = 201, *, hinge: bool = False) -> list[np.ndarray]:
+    """Node lines (list of polylines (k, 2), m) of a real deflection ``values_fn(points (N, 2)) -> (N,)``.
+
+    ``hinge`` (set-up 2): the hinge y = b/2 is a node line by constraint (W = 0 on it for every mode,
+    also where W does not change sign across it); it is returned first and the zero contours are
+    taken on each half separately so that it is not found twice.
+    """
     ny = max(int(round(n * plate.width_m / plate.length_m)), 21)
-    xs, ys, pts = plate_grid(plate, n, ny)
-    vals = np.asarray(values_fn(pts)).reshape(ny, n)
-    return zero_contours(xs, ys, vals)
+    m = NODE_MARGIN_M
+    xs = np.linspace(m, plate.length_m - m, n)
+    if not hinge:
+        # a 0.5 mm margin keeps the clamped edge itself (W = 0 there by construction, sign noise only) out
+        bands = [np.linspace(m, plate.width_m - m, ny)]
+        lines: list[np.ndarray] = []
+    else:
+        half = 0.5 * plate.width_m
+        bands = [np.linspace(m, half - m, ny // 2), np.linspace(half + m, plate.width_m - m, ny // 2)]
+        lines = [np.array([[0.0, half], [plate.length_m, half]])]
+    for ys in bands:
+        gx, gy = np.meshgrid(xs, ys)
+        vals = np.asarray(values_fn(np.column_stack([gx.ravel(), gy.ravel()]))).reshape(len(ys), n)
+        lines += zero_contours(xs, ys, vals)
+    return lines
 
 
 def mode_node_lines(modes: PlateModes, k: int, n: int = 201) -> list[np.ndarray]:
     """Node lines of free mode k (zero set of W_k); a rigid-body mode's too (set-up 2's: the hinge)."""
-    return node_lines_of(lambda p: modes.shape(k, p[:, 0], p[:, 1]), modes.plate, n)
+    return node_lines_of(lambda p: modes.shape(k, p[:, 0], p[:, 1]), modes.plate, n, hinge=modes.setup == 2)
 
 
 def response_node_lines(response: ForcedResponse, n: int = 201) -> list[np.ndarray]:
     """Node lines of a forced response: zero set of Re(W e^{-i phi}) at the principal phase."""
-    return node_lines_of(response.real_shape, response.plate, n)
+    return node_lines_of(response.real_shape, response.plate, n, hinge=response.modes.setup == 2)
 
 
 def node_x_on_line(lines: list[np.ndarray], y: float) -> np.ndarray:
@@ -401,10 +422,9 @@ def node_x_on_line(lines: list[np.ndarray], y: float) -> np.ndarray:
     out = []
     for ln in lines:
         d = ln[:, 1] - y
-        s = np.nonzero(d[:-1] * d[1:] <= 0)[0]
+        a, b = d[:-1], d[1:]
+        s = np.nonzero(((a <= 0) & (b > 0)) | ((a > 0) & (b <= 0)))[0]  # half-open: a vertex on y counts once
         for i in s:
-            if d[i] == d[i + 1]:
-                continue
             t = d[i] / (d[i] - d[i + 1])
             out.append(ln[i, 0] + t * (ln[i + 1, 0] - ln[i, 0]))
     return np.sort(np.array(out))

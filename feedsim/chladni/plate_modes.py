@@ -95,9 +95,51 @@ def _det(left: str, right: str, beta_l: float) -> float:
     return float(np.linalg.det(_bc_matrix(left, right, beta_l)))
 
 
-@lru_cache(maxsize=64)
+def _det_batch(left: str, right: str, z: np.ndarray) -> np.ndarray:
+    """The BC determinant at many beta*l at once (vectorised scan)."""
+    z = np.asarray(z, dtype=float)
+    one, zero = np.ones_like(z), np.zeros_like(z)
+    c, s, e = np.cos(z), np.sin(z), np.exp(-z)
+
+    def rows(end: str, at_zero: bool):
+        if at_zero:
+            cc, ss, e0, e1 = one, zero, one, e
+        else:
+            cc, ss, e0, e1 = c, s, e, one
+        d = [
+            np.stack([cc, ss, e0, e1], -1),
+            np.stack([-ss, cc, -e0, e1], -1),
+            np.stack([-cc, -ss, e0, e1], -1),
+            np.stack([ss, -cc, -e0, e1], -1),
+        ]
+        k = {"C": (0, 1), "S": (0, 2), "F": (2, 3)}[end]
+        return [d[k[0]], d[k[1]]]
+
+    m = np.stack(rows(left, True) + rows(right, False), axis=-2)
+    return np.linalg.det(m)
+
+
+_MAX_ROOTS = 48
+
+
+@lru_cache(maxsize=16)
+def _roots(left: str, right: str) -> tuple[float, ...]:
+    det = lambda z: _det(left, right, z)  # noqa: E731
+    grid = np.arange(0.05, 12.0, 0.01)
+    vals = _det_batch(left, right, grid)
+    roots = [
+        brentq(det, grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14) for i in np.nonzero(vals[:-1] * vals[1:] < 0)[0]
+    ]
+    while len(roots) < _MAX_ROOTS:
+        lo, hi = roots[-1] + math.pi - 0.5, roots[-1] + math.pi + 0.5
+        if det(lo) * det(hi) >= 0.0:  # pragma: no cover - asymptotics guarantee a bracket
+            raise RuntimeError(f"beam_roots({left}, {right}): no root bracketed near {roots[-1] + math.pi}")
+        roots.append(brentq(det, lo, hi, xtol=1e-13, rtol=1e-14))
+    return tuple(roots)
+
+
 def beam_roots(left: str, right: str, count: int) -> tuple[float, ...]:
-    """The first ``count`` positive roots beta*l of the beam's frequency equation (elastic modes only).
+    """The first ``count`` (<= 48) positive roots beta*l of the beam's frequency equation (elastic modes).
 
     Below beta*l = 12 the roots are bracketed by a sign-change scan of the (well-scaled) BC
     determinant at steps of 0.01; above it consecutive roots are pi apart to within e^{-12}, so each
@@ -105,26 +147,9 @@ def beam_roots(left: str, right: str, count: int) -> tuple[float, ...]:
     """
     if left not in END_CONDITIONS or right not in END_CONDITIONS:
         raise ValueError(f"end conditions must be among {END_CONDITIONS}, got {left!r}, {right!r}")
-
-    def det(z: float) -> float:
-        return _det(left, right, z)
-
-    roots: list[float] = []
-    step = 0.01
-    a = 0.05
-    fa = det(a)
-    while len(roots) < count and a < 12.0:
-        b = a + step
-        fb = det(b)
-        if fa * fb < 0.0:
-            roots.append(brentq(det, a, b, xtol=1e-13, rtol=1e-14))
-        a, fa = b, fb
-    while len(roots) < count:
-        lo, hi = roots[-1] + math.pi - 0.5, roots[-1] + math.pi + 0.5
-        if det(lo) * det(hi) >= 0.0:  # pragma: no cover - asymptotics guarantee a bracket
-            raise RuntimeError(f"beam_roots({left}, {right}): no root bracketed near {roots[-1] + math.pi}")
-        roots.append(brentq(det, lo, hi, xtol=1e-13, rtol=1e-14))
-    return tuple(roots[:count])
+    if not 0 <= count <= _MAX_ROOTS:
+        raise ValueError(f"count must be in 0..{_MAX_ROOTS}, got {count}")
+    return _roots(left, right)[:count]
 
 
 @dataclass(frozen=True)
@@ -162,8 +187,13 @@ class BeamFunction:
         return self.scale * b**derivative * (trig + sign * c_ * em + e_ * ep)
 
 
+@lru_cache(maxsize=8)
+def _leggauss(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(n)
+
+
 def _gauss(a: float, b: float, n: int = _QUAD_ORDER) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(n)
+    x, w = _leggauss(n)
     return 0.5 * (b - a) * x + 0.5 * (a + b), 0.5 * (b - a) * w
 
 
@@ -177,7 +207,7 @@ def beam_functions(left: str, right: str, length: float, count: int) -> list[Bea
         out.append(BeamFunction(length, 0.0, (0.0, 0.0, 0.0, 0.0), 1.0, rigid=0))
         out.append(BeamFunction(length, 0.0, (0.0, 0.0, 0.0, 0.0), math.sqrt(12.0) / length, rigid=1))
     n_elastic = max(count - len(out), 0)
-    xs, ws = _gauss(0.0, length, 4 * _QUAD_ORDER)
+    xs, ws = _gauss(0.0, length, 2 * _QUAD_ORDER)
     for bl in beam_roots(left, right, n_elastic) if n_elastic else ():
         m = _bc_matrix(left, right, bl)
         _, _, vt = np.linalg.svd(m)
@@ -411,7 +441,7 @@ def rayleigh_ritz(bx: Basis1D, by: Basis1D, plate: Plate, *, setup: int = 0) -> 
     m = plate.mass_per_area * kron(gx["00"], gy["00"])
     k = 0.5 * (k + k.T)
     m = 0.5 * (m + m.T)
-    lam, vec = scipy.linalg.eigh(k, m)
+    lam, vec = scipy.linalg.eigh(k, m, driver="gvd")
     lam = np.clip(lam, 0.0, None)  # rigid-body modes: round-off may give -1e-9
     omega = np.sqrt(lam)
     # deterministic sign: the largest-magnitude coefficient of every mode is positive

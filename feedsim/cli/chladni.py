@@ -1,0 +1,251 @@
+"""``feedsim chladni modes|figure|notes``: the vibrating plate's modes, Chladni figures and note control.
+
+Plate frame (``docs/cli.md``, "Vibrating plate, modes and notes"): x along the length, y along the
+width, origin at a corner, z up, metres; set-up 1 clamps the edge x = 0, set-up 2 hinges the plate
+about y = width / 2.  Defaults: the plate of :mod:`feedsim.chladni.plate` (the ``models/chladni`` plate).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from feedsim.cli.output import add_json_flag, emit
+from feedsim.errors import InputError
+
+_PLATE_OPTS = (
+    ("--length", "length_m", "plate length along x (m)"),
+    ("--width", "width_m", "plate width along y (m)"),
+    ("--thickness", "thickness_m", "plate thickness (m)"),
+    ("--youngs", "youngs_modulus_pa", "Young's modulus (Pa)"),
+    ("--poisson", "poisson_ratio", "Poisson's ratio"),
+    ("--density", "density_kg_m3", "density (kg/m^3)"),
+)
+
+
+def _number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _setup(text: str) -> int:
+    if text.strip() not in ("1", "2"):
+        raise argparse.ArgumentTypeError(f"expected 1 (clamped-free) or 2 (hinged), got {text!r}")
+    return int(text)
+
+
+def _add_plate_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--setup", type=_setup, required=True, help="1: edge x = 0 clamped, three free; 2: hinged about y = width/2"
+    )
+    for flag, _, help_ in _PLATE_OPTS:
+        p.add_argument(
+            flag, type=_number, default=None, metavar="X", help=f"{help_} (default: the models/chladni plate)"
+        )
+    p.add_argument(
+        "--basis",
+        type=int,
+        default=None,
+        metavar="N",
+        help="beam functions per direction in the Rayleigh-Ritz basis (4..20, default 12)",
+    )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``chladni`` command family to the root parser's ``subparsers``."""
+    parser = subparsers.add_parser(
+        "chladni",
+        help="vibrating plate: free modes, Chladni figures, multi-part note control",
+        description="Transverse modes of the vibrating plate (Rayleigh-Ritz), its forced response's node lines "
+        "and averaged force field, and note sequences that move several parts at once.",
+    )
+    sub = parser.add_subparsers(dest="chladni_command", metavar="SUBCOMMAND", parser_class=type(parser))
+    sub.required = True
+
+    p = sub.add_parser(
+        "modes",
+        help="free vibration modes: frequencies (Hz) and node lines (m, plate frame)",
+        description="Free transverse vibration modes of the plate in ascending frequency (Rayleigh-Ritz with beam "
+        "functions), each with its node lines as polylines [[x, y], ...] in metres.",
+    )
+    _add_plate_options(p)
+    p.add_argument("--count", type=int, default=10, metavar="K", help="number of modes (1..40, default 10)")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser(
+        "figure",
+        help="Chladni figure: the forced response's node lines and averaged force field, to PNG or SVG",
+        description="Draw the forced response at --freq: deflection, node lines and the averaged force "
+        "f = -kappa nu grad|W|^2 over the plate.",
+    )
+    _add_plate_options(p)
+    p.add_argument("--freq", type=_number, required=True, metavar="HZ", help="drive frequency (Hz, 0 < HZ <= 2000)")
+    p.add_argument("--out", required=True, metavar="FIG.png|svg", help="output image")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_figure)
+
+
+def _register_notes(sub) -> None:
+    p = sub.add_parser(
+        "notes",
+        help="greedy note sequence that moves N parts to N targets on set-up 1",
+        description="Plan a sequence of notes (drive frequency, duration) from a library of averaged fields of "
+        "set-up 1 that moves every part from its start towards its target (first-order motion model).",
+    )
+    p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
+    p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
+    p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
+    p.add_argument("--max-notes", type=int, default=60, metavar="N", help="most notes to play (1..500, default 60)")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_notes)
+
+
+def _plate(args: argparse.Namespace):
+    from feedsim.chladni.plate import DEFAULT_PLATE, Plate
+
+    values = {attr: getattr(args, flag.lstrip("-")) for flag, attr, _ in _PLATE_OPTS}
+    if all(v is None for v in values.values()):
+        return DEFAULT_PLATE
+    base = DEFAULT_PLATE.__dict__.copy()
+    base.update({k: v for k, v in values.items() if v is not None})
+    return Plate(**base)
+
+
+def _basis(args: argparse.Namespace) -> int:
+    from feedsim.chladni.plate_modes import DEFAULT_BASIS
+
+    n = DEFAULT_BASIS if args.basis is None else args.basis
+    if not 4 <= n <= 20:
+        raise InputError(f"--basis: expected 4..20 beam functions per direction, got {n}")
+    return n
+
+
+def _lines(lines, nd: int = 5) -> list[list[list[float]]]:
+    return [[[round(float(x), nd), round(float(y), nd)] for x, y in ln] for ln in lines]
+
+
+def cmd_modes(args: argparse.Namespace) -> int:
+    from feedsim.chladni.modal_field import mode_node_lines
+    from feedsim.chladni.plate_modes import plate_modes
+
+    if not 1 <= args.count <= 40:
+        raise InputError(f"--count: expected 1..40 modes, got {args.count}")
+    plate = _plate(args)
+    modes = plate_modes(args.setup, plate, _basis(args))
+    count = min(args.count, modes.count)
+    payload: dict[str, Any] = {
+        "setup": args.setup,
+        "plate": plate.as_contract(),
+        "basis": [modes.bx.size, modes.by.size],
+        "modes": [
+            {
+                "index": k + 1,
+                "freq_hz": round(float(modes.freq_hz[k]), 6),
+                "node_lines": _lines(mode_node_lines(modes, k, 101)),
+            }
+            for k in range(count)
+        ],
+    }
+
+    def text(p: dict[str, Any]) -> str:
+        pl = p["plate"]
+        out = [
+            f"set-up {p['setup']}: {pl['length_m']} m x {pl['width_m']} m x {pl['thickness_m']} m, "
+            f"E {pl['youngs_modulus_pa']:.4g} Pa, nu {pl['poisson_ratio']}, rho {pl['density_kg_m3']} kg/m^3 "
+            f"({p['basis'][0]} x {p['basis'][1]} beam functions)"
+        ]
+        for m in p["modes"]:
+            out.append(f"  mode {m['index']:2d}: {m['freq_hz']:10.3f} Hz, {len(m['node_lines'])} node line(s)")
+        return "\n".join(out)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
+
+
+def cmd_figure(args: argparse.Namespace) -> int:
+    from feedsim.outputs import check_writable
+
+    out = check_writable(args.out, suffixes=(".png", ".svg"))
+    from feedsim.chladni.figure import plot_response
+    from feedsim.chladni.modal_field import check_freq, modal_field, response_node_lines
+
+    freq = check_freq(args.freq)
+    plate = _plate(args)
+    field = modal_field(args.setup, freq, plate, basis=_basis(args))
+    plot_response(field, out)
+    payload = {
+        "setup": args.setup,
+        "freq_hz": freq,
+        "out": str(out),
+        "node_lines": _lines(response_node_lines(field.response, 101)),
+    }
+    emit(payload, as_json=args.json, text=lambda p: f"wrote {p['out']} ({len(p['node_lines'])} node line(s))")
+    return 0
+
+
+def _points(text: str, what: str) -> list[tuple[float, float]]:
+    pts = []
+    for i, item in enumerate(text.split(";")):
+        parts = item.split(",")
+        if len(parts) != 2:
+            raise InputError(f"{what}: point {i + 1} {item!r}: expected x,y")
+        try:
+            x, y = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise InputError(f"{what}: point {i + 1} {item!r}: expected two numbers x,y") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise InputError(f"{what}: point {i + 1} {item!r}: coordinates must be finite")
+        pts.append((x, y))
+    return pts
+
+
+def cmd_notes(args: argparse.Namespace) -> int:
+    from feedsim.chladni import notes as notes_mod
+    from feedsim.chladni.plate import DEFAULT_PLATE
+    from feedsim.planar import load_part
+
+    names = [s.strip() for s in args.parts.split(",") if s.strip()]
+    if not names:
+        raise InputError("--parts: expected at least one part")
+    starts = _points(args.starts, "--starts")
+    targets = _points(args.targets, "--targets")
+    if not len(names) == len(starts) == len(targets):
+        raise InputError(
+            f"--parts, --starts, --targets: expected the same count, got {len(names)}, {len(starts)}, {len(targets)}"
+        )
+    if not 1 <= args.max_notes <= 500:
+        raise InputError(f"--max-notes: expected 1..500, got {args.max_notes}")
+    parts = [load_part(n) for n in names]
+    plate = DEFAULT_PLATE
+    for what, pts in (("--starts", starts), ("--targets", targets)):
+        for i, (x, y) in enumerate(pts):
+            if not (0.0 <= x <= plate.length_m and 0.0 <= y <= plate.width_m):
+                raise InputError(
+                    f"{what}: point {i + 1} ({x}, {y}) lies off the plate "
+                    f"[0, {plate.length_m}] x [0, {plate.width_m}] m"
+                )
+    library = notes_mod.default_library()
+    plan = notes_mod.plan_notes(library, parts, starts, targets, max_notes=args.max_notes)
+    payload = {
+        "notes": [{"freq_hz": n.freq_hz, "duration_s": n.duration_s} for n in plan.notes],
+        "predicted_final": [[round(float(x), 6), round(float(y), 6)] for x, y in plan.final_positions],
+        "cost_initial": plan.cost_initial,
+        "cost_final": plan.cost_final,
+    }
+
+    def text(p: dict[str, Any]) -> str:
+        out = [f"{len(p['notes'])} note(s); cost {p['cost_initial']:.4g} -> {p['cost_final']:.4g} m^2"]
+        for n in p["notes"]:
+            out.append(f"  {n['freq_hz']:8.2f} Hz for {n['duration_s']:.3f} s")
+        out.append("predicted final: " + "; ".join(f"({x:.4f}, {y:.4f})" for x, y in p["predicted_final"]))
+        return "\n".join(out)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
