@@ -183,6 +183,10 @@ class SetupCache:
         return value
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
 def default_recording_path(scenario: str, seed: int) -> Path:
     """``recordings/<scenario>-seed<seed>.mcap``."""
     return RECORDINGS_DIR / f"{scenario}-seed{seed}.mcap"
@@ -245,6 +249,8 @@ def run_scenario(
         sim_time = ctx.simulation.time_s if ctx.simulation is not None else 0.0
         checks = [c.as_dict() for c in result.checks]
         if recorder is not None:
+            if not recorder.metrics_written:  # a scenario without time series: plot its final metrics
+                recorder.write_metrics(sim_time, {k: v for k, v in result.metrics.items() if _is_number(v)})
             recorder.write_event(sim_time, "summary", "", metrics=result.metrics, checks=checks, notes=result.notes)
             recorder.commit()
     except BaseException:

@@ -134,3 +134,22 @@ def test_data_section_crc_is_written_and_checks_the_bytes(tmp_path):
     if rerun is not None:
         r = subprocess.run([rerun, "mcap", "check", str(path)], capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_runner_plots_final_metrics_of_a_scenario_without_time_series(tmp_path, monkeypatch):
+    import feedsim.runner as runner
+    from feedsim.scenario import Scenario, ScenarioResult
+
+    def run(ctx):
+        sim = ctx.simulate(CompiledScene(mujoco.MjModel.from_xml_string(XML), XML, {}))
+        sim.run(0.05)
+        return ScenarioResult(metrics={"height_m": float(sim.data.xpos[1, 2]), "label": "x", "ok": True})
+
+    quiet = Scenario(name="quiet", device="testbed", description="", params=(), run=run)
+    monkeypatch.setattr(runner, "get_scenario", lambda name: quiet)
+    summary = runner.run_scenario("quiet", out=tmp_path / "q.mcap")
+    rec = read_recording(summary["recording"])
+    # one sample at the end of the run, numbers only (strings and booleans are not plotted)
+    assert set(rec.metrics) == {"height_m"}
+    t, v = rec.metrics["height_m"]
+    assert t.tolist() == [summary["sim_time_s"]] and v[0] == summary["metrics"]["height_m"]
