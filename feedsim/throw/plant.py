@@ -201,8 +201,13 @@ class ThrowPlant(Plant):
         return np.array([r, self.h + float(self.part.d[edge]), float(self.part.psi_rest[edge])])
 
     def place(self, edge: int, r: float, *, rates: np.ndarray | None = None) -> None:
-        """Put the part at rest (or with ``rates``) on ``edge`` at radius ``r``, arm horizontal and still."""
+        """Put the part at rest (or with ``rates``) on ``edge`` at radius ``r``, arm horizontal and still.
+
+        Simulated time is kept (a recording's clock runs on).
+        """
+        t = float(self.data.time)
         mujoco.mj_resetData(self.model, self.data)
+        self.data.time = t
         self.data.qpos[self._qadr] = self.rest_state(edge, r)
         if rates is not None:
             self.data.qvel[self._vadr] = rates
@@ -571,3 +576,148 @@ def confirm_design(part: ThrowPart, design, *, n_states: int = 50, seed: int = 0
         "throws": int(design.throws),
         "success_rate": float(np.mean(edges[-1] == design.edge)),
     }
+
+
+def part_quat_wxyz(psi: float) -> np.ndarray:
+    """``(4,)`` the part body's quaternion (wxyz) for orientation ``psi`` (rad, CCW about -y)."""
+    return np.array([math.cos(psi / 2), 0.0, -math.sin(psi / 2), 0.0])
+
+
+def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_throws: int) -> dict:
+    """``n_throws`` throws through :meth:`Plant.rollout` (recorded), each predicted by the analytic map.
+
+    ``predict_pose(name, t_s, pos_m, quat_wxyz, label)``: the scenario context's prediction writer;
+    every throw's predicted landing pose is written at the simulated settling time.
+    Returns per-throw arrays (JSON-ready lists): simulated and predicted edges and radii, jog flags,
+    slip and bounce of the first impact.
+    """
+    from feedsim.throw.throwmap import throw_map
+
+    dt = float(plant.model.opt.timestep)
+    chunk = int(round(1.0 / dt))
+    e, r = int(edge0), float(r0)
+    out: dict[str, list] = {
+        k: [] for k in ("edge", "r", "edge1", "r1", "jog", "edge1_pred", "r1_pred", "jog_pred", "slip", "bounce")
+    }
+    for _ in range(n_throws):
+        pred = throw_map(plant.part, np.array([e]), np.array([r]), s)
+        plant.place(e, r, rates=plant.release_rates(e, r, s.theta_dot))
+        s0 = plant.state()[None]
+        sts = []
+        res = None
+        for _ in range(6):
+            _, st = plant.rollout(np.zeros((chunk, plant.model.nu)), return_states=True)
+            sts.append(st)
+            res = plant.analyse(s0, np.concatenate(sts)[None], np.array([e]))
+            if res.settled[0]:
+                break
+        if pred.valid[0]:
+            t_pred = float(s0[0, 0] + (res.t_settle_s[0] if np.isfinite(res.t_settle_s[0]) else 0.0))
+            j = int(pred.edge1[0])
+            pos = np.array([float(pred.r1_m[0]), 0.0, plant.h + float(plant.part.d[j])])
+            psi = float(plant.part.psi_rest[e] + pred.rotation_rad[0])
+            predict_pose("part", t_pred, pos, part_quat_wxyz(psi), label="landing")
+        for k, v in (
+            ("edge", e),
+            ("r", r),
+            ("edge1", int(res.edge1[0])),
+            ("r1", float(res.r1_m[0])),
+            ("jog", bool(res.jog[0])),
+            ("edge1_pred", int(pred.edge1[0])),
+            ("r1_pred", float(pred.r1_m[0])),
+            ("jog_pred", bool(pred.jog[0])),
+            ("slip", float(res.slip_m[0])),
+            ("bounce", float(res.bounce_m[0])),
+        ):
+            out[k].append(v)
+        if not res.settled[0] or not plant.part.stable[res.edge1[0]]:
+            break
+        e, r = int(res.edge1[0]), float(res.r1_m[0])
+    return out
+
+
+def make_scenario(*, name: str, part: str, n_throws: int, description: str, basin: bool = False):
+    """A 1JAG scenario: the seed picks an initial (edge, R); the arm throws ``n_throws`` times.
+
+    Used by ``scenarios/1jag_*.py`` (the scenario's physics and checks live here, beside the plant,
+    because :mod:`feedsim.throw`'s pure modules may not import the plant).
+    """
+    from feedsim.scenario import Check, Param, Scenario, ScenarioResult
+    from feedsim.throw.part import load_throw_part
+    from feedsim.throw.throwmap import ThrowSettings, initial_grid, limit_set
+
+    def run(ctx) -> ScenarioResult:
+        p = ctx.params
+        tp = load_throw_part(p["part"])
+        s = ThrowSettings(h=p["h_m"], theta_dot=p["theta_dot"]).check()
+        e_all, r_all = initial_grid(tp, s, 50)
+        k = int(ctx.rng.integers(len(r_all)))
+        e0, r0 = int(e_all[k]), float(r_all[k])
+        root = build_scene(tp, h=s.h)
+        sim = ctx.simulate(root)
+        plant = ThrowPlant(sim, part=tp, h=s.h)
+        ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m", edge=e0, r_m=r0)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, int(p["throws"]))
+        n = len(out["edge1"])
+        e1, ep = np.array(out["edge1"]), np.array(out["edge1_pred"])
+        dr = np.abs(np.array(out["r1"]) - np.array(out["r1_pred"]))
+        same = e1 == ep
+        frac = float(np.mean(same)) if n else 0.0
+        med = float(np.nanmedian(np.where(same, dr, np.nan))) if same.any() else float("nan")
+        checks = [
+            Check("landing_edge_agreement", 1.0, frac, ">= 0.95 of the throws", frac >= 0.95),
+            Check.close("median_abs_dr1_m", 0.0, med, 0.003),
+        ]
+        notes = []
+        metrics = {
+            "throws": n,
+            "same_edge_fraction": frac,
+            "median_abs_dr1_m": med,
+            "max_abs_dr1_m": float(np.nanmax(np.where(same, dr, np.nan))) if same.any() else float("nan"),
+            "slip_max_m": float(np.nanmax(out["slip"])) if n else float("nan"),
+            "bounce_max_m": float(np.nanmax(out["bounce"])) if n else float("nan"),
+            "initial_edge": e0,
+            "initial_r_m": r0,
+        }
+        for q in np.flatnonzero(~same | (dr > 0.003)):
+            notes.append(
+                f"throw {q}: from ({out['edge'][q]}, {out['r'][q]:.4f} m) MuJoCo landed on "
+                f"({out['edge1'][q]}, {out['r1'][q]:.4f} m), the map predicted "
+                f"({out['edge1_pred'][q]}, {out['r1_pred'][q]:.4f} m)"
+            )
+        if basin or n >= 60:
+            from feedsim.throw.throwmap import find_cycle
+
+            ls = limit_set(tp, s, edge0=np.array([e0]), r0=np.array([r0]))
+            edges = np.array([e0] + out["edge1"])
+            radii = np.array([r0] + out["r1"])
+            flips = ~np.array(out["jog"])
+            cyc = find_cycle(edges, radii, flips, tail=max(2, min(n // 2, 150)))
+            metrics["sim_throws_per_cycle"] = cyc.throws_per_cycle
+            metrics["analytic_throws_per_cycle"] = ls.throws_per_cycle
+            checks.append(
+                Check("cycle_edge_sequence", list(ls.cycle), list(cyc.edges), "same sequence", cyc.edges == ls.cycle)
+            )
+            if cyc.edges == ls.cycle:
+                checks.append(Check.close("throws_per_cycle", ls.throws_per_cycle, cyc.throws_per_cycle, 1.0))
+            else:
+                notes.append(
+                    f"no simulated cycle equal to the analytic {list(ls.cycle)} within {n} throws "
+                    f"(found {list(cyc.edges)}): the transient from this initial state may be longer"
+                )
+        return ScenarioResult(metrics=metrics, checks=checks, notes=notes)
+
+    from feedsim.throw.throwmap import PAPER_H_M, PAPER_THETA_DOT
+
+    return Scenario(
+        name=name,
+        device="1jag",
+        description=description,
+        run=run,
+        params=(
+            Param("part", str, part, help="built-in planar part or JSON part file"),
+            Param("throws", int, n_throws, help="throws on the arm", minimum=1, maximum=2000),
+            Param("h_m", float, PAPER_H_M, unit="m", help="arm surface offset", minimum=-0.02, maximum=0.02),
+            Param("theta_dot", float, PAPER_THETA_DOT, unit="rad/s", help="release rate", minimum=0.1, maximum=5.0),
+        ),
+    )

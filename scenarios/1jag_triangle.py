@@ -1,0 +1,20 @@
+"""1jag-triangle: the triangle thrown repeatedly on the MuJoCo arm, every throw predicted by the throw map.
+
+Prediction (pure, :mod:`feedsim.throw`): the analytic throw map f(i, R) (free flight, sticking
+impacts, rolling) from the simulated state before each throw, and the limit cycle of Fig. 5.
+Simulation: impulsive throws (eq. 5's release velocities at theta = 0) on ``models/1jag`` with
+the sticking-catch regime, each caught and settled.  The seed picks the initial state (edge and
+R) uniformly over the map's domain.  Checks: the landing edge agrees on >= 95 % of the throws,
+the median |R1 - R1_pred| <= 3 mm, and (with enough throws) the simulated cycle is the analytic one.
+"""
+
+from __future__ import annotations
+
+from feedsim.throw.plant import make_scenario
+
+SCENARIO = make_scenario(
+    name="1jag-triangle",
+    part="1jag-triangle",
+    n_throws=80,
+    description="the triangle on the 1JAG arm: MuJoCo throws against the analytic throw map and Fig. 5's cycle",
+)
