@@ -55,6 +55,14 @@ DEVICES: dict[str, Device] = {
     d.name: d
     for d in (
         Device(
+            name="chladni",
+            model="chladni",
+            plant="feedsim.chladni.plant:ChladniPlant",
+            contact="feedsim.contact.chladni:CHLADNI_AVERAGED",
+            cli="grammar",
+            description="programmable vibrating plate: planar parts posed by sequences of averaged squeeze fields",
+        ),
+        Device(
             name="testbed",
             model="testbed",
             plant="feedsim.sim.plant:Plant",

@@ -141,3 +141,14 @@ def test_yaw_from_quat_and_centre_check():
     with pytest.raises(ValueError, match="centres of mass"):
         FieldApplier(model, data, wrong)
     assert math.isfinite(FieldApplier.hold_displacement_bound(0.02, 10, 0.001))
+
+
+def test_gain_scales_each_body():
+    model, data, fp = _model()
+    mujoco.mj_forward(model, data)
+    field = LinearField([1.0, 0.5], 2.0, [0, 0])
+    app = FieldApplier(model, data, fp, field, gain=[2.0, 3.0])
+    app.apply()
+    f, m = app.wrench()
+    np.testing.assert_allclose(data.xfrc_applied[app.body_ids, :2], f * np.array([[2.0], [3.0]]), rtol=1e-15)
+    np.testing.assert_allclose(data.xfrc_applied[app.body_ids, 5], m * np.array([2.0, 3.0]), rtol=1e-15)

@@ -169,14 +169,19 @@ class FieldApplier:
             module does not import mujoco).
         footprints: the bodies' footprints, in their body frames (names are body names).
         field: a :class:`PlanarField` or None.
+        gain: ``()`` or ``(n,)`` factor on each body's wrench (e.g. a field density that scales
+            with each part's weight per area); 1 by default.
 
     The body's centre of mass must coincide (in the plane) with its footprint's centre of
     area (uniform prism); the constructor checks it to 1e-9 m.
     """
 
-    def __init__(self, model, data, footprints: Footprints, field: PlanarField | None = None) -> None:
+    def __init__(
+        self, model, data, footprints: Footprints, field: PlanarField | None = None, gain: float | np.ndarray = 1.0
+    ) -> None:
         self.footprints = footprints
         self.field = field
+        self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (footprints.count,)).copy()
         self._data = data
         self.body_ids = np.array([model.body(n).id for n in footprints.names], dtype=np.intp)
         ipos = np.asarray(model.body_ipos[self.body_ids])[:, :2]
@@ -194,7 +199,7 @@ class FieldApplier:
         return xy, yaw
 
     def wrench(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(force (n, 2) N, moment (n,) N m)`` of the field on the bodies at their current poses."""
+        """``(force (n, 2), moment (n,))`` of the field on the bodies at their current poses (before ``gain``)."""
         n = self.footprints.count
         if self.field is None:
             return np.zeros((n, 2)), np.zeros(n)
@@ -208,10 +213,11 @@ class FieldApplier:
     def apply(self) -> None:
         """Write the current wrench into ``data.xfrc_applied`` (force x, y; torque z)."""
         force, moment = self.wrench()
+        g = self.gain
         x = self._data.xfrc_applied
-        x[self.body_ids, 0] = force[:, 0]
-        x[self.body_ids, 1] = force[:, 1]
-        x[self.body_ids, 5] = moment
+        x[self.body_ids, 0] = g * force[:, 0]
+        x[self.body_ids, 1] = g * force[:, 1]
+        x[self.body_ids, 5] = g * moment
         self.applications += 1
 
     def clear(self) -> None:

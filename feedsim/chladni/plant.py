@@ -1,0 +1,331 @@
+"""The vibrating plate in MuJoCo: planar parts on the averaged support, moved by force fields.
+
+Scene (``models/chladni``): the plate's top face is the plane z = 0 (world origin at its centre).
+:func:`add_part` adds a planar part as a thin extruded prism of its polygon (holes included):
+
+* collision: an exact convex partition of the polygon (constrained Delaunay triangles merged
+  greedily while the union stays convex), each piece a prism mesh (``part_collision``);
+  visual: the same pieces (``part_visual``), so what is drawn is what collides;
+* mass and inertia of the prism from its polygon (exact second moments of area);
+* dofs: a world-aligned *carrier* body ``<name>_carrier`` with slide joints ``<name>_x``,
+  ``<name>_y``, ``<name>_z`` at the part's centre of mass, and the part body ``<name>`` on a ball
+  joint ``<name>_spin`` about its centre of mass: 6 dofs, like a free joint, but with the
+  support's drag as joint damping - ``gamma A`` on x and y, ``gamma J`` on the ball
+  (:mod:`feedsim.contact.chladni` explains the averaged support).
+
+:class:`ChladniPlant` applies a field to all parts through :class:`feedsim.sim.force_fields.FieldApplier`
+(re-evaluated every :data:`~feedsim.contact.chladni.HOLD_STEPS` steps), runs fields until the
+parts settle, and reads planar poses ``(x, y, theta)``: the centre of area in the world (m) and the
+rotation of the part's own frame about z (rad).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from feedsim.chladni.firstorder import FirstOrderModel
+from feedsim.contact import chladni as regime
+from feedsim.planar import PlanarPart
+from feedsim.sim.force_fields import FieldApplier, Footprints, PlanarField
+from feedsim.sim.plant import Plant
+from feedsim.sim.simulation import Simulation
+
+PART_THICKNESS_M = 0.003  # assumed: thin plastic parts (the paper gives no thickness)
+PART_DENSITY_KG_M3 = 1190.0  # assumed: PMMA (acrylic) parts
+SETTLE_SPEED_M_S = 2e-5  # settled: every part slower than this ...
+SETTLE_SPIN_RAD_S = 2e-4  # ... and turning slower than this ...
+SETTLE_WINDOW_S = 0.1  # ... for this long
+
+
+# -- geometry ------------------------------------------------------------------------------------
+def convex_partition(part: PlanarPart) -> list[np.ndarray]:
+    """Exact convex partition of the part's polygon (holes respected), part frame, m.
+
+    Constrained Delaunay triangles (shapely) merged greedily: two pieces sharing an edge are
+    joined while their union is convex.  Returns CCW rings ``(k, 2)``; their areas sum to the
+    part's (checked to 1e-9 relative).
+    """
+    poly = part.shapely
+    if poly.convex_hull.area - poly.area <= 1e-12 * poly.area and not part.holes:
+        return [np.asarray(part.vertices, dtype=float)]
+    tris = [g for g in shapely.constrained_delaunay_triangles(poly).geoms if g.area > 1e-15 * poly.area]
+    pieces: list[Polygon] = list(tris)
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(pieces)):
+            for j in range(i + 1, len(pieces)):
+                a, b = pieces[i], pieces[j]
+                if a.intersection(b).length <= 1e-12:
+                    continue  # no shared edge
+                u = a.union(b)
+                if u.geom_type == "Polygon" and u.convex_hull.area - u.area <= 1e-12 * u.area:
+                    pieces[i] = shapely.simplify(u, 0.0)
+                    del pieces[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    total = sum(p.area for p in pieces)
+    if abs(total - poly.area) > 1e-9 * poly.area:
+        raise RuntimeError(f"convex partition of {part.name!r} lost area ({total} vs {poly.area})")
+    out = []
+    for p in pieces:
+        ring = np.asarray(shapely.geometry.polygon.orient(p, 1.0).exterior.coords)[:-1]
+        out.append(ring)
+    return out
+
+
+def area_moments(part: PlanarPart) -> tuple[float, np.ndarray, float, float, float]:
+    """``(A, centroid (2,), Ixx, Iyy, Ixy)``: area (m^2), centre of area (m, part frame) and the
+    second moments of area about it (m^4): Ixx = int y'^2, Iyy = int x'^2, Ixy = int x' y'."""
+    c = np.asarray(part.centroid, dtype=float)
+    a = ixx = iyy = ixy = 0.0
+    for r in part.rings:
+        q = np.asarray(r, dtype=float) - c
+        x, y = q[:, 0], q[:, 1]
+        xn, yn = np.roll(x, -1), np.roll(y, -1)
+        cr = x * yn - xn * y
+        a += 0.5 * cr.sum()
+        ixx += float(np.sum(cr * (y * y + y * yn + yn * yn))) / 12.0
+        iyy += float(np.sum(cr * (x * x + x * xn + xn * xn))) / 12.0
+        ixy += float(np.sum(cr * (x * yn + 2 * x * y + 2 * xn * yn + xn * y))) / 24.0
+    return a, c, ixx, iyy, ixy
+
+
+@dataclass(frozen=True)
+class PartBuild:
+    """What :func:`add_part` built (SI units).
+
+    Attributes:
+        name: body name.
+        mass_kg, area_m2, polar_m4: the prism's mass, footprint area and polar moment about its centre.
+        drag_density: gamma, N s/m^3.
+        pieces: number of convex collision pieces.
+    """
+
+    name: str
+    mass_kg: float
+    area_m2: float
+    polar_m4: float
+    drag_density: float
+    pieces: int
+
+
+def add_part(
+    root,
+    part: PlanarPart,
+    *,
+    name: str,
+    thickness_m: float = PART_THICKNESS_M,
+    density_kg_m3: float = PART_DENSITY_KG_M3,
+    drag_time_s: float = regime.DRAG_TIME_S,
+    rgba: Sequence[float] | None = None,
+) -> PartBuild:
+    """Add ``part`` to the MJCF ``root`` (from ``models/chladni/scene.xml``) at the plate centre,
+    theta = 0; set its pose with :meth:`ChladniPlant.set_poses` or :meth:`ChladniPlant.qpos_for`."""
+    if root.find("body", name) is not None:
+        raise ValueError(f"scene already has a body named {name!r}")
+    h = float(thickness_m)
+    area, c, ixx, iyy, ixy = area_moments(part)
+    rho_h = density_kg_m3 * h
+    mass = rho_h * area
+    gamma = regime.drag_density(rho_h, drag_time_s)
+    polar = ixx + iyy
+    carrier = root.worldbody.add("body", name=f"{name}_carrier", pos=[0.0, 0.0, h / 2], childclass="part")
+    for axis, jn, damp in (((1, 0, 0), "x", gamma * area), ((0, 1, 0), "y", gamma * area), ((0, 0, 1), "z", 0.0)):
+        carrier.add("joint", name=f"{name}_{jn}", dclass="part_slide", axis=list(axis), damping=damp)
+    # a light carrier (1e-6 of a gram) so that the slides move the part's centre of mass
+    carrier.add("inertial", pos=[0, 0, 0], mass=1e-9, diaginertia=[1e-15, 1e-15, 1e-15])
+    body = carrier.add("body", name=name, pos=[-c[0], -c[1], -h / 2])
+    body.add("joint", name=f"{name}_spin", dclass="part_spin", pos=[c[0], c[1], h / 2], damping=gamma * polar)
+    body.add(
+        "inertial",
+        pos=[c[0], c[1], h / 2],
+        mass=mass,
+        fullinertia=[
+            rho_h * (ixx + area * h * h / 12),
+            rho_h * (iyy + area * h * h / 12),
+            rho_h * polar,
+            -rho_h * ixy,
+            0.0,
+            0.0,
+        ],
+    )
+    extra = {} if rgba is None else {"rgba": list(rgba)}
+    pieces = convex_partition(part)
+    for i, ring in enumerate(pieces):
+        verts = np.concatenate(
+            [np.column_stack([ring, np.zeros(len(ring))]), np.column_stack([ring, np.full(len(ring), h)])]
+        )
+        mesh = root.asset.add("mesh", name=f"{name}_piece{i}", vertex=verts.ravel())
+        body.add("geom", name=f"{name}_collision{i}", dclass="part_collision", mesh=mesh, **extra)
+        body.add("geom", name=f"{name}_visual{i}", dclass="part_visual", mesh=mesh, **extra)
+    return PartBuild(name, mass, area, polar, gamma, len(pieces))
+
+
+def yaw_quat(theta: float) -> np.ndarray:
+    """``(4,)`` wxyz quaternion of a rotation by ``theta`` (rad) about z."""
+    return np.array([math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)])
+
+
+@dataclass(frozen=True)
+class FieldRun:
+    """One field applied until the parts settled (or the time ran out).
+
+    Attributes:
+        field: the field's name.
+        duration_s: simulated time it ran, s.
+        settled: whether every part met the settle test (speeds below
+            :data:`SETTLE_SPEED_M_S` / :data:`SETTLE_SPIN_RAD_S` for :data:`SETTLE_WINDOW_S`).
+        poses: ``(n, 3)`` planar poses at the end (x m, y m, theta rad in (-pi, pi]).
+        t_end_s: simulation time at the end, s.
+    """
+
+    field: str
+    duration_s: float
+    settled: bool
+    poses: np.ndarray
+    t_end_s: float
+
+
+class ChladniPlant(Plant):
+    """Parts on the averaged plate.
+
+    Args:
+        sim: the simulation of a scene built with :func:`add_part`.
+        parts: the planar parts by body name (in the order poses are reported).
+        field_speed_m_s: sigma / gamma, the parts' speed in a uniform unit field (m/s); the
+            field's density on each part is ``gamma * field_speed_m_s`` (N/m^2 for a unit field).
+        hold_steps: steps between field evaluations (zero-order hold).
+    """
+
+    def __init__(
+        self,
+        sim: Simulation,
+        parts: Mapping[str, PlanarPart],
+        *,
+        field_speed_m_s: float = regime.FIELD_SPEED_M_S,
+        hold_steps: int = regime.HOLD_STEPS,
+    ) -> None:
+        super().__init__(sim)
+        self.parts = dict(parts)
+        self.names = list(self.parts)
+        m = self.model
+        self.field_speed_m_s = float(field_speed_m_s)
+        self.hold_steps = int(hold_steps)
+        self.footprints = Footprints.from_rings(self.names, [p.rings for p in self.parts.values()])
+        self.drag = np.array(
+            [m.joint(f"{n}_x").damping[0] / a for n, a in zip(self.names, self.footprints.area, strict=True)]
+        )
+        self.applier = FieldApplier(m, self.data, self.footprints, None, gain=self.drag * self.field_speed_m_s)
+        self._qx = np.array([m.joint(f"{n}_x").qposadr[0] for n in self.names])
+        self._qy = np.array([m.joint(f"{n}_y").qposadr[0] for n in self.names])
+        self._qz = np.array([m.joint(f"{n}_z").qposadr[0] for n in self.names])
+        self._qq = np.array([m.joint(f"{n}_spin").qposadr[0] for n in self.names])
+        self._vx = np.array([m.joint(f"{n}_x").dofadr[0] for n in self.names])
+        self._vy = np.array([m.joint(f"{n}_y").dofadr[0] for n in self.names])
+        self._vs = np.array([m.joint(f"{n}_spin").dofadr[0] for n in self.names])
+        self._carrier_xy = np.array([m.body(f"{n}_carrier").pos[:2] for n in self.names])
+        self.radius = np.array([p.radius_m for p in self.parts.values()])
+
+    # -- named accessors ---------------------------------------------------------------------
+    def first_order_model(self) -> FirstOrderModel:
+        """The first-order model whose terminal velocities this plant reproduces."""
+        return FirstOrderModel(speed_m_s=self.field_speed_m_s)
+
+    def poses(self) -> np.ndarray:
+        """``(n, 3)`` planar poses of the parts: centre of mass x, y (m) and yaw (rad, (-pi, pi])."""
+        xy, yaw = self.applier.poses()
+        return np.column_stack([xy, yaw])
+
+    def pose(self, name: str) -> np.ndarray:
+        """``(3,)`` planar pose of part ``name``."""
+        return self.poses()[self.names.index(name)]
+
+    def speeds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(planar speed (n,) m/s, spin about the part's normal (n,) rad/s)``."""
+        v = self.data.qvel
+        return np.hypot(v[self._vx], v[self._vy]), np.abs(v[self._vs + 2])
+
+    def heights(self) -> np.ndarray:
+        """``(n,)`` height of each part's centre of mass above the plate, m."""
+        return self.data.xipos[self.applier.body_ids, 2].copy()
+
+    def qpos_for(self, poses: np.ndarray) -> np.ndarray:
+        """``(nq,)`` generalized positions with the parts at planar ``poses`` ``(n, 3)`` resting on the plate."""
+        poses = np.asarray(poses, dtype=float).reshape(len(self.names), 3)
+        q = self.model.qpos0.copy()
+        q[self._qx] = poses[:, 0] - self._carrier_xy[:, 0]
+        q[self._qy] = poses[:, 1] - self._carrier_xy[:, 1]
+        q[self._qz] = 0.0
+        for k, th in enumerate(poses[:, 2]):
+            q[self._qq[k] : self._qq[k] + 4] = yaw_quat(th)
+        return q
+
+    def set_poses(self, poses: np.ndarray) -> None:
+        """Put the parts at planar ``poses`` ``(n, 3)``, at rest."""
+        self.data.qpos[:] = self.qpos_for(poses)
+        self.data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- running fields ----------------------------------------------------------------------
+    def run_field(
+        self,
+        field: PlanarField | None,
+        *,
+        max_time_s: float = 60.0,
+        min_time_s: float = 0.0,
+        settle: bool = True,
+        name: str | None = None,
+    ) -> FieldRun:
+        """Apply ``field`` (None: none) until the parts settle, or for ``max_time_s``.
+
+        The field wrench is re-evaluated every ``hold_steps`` steps and held in between; MuJoCo
+        steps the chunks itself (no per-step Python).  Settling is checked every 20 ms.
+        """
+        m, d, sim = self.model, self.data, self.sim
+        self.applier.field = field
+        total = int(round(max_time_s / sim.timestep_s))
+        min_steps = int(round(min_time_s / sim.timestep_s))
+        check = max(1, int(round(0.02 / sim.timestep_s)))
+        window = int(round(SETTLE_WINDOW_S / sim.timestep_s))
+        t0 = sim.time_s
+        done = 0
+        quiet = 0
+        settled = False
+        next_check = check
+        while done < total:
+            k = min(self.hold_steps, sim.steps_to_next_frame(), total - done, next_check - done)
+            if field is None:
+                self.applier.clear()
+            else:
+                self.applier.apply()
+            mujoco.mj_step(m, d, nstep=k)
+            sim.advanced(k)
+            done += k
+            if done >= next_check:
+                next_check += check
+                if settle:
+                    v, w = self.speeds()
+                    if np.all(v <= SETTLE_SPEED_M_S) and np.all(w <= SETTLE_SPIN_RAD_S):
+                        quiet += check
+                    else:
+                        quiet = 0
+                    if quiet >= window and done >= min_steps:
+                        settled = True
+                        break
+        self.applier.clear()
+        label = name if name is not None else getattr(field, "name", "") or ""
+        return FieldRun(label, sim.time_s - t0, settled, self.poses(), sim.time_s)
+
+    def run_sequence(self, fields: Sequence[PlanarField], **kw) -> list[FieldRun]:
+        """Each field in turn until settled (``f * g * ...``); one :class:`FieldRun` per field."""
+        return [self.run_field(f, **kw) for f in fields]
