@@ -151,3 +151,43 @@ def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
+
+
+def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str) -> None:
+    """Mean conveying speed and jump distance against drive amplitude: theory curves beside MuJoCo points.
+
+    Args:
+        rows: MuJoCo measurements at the curve's frequency, angle, slope and mu (``accel_g_measured``,
+            ``speed_m_s``, ``jump_m``).
+        curve: dense theory: ``accel_g``, ``speed_coulomb``, ``speed_smooth``, ``jump_coulomb`` arrays,
+            and the ``thresholds`` dict (units of g).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from feedsim.outputs import save_figure
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    a = curve["accel_g"]
+    ax.plot(a, curve["speed_coulomb"] * 1e3, "C0-", label="theory, Coulomb landing")
+    ax.plot(a, curve["speed_smooth"] * 1e3, "C0--", lw=1, label="theory, frictionless landing")
+    am = np.array([r["accel_g_measured"] for r in rows])
+    ax.plot(am, [r["speed_m_s"] * 1e3 for r in rows], "C3o", label="MuJoCo (straight track)")
+    bx.plot(a, curve["jump_coulomb"] * 1e3, "C0-", label="theory d_j")
+    bx.plot(am, [r["jump_m"] * 1e3 for r in rows], "C3o", label="MuJoCo d_j")
+    for axis in (ax, bx):
+        t = curve["thresholds"]
+        for key, style in (("forward_slide", ":"), ("hop", "-.")):
+            if np.isfinite(t[key]) and t[key] < a.max():
+                axis.axvline(t[key], color="0.4", ls=style, lw=1, label=f"{key.replace('_', ' ')} {t[key]:.2f} g")
+        axis.set_xlabel("track acceleration amplitude along the vibration line (g)")
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    ax.set_ylabel("mean conveying speed (mm/s)")
+    bx.set_ylabel("jump distance per flight d_j (mm)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

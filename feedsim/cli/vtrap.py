@@ -107,6 +107,21 @@ def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument("--sim", action="store_true", help="also measure it on the MuJoCo straight track")
     add_json_flag(p)
     p.set_defaults(func=cmd_convey)
+    if importlib.util.find_spec("mujoco") is None:
+        return
+    p = subs.add_parser(
+        "convey-study",
+        help="conveying theory against MuJoCo over 14 drive settings; measured d_j, d_s in the hopping model",
+        description="Runs the straight-track MuJoCo model over 14 drive settings (30 Hz amplitude sweep, a "
+        "sloped track, 60 Hz), compares speed, motion form, d_j and d_s with the point-mass theory, plots speed "
+        "against amplitude, and feeds the measured d_j, d_s of the hopping settings to the hopping model for "
+        "PART's designed trap at --alpha.",
+    )
+    p.add_argument("--out", required=True, type=Path, metavar="FIG.png", help="speed and d_j against amplitude")
+    p.add_argument("--part", default="l-block", metavar="PART", help="part whose trap is checked for hopping")
+    p.add_argument("--alpha", default="1.0", metavar="A", help="alpha of the designed trap, radians (default 1.0)")
+    add_json_flag(p)
+    p.set_defaults(func=cmd_convey_study)
 
 
 def parse_drive(args: argparse.Namespace) -> tuple[float, float, float, float, float]:
@@ -337,6 +352,108 @@ def cmd_check(args: argparse.Namespace) -> int:
             if r.get("sim"):
                 extra = f"   sim: {r['sim']['passed']}/{r['sim']['runs']} passed"
             lines.append(f"  pose {r['id']}: {s}{extra}")
+        return "\n".join(lines)
+
+    emit(payload, as_json=args.json, text=text)
+    return 0
+
+
+# -- convey-study -------------------------------------------------------------------------------------------
+STUDY_PSI_RAD = math.radians(20.0)
+STUDY_MU = 0.4
+
+
+def study_settings() -> list[tuple[float, float, float, float, float]]:
+    """The 14 drive settings of ``bowl convey-study``: (accel_g, freq_hz, angle_rad, slope_rad, mu)."""
+    rows = [(a, 30.0, STUDY_PSI_RAD, 0.0, STUDY_MU) for a in (0.3, 0.6, 1.0, 1.5, 2.0, 2.5, 2.8, 3.2, 3.6, 4.5)]
+    rows += [(a, 30.0, STUDY_PSI_RAD, math.radians(3.0), STUDY_MU) for a in (1.0, 2.0)]
+    rows += [(a, 60.0, STUDY_PSI_RAD, 0.0, STUDY_MU) for a in (2.0, 3.5)]
+    return rows
+
+
+def cmd_convey_study(args: argparse.Namespace) -> int:
+    from feedsim.bowl import conveying, hopping, traps
+    from feedsim.bowl import plant as bplant
+    from feedsim.bowl.plots import plot_conveying
+    from feedsim.bowl.track import DEFAULT_WIDTH_M
+    from feedsim.outputs import check_writable
+
+    check_writable(args.out, suffixes=(".png",))
+    alpha = validate.finite("--alpha", args.alpha)
+    if not 0 < alpha < math.pi:
+        raise InputError(f"--alpha: need 0 < alpha < pi, got {alpha:g}")
+    _, poses = load_poses(args.part, None)
+    design = traps.design(poses, DEFAULT_WIDTH_M, (alpha, alpha + 1e-6), DEFAULT_BETA_RANGE, alpha_step_rad=1e-6)
+    sol = design.solutions[0] if design.solutions else None
+    measured = bplant.measure_conveying(study_settings())
+    rows = []
+    for m in measured:
+        a_r, f, psi, th, mu = m["accel_g_measured"], m["freq_hz"], m["angle_rad"], m["slope_rad"], m["mu"]
+        c = conveying.steady_state(a_r, f, psi, th, mu)
+        s = conveying.steady_state(a_r, f, psi, th, mu, impact="smooth")
+        v_c = float(c.speed_m_s)
+        row = {
+            **{k: m[k] for k in ("accel_g", "accel_g_measured", "freq_hz", "angle_rad", "slope_rad", "mu")},
+            "sim": {k: m[k] for k in ("motion", "speed_m_s", "jump_m", "slide_m", "flight_fraction", "max_rise_m")},
+            "theory": {
+                "motion": str(c.motion),
+                "speed_m_s": v_c,
+                "jump_m": float(c.jump_m),
+                "slide_m": float(c.slide_m),
+                "speed_smooth_landing_m_s": float(s.speed_m_s),
+            },
+            "speed_error_rel": (m["speed_m_s"] - v_c) / v_c if abs(v_c) > 1e-6 else None,
+            "assumptions_hold": str(c.motion) != "hop",
+        }
+        if sol is not None and m["motion"] == "hop":
+            for key, dj, ds in (
+                ("hopping_sim", m["jump_m"], m["slide_m"]),
+                ("hopping_theory", float(c.jump_m), float(c.slide_m)),
+            ):
+                chk = hopping.check_solution(design, sol, max(dj, 0.0), max(ds, 0.0))
+                row[key] = {
+                    "jump_m": dj,
+                    "slide_m": ds,
+                    "trap_still_feeds": chk.jump_valid,
+                    "escapes": list(chk.escapes),
+                }
+        rows.append(row)
+    ok = [r for r in rows if r["assumptions_hold"] and r["speed_error_rel"] is not None]
+    a_dense = np.linspace(0.05, 4.8, 90)
+    cc = conveying.steady_state(a_dense, 30.0, STUDY_PSI_RAD, 0.0, STUDY_MU, steps_per_cycle=1000)
+    cs = conveying.steady_state(a_dense, 30.0, STUDY_PSI_RAD, 0.0, STUDY_MU, steps_per_cycle=1000, impact="smooth")
+    curve = {
+        "accel_g": a_dense,
+        "speed_coulomb": cc.speed_m_s,
+        "speed_smooth": cs.speed_m_s,
+        "jump_coulomb": cc.jump_m,
+        "thresholds": {k: float(v) for k, v in conveying.thresholds_g(STUDY_PSI_RAD, 0.0, STUDY_MU).items()},
+    }
+    plot_rows = [m for m in measured if m["freq_hz"] == 30.0 and m["slope_rad"] == 0.0]
+    plot_conveying(plot_rows, curve, args.out, "straight track, 30 Hz, psi 20 deg, mu 0.4, level: theory vs MuJoCo")
+    payload = {
+        "out": str(args.out),
+        "settings": rows,
+        "max_speed_error_rel_where_theory_holds": max((abs(r["speed_error_rel"]) for r in ok), default=None),
+        "trap": None
+        if sol is None
+        else {"part": args.part, "alpha": sol.alpha, "beta": sol.beta_max, "pose": sol.pose},
+    }
+
+    def text(p: dict[str, Any]) -> str:
+        lines = [
+            f"{'A (g)':>6} {'f':>4} {'slope':>5}  {'sim':>6} {'theory':>6}  {'v sim':>7} {'v th':>7} {'err':>6}  "
+            f"{'dj sim':>7} {'dj th':>7}"
+        ]
+        for r in p["settings"]:
+            e = "" if r["speed_error_rel"] is None else f"{100 * r['speed_error_rel']:+.1f}%"
+            lines.append(
+                f"{r['accel_g_measured']:6.3f} {r['freq_hz']:4.0f} {math.degrees(r['slope_rad']):5.1f}  "
+                f"{r['sim']['motion']:>6} {r['theory']['motion']:>6}  {r['sim']['speed_m_s'] * 1e3:7.2f} "
+                f"{r['theory']['speed_m_s'] * 1e3:7.2f} {e:>6}  "
+                f"{r['sim']['jump_m'] * 1e3:7.3f} {r['theory']['jump_m'] * 1e3:7.3f}"
+            )
+        lines.append(f"wrote {p['out']}")
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)
