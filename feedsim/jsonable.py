@@ -25,3 +25,8 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
+
+
+def one_line(message: object) -> str:
+    """``message`` as one line (newlines and runs of blanks collapsed), for error messages."""
+    return " ".join(str(message).split())

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from feedsim.jsonable import jsonable
+from feedsim.jsonable import jsonable, one_line  # noqa: F401 - one_line re-exported for the CLI
 
 
 def to_json(payload: dict[str, Any]) -> str:
@@ -39,11 +39,6 @@ def emit(payload: dict[str, Any], *, as_json: bool, text: Callable[[dict[str, An
 def add_json_flag(parser: Any) -> None:
     """Add the standard ``--json`` flag to a sub-command parser."""
     parser.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
-
-
-def one_line(message: object) -> str:
-    """``message`` as one line (newlines and runs of blanks collapsed): stderr gets exactly one line."""
-    return " ".join(str(message).split())
 
 
 @contextlib.contextmanager

@@ -10,6 +10,8 @@ import shapely.geometry
 import trimesh
 
 from feedsim.errors import InputError
+from feedsim.jsonable import one_line
+from feedsim.parts3d.limits import MAX_FACES, MAX_MESH_FILE_BYTES
 from feedsim.parts3d.part import Part3D, make_part
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
@@ -101,18 +103,43 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
     """Read a mesh file as one triangle mesh (scenes are concatenated).
 
     Raises:
-        InputError: missing or unreadable file, unknown format, or no triangles.
+        InputError: missing, unreadable, too large (:mod:`feedsim.parts3d.limits`) or not a
+            mesh file, non-finite coordinates, or no triangles.
     """
-    if not path.is_file():
+    if path.is_dir():
+        raise InputError(f"part file {path}: is a directory, not a mesh file")
+    if not path.exists():
         raise InputError(f"part file {path}: no such file")
+    if not path.is_file():
+        raise InputError(f"part file {path}: not a regular file")
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise InputError(f"part file {path}: unsupported mesh format {path.suffix!r} (use {', '.join(MESH_SUFFIXES)})")
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError(f"part file {path}: cannot read ({exc.strerror or type(exc).__name__})") from None
+    if size > MAX_MESH_FILE_BYTES:
+        raise InputError(f"part file {path}: {size} bytes; mesh files are limited to {MAX_MESH_FILE_BYTES} bytes "
+                         "(see docs/cli.md, Limits)")
+    if size == 0:
+        raise InputError(f"part file {path}: empty file")
+    try:
+        raw = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # noqa: BLE001 - trimesh raises many types for bad files
-        raise InputError(f"part file {path}: cannot read mesh ({type(exc).__name__}: {exc})") from None
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise InputError(f"part file {path}: cannot read mesh ({type(exc).__name__}: {one_line(exc)})") from None
+    if not isinstance(raw, trimesh.Trimesh) or len(raw.faces) == 0:
         raise InputError(f"part file {path}: contains no triangles")
+    if not np.all(np.isfinite(raw.vertices)):
+        raise InputError(f"part file {path}: mesh has non-finite vertex coordinates (NaN or infinity)")
+    if len(raw.faces) > MAX_FACES:
+        raise InputError(f"part file {path}: {len(raw.faces)} faces; meshes are limited to {MAX_FACES} faces "
+                         "(see docs/cli.md, Limits; simplify the mesh first)")
+    try:
+        loaded = trimesh.Trimesh(raw.vertices, raw.faces, process=True)
+    except Exception as exc:  # noqa: BLE001
+        raise InputError(f"part file {path}: malformed mesh ({type(exc).__name__}: {one_line(exc)})") from None
+    if len(loaded.faces) == 0:
+        raise InputError(f"part file {path}: contains no triangles (all faces degenerate)")
     return loaded
 
 
@@ -128,6 +155,8 @@ def load_part3d(spec: str, *, com: np.ndarray | None = None, density_kg_m3: floa
         InputError: unknown name, unreadable or malformed mesh.
     """
     kwargs = {} if density_kg_m3 is None else {"density_kg_m3": density_kg_m3}
+    if not spec.strip():
+        raise InputError("part: empty name (give a built-in name or a mesh file path)")
     if spec in _BUILTINS:
         return make_part(spec, _BUILTINS[spec][0](), com=com, **kwargs)
     path = Path(spec)

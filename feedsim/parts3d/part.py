@@ -14,6 +14,7 @@ import numpy as np
 import trimesh
 
 from feedsim.errors import InputError
+from feedsim.parts3d.limits import MIN_MASS_KG, MIN_PRINCIPAL_INERTIA_KG_M2
 
 DEFAULT_DENSITY_KG_M3 = 1200.0  # a typical engineering plastic (ABS/nylon ~1050-1150, POM ~1400)
 
@@ -56,9 +57,19 @@ class Part3D:
         return inertia
 
     @cached_property
+    def hull(self) -> trimesh.Trimesh:
+        """The convex hull of the mesh (part frame, metres): the mesh itself when it is convex."""
+        return convex_hull(self.mesh)
+
+    @cached_property
     def is_convex(self) -> bool:
         """True when the mesh equals its convex hull (volume within 1e-6 relative)."""
-        return bool(abs(self.mesh.convex_hull.volume - self.mesh.volume) <= 1e-6 * self.mesh.volume)
+        return bool(abs(self.hull.volume - self.mesh.volume) <= 1e-6 * self.mesh.volume)
+
+    @property
+    def notes(self) -> list[str]:
+        """Plain-language remarks on how the part is modelled (e.g. hull collision for a huge mesh)."""
+        return list(self._extra.get("notes", ()))
 
     @cached_property
     def digest(self) -> str:
@@ -82,6 +93,7 @@ class Part3D:
             "com": [float(c) for c in self.com],
             "extent_m": [float(e) for e in hi - lo],
             "convex": self.is_convex,
+            "notes": self.notes,
         }
 
 
@@ -100,6 +112,8 @@ def make_part(
             volume, or ``com`` lies outside its convex hull.
     """
     where = f"part {source}" if source != "builtin" else f"part {name!r}"
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise InputError(f"{where}: mesh has non-finite vertex coordinates (NaN or infinity)")
     if len(mesh.faces) < 4 or len(mesh.vertices) < 4:
         raise InputError(f"{where}: mesh has {len(mesh.faces)} faces; a solid needs at least 4")
     if not np.all(np.isfinite(mesh.vertices)):
@@ -118,9 +132,40 @@ def make_part(
         com_arr = np.asarray(com, dtype=float).reshape(3)
         if not np.all(np.isfinite(com_arr)):
             raise InputError(f"{where}: centre of mass must be finite")
-        hull = mesh.convex_hull
+        hull = convex_hull(mesh)
         if np.any(np.einsum("ij,ij->i", hull.face_normals, com_arr - hull.triangles[:, 0]) > 1e-12):
             raise InputError(f"{where}: centre of mass {com_arr.tolist()} lies outside the part's convex hull")
     if not (np.isfinite(density_kg_m3) and density_kg_m3 > 0):
         raise InputError(f"{where}: density must be > 0")
-    return Part3D(name=name, mesh=mesh, com=com_arr, density_kg_m3=float(density_kg_m3), source=source)
+    part = Part3D(name=name, mesh=mesh, com=com_arr, density_kg_m3=float(density_kg_m3), source=source)
+    _check_simulatable(part, where)
+    return part
+
+
+def convex_hull(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """The convex hull of a closed mesh; the mesh itself (no qhull) when it is already convex.
+
+    A closed, connected, consistently oriented mesh whose every edge is convex (trimesh's
+    ``is_convex``, a vectorised O(F) test) is its own hull, so the result does not change;
+    skipping qhull matters for meshes with 10^5 faces, all of them on the hull.
+    """
+    try:
+        if mesh.is_watertight and mesh.is_winding_consistent and mesh.body_count == 1 and mesh.is_convex:
+            return mesh
+    except Exception:  # noqa: BLE001 - fall back to qhull on any degenerate adjacency
+        pass
+    return mesh.convex_hull
+
+
+def _check_simulatable(part: Part3D, where: str) -> None:
+    """Refuse parts MuJoCo cannot simulate (one reason, naming the limit): too light or too small."""
+    if part.mass_kg < MIN_MASS_KG:
+        raise InputError(f"{where}: mass {part.mass_kg:.3g} kg is below MuJoCo's floor {MIN_MASS_KG:g} kg")
+    smallest = float(np.linalg.eigvalsh(part.inertia_com)[0])
+    if smallest < MIN_PRINCIPAL_INERTIA_KG_M2:
+        ext = " x ".join(f"{1e3 * e:.3g}" for e in np.ptp(part.mesh.vertices, axis=0))
+        raise InputError(
+            f"{where}: too small to simulate ({ext} mm): smallest principal moment of inertia {smallest:.3g} kg m^2 "
+            f"is below MuJoCo's floor {MIN_PRINCIPAL_INERTIA_KG_M2:g} kg m^2 (mjMINVAL; an 0402 chip, "
+            "1.0 x 0.5 x 0.35 mm, is accepted)"
+        )

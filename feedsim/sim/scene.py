@@ -78,12 +78,20 @@ def add_part(
     visual_class = _class_or_none(root, "part_visual")
     body = root.worldbody.add("body", name=name, pos=np.asarray(pos, float), quat=np.asarray(quat_wxyz, float))
     body.add("freejoint", name=f"{name}_free")
-    inertia = part.inertia_com
+    # Principal moments and axes, not fullinertia: MuJoCo checks fullinertia's eigenvalues against
+    # mjEPS (1e-14), which refuses real sub-millimetre parts (an 0402 chip: 6.5e-15 kg m^2);
+    # diaginertia is checked against mjMINVAL (1e-15), the floor feedsim.parts3d documents.
+    moments, axes = np.linalg.eigh(part.inertia_com)
+    if np.linalg.det(axes) < 0:
+        axes[:, 0] = -axes[:, 0]
+    axes_quat = np.zeros(4)
+    mujoco.mju_mat2Quat(axes_quat, np.ascontiguousarray(axes).ravel())
     body.add(
         "inertial",
         pos=np.asarray(part.com, float),
         mass=part.mass_kg,
-        fullinertia=[inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]],
+        quat=axes_quat,
+        diaginertia=moments,
     )
     extra = {} if rgba is None else {"rgba": rgba}
     for i, piece in enumerate(convex_pieces(part)):
