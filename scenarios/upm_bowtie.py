@@ -130,13 +130,12 @@ def run(ctx) -> ScenarioResult:
         coast_s=settings.gap_s,
         gravity_m_s2=plant.gravity_m_s2(),
         part="penny",
-        # Flat-disc Coulomb vs MuJoCo penny: 1-2 % isolated (docs/upm.md); in the scenario the
-        # pennies start pulses still coasting (pipelined, no settle gap) and with tracking
-        # noise in the jet centre: 20 %.
-        along_rel_tol=0.2,
-        # Isolated free pennies: MuJoCo within ~0.01 of the flat-disc ratio; 0.05 for the
-        # coasting starts and the cross-talk's small denominators.
-        crosstalk_tol=0.05,
+        # Flat-disc Coulomb vs MuJoCo, focused penny: 1-2 % isolated (docs/upm.md), 1.6 % measured in
+        # the short test run (pipelined, coasting starts, tracking noise); 5 % is 2.5x that.
+        along_rel_tol=0.05,
+        # Cross-talk ratio: measured within 0.017 on seeds 0-2 (docs/upm.md; its denominator, one
+        # pair of ~5 mm, is small); 0.04 absolute.
+        crosstalk_tol=0.04,
     )
     metrics = {
         "loops_completed": float(progress),

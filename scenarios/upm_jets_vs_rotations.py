@@ -207,11 +207,11 @@ def run(ctx) -> ScenarioResult:
             bool(xt_jets < xt_rot),
         ),
         Check("no_penny_fell_off", 0, int(fell_j.sum() + fell_r.sum()), 0, bool(not (fell_j.any() or fell_r.any()))),
-        # Free pennies: MuJoCo within ~0.01 of the flat-disc/point model per isolated pulse
-        # (docs/upm.md); tracking noise in the jet centre and coasting starts: 0.05.
-        Check.close("crosstalk_jets", xt_jets_pred, xt_jets, 0.05),
-        # A rotation moves every penny by about the same amount (ratio near 1); the point model
-        # vs MuJoCo agree to a few per cent on each penny: 0.1 on the ratio.
+        # Jets, flat-disc model vs MuJoCo: measured 0.003 (2 pennies, seed 0) to 0.027 (seed 1, 4
+        # pennies; docs/upm.md); 0.03 absolute.
+        Check.close("crosstalk_jets", xt_jets_pred, xt_jets, 0.03),
+        # A rotation moves every penny by about the same amount (ratio near 1); point model vs
+        # MuJoCo measured 0.005-0.058 on the ratio (seeds 0-1, 2 and 4 pennies): 0.1.
         Check.close("crosstalk_rotations", xt_rot_pred, xt_rot, 0.1),
     ]
     rot_done = f"done in {t_rot:.1f} s" if math.isfinite(t_rot) else "not done"

@@ -131,12 +131,12 @@ def run(ctx) -> ScenarioResult:
         coast_s=settings.gap_s,
         gravity_m_s2=plant.gravity_m_s2(),
         part="chip",
-        # Flat-disc Coulomb vs MuJoCo chips: 3-5 % for an isolated chip (docs/upm.md); chips in
-        # the sort also collide and start some pulses still coasting: 25 %.
-        along_rel_tol=0.25,
-        # Free discs: MuJoCo matches the flat-disc model within ~0.02 (isolated); collisions
-        # between chips add cross-talk the model does not have: 0.1 absolute.
-        crosstalk_tol=0.1,
+        # Flat-disc Coulomb vs MuJoCo, focused chip: measured within 2.0 % on seeds 0-7 (docs/upm.md)
+        # and 1.1 % on the 4-chip test; 5 % leaves 2.5x for collisions the model does not have.
+        along_rel_tol=0.05,
+        # Cross-talk ratio: measured within 0.010 on seeds 0-7 (chip-chip contacts add 0.004-0.010);
+        # 0.03 absolute is 3x that.
+        crosstalk_tol=0.03,
     )
     sort_time = float(sorted_at) if sorted_at is not None else float("inf")
     metrics = {

@@ -19,7 +19,7 @@ import numpy as np
 
 from feedsim.contact import coulomb
 from feedsim.contact.normal_load import NormalLoadScaling
-from feedsim.contact.upm import MU_PART, NORMAL_LOAD
+from feedsim.contact.upm import MU_PART, NORMAL_LOAD, PART_SOLREF, TIMESTEP_S
 from feedsim.errors import InputError
 from feedsim.upm import feedforward as fwd
 from feedsim.upm import jets, parts
@@ -28,6 +28,10 @@ from feedsim.upm.plant import UpmPlant
 
 STUDY_RADII_M = (0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12)  # pennies: from the focus to beyond 2 rho
 CHIP_STUDY_RADII_M = (0.0, 0.045, 0.06, 0.08, 0.10, 0.12, 0.14)  # 39 mm chips at these angles do not touch
+SETTLE_S = 0.1  # discs settle onto the plate under their load before the pulse
+COAST_S = 0.05  # the plate rests this long after the pulse: the discs coast to rest (mu g: < 10 ms)
+MIN_RIM_GAP_M = 5e-4  # study discs at least 0.5 mm apart rim to rim: they never touch
+FEED_DIRECTION_XY = (0.0, 1.0)  # the study's jet feeds along +y from the plate centre
 STUDY_ANGLES_RAD = tuple(math.radians(a) for a in (0, 40, 100, 160, 220, 280, 330))  # spread, no overlap
 
 
@@ -47,8 +51,8 @@ class StudyOptions:
 
     load_factor: float = NORMAL_LOAD.factor
     condim: int = 3
-    solref: tuple[float, float] = (5e-4, 1.5)
-    timestep_s: float = 1e-4
+    solref: tuple[float, float] = PART_SOLREF
+    timestep_s: float = TIMESTEP_S
     cone: str = "elliptic"
     multiccd: bool = True
     impratio: float | None = None
@@ -107,22 +111,22 @@ def pulse_study(
     ang = STUDY_ANGLES_RAD
     pts = np.array([[r * math.cos(ang[i % len(ang)]), r * math.sin(ang[i % len(ang)])] for i, r in enumerate(radii_m)])
     gap = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1)) + 1e9 * np.eye(len(pts))
-    if gap.min() < 2 * parts.DISCS[kind].radius_m + 5e-4:
+    if gap.min() < 2 * parts.DISCS[kind].radius_m + MIN_RIM_GAP_M:
         raise InputError(f"study discs would overlap (closest centres {gap.min():.4f} m); use other radii")
     plant = _study_plant(kind, pts, opt)
     h = plant.params.timestep_s
-    plant.sim.step(int(round(0.1 / h)))  # settle onto the plate
+    plant.sim.step(int(round(SETTLE_S / h)))  # settle onto the plate
     calib = fwd.CoilCalibration.nominal(plant.params)
     traj = tr.jet_trajectory(
         center_xy=np.zeros(2),
-        direction_xy=np.array([0.0, 1.0]),
+        direction_xy=np.array(FEED_DIRECTION_XY),
         amplitude_m_s=amplitude_m_s,
         rho_m=rho_m,
         n_periods=n_periods,
         timestep_s=h,
     )
     plan = fwd.plan_feedforward(traj, plant.params, calib, act0=plant.coil_states())
-    ctrl = np.vstack([plan.ctrl, np.zeros((int(round(0.05 / h)), 4))])
+    ctrl = np.vstack([plan.ctrl, np.zeros((int(round(COAST_S / h)), 4))])
     contacts = plant.data.ncon / len(pts)
     xy0 = plant.part_xy()
     z0 = plant.part_positions()[:, 2].copy()
@@ -138,7 +142,7 @@ def pulse_study(
         )
     else:
         flat, flat_spin = np.full_like(sim, np.nan), np.full(len(sim), np.nan)
-    fmap = jets.jet_force_map(xy0, center_xy=(0.0, 0.0), direction_xy=(0.0, 1.0), rho_m=rho_m)
+    fmap = jets.jet_force_map(xy0, center_xy=(0.0, 0.0), direction_xy=FEED_DIRECTION_XY, rho_m=rho_m)
     far = np.asarray(radii_m) > 2 * rho_m - 1e-9
 
     def ratio(d: np.ndarray) -> float:

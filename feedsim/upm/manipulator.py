@@ -25,6 +25,7 @@ from feedsim.upm import trajectory as tr
 from feedsim.upm.plant import UpmPlant
 from feedsim.upm.predictions import JetRecord
 
+DEADBAND_M = 0.002  # no jet for a part within 2 mm of its goal (four times the tracking noise)
 SIZING_PERIODS = 2  # amplitude_for sizes |d| on a 2-period pulse (the commands scale with |d|)
 
 
@@ -50,15 +51,15 @@ class JetSettings:
         m); :meth:`JetManipulator.push_towards` clips goals into that box.
     """
 
-    amplitude_m_s: float = 0.15
-    rho_m: float = 0.05
+    amplitude_m_s: float = 0.15  # the paper's jets (|d| ~ 0.15 m/s); the scenarios set their own
+    rho_m: float = 0.05  # focus circle 2 rho = 10 cm: a few part sizes
     max_pairs: int = 2
-    metres_per_pair: float = 0.005
-    gap_s: float = 0.03
+    metres_per_pair: float = 0.005  # a focused penny moves ~5 mm per pair at the default |d|
+    gap_s: float = 0.03  # parts coast to rest in < 10 ms (mu g); 30 ms leaves the plate settled too
     coil_margin: float = 0.9
     freq_hz: float = jets.DEFAULT_FREQ_HZ
     pipelined: bool = False
-    safe_half_m: float = 0.16
+    safe_half_m: float = 0.16  # 4 cm inside the 0.203 m plate edge: a pulse's overshoot stays on it
 
 
 @dataclass
@@ -189,7 +190,7 @@ class JetManipulator:
         return rec
 
     def push_towards(
-        self, goals_xy: np.ndarray, *, active: np.ndarray | None = None, deadband_m: float = 0.002
+        self, goals_xy: np.ndarray, *, active: np.ndarray | None = None, deadband_m: float = DEADBAND_M
     ) -> list[JetRecord]:
         """One round robin: a jet for every active part farther than ``deadband_m`` from its goal.
 
