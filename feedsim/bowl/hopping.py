@@ -85,3 +85,21 @@ def jump_valid_set(design: Design, jump_m: float, slide_m: float) -> list[JumpCh
     if not (np.isfinite(jump_m) and jump_m >= 0 and np.isfinite(slide_m) and slide_m >= 0):
         raise ValueError("jump and slide distances must be finite and >= 0")
     return [check_solution(design, s, jump_m, slide_m) for s in design.solutions]
+
+
+def most_robust(design: Design, *, beta_margin_rad: float = 0.005) -> tuple[AlphaSolution, JumpCheck] | None:
+    """The solution trap whose shortest "longest unsafe stretch" over the rejected poses is longest.
+
+    That length is the largest jump distance d_j the trap tolerates (section 4 with d_s = 0); on a
+    vibrating track a part advances in steps, so this is the trap least likely to let a rejected
+    pose slip across.  Each alpha's trap is taken at beta = F^s(alpha) - ``beta_margin_rad`` (inside
+    Sigma, clear of the fed pose's own critical curve) when the interval allows it.
+    """
+    best: tuple[float, AlphaSolution, JumpCheck] | None = None
+    for s in design.solutions:
+        beta = max(s.beta_min, s.beta_max - beta_margin_rad)
+        chk = check_solution(design, s, 0.0, 0.0, beta=beta)
+        score = min(chk.longest_unsafe_m.values(), default=np.inf)
+        if best is None or score > best[0]:
+            best = (score, s, chk)
+    return None if best is None else (best[1], best[2])

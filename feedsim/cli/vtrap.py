@@ -264,7 +264,18 @@ def cmd_design(args: argparse.Namespace) -> int:
         "exactness": "critical betas exact to beta_tolerance_rad at every sampled alpha (event sweep over "
         "placements, bisection on beta); Sigma is reported at the sampled alphas only",
         "hopping": None,
+        "robust_trap": None,
     }
+    robust = hopping.most_robust(d)
+    if robust is not None:
+        rs, rc = robust
+        payload["robust_trap"] = {
+            "pose": rs.pose,
+            "alpha": rs.alpha,
+            "beta": rc.beta,
+            "min_unsafe_stretch_m": min(rc.longest_unsafe_m.values(), default=None),
+            "unsafe_stretch_m": {str(k): v for k, v in rc.longest_unsafe_m.items()},
+        }
     if jump is not None:
         jv = []
         for s in d.solutions:
