@@ -82,7 +82,8 @@ def write_report(results: Path | str, out: Path | str) -> dict[str, Any]:
             continue
         color = "tab:green" if rate == 1.0 else ("tab:orange" if rate >= 0.9 else "tab:red")
         ax.barh(yi, rate, color=color, alpha=0.35, height=0.6)
-        ax.errorbar(rate, yi, xerr=[[rate - ci[0]], [ci[1] - rate]], fmt="o", color=color, capsize=4)
+        err = [[max(0.0, rate - ci[0])], [max(0.0, ci[1] - rate)]]
+        ax.errorbar(rate, yi, xerr=err, fmt="o", color=color, capsize=4)
         ax.text(
             1.02,
             yi,
@@ -102,6 +103,7 @@ def write_report(results: Path | str, out: Path | str) -> dict[str, Any]:
     for i, (name, (err, tol)) in enumerate(numeric.items()):
         hax = fig.add_subplot(grid[1 + i // ncols, i % ncols])
         c = stats["checks"][name]
+        zeros = 0
         if err.size == 0:
             hax.text(0.5, 0.5, "no finite errors", ha="center", va="center", transform=hax.transAxes)
         elif float(err.max()) == 0.0:
@@ -117,19 +119,19 @@ def write_report(results: Path | str, out: Path | str) -> dict[str, Any]:
             hax.hist(positive, bins=bins, color="tab:blue", alpha=0.7, label="runs")
             hax.set_xscale("log")
             zeros = int(err.size - positive.size)
-            if zeros:
-                hax.set_title(f"({zeros} of {err.size} runs with error exactly 0, not drawn)", fontsize=8, loc="right")
             hax.yaxis.get_major_locator().set_params(integer=True)
             if tol is not None and tol > 0:
                 hax.axvline(tol, color="tab:red", linestyle="--", label=f"tolerance {tol:.3g}")
                 hax.legend(fontsize=8, loc="upper right")
         hax.set_title(f"{name}: |predicted - simulated|", fontsize=10, loc="left")
-        hax.set_xlabel(
+        label = (
             f"median {c['abs_error_median']:.3g}, p95 {c['abs_error_p95']:.3g}, max {c['abs_error_max']:.3g}"
             if c["abs_error_median"] is not None
-            else "no finite errors",
-            fontsize=9,
+            else "no finite errors"
         )
+        if zeros:
+            label += f"\n{zeros} of {err.size} runs with error exactly 0 (not drawn on the log axis)"
+        hax.set_xlabel(label, fontsize=9)
         hax.set_ylabel("runs")
     outputs.save_figure(fig, out, dpi=110)
     plt.close(fig)

@@ -64,3 +64,42 @@ def test_killed_sweep_loses_only_runs_in_flight(tmp_path, feedsim_cmd):
     # The resumed table equals an uninterrupted sweep of the same seeds (a sample, to keep it short).
     ref = run_sweep("drop-test", range(0, 5), out=tmp_path / "ref.parquet", sets={"settle_window_s": "1.0"}, workers=1)
     assert _strip([r for r in rows if r["seed"] < 5]) == _strip(ref.rows)
+
+
+def test_sigterm_stops_cleanly_and_keeps_finished_rows(tmp_path, feedsim_cmd):
+    out = tmp_path / "t.parquet"
+    cmd = [
+        *feedsim_cmd,
+        "sweep",
+        "drop-test",
+        "--seeds",
+        "0:12",
+        "--set",
+        "settle_window_s=1.0",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--json",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    journal = journal_path(out)
+    deadline = time.monotonic() + 240
+    try:
+        while not (journal.exists() and journal.read_text().count("\n") >= 2):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGTERM)  # the sweep process only, as `kill PID` does
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    assert proc.returncode == 143, stderr
+    assert stdout == "" and stderr.strip().splitlines() == ["error: terminated (SIGTERM)"]
+    done = pq.read_table(out).to_pylist()  # flushed on the way out: a complete table
+    assert len(done) >= 2
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # no temporary files left
+    resumed = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads(resumed.stdout)["skipped"] >= len(done)

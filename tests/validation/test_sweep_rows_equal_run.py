@@ -52,6 +52,7 @@ def test_sweep_rows_equal_feedsim_run_json(tmp_path, feedsim_cmd):
         timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""  # no progress bar when stderr is not a terminal
     summary = json.loads(proc.stdout)  # exactly one JSON object on stdout
     assert set(summary) == {
         "scenario",
@@ -100,3 +101,50 @@ def test_sweep_rows_equal_feedsim_run_json(tmp_path, feedsim_cmd):
     assert str(table.schema.field("check.rest_com_height_m.predicted").type) == "double"
     assert str(table.schema.field("check.settled.simulated").type) == "string"
     assert all(math.isfinite(r["wall_time_s"]) and r["wall_time_s"] > 0 for r in rows)
+
+
+def test_progress_bar_on_a_terminal(tmp_path, feedsim_cmd):
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal has a size
+    try:
+        proc = subprocess.run(
+            [
+                *feedsim_cmd,
+                "sweep",
+                "drop-test",
+                "--seeds",
+                "0:3",
+                "--workers",
+                "1",
+                "--out",
+                str(tmp_path / "p.parquet"),
+                "--json",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=follower,
+            timeout=300,
+        )
+        os.close(follower)
+        follower = -1
+        shown = b""
+        while True:
+            try:
+                chunk = os.read(leader, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            shown += chunk
+    finally:
+        if follower != -1:
+            os.close(follower)
+        os.close(leader)
+    assert proc.returncode == 0
+    assert json.loads(proc.stdout)["runs"] == 3  # stdout still exactly one JSON object
+    assert b"sweep drop-test" in shown and b"3/3" in shown  # tqdm's bar, on the terminal (stderr)
