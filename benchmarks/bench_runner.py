@@ -4,8 +4,16 @@ Measures, in one run on the same machine:
   bare      a Python loop of mujoco.mj_step over the drop-test model (the baseline)
   runner    feedsim's Simulation.run over the same model and step count, with the
             drop-test's per-frame work (settle predicate, two metrics), no recording
-  recorded  the same with the MCAP recorder attached (/tf at 100 Hz, metrics, events)
-and prints runner/bare (goal <= 1.2) and recorded/runner (goal <= 1.1).
+  recorded  the same with an MCAP recorder attached (/tf at 100 Hz, metrics, events), for
+            each candidate writer, side by side in the same run (interleaved repeats):
+              thread   today's Recorder: encoding on a background thread (mcap package)
+              process  the same encoding in a forked writer process fed batches of NumPy
+                       pose arrays through a pipe (feedsim.recording.backends.ProcessRecorder)
+              sdk      the thread writing through foxglove-sdk's MCAP writer (Rust)
+                       (feedsim.recording.backends.SdkRecorder)
+and prints runner/bare (goal <= 1.2) and recorded/runner per candidate (goal <= 1.1), plus
+whether each candidate writes the same channels and payloads as the thread and the same
+bytes twice for the same seed.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
@@ -25,6 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from feedsim.recording.backends import ProcessRecorder, SdkRecorder  # noqa: E402
 from feedsim.recording.reader import read_recording  # noqa: E402
 from feedsim.recording.writer import Recorder  # noqa: E402
 from feedsim.runner import run_scenario  # noqa: E402
@@ -51,6 +60,8 @@ def bare(scene: CompiledScene, nstep: int) -> float:
 
 
 def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> float:
+    if recorder is not None:
+        recorder.write_metadata({"scenario": "bench", "seed": 7, "parameters": {}})
     sim = Simulation(scene, recorder=recorder)
     body = sim.data.body("part")
 
@@ -68,34 +79,57 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> float
     return time.perf_counter() - t0
 
 
+CANDIDATES = {"thread": Recorder, "process": ProcessRecorder, "sdk": SdkRecorder}
+
+
+def _same_content(a: Path, b: Path) -> bool:
+    ra, rb = read_recording(a), read_recording(b)
+    return (ra.tf_payloads == rb.tf_payloads and ra.events == rb.events and ra.metadata == rb.metadata
+            and ra.scene_payload == rb.scene_payload and ra.model_xml == rb.model_xml
+            and {k: v[1].tolist() for k, v in ra.metrics.items()} == {k: v[1].tolist() for k, v in rb.metrics.items()})
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per rollout")
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--part", default="l-block")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         scene, full_wall = _scene(tmp, args.part)
         nstep = int(round(args.duration / scene.model.opt.timestep))
-        t_bare, t_run, t_rec = [], [], []
+        t_bare, t_run = [], []
+        t_rec: dict[str, list[float]] = {k: [] for k in CANDIDATES}
         for i in range(args.repeats):
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
-            with Recorder(tmp / f"r{i}.mcap") as rec:
-                t_rec.append(runner(scene, nstep, rec))
-        b, r, w = min(t_bare), min(t_run), min(t_rec)
-        size = (tmp / "r0.mcap").stat().st_size
-    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, best of {args.repeats}")
+            for name, cls in CANDIDATES.items():
+                with cls(tmp / f"{name}{i}.mcap") as rec:
+                    t_rec[name].append(runner(scene, nstep, rec))
+        b, r = min(t_bare), min(t_run)
+        same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in CANDIDATES}
+        identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in CANDIDATES}
+        as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in CANDIDATES}
+        sizes = {n: (tmp / f"{n}0.mcap").stat().st_size for n in CANDIDATES}
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, best of {args.repeats} "
+          f"(interleaved), {os.cpu_count()} CPUs, load average {load:.1f} at the end")
     print(f"  full run_scenario (setup + settle + recording): {full_wall * 1e3:8.1f} ms")
     print(f"  bare mj_step loop                             : {b * 1e3:8.1f} ms  ({nstep / b:,.0f} steps/s)")
     print(f"  feedsim runner, no recording                  : {r * 1e3:8.1f} ms  ({nstep / r:,.0f} steps/s)")
-    print(f"  feedsim runner, recording to MCAP             : {w * 1e3:8.1f} ms  ({size / 1024:.0f} KiB)")
     frames = nstep // int(round(0.01 / scene.model.opt.timestep))
     print(f"  runner overhead    runner / bare    = {r / b:.3f}  (goal <= 1.2)")
-    print(f"  recording overhead recorded / runner = {w / r:.3f}  (goal <= 1.1)")
-    print(f"  recording cost per 100 Hz frame      = {(w - r) / frames * 1e6:.1f} us "
-          f"(physics per frame: {b / frames * 1e6:.1f} us; the ratio falls as models get heavier or steps smaller)")
+    print("  recording, per candidate (goal: recorded / runner <= 1.1):")
+    for n in CANDIDATES:
+        w = min(t_rec[n])
+        med = float(np.median(t_rec[n]))
+        print(f"    {n:8s} best {w * 1e3:7.1f} ms  median {med * 1e3:7.1f} ms  recorded/runner = {w / r:.3f} "
+              f"(median {med / float(np.median(t_run)):.3f})  {(w - r) / frames * 1e6:6.1f} us/frame  "
+              f"{sizes[n] / 1024:.0f} KiB  same channels+payloads as thread: {same[n]}  "
+              f"same bytes per seed: {identical[n]}  bytes == thread's: {as_thread[n]}")
+    print(f"  (physics per 100 Hz frame: {b / frames * 1e6:.1f} us; the ratios fall as models get heavier "
+          "or steps smaller)")
 
 
 if __name__ == "__main__":

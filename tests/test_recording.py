@@ -153,3 +153,23 @@ def test_runner_plots_final_metrics_of_a_scenario_without_time_series(tmp_path, 
     assert set(rec.metrics) == {"height_m"}
     t, v = rec.metrics["height_m"]
     assert t.tolist() == [summary["sim_time_s"]] and v[0] == summary["metrics"]["height_m"]
+
+
+def test_benchmark_candidate_writers_write_the_same_recording(tmp_path, monkeypatch):
+    """The recording-cost candidates (benchmarks/bench_runner.py) write what the thread writes:
+    the writer process byte for byte, foxglove-sdk's writer the same channels and payloads
+    (its header names another library), each the same bytes twice for one seed."""
+    import feedsim.runner as runner
+    from feedsim.recording.backends import ProcessRecorder, SdkRecorder
+
+    paths = {}
+    for name, cls in (("thread", Recorder), ("process", ProcessRecorder), ("sdk", SdkRecorder), ("sdk2", SdkRecorder)):
+        monkeypatch.setattr(runner, "Recorder", cls)
+        paths[name] = runner.run_scenario("drop-test", seed=2, out=tmp_path / f"{name}.mcap")["recording"]
+    raw = {k: open(v, "rb").read() for k, v in paths.items()}
+    assert raw["process"] == raw["thread"]
+    assert raw["sdk"] == raw["sdk2"]
+    a, b = read_recording(paths["thread"]), read_recording(paths["sdk"])
+    assert a.tf_payloads == b.tf_payloads and a.events == b.events and a.predictions == b.predictions
+    assert a.scene_payload == b.scene_payload and a.metadata == b.metadata and a.model_xml == b.model_xml
+    assert {k: v[1].tolist() for k, v in a.metrics.items()} == {k: v[1].tolist() for k, v in b.metrics.items()}

@@ -92,10 +92,7 @@ class Recorder:
         self._pending = outputs.begin(self.path, "wb", what="recording")
         self._tmp_path = self._pending.tmp_path
         self._fh = self._pending.file
-        # Data CRCs on: DataEnd.data_section_crc is the CRC-32 of everything before it, so a reader
-        # can tell a damaged file (chunk CRCs cover the chunks only).
-        self._writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
-        self._writer.start(profile="", library="feedsim")
+        self._writer: Any = None  # the MCAP writer, made by _start_worker (in the worker's process)
         self._channels: dict[str, int] = {}
         self._tf_msg: FrameTransforms | None = None
         self._tf_fields: list[tuple] = []  # (timestamp, translation, rotation) sub-messages of _tf_msg
@@ -103,12 +100,28 @@ class Recorder:
         self.metrics_written = False  # any write_metrics() call yet (the runner's fallback reads it)
         self._done = False
         self._error: BaseException | None = None
+        self._batch: list[tuple[Any, tuple]] = []
+        self._start_worker()
+
+    # -- the writer thread (feedsim.recording.backends has other workers) -------------------
+    def _new_writer(self) -> Any:
+        """The started MCAP writer on ``self._fh``."""
+        # Data CRCs on: DataEnd.data_section_crc is the CRC-32 of everything before it, so a reader
+        # can tell a damaged file (chunk CRCs cover the chunks only).
+        writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer.start(profile="", library="feedsim")
+        return writer
+
+    def _finish_file(self) -> None:
+        """Write the MCAP summary and footer (after the worker has stopped)."""
+        self._writer.finish()
+
+    def _start_worker(self) -> None:
+        self._writer = self._new_writer()
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
-        self._batch: list[tuple[Callable[..., None], tuple]] = []
         self._thread = threading.Thread(target=self._drain, name="feedsim-recorder", daemon=True)
         self._thread.start()
 
-    # -- the writer thread ----------------------------------------------------------
     def _drain(self) -> None:
         while True:
             item = self._queue.get()
@@ -312,7 +325,7 @@ class Recorder:
             self._discard()
             raise RuntimeError(f"recording {self.path}: writing failed") from self._error
         try:
-            self._writer.finish()
+            self._finish_file()
             self._pending.commit()
         except BaseException:
             self._discard()
