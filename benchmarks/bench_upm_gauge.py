@@ -2,7 +2,7 @@
 
 Reports (1) the wall time of one gauge measurement (one (n1, n2, psi, b) case, default
 settings: model build, references, rollout, readout) and of a batch of cases; (2) the ratio of
-the gauge's in-MuJoCo stepping (``mujoco.rollout`` over precomputed controls) to a per-step
+the gauge's in-MuJoCo stepping (:meth:`feedsim.sim.plant.Plant.rollout` over precomputed controls) to a per-step
 Python loop (set ``ctrl``, ``mj_step``, copy ``sensordata``) on the same model, initial state
 and step count, with a check that both give the same trajectory.
 
@@ -19,7 +19,6 @@ import time
 
 import mujoco
 import numpy as np
-from mujoco import rollout
 
 from feedsim.sim.plant import Plant
 from feedsim.upm import gauge, gauge_drive, theory
@@ -93,7 +92,8 @@ def main() -> None:
     period_s = 1.0 / cfg.freq_hz
     h = gauge.timestep_s(cfg)
     t_s = gauge.time_grid(cfg, period_s, h)
-    model = Plant.from_root(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg)).model
+    plant = Plant.from_root(gauge.build_gauge_mjcf(np.zeros((1, 2)), cfg))
+    model = plant.model
     m_diag, kp, kv = gauge_drive.drive_gains(model, h)
     g, w = gauge.two_sinusoid_field(t_s, *CASE, amplitude_m_s=cfg.amplitude_m_s, freq_hz=cfg.freq_hz)
     ref = gauge_drive.reference_from_field(t_s, g, w)
@@ -101,10 +101,9 @@ def main() -> None:
     ctrl = gauge_drive.controls(model, ref, m_diag, kp, kv, press)
     state0 = gauge_drive.initial_state(model, ref.q[0], ref.v[0], cfg)
     nstep = len(ctrl)
-    data = mujoco.MjData(model)
 
-    def run_rollout() -> np.ndarray:
-        return rollout.rollout(model, data, state0[None], ctrl[None])[1][0]
+    def run_rollout() -> np.ndarray:  # the gauge's path: Plant.rollout, batched mode, one case
+        return plant.rollout(ctrl[None], initial_states=state0[None])[0]
 
     def run_loop() -> np.ndarray:
         d = mujoco.MjData(model)
