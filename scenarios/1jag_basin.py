@@ -13,7 +13,7 @@ from feedsim.throw.plant import make_scenario
 SCENARIO = make_scenario(
     name="1jag-basin",
     part="1jag-triangle",
-    n_throws=120,
+    n_throws=0,
     basin=True,
     description="one basin state per seed (Figs. 6-7): the MuJoCo arm reaches the analytic limit cycle",
 )

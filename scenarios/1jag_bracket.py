@@ -15,6 +15,6 @@ from feedsim.throw.plant import make_scenario
 SCENARIO = make_scenario(
     name="1jag-bracket",
     part="1jag-bracket",
-    n_throws=80,
+    n_throws=0,
     description="the bracket on the 1JAG arm: MuJoCo throws against the analytic throw map and Fig. 7's cycle",
 )

@@ -15,6 +15,6 @@ from feedsim.throw.plant import make_scenario
 SCENARIO = make_scenario(
     name="1jag-triangle",
     part="1jag-triangle",
-    n_throws=80,
+    n_throws=0,
     description="the triangle on the 1JAG arm: MuJoCo throws against the analytic throw map and Fig. 5's cycle",
 )

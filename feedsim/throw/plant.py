@@ -36,6 +36,8 @@ SETTLE_SPEED = 2e-3  # m/s: |v| of the centre of mass below this ...
 SETTLE_RATE = 2e-2  # rad/s: ... and |omega| below this ...
 SETTLE_WINDOW_S = 0.05  # ... for this long, after the first impact: settled
 PART_JOINTS = ("part_x", "part_z", "part_rot")
+LONG_SETTLE_S = 30.0  # s: the longest a throw may take to settle (slow tipping over a vertex)
+AUTO_THROWS_MAX = 800  # cap on a scenario's automatic throw count
 CONTACT_GAP_M = 2e-5  # a vertex sphere closer than this to the arm counts as touching
 
 
@@ -263,7 +265,10 @@ class ThrowPlant(Plant):
         contact_after = touching & lifted
         t_imp_i = np.where(contact_after.any(axis=1), np.argmax(contact_after, axis=1), -1)
         speed = np.hypot(v[:, :, 0], v[:, :, 1])
-        still = (speed < SETTLE_SPEED) & (np.abs(v[:, :, 2]) < SETTLE_RATE)
+        rest = self.part.psi_rest
+        flat = np.min(np.abs(np.angle(np.exp(1j * (q[:, :, 2, None] - rest[None, None, :])))), axis=2) < 0.05
+        # still and flat on an edge (a part slowly tipping over a vertex near R_flip is momentarily still)
+        still = (speed < SETTLE_SPEED) & (np.abs(v[:, :, 2]) < SETTLE_RATE) & flat
         win = max(1, int(round(SETTLE_WINDOW_S / dt)))
         cs = np.concatenate([np.zeros((n, 1)), np.cumsum(still, axis=1)], axis=1)
         run = cs[:, win:] - cs[:, :-win]  # run[t] = still steps in [t, t + win)
@@ -277,7 +282,6 @@ class ThrowPlant(Plant):
         rows = np.arange(n)
         psi_end = q[rows, np.maximum(t_set_i, 0), 2]
         x_end = q[rows, np.maximum(t_set_i, 0), 0]
-        rest = self.part.psi_rest
         diff = np.angle(np.exp(1j * (psi_end[:, None] - rest[None, :])))
         edge1 = np.argmin(np.abs(diff), axis=1)
         err = np.abs(diff[rows, edge1])
@@ -327,8 +331,22 @@ class ThrowPlant(Plant):
             st = np.concatenate(chunks, axis=1)
             res = self.analyse(s0, st, edges)
             if res.settled.all() or st.shape[1] * self.model.opt.timestep >= max_duration_s:
-                return res
+                break
             chunks.append(self.rollout_states(st[:, -1], nstep, threads=threads))
+        late = np.flatnonzero(~res.settled)
+        if late.size and max_duration_s < LONG_SETTLE_S:
+            # a throw ending near a balance over a vertex (close to R_flip) tips over slowly: give
+            # the few unsettled ones a long rollout of their own
+            more = self.throw_batch(
+                edges[late], rs[late], theta_dot, duration_s=2.0, max_duration_s=LONG_SETTLE_S, threads=threads
+            )
+            merged = {}
+            for f in SimThrows.__dataclass_fields__:
+                a = np.array(getattr(res, f), copy=True)
+                a[late] = getattr(more, f)
+                merged[f] = a
+            res = SimThrows(**merged)
+        return res
 
     def chain(
         self, edge0: np.ndarray, r0: np.ndarray, theta_dot: float, n_throws: int, *, threads: int = 2
@@ -605,7 +623,7 @@ def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_
         s0 = plant.state()[None]
         sts = []
         res = None
-        for _ in range(6):
+        for _ in range(int(LONG_SETTLE_S)):
             _, st = plant.rollout(np.zeros((chunk, plant.model.nu)), return_states=True)
             sts.append(st)
             res = plant.analyse(s0, np.concatenate(sts)[None], np.array([e]))
@@ -656,8 +674,15 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         root = build_scene(tp, h=s.h)
         sim = ctx.simulate(root)
         plant = ThrowPlant(sim, part=tp, h=s.h)
-        ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m", edge=e0, r_m=r0)
-        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, int(p["throws"]))
+        ls = limit_set(tp, s, edge0=np.array([e0]), r0=np.array([r0]))
+        n_throws = int(p["throws"])
+        if n_throws == 0:  # auto: the analytic transient (up to its first flip) plus three cycles
+            fl = np.flatnonzero(ls.trajectory.flip[:, 0])
+            first = int(fl[0]) + 1 if fl.size else int(ls.throws[0])
+            tpc = ls.throws_per_cycle if np.isfinite(ls.throws_per_cycle) else 30.0
+            n_throws = int(min(AUTO_THROWS_MAX, first + math.ceil(3 * tpc) + 10))
+        ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m, {n_throws} throws", edge=e0, r_m=r0, throws=n_throws)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws)
         n = len(out["edge1"])
         e1, ep = np.array(out["edge1"]), np.array(out["edge1_pred"])
         dr = np.abs(np.array(out["r1"]) - np.array(out["r1_pred"]))
@@ -688,7 +713,6 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         if basin or n >= 60:
             from feedsim.throw.throwmap import find_cycle
 
-            ls = limit_set(tp, s, edge0=np.array([e0]), r0=np.array([r0]))
             edges = np.array([e0] + out["edge1"])
             radii = np.array([r0] + out["r1"])
             flips = ~np.array(out["jog"])
@@ -716,7 +740,14 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         run=run,
         params=(
             Param("part", str, part, help="built-in planar part or JSON part file"),
-            Param("throws", int, n_throws, help="throws on the arm", minimum=1, maximum=2000),
+            Param(
+                "throws",
+                int,
+                n_throws,
+                help="throws on the arm (0: the analytic transient plus 3 cycles)",
+                minimum=0,
+                maximum=2000,
+            ),
             Param("h_m", float, PAPER_H_M, unit="m", help="arm surface offset", minimum=-0.02, maximum=0.02),
             Param("theta_dot", float, PAPER_THETA_DOT, unit="rad/s", help="release rate", minimum=0.1, maximum=5.0),
         ),
