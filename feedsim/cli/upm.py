@@ -21,7 +21,9 @@ from feedsim.errors import InputError
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
 CONDIMS = (3, 4, 6)  # part contact dimensionality: sliding; + torsional; + rolling (1 has no friction)
 MAX_AMPLITUDE_M_S = 1.0  # jet |d|: 2 |d| peak plate speed, beyond any coil-feasible jet on the UPM
-MAX_LOAD_FACTOR = 100.0  # normal-load scaling lambda: measured up to 40 (docs/upm.md); beyond, stiff contact
+MAX_LOAD_FACTOR = 100.0  # normal-load scaling lambda: measured up to 40 (docs/upm.md); larger is untested
+MAX_ABS_PSI_RAD = 1e6  # phases are 2 pi periodic; at 1e6 rad a float still resolves 1e-10 rad
+MAX_CYCLES = 1000  # gauge periods averaged: the default 10 give <= 0.0023 mu m g (docs/upm-theory.md)
 MAX_ACCEL_NOISE_M_S2 = 100.0  # ~10 g of accelerometer noise: beyond, the calibration measures noise only
 
 
@@ -87,8 +89,10 @@ def cmd_force(args: argparse.Namespace) -> int:
     n1 = _positive_int("--n1", args.n1, maximum=MAX_HARMONIC)
     n2 = _positive_int("--n2", args.n2, maximum=MAX_HARMONIC)
     psi = validate.finite("--psi", args.psi)
+    if abs(psi) > MAX_ABS_PSI_RAD:
+        raise InputError(f"--psi: must lie in [-{MAX_ABS_PSI_RAD:g}, {MAX_ABS_PSI_RAD:g}] rad, got {psi:g}")
     b = validate.non_negative("--b", args.b)
-    cycles = _positive_int("--cycles", args.cycles, maximum=1000)
+    cycles = _positive_int("--cycles", args.cycles, maximum=MAX_CYCLES)
     if cycles < 10:
         raise InputError(f"--cycles: must be >= 10, got {cycles}")
     payload: dict[str, Any] = {

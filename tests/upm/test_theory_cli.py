@@ -56,6 +56,8 @@ def test_force_sim_runs_the_gauge(capsys: pytest.CaptureFixture[str]) -> None:
         ["upm", "force", "--n1", "1", "--n2", "x", "--psi", "0"],
         ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "nan"],
         ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "inf"],
+        ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "1e308"],
+        ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "-1e7"],
         ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "0", "--b", "-0.5"],
         ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "0", "--b", "nan"],
         ["upm", "force", "--n1", "1", "--n2", "2", "--psi", "0", "--cycles", "3"],
