@@ -43,6 +43,7 @@ import numpy as np
 from feedsim.chladni.equilibria import find_equilibria
 from feedsim.chladni.fields import SqueezeBatch, SqueezeField
 from feedsim.chladni.firstorder import FirstOrderModel, FirstOrderSimulator
+from feedsim.errors import InputError
 from feedsim.planar import PlanarPart
 
 POS_TOL_M = 2e-4  # poses closer than this (and THETA_TOL) are one equilibrium
@@ -345,9 +346,19 @@ class GrammarPlanner:
                 return table, eqs
         raise RuntimeError("transition table did not close after 10 rounds")
 
-    def plan(self) -> GrammarResult:
-        """Equilibria, transition table and the breadth-first search (Proposition 13)."""
+    def plan(self, *, max_equilibria: int | None = None) -> GrammarResult:
+        """Equilibria, transition table and the breadth-first search (Proposition 13).
+
+        ``max_equilibria``: refuse (InputError) vocabularies whose operators have more
+        equilibria in total than this (the search visits up to m 2^E states).
+        """
         eqs, cands, pe, te = self.equilibria()
+        total = sum(len(e) for e in eqs)
+        if max_equilibria is not None and total > max_equilibria:
+            raise InputError(
+                f"part {self.part.name}: {total} equilibria over {len(eqs)} operators; the exhaustive search "
+                f"accepts at most {max_equilibria}"
+            )
         table, eqs = self.transition_table(eqs)
         numbered: list[Equilibrium] = []
         first_of: dict[str, frozenset] = {}

@@ -26,6 +26,7 @@ _COMMAND_MODULES = (
     "feedsim.cli.devices",
     "feedsim.cli.squeeze",
     "feedsim.cli.chladni",
+    "feedsim.cli.grammar",
     "feedsim.cli.upm",
     "feedsim.cli.sweep",
     "feedsim.cli.vtrap",
