@@ -612,7 +612,7 @@ def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_
     from feedsim.throw.throwmap import throw_map
 
     dt = float(plant.model.opt.timestep)
-    chunk = int(round(1.0 / dt))
+    chunk = int(round(0.25 / dt))  # 0.25 s rollouts: short jogs settle within one or two
     e, r = int(edge0), float(r0)
     out: dict[str, list] = {
         k: [] for k in ("edge", "r", "edge1", "r1", "jog", "edge1_pred", "r1_pred", "jog_pred", "slip", "bounce")
@@ -623,7 +623,7 @@ def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_
         s0 = plant.state()[None]
         sts = []
         res = None
-        for _ in range(int(LONG_SETTLE_S)):
+        for _ in range(int(4 * LONG_SETTLE_S)):
             _, st = plant.rollout(np.zeros((chunk, plant.model.nu)), return_states=True)
             sts.append(st)
             res = plant.analyse(s0, np.concatenate(sts)[None], np.array([e]))
