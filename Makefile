@@ -18,8 +18,8 @@ venv: $(STAMP)
 
 demo: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/feedsim run drop-test --seed 7 --out recordings/drop-test.mcap
-	$(BIN)/feedsim play recordings/drop-test.mcap --save recordings/drop-test.rrd
-	@echo "wrote recordings/drop-test.mcap and recordings/drop-test.rrd (view: $(BIN)/rerun recordings/drop-test.rrd)"
+	$(BIN)/feedsim play recordings/drop-test.mcap --save recordings/drop-test.rrd --foxglove-layout recordings/drop-test.foxglove.json
+	@echo "wrote recordings/drop-test.mcap and recordings/drop-test.rrd (view: $(BIN)/rerun recordings/drop-test.rrd; Foxglove: open the .mcap, import recordings/drop-test.foxglove.json)"
 
 lint: $(STAMP)
 	$(BIN)/ruff check feedsim scenarios tests benchmarks && $(BIN)/lint-imports --no-cache
