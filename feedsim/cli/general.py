@@ -8,8 +8,10 @@ from typing import Any
 
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
+from feedsim.validate import arg_float, arg_int
 
 STRICT_EXIT = 3  # ``run --strict``: exit status when a prediction-vs-simulation check failed
+MAX_SEED = 2**63 - 1  # seeds are stored as int64 (sweep tables)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,14 +21,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("run", help="run a scenario, write its MCAP recording, print its summary")
     p.add_argument("scenario", metavar="SCENARIO")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); same seed, same recording")
+    p.add_argument("--seed", type=arg_int(0, MAX_SEED), default=0,
+                   help="random seed in [0, 2^63) (default 0); same seed, same recording")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario parameter (repeatable); `feedsim list` shows them")
     p.add_argument("--out", type=Path, default=None, metavar="PATH.mcap",
                    help="recording path (default recordings/<scenario>-seed<N>.mcap)")
     p.add_argument("--no-record", action="store_true", help="run without writing a recording")
-    p.add_argument("--tf-rate", type=float, default=100.0, metavar="HZ",
-                   help="/tf frame rate in simulated time (default 100 Hz)")
+    p.add_argument("--tf-rate", type=arg_float(0.1, 10_000.0, "Hz"), default=100.0, metavar="HZ",
+                   help="/tf frame rate in simulated time, 0.1 to 10000 Hz (default 100 Hz)")
     p.add_argument("--strict", action="store_true", help=f"exit {STRICT_EXIT} if any check failed")
     add_json_flag(p)
     p.set_defaults(func=cmd_run)
@@ -66,11 +69,24 @@ def cmd_list(args: argparse.Namespace) -> int:
             out.append(f"{r['name']:<28} [{r['device']}] {r['description']}")
             for p in r["params"]:
                 unit = f" {p['unit']}" if p["unit"] else ""
-                out.append(f"    {p['name']} = {p['default']!r}{unit}  ({p['type']}) {p['help']}")
+                out.append(f"    {p['name']} = {p['default']!r}{unit}  ({p['type']}{_range(p)}) {p['help']}")
         return "\n".join(out)
 
     emit({"scenarios": rows}, as_json=args.json, text=text)
     return 0
+
+
+def _range(p: dict[str, Any]) -> str:
+    """``, 0 to 5 m`` for a bounded number, ``, one of a, b`` for choices, else empty."""
+    if p.get("choices"):
+        return ", one of " + ", ".join(map(str, p["choices"]))
+    lo, hi = p.get("minimum"), p.get("maximum")
+    if lo is None and hi is None:
+        return ""
+    unit = f" {p['unit']}" if p.get("unit") else ""
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    return f", {lo_s} to {hi_s}{unit}"
 
 
 # -- run --------------------------------------------------------------------------
