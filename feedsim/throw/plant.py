@@ -752,3 +752,87 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
             Param("theta_dot", float, PAPER_THETA_DOT, unit="rad/s", help="release rate", minimum=0.1, maximum=5.0),
         ),
     )
+
+
+def make_design_scenario():
+    """``1jag-design``: the §6 throw design for (part, edge), checked on the MuJoCo arm.
+
+    The pure search (:func:`feedsim.throw.design.design_throw`) looks for (theta_dot, h) with a limit
+    set on the wanted edge alone.  Found: the arm throws the seed's initial state ``throws`` times and
+    must end on the edge.  None in the bounds: the arm runs the closest setting instead and the
+    predicted share of throws ending on the edge (analytic map, same initial state) is compared with
+    the simulated share.
+    """
+    from feedsim.scenario import Check, Param, Scenario, ScenarioResult
+    from feedsim.throw.design import design_throw
+    from feedsim.throw.part import load_throw_part
+    from feedsim.throw.throwmap import ThrowSettings, initial_grid, iterate
+
+    def run(ctx) -> ScenarioResult:
+        p = ctx.params
+        tp = load_throw_part(p["part"])
+        edge = tp.check_edge(int(p["edge"]))
+        d = design_throw(tp, edge, n_theta_dot=int(p["search_rates"]), n_h=int(p["search_offsets"]))
+        found = d.theta_dot is not None
+        td = d.theta_dot if found else d.closest["theta_dot"]
+        h = d.h if found else d.closest["h"]
+        s = ThrowSettings(h=h, theta_dot=td)
+        e_all, r_all = initial_grid(tp, s, 50)
+        k = int(ctx.rng.integers(len(r_all)))
+        e0, r0 = int(e_all[k]), float(r_all[k])
+        n_throws = int(d.throws) if found else int(p["throws"])
+        sim = ctx.simulate(build_scene(tp, h=s.h))
+        plant = ThrowPlant(sim, part=tp, h=s.h)
+        ctx.event("design", "found" if found else d.reason, theta_dot=td, h=h, throws=n_throws)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws)
+        sim_edges = np.array(out["edge1"])
+        an = iterate(tp, np.array([e0]), np.array([r0]), s, n_throws).edges[1:, 0]
+        tail = max(1, n_throws // 2)
+        metrics = {
+            "design_found": found,
+            "theta_dot": td,
+            "h_m": h,
+            "throws": len(sim_edges),
+            "initial_edge": e0,
+            "initial_r_m": r0,
+        }
+        notes = (
+            []
+            if found
+            else [
+                f"no design: {d.reason}; ran the closest setting (share of throws on edge "
+                f"{edge}: {d.closest['edge_share']:.2f} over the search grid)"
+            ]
+        )
+        if found:
+            checks = [
+                Check(
+                    "ends_on_edge",
+                    edge,
+                    int(sim_edges[-1]) if len(sim_edges) else -1,
+                    "equal",
+                    bool(len(sim_edges) and sim_edges[-1] == edge),
+                )
+            ]
+        else:
+            pred_share = float(np.mean(an[-tail:] == edge))
+            sim_share = float(np.mean(sim_edges[-tail:] == edge)) if len(sim_edges) >= tail else float("nan")
+            metrics.update(predicted_edge_share=pred_share, simulated_edge_share=sim_share)
+            checks = [Check.close("edge_share_last_half", pred_share, sim_share, 0.1)]
+        return ScenarioResult(metrics=metrics, checks=checks, notes=notes)
+
+    return Scenario(
+        name="1jag-design",
+        device="1jag",
+        run=run,
+        description="§6 throw design: (theta_dot, h) for a wanted final edge, checked on the MuJoCo arm",
+        params=(
+            Param("part", str, "1jag-triangle", help="built-in planar part or JSON part file"),
+            Param("edge", int, 1, help="wanted final (stable) edge", minimum=0, maximum=64),
+            Param(
+                "throws", int, 60, help="throws at the closest setting when no design exists", minimum=2, maximum=2000
+            ),
+            Param("search_rates", int, 4, help="release rates searched", minimum=2, maximum=20),
+            Param("search_offsets", int, 3, help="offsets searched", minimum=2, maximum=20),
+        ),
+    )
