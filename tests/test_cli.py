@@ -49,7 +49,7 @@ def test_parts_json_lists_3d_builtins(capsys):
         (["run", "drop-test", "--set", "friction=nan"], "must be finite"),
         (["run", "drop-test", "--set", "noequals"], "expected KEY=VALUE"),
         (["run", "drop-test", "--set", "part=/nonexistent/part.stl"], "no such file"),
-        (["run", "drop-test", "--seed", "x"], "invalid int value"),
+        (["run", "drop-test", "--seed", "x"], "argument --seed: expected an integer"),
         (["play", "/nonexistent/rec.mcap", "--save", "/tmp/x.rrd"], "no such file"),
         (["parts", "no-such-part"], "unknown part"),
         (["frobnicate"], "invalid choice"),
