@@ -107,3 +107,24 @@ def test_context_without_recorder_ignores_predictions():
     scenario = Scenario(name="unit", device="testbed", description="", params=(), run=lambda ctx: None)
     ctx = RunContext(scenario, Params({}), 0, None)
     ctx.predict_pose("x", 0.0, [0, 0, 0], [1, 0, 0, 0])  # no recording: nothing to write, no error
+
+
+def test_play_draws_every_prediction_kind(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from feedsim.playback.rerun_play import play
+
+    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
+    if rerun is None:
+        pytest.skip("rerun CLI not installed")
+    path = tmp_path / "p.mcap"
+    _record(path)
+    rrd = play(path, save=tmp_path / "p.rrd")
+    text = subprocess.run([rerun, "rrd", "print", "-vv", str(rrd)], capture_output=True, text=True, timeout=300).stdout
+    ghost = "/world/predicted/tumbler/rest_pose/tumbler_box"
+    for needle in (ghost, f"{ghost}/outline", "/world/predicted/tumbler/fall", "LineStrips3D:strips",
+                   "/world/predicted/tumbler/fate", "Points3D:labels"):
+        assert needle in text, needle
