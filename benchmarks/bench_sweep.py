@@ -52,28 +52,47 @@ def timed_sweep(out: Path, runs: int, **kwargs) -> dict:
     }
 
 
-def physics_seconds(runs: int) -> tuple[float, float, int]:
-    """(time inside mj_step, wall time, steps) for ``runs`` drop-tests in this process, setup reused."""
-    real = mujoco.mj_step
-    spent = [0.0, 0]
+def physics_seconds(runs: int) -> tuple[float, float, int, dict[str, float]]:
+    """Time inside mj_step, wall time, steps, and other timed parts, for ``runs`` drop-tests in this process.
 
-    def timed(m, d, nstep=1):
+    The setup is reused (as in a sweep worker).  Besides ``mj_step`` the wrappers time the two
+    other fixed costs of a run in ``feedsim.sim``: a fresh ``MjData`` per run and the divergence
+    check at every recorded frame.
+    """
+    import feedsim.sim.divergence as divergence
+
+    spent = {"mj_step": 0.0, "MjData": 0.0, "divergence check": 0.0}
+    steps = [0]
+    real_step, real_data, real_check = mujoco.mj_step, mujoco.MjData, divergence.DivergenceMonitor.check
+
+    def timed_step(m, d, nstep=1):
         t = time.perf_counter()
-        real(m, d, nstep=nstep)
-        spent[0] += time.perf_counter() - t
-        spent[1] += nstep
+        real_step(m, d, nstep=nstep)
+        spent["mj_step"] += time.perf_counter() - t
+        steps[0] += nstep
+
+    def timed_data(m):
+        t = time.perf_counter()
+        d = real_data(m)
+        spent["MjData"] += time.perf_counter() - t
+        return d
+
+    def timed_check(self, m, d):
+        t = time.perf_counter()
+        real_check(self, m, d)
+        spent["divergence check"] += time.perf_counter() - t
 
     cache = SetupCache()
     run_scenario("drop-test", seed=0, record=False, cache=cache)  # compile once, as a worker does
-    mujoco.mj_step = timed
+    mujoco.mj_step, mujoco.MjData, divergence.DivergenceMonitor.check = timed_step, timed_data, timed_check
     try:
         t0 = time.perf_counter()
         for seed in range(runs):
             run_scenario("drop-test", seed=seed, record=False, cache=cache)
         wall = time.perf_counter() - t0
     finally:
-        mujoco.mj_step = real
-    return spent[0], wall, spent[1]
+        mujoco.mj_step, mujoco.MjData, divergence.DivergenceMonitor.check = real_step, real_data, real_check
+    return spent["mj_step"], wall, steps[0], spent
 
 
 def fresh_seconds_per_run(runs: int) -> float:
@@ -104,47 +123,49 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         timed_sweep(tmp / "warm.parquet", 4, workers=2)  # start the fork server (imports feedsim once)
-        ones, twos, ones_b1, phys = [], [], [], []
+        ones, twos, ones_b8, phys = [], [], [], []
         for rep in range(args.reps):  # interleaved, so slow phases of the machine hit every variant
             ones.append(timed_sweep(tmp / f"w1-{rep}.parquet", n, workers=1))
             twos.append(timed_sweep(tmp / f"w2-{rep}.parquet", n, workers=2))
-            ones_b1.append(timed_sweep(tmp / f"w1b8-{rep}.parquet", n, workers=1, batch=8))
+            ones_b8.append(timed_sweep(tmp / f"w1b8-{rep}.parquet", n, workers=1, batch=8))
             phys.append(physics_seconds(n))
-        one, two, one_b1 = best(ones), best(twos), best(ones_b1)
-        assert strip(one["rows"]) == strip(two["rows"]) == strip(one_b1["rows"])
+        one, two, one_b8 = best(ones), best(twos), best(ones_b8)
+        assert strip(one["rows"]) == strip(two["rows"]) == strip(one_b8["rows"])
         eff = one["steady_s_per_run"] / (2 * two["steady_s_per_run"])
         eff_wall = one["wall_s"] / (2 * two["wall_s"])
-        print(
-            f"sweep of {n} drop-tests, 1 worker : wall {one['wall_s']:.2f} s (first row after "
-            f"{one['first_row_s']:.2f} s), steady {1e3 * one['steady_s_per_run']:.2f} ms/run "
-            f"(batches of {min(8, n // 8)})"
-        )
-        print(
-            f"sweep of {n} drop-tests, 2 workers: wall {two['wall_s']:.2f} s (first row after "
-            f"{two['first_row_s']:.2f} s), steady {1e3 * two['steady_s_per_run']:.2f} ms/run"
-        )
+        for label, r in (("1 worker ", one), ("2 workers", two)):
+            print(
+                f"sweep of {n} drop-tests, {label}: wall {r['wall_s']:.2f} s (first row after "
+                f"{r['first_row_s']:.2f} s), steady {1e3 * r['steady_s_per_run']:.2f} ms/run"
+            )
         print(
             f"parallel efficiency 2 vs 1 workers: {eff:.2f} steady state, {eff_wall:.2f} on wall time "
             f"incl. start-up (goal >= 0.85)"
         )
         print(
-            f"1 worker, one run per hand-over: steady {1e3 * one_b1['steady_s_per_run']:.2f} ms/run "
-            f"({one_b1['steady_s_per_run'] / one['steady_s_per_run']:.2f}x the batched sweep)"
+            f"1 worker, 8 runs per hand-over: steady {1e3 * one_b8['steady_s_per_run']:.2f} ms/run "
+            f"({one_b8['steady_s_per_run'] / one['steady_s_per_run']:.2f}x one run per hand-over)"
         )
 
-        phys_s, wall_inproc, steps = min(phys, key=lambda t: t[1])
+        phys_s, wall_inproc, steps, parts = min(phys, key=lambda t: t[1])
         per_phys = phys_s / n
         overhead = (one["steady_s_per_run"] - per_phys) / per_phys
         inproc_overhead = (wall_inproc / n - per_phys) / per_phys
+        inner = sum(r["wall_time_s"] for r in one["rows"]) / n
         fresh = fresh_seconds_per_run(min(n, 50))
         print(
             f"physics (inside mj_step): {1e3 * per_phys:.2f} ms/run ({steps / n:.0f} steps/run); "
             f"in-process run with reused setup {1e3 * wall_inproc / n:.2f} ms/run "
-            f"(overhead {100 * inproc_overhead:.0f} % of the physics)"
+            f"(overhead {100 * inproc_overhead:.0f} % of the physics, of which a fresh MjData "
+            f"{1e3 * parts['MjData'] / n:.2f} ms, divergence checks {1e3 * parts['divergence check'] / n:.2f} ms)"
         )
         print(
             f"per-run overhead beyond physics, sweep with compile-once (1 worker): {100 * overhead:.0f} % "
             f"(goal <= 20 %)"
+        )
+        print(
+            f"sweep engine alone: steady time per run vs the run's own wall time in the worker "
+            f"({1e3 * inner:.2f} ms): +{100 * (one['steady_s_per_run'] / inner - 1):.0f} %"
         )
         print(
             f"feedsim run path (setup every run, in-process): {1e3 * fresh:.2f} ms/run = "
@@ -168,8 +189,8 @@ def main() -> None:
             assert strip(r["rows"]) == strip(two["rows"])
             print(f"ray start-up (ray.init, 2 CPUs): {startup:.2f} s")
             print(
-                f"ray sweep of {n}: wall {r['wall_s']:.2f} s (first row after {r['first_row_s']:.2f} s), "
-                f"steady {1e3 * r['steady_s_per_run']:.2f} ms/run"
+                f"ray sweep of {n} (batches of {min(8, max(1, n // 16))}): wall {r['wall_s']:.2f} s "
+                f"(first row after {r['first_row_s']:.2f} s), steady {1e3 * r['steady_s_per_run']:.2f} ms/run"
             )
             print(
                 f"ray / local pool (2 workers): {r['steady_s_per_run'] / two['steady_s_per_run']:.2f} steady state, "
