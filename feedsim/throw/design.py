@@ -9,6 +9,13 @@ initial states for each setting, and keeps the settings whose every trajectory e
 and stays there; the winner needs the fewest throws n.  Where none exists in the bounds the
 result says so with the closest setting found (largest share of the tail on edge i).
 
+Why the search usually finds none: a flip always lands on another edge unless the part turns a
+full 2 pi (a flight rotation theta_dot t_f near 2 pi, far beyond R_flip), so a limit set with a
+flip visits two or more edges; a limit set without flips is a run of jogs, which move R outward
+without end for h < 0 (Prop. 4.3), and for h > 0 the jog displacement R1 - R changes sign only from
+negative (small R) to positive (larger R): an unstable fixed point.  The search is still run,
+because a part or a setting outside these arguments (a flip landing after 2 pi) would be found.
+
 Units: theta_dot rad/s, h m, g m/s^2, throws counted from the first.
 """
 
@@ -84,13 +91,17 @@ def _evaluate(part: ThrowPart, edge: int, s: ThrowSettings, n_r: int, n_throws: 
     tr = iterate(part, e0, r0, s, n_throws)
     on = tr.edges == edge
     share = float(np.mean(on[-tail:]))
-    ok = bool(np.all(on[-tail:]) and not tr.escaped.any())
+    # in the limit set: on the edge for the whole tail *and* recurring (>= 2 flips there); a state still
+    # jogging slowly from a small initial R is on one edge too, but has not reached a limit set
+    recurring = tr.flip[-tail:].sum(axis=0) >= 2
+    stays = np.all(on[-tail:], axis=0) & recurring & ~tr.escaped
+    ok = bool(stays.all())
     throws = None
     if ok:
         off = ~on
         last_off = np.array([np.flatnonzero(off[:, k]).max() + 1 if off[:, k].any() else 0 for k in range(len(r0))])
         throws = int(last_off.max())
-    return ok, share, throws, float(np.mean(np.all(on[-tail:], axis=0) & ~tr.escaped))
+    return ok, share, throws, float(np.mean(stays))
 
 
 def design_throw(
