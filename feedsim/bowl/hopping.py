@@ -87,17 +87,19 @@ def jump_valid_set(design: Design, jump_m: float, slide_m: float) -> list[JumpCh
     return [check_solution(design, s, jump_m, slide_m) for s in design.solutions]
 
 
-def most_robust(design: Design, *, beta_margin_rad: float = 0.005) -> tuple[AlphaSolution, JumpCheck] | None:
+def most_robust(design: Design, *, beta_fraction: float = 0.5) -> tuple[AlphaSolution, JumpCheck] | None:
     """The solution trap whose shortest "longest unsafe stretch" over the rejected poses is longest.
 
     That length is the largest jump distance d_j the trap tolerates (section 4 with d_s = 0); on a
     vibrating track a part advances in steps, so this is the trap least likely to let a rejected
-    pose slip across.  Each alpha's trap is taken at beta = F^s(alpha) - ``beta_margin_rad`` (inside
-    Sigma, clear of the fed pose's own critical curve) when the interval allows it.
+    pose slip across.  Each alpha's trap is taken at beta = beta_min + ``beta_fraction`` (beta_max -
+    beta_min): the middle of Sigma by default, so that the fed pose keeps half the interval as margin
+    below its own critical curve (a trap at F^s itself rejected the fed l-block pose in 6 of 17 MuJoCo
+    crossings: yaw jitter and vibration eat a 0.3 degree margin).
     """
     best: tuple[float, AlphaSolution, JumpCheck] | None = None
     for s in design.solutions:
-        beta = max(s.beta_min, s.beta_max - beta_margin_rad)
+        beta = s.beta_min + beta_fraction * (s.beta_max - s.beta_min)
         chk = check_solution(design, s, 0.0, 0.0, beta=beta)
         score = min(chk.longest_unsafe_m.values(), default=np.inf)
         if best is None or score > best[0]:
