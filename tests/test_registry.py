@@ -45,3 +45,21 @@ def test_param_parsing_and_bounds():
 def test_unknown_scenario_lists_known():
     with pytest.raises(InputError, match="drop-test"):
         get_scenario("nope")
+
+
+def test_setup_hook_declaration_is_checked():
+    from feedsim.scenario import Scenario
+
+    params = (Param("a", float, 1.0, help="a", minimum=0.0, maximum=2.0), Param("b", int, 0, help="b"))
+    with pytest.raises(ValueError, match="not parameters"):
+        Scenario("s", "testbed", "d", params, run=lambda ctx: None, setup=lambda p: None, setup_params=("nope",))
+    with pytest.raises(ValueError, match="without a setup"):
+        Scenario("s", "testbed", "d", params, run=lambda ctx: None, setup_params=("a",))
+    seen = []
+    sc = Scenario(
+        "s", "testbed", "d", params, run=lambda ctx: None, setup=lambda p: seen.append(dict(p)), setup_params=("a",)
+    )
+    sc.prepare(sc.resolve({"a": "1.5", "b": "3"}))
+    assert seen == [{"a": 1.5}]  # setup sees only its declared parameters
+    assert sc.setup_key(sc.resolve({"b": "3"})) == sc.setup_key(sc.resolve({}))
+    assert Scenario("t", "testbed", "d", params, run=lambda ctx: None).prepare(sc.resolve({})) is None
