@@ -676,11 +676,12 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         plant = ThrowPlant(sim, part=tp, h=s.h)
         ls = limit_set(tp, s, edge0=np.array([e0]), r0=np.array([r0]))
         n_throws = int(p["throws"])
-        if n_throws == 0:  # auto: the analytic transient (up to its first flip) plus three cycles
+        first = 0
+        if n_throws == 0:  # auto: the analytic transient (up to its first flip) plus eight cycles
             fl = np.flatnonzero(ls.trajectory.flip[:, 0])
             first = int(fl[0]) + 1 if fl.size else int(ls.throws[0])
             tpc = ls.throws_per_cycle if np.isfinite(ls.throws_per_cycle) else 30.0
-            n_throws = int(min(AUTO_THROWS_MAX, first + math.ceil(3 * tpc) + 10))
+            n_throws = int(min(AUTO_THROWS_MAX, first + math.ceil(8 * tpc) + 10))
         ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m, {n_throws} throws", edge=e0, r_m=r0, throws=n_throws)
         out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws)
         n = len(out["edge1"])
@@ -716,7 +717,9 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
             edges = np.array([e0] + out["edge1"])
             radii = np.array([r0] + out["r1"])
             flips = ~np.array(out["jog"])
-            cyc = find_cycle(edges, radii, flips, tail=max(2, min(n // 2, 150)))
+            # the cycle from the simulated throws after the analytic transient (or the last half)
+            tail = n - first if first and n - first >= 2 else max(2, n // 2)
+            cyc = find_cycle(edges, radii, flips, tail=tail)
             metrics["sim_throws_per_cycle"] = cyc.throws_per_cycle
             metrics["analytic_throws_per_cycle"] = ls.throws_per_cycle
             checks.append(
@@ -744,7 +747,7 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
                 "throws",
                 int,
                 n_throws,
-                help="throws on the arm (0: the analytic transient plus 3 cycles)",
+                help="throws on the arm (0: the analytic transient plus 8 cycles)",
                 minimum=0,
                 maximum=2000,
             ),
