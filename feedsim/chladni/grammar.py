@@ -148,6 +148,17 @@ class GrammarResult:
 
     _field_names: tuple[str, ...] = ()
 
+    def operator_equilibria(self, name: str) -> frozenset:
+        """Numbers of the equilibria of operator ``name`` (the state after it from any pose)."""
+        return frozenset(e.index for e in self.equilibria if e.operator == name)
+
+    def successor(self, state: frozenset | None, name: str) -> frozenset:
+        """The state after operator ``name`` from ``state`` (None or the start: any pose)."""
+        if state is None or is_start(state):
+            return self.operator_equilibria(name)
+        li = self.operators.index(name)
+        return frozenset().union(*(self.table[e - 1][li] for e in state))
+
     def state_bits(self, state: frozenset) -> str:
         """State as the paper's binary string ("11000000": equilibria 1 and 2)."""
         return "".join("1" if e.index in state else "0" for e in self.equilibria)

@@ -124,13 +124,18 @@ def add_part(
     part: PlanarPart,
     *,
     name: str,
+    pose: Sequence[float] = (0.0, 0.0, 0.0),
     thickness_m: float = PART_THICKNESS_M,
     density_kg_m3: float = PART_DENSITY_KG_M3,
     drag_time_s: float = regime.DRAG_TIME_S,
     rgba: Sequence[float] | None = None,
 ) -> PartBuild:
-    """Add ``part`` to the MJCF ``root`` (from ``models/chladni/scene.xml``) at the plate centre,
-    theta = 0; set its pose with :meth:`ChladniPlant.set_poses` or :meth:`ChladniPlant.qpos_for`."""
+    """Add ``part`` to the MJCF ``root`` (from ``models/chladni/scene.xml``) at planar ``pose``
+    (x, y of its centre of mass in m, theta in rad), resting on the plate.  That is its as-built
+    (``home``) pose; move it later with :meth:`ChladniPlant.set_poses`.
+
+    Build the pose in (rather than through ``qpos0``): MuJoCo measures slide joints from
+    ``qpos0``, so a different ``qpos0`` would move their reference, not the part."""
     if root.find("body", name) is not None:
         raise ValueError(f"scene already has a body named {name!r}")
     h = float(thickness_m)
@@ -139,12 +144,16 @@ def add_part(
     mass = rho_h * area
     gamma = regime.drag_density(rho_h, drag_time_s)
     polar = ixx + iyy
-    carrier = root.worldbody.add("body", name=f"{name}_carrier", pos=[0.0, 0.0, h / 2], childclass="part")
+    x0, y0, th0 = (float(v) for v in pose)
+    carrier = root.worldbody.add("body", name=f"{name}_carrier", pos=[x0, y0, h / 2], childclass="part")
     for axis, jn, damp in (((1, 0, 0), "x", gamma * area), ((0, 1, 0), "y", gamma * area), ((0, 0, 1), "z", 0.0)):
         carrier.add("joint", name=f"{name}_{jn}", dclass="part_slide", axis=list(axis), damping=damp)
     # a light carrier (1e-6 of a gram) so that the slides move the part's centre of mass
     carrier.add("inertial", pos=[0, 0, 0], mass=1e-9, diaginertia=[1e-15, 1e-15, 1e-15])
-    body = carrier.add("body", name=name, pos=[-c[0], -c[1], -h / 2])
+    ct, st = math.cos(th0), math.sin(th0)
+    body = carrier.add(
+        "body", name=name, pos=[-(ct * c[0] - st * c[1]), -(st * c[0] + ct * c[1]), -h / 2], quat=yaw_quat(th0)
+    )
     body.add("joint", name=f"{name}_spin", dclass="part_spin", pos=[c[0], c[1], h / 2], damping=gamma * polar)
     body.add(
         "inertial",
@@ -169,6 +178,52 @@ def add_part(
         body.add("geom", name=f"{name}_collision{i}", dclass="part_collision", mesh=mesh, **extra)
         body.add("geom", name=f"{name}_visual{i}", dclass="part_visual", mesh=mesh, **extra)
     return PartBuild(name, mass, area, polar, gamma, len(pieces))
+
+
+def qpos_for(model, names: Sequence[str], poses: np.ndarray) -> np.ndarray:
+    """``(nq,)`` generalized positions of ``model`` with parts ``names`` at planar ``poses`` ``(n, 3)``
+    (x, y of the centre of mass in m, theta in rad), resting on the plate; other dofs at ``qpos0``."""
+    poses = np.asarray(poses, dtype=float).reshape(len(names), 3)
+    q = model.qpos0.copy()
+    q0 = model.qpos0
+    for k, n in enumerate(names):
+        carrier = model.body(f"{n}_carrier").pos
+        # MuJoCo places slide joints at (qpos - qpos0) along their axis: qpos0 is their reference
+        for j, target in (("x", poses[k, 0] - carrier[0]), ("y", poses[k, 1] - carrier[1]), ("z", 0.0)):
+            a = model.joint(f"{n}_{j}").qposadr[0]
+            q[a] = q0[a] + target
+        a = model.joint(f"{n}_spin").qposadr[0]
+        theta0 = 2.0 * math.atan2(model.body(n).quat[3], model.body(n).quat[0])  # as-built yaw
+        q[a : a + 4] = yaw_quat(poses[k, 2] - theta0)
+    return q
+
+
+def build_scene(
+    parts: Mapping[str, PlanarPart],
+    poses: Mapping[str, Sequence[float]] | None = None,
+    *,
+    rgba: Mapping[str, Sequence[float]] | None = None,
+    **kw,
+):
+    """``models/chladni`` with ``parts`` (name -> part) added at ``poses`` (name -> (x, y, theta);
+    default the plate centre) and :data:`CHLADNI_AVERAGED` applied; returns the compiled scene
+    (:class:`feedsim.sim.scene.CompiledScene`)."""
+    from feedsim.sim.scene import compile_scene, load_scene
+
+    root = load_scene("chladni")
+    for name, part in parts.items():
+        pose = (0.0, 0.0, 0.0) if poses is None else poses.get(name, (0.0, 0.0, 0.0))
+        add_part(root, part, name=name, pose=pose, rgba=None if rgba is None else rgba.get(name), **kw)
+    regime.CHLADNI_AVERAGED.apply(root)
+    return compile_scene(root)
+
+
+def pose_error(a: np.ndarray, b: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(position error (n,) m, orientation error (n,) rad modulo period)`` between planar poses."""
+    a = np.asarray(a, dtype=float).reshape(-1, 3)
+    b = np.asarray(b, dtype=float).reshape(-1, 3)
+    d = np.mod(a[:, 2] - b[:, 2], period)
+    return np.hypot(a[:, 0] - b[:, 0], a[:, 1] - b[:, 1]), np.minimum(d, period - d)
 
 
 def yaw_quat(theta: float) -> np.ndarray:
@@ -261,14 +316,16 @@ class ChladniPlant(Plant):
 
     def qpos_for(self, poses: np.ndarray) -> np.ndarray:
         """``(nq,)`` generalized positions with the parts at planar ``poses`` ``(n, 3)`` resting on the plate."""
-        poses = np.asarray(poses, dtype=float).reshape(len(self.names), 3)
-        q = self.model.qpos0.copy()
-        q[self._qx] = poses[:, 0] - self._carrier_xy[:, 0]
-        q[self._qy] = poses[:, 1] - self._carrier_xy[:, 1]
-        q[self._qz] = 0.0
-        for k, th in enumerate(poses[:, 2]):
-            q[self._qq[k] : self._qq[k] + 4] = yaw_quat(th)
-        return q
+        return qpos_for(self.model, self.names, poses)
+
+    def body_pose_for(self, name: str, pose: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        """World pose of body ``name``'s frame (origin (3,) m, quat wxyz) when the part is at planar
+        ``pose`` (x, y of its centre of mass, theta) on the plate: for ``ctx.predict_pose``."""
+        x, y, th = (float(v) for v in pose)
+        c = self.footprints.centre[self.names.index(name)]
+        ct, st = math.cos(th), math.sin(th)
+        origin = np.array([x - (ct * c[0] - st * c[1]), y - (st * c[0] + ct * c[1]), 0.0])
+        return origin, yaw_quat(th)
 
     def set_poses(self, poses: np.ndarray) -> None:
         """Put the parts at planar ``poses`` ``(n, 3)``, at rest."""

@@ -78,3 +78,19 @@ def test_rollout_matches_first_order_prediction_ab_r20_and_fig21():
         # and the 1 mm / 1 deg goal of issue 10
         assert np.hypot(*(sim[:2] - pred[:2])) < 1e-4
         assert abs(np.angle(np.exp(1j * (sim[2] - pred[2])))) < 1e-3
+
+
+def test_as_built_pose_and_set_poses_agree():
+    """The pose a part is built at is where it starts; set_poses moves it anywhere (slide joints are
+    measured from qpos0 in MuJoCo, so poses are built in, never written into qpos0)."""
+    from feedsim.chladni.plant import build_scene
+
+    part = builtin_part("fig21")
+    sc = build_scene({"p": part}, {"p": (0.07, -0.03, 2.0)})
+    plant = ChladniPlant(Simulation(sc), {"p": part})
+    np.testing.assert_allclose(plant.poses()[0], [0.07, -0.03, 2.0], atol=1e-12)
+    plant.set_poses(np.array([[-0.1, 0.05, -1.0]]))
+    np.testing.assert_allclose(plant.poses()[0], [-0.1, 0.05, -1.0], atol=1e-12)
+    origin, quat = plant.body_pose_for("p", [-0.1, 0.05, -1.0])
+    np.testing.assert_allclose(plant.data.body("p").xpos, origin, atol=1e-12)
+    np.testing.assert_allclose(np.abs(plant.data.body("p").xquat @ quat), 1.0, atol=1e-12)
