@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from feedsim.contact.throw import STICKING_CATCH
 from feedsim.throw.part import load_throw_part
 from feedsim.throw.plant import ThrowPlant
 from feedsim.throw.throwmap import ThrowSettings, initial_grid, throw_map
@@ -34,9 +35,28 @@ def main() -> None:
     plant.throw_batch(e[pick], r[pick], s.theta_dot, threads=2)
     sim_rate = m / (time.perf_counter() - t)
     print(f"analytic throw map: {an_rate:,.0f} throws/s ({n} states, one vectorised call)")
-    print(f"MuJoCo arm:         {sim_rate:,.1f} throws/s ({m} throws, mujoco.rollout, 2 threads, "
-          f"timestep {plant.model.opt.timestep * 1e3:.2f} ms)")
+    print(
+        f"MuJoCo arm:         {sim_rate:,.1f} throws/s ({m} throws, mujoco.rollout, 2 threads, "
+        f"timestep {plant.model.opt.timestep * 1e3:.2f} ms)"
+    )
     print(f"ratio analytic / MuJoCo: {an_rate / sim_rate:,.0f}")
+    # the noslip post-pass: its cost per throw and the resting creep it removes
+    for label, regime in (
+        ("noslip 20 (used)", STICKING_CATCH),
+        ("noslip off", STICKING_CATCH.with_solver(noslip_iterations=0)),
+    ):
+        pl = ThrowPlant.for_part(part, h=s.h, regime=regime)
+        pl.throw_batch(e[pick[:2]], r[pick[:2]], s.theta_dot)
+        t = time.perf_counter()
+        pl.throw_batch(e[pick], r[pick], s.theta_dot, threads=2)
+        rate = m / (time.perf_counter() - t)
+        tilt = 0.05  # rad (2.9 deg): the friction notes' 3 deg incline
+        pl.place_tilted(1, 0.3, tilt)
+        st = pl.rollout_states(pl.state()[None], 8000, arm_angle=tilt)
+        q = st[:, :, 1 : 1 + pl.model.nq][0][:, pl._qadr]
+        along = np.cos(tilt) * q[:, 0] + np.sin(tilt) * q[:, 1]
+        creep = abs(along[-1] - along[2000]) / 1.5
+        print(f"{label:>17}: {rate:6.1f} throws/s, creep on the arm tilted 2.9 deg {creep * 1e6:8.3f} um/s")
 
 
 if __name__ == "__main__":

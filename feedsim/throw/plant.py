@@ -234,9 +234,21 @@ class ThrowPlant(Plant):
             self._datas.append(mujoco.MjData(self.model))
         return self._datas[:n]
 
-    def rollout_states(self, states0: np.ndarray, nstep: int, *, threads: int = 2) -> np.ndarray:
-        """``(N, nstep, nstate)`` states of N free rollouts (arm servo held at 0) inside ``mujoco.rollout``."""
-        ctrl = np.zeros((len(states0), nstep, self.model.nu))
+    def place_tilted(self, edge: int, r: float, angle: float) -> None:
+        """Part at rest on ``edge`` at ``r`` (m along the arm) with the arm held at ``angle`` (rad)."""
+        self.place(edge, r)
+        c, s = math.cos(angle), math.sin(angle)
+        hd = self.h + float(self.part.d[edge])
+        self.data.qpos[self._arm_q] = angle
+        self.data.qpos[self._qadr] = [c * r - s * hd, s * r + c * hd, float(self.part.psi_rest[edge]) + angle]
+        self.data.ctrl[:] = angle
+        mujoco.mj_forward(self.model, self.data)
+
+    def rollout_states(
+        self, states0: np.ndarray, nstep: int, *, threads: int = 2, arm_angle: float = 0.0
+    ) -> np.ndarray:
+        """``(N, nstep, nstate)`` states of N rollouts inside ``mujoco.rollout``, servo held at ``arm_angle`` rad."""
+        ctrl = np.full((len(states0), nstep, self.model.nu), float(arm_angle))
         datas = self._thread_datas(max(1, min(threads, len(states0))))
         st, _ = mj_rollout.rollout(self.model, datas if len(datas) > 1 else datas[0], states0, ctrl)
         return st

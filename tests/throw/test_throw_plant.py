@@ -45,13 +45,17 @@ def test_mujoco_throws_land_where_the_analytic_map_says(tri_plant):
     assert np.nanmax(sim.bounce_m) < 2e-4
 
 
-def test_resting_part_does_not_creep(tri_plant):
+@pytest.mark.parametrize("tilt", [0.0, 0.05])
+def test_resting_part_does_not_creep(tri_plant, tilt):
+    # on the horizontal arm and on the arm held 2.9 deg down (the friction notes' 3 deg incline,
+    # where MuJoCo's defaults creep 169 um/s): the sticking-catch regime holds the part
     pl = tri_plant
-    pl.place(1, 0.3)
-    st = pl.rollout_states(pl.state()[None], 8000)  # 2 s at rest
+    pl.place_tilted(1, 0.3, tilt)
+    st = pl.rollout_states(pl.state()[None], 8000, arm_angle=tilt)  # 2 s at rest
     q = st[0, :, 1 : 1 + pl.model.nq][:, pl._qadr]
-    creep = abs(q[-1, 0] - q[2000, 0]) / 1.5  # after 0.5 s of settling into the soft contact
-    assert creep < 1e-6  # m/s; defaults creep ~1.7e-4 m/s (friction notes): noslip removes it
+    along = np.cos(tilt) * q[:, 0] + np.sin(tilt) * q[:, 1]
+    creep = abs(along[-1] - along[2000]) / 1.5  # after 0.5 s of settling into the soft contact
+    assert creep < 1e-6  # m/s: well under the 1.3e-5 m/s of elliptic + impratio 10 alone (friction notes)
 
 
 def test_actuated_throw_keeps_the_grasp_and_lands_as_predicted(tri_plant):
