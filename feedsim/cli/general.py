@@ -138,6 +138,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_play(args: argparse.Namespace) -> int:
     from feedsim.playback.rerun_play import play
 
+    if args.recording.is_dir():
+        raise InputError(f"recording {args.recording}: is a directory, not an .mcap file")
     if args.foxglove_layout is not None:
         from feedsim.playback.rerun_play import write_foxglove_layout
 

@@ -99,6 +99,25 @@ def builtin_description(name: str) -> str:
     return _BUILTINS[name][1]
 
 
+def _declared_faces(path: Path, size: int) -> int | None:
+    """The face count a binary STL or a PLY header declares, read before parsing (None: not declared)."""
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(4096)
+    except OSError:
+        return None
+    suffix = path.suffix.lower()
+    if suffix == ".stl" and len(head) >= 84 and not head[:5].lower() == b"solid":
+        count = int.from_bytes(head[80:84], "little")
+        return count if size == 84 + 50 * count else None
+    if suffix == ".ply" and head.startswith(b"ply"):
+        for line in head.split(b"\n"):
+            parts = line.split()
+            if len(parts) == 3 and parts[:2] == [b"element", b"face"] and parts[2].isdigit():
+                return int(parts[2])
+    return None
+
+
 def load_mesh_file(path: Path) -> trimesh.Trimesh:
     """Read a mesh file as one triangle mesh (scenes are concatenated).
 
@@ -123,6 +142,10 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
                          "(see docs/cli.md, Limits)")
     if size == 0:
         raise InputError(f"part file {path}: empty file")
+    declared = _declared_faces(path, size)
+    if declared is not None and declared > MAX_FACES:
+        raise InputError(f"part file {path}: {declared} faces; meshes are limited to {MAX_FACES} faces "
+                         "(see docs/cli.md, Limits; simplify the mesh first)")
     try:
         raw = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # noqa: BLE001 - trimesh raises many types for bad files
