@@ -25,6 +25,7 @@ from feedsim.upm import parts, runs
 from feedsim.upm.discs import PENNY
 
 GOAL_RMS_M = 0.005  # the goal for the RMS tracking error
+ON_GOAL_REST_S = 0.02  # a penny on its aim gets no jet; the plate rests 20 ms while the goals move on
 
 
 def bowtie_table(a_m: float, b_m: float, n: int = 4000) -> tuple[np.ndarray, np.ndarray]:
@@ -99,15 +100,10 @@ def run(ctx) -> ScenarioResult:
         dist = float(np.hypot(*err))
         if dist > p.deadband_m:
             pairs = man.pairs_for(dist)
-            # predictions for the viewer: the goal this jet aims at, and the pulse-sizing model's
-            # expected displacement (pairs x metres_per_pair along the jet)
-            name, z = plant.part_names[k], float(plant.part_positions()[k, 2])
-            ctx.predict_pose(name, sim.time_s, [*aim, z], sim.body_pose(name)[1], label="goal")
-            reach = seen + err / dist * pairs * p.metres_per_pair
-            ctx.predict_trajectory(name, sim.time_s, [[*seen, z], [*reach, z]], label="planned_displacement")
+            runs.predict_jet(ctx, plant, k, aim, seen, err / dist, pairs, p.metres_per_pair)
             man.jet(k, seen, err / dist, pairs)
         else:
-            man.settle(0.02)  # this penny is on its goal: let the goals move on
+            man.settle(ON_GOAL_REST_S)  # this penny is on its goal: let the goals move on
         on = plant.parts_on_plate()
         fell |= ~on
         if fell.any():

@@ -90,12 +90,7 @@ def run(ctx) -> ScenarioResult:
                 continue
             edge_jets += int(np.any(np.abs(xy) > p.safe_half_m))
             pairs = man.pairs_for(dist)
-            # predictions for the viewer: this jet's goal and the pulse-sizing model's expected
-            # displacement (pairs x metres_per_pair along the jet)
-            name, z = plant.part_names[i], float(plant.part_positions()[i, 2])
-            ctx.predict_pose(name, sim.time_s, [*goal, z], sim.body_pose(name)[1], label="goal")
-            reach = xy + err / dist * pairs * p.metres_per_pair
-            ctx.predict_trajectory(name, sim.time_s, [[*xy, z], [*reach, z]], label="planned_displacement")
+            runs.predict_jet(ctx, plant, i, goal, xy, err / dist, pairs, p.metres_per_pair)
             man.jet(i, xy, err / dist, pairs)
             now_xy = plant.part_xy()  # metrics over time: chips on their side (final: chips_sorted)
             sim.metrics(

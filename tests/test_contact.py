@@ -93,19 +93,23 @@ def _disc(root, quat=(1.0, 0.0, 0.0, 0.0)):
     return body, geom
 
 
-def test_normal_load_scaling_loads_along_world_minus_z_and_divides_friction():
-    root = _root()
-    body, geom = _disc(root)
-    act = apply_normal_load_scaling(
+def _apply(root, body, geom, factor: float):
+    return apply_normal_load_scaling(
         root,
         body,
-        NormalLoadScaling(20.0),
+        NormalLoadScaling(factor),
         mass_kg=0.0025,
         friction=(0.3, 0.005, 1e-4),
         radius_m=0.01,
         half_height_m=0.001,
         support_geoms=[geom],
     )
+
+
+def test_normal_load_scaling_loads_along_world_minus_z_and_divides_friction():
+    root = _root()
+    body, geom = _disc(root)
+    act = _apply(root, body, geom, 20.0)
     assert act is not None and root.find("site", WORLD_SITE) is not None
     m = mujoco.MjModel.from_xml_string(root.to_xml_string())
     d = mujoco.MjData(m)
@@ -118,19 +122,7 @@ def test_normal_load_scaling_loads_along_world_minus_z_and_divides_friction():
 def test_normal_load_scaling_factor_one_adds_no_load():
     root = _root()
     body, geom = _disc(root)
-    assert (
-        apply_normal_load_scaling(
-            root,
-            body,
-            NormalLoadScaling(1.0),
-            mass_kg=0.0025,
-            friction=(0.3, 0.005, 1e-4),
-            radius_m=0.01,
-            half_height_m=0.001,
-            support_geoms=[geom],
-        )
-        is None
-    )
+    assert _apply(root, body, geom, 1.0) is None
     assert root.find("site", WORLD_SITE) is None
 
 
@@ -151,16 +143,7 @@ def test_normal_load_scaling_refuses_parts_that_could_tip_or_are_not_flat():
     root = _root()
     body, geom = _disc(root, quat=tilted)
     with pytest.raises(InputError, match="must lie flat"):
-        apply_normal_load_scaling(
-            root,
-            body,
-            NormalLoadScaling(20.0),
-            mass_kg=0.0025,
-            friction=(0.3, 0.005, 1e-4),
-            radius_m=0.01,
-            half_height_m=0.001,
-            support_geoms=[geom],
-        )
+        _apply(root, body, geom, 20.0)
     yawed = (math.cos(0.4), 0.0, 0.0, math.sin(0.4))  # turning about z keeps it flat
     check_flat_part(mu=0.3, radius_m=0.01, half_height_m=0.001, quat_wxyz=yawed)
 

@@ -144,6 +144,16 @@ def jet_settings(p, **overrides) -> JetSettings:
     return JetSettings(**values)
 
 
+def predict_jet(ctx, plant: UpmPlant, part: int, goal_xy, from_xy, direction_xy, pairs: int, metres_per_pair: float):
+    """Predictions for the viewer before a jet on part ``part``: the goal it aims at (pose) and the
+    pulse-sizing model's expected displacement, ``pairs x metres_per_pair`` along the jet (a segment)."""
+    name, z = plant.part_names[part], float(plant.part_positions()[part, 2])
+    t = plant.sim.time_s
+    ctx.predict_pose(name, t, [*goal_xy, z], plant.part_pose(name)[1], label="goal")
+    reach = np.asarray(from_xy) + np.asarray(direction_xy) * pairs * metres_per_pair
+    ctx.predict_trajectory(name, t, [[*from_xy, z], [*reach, z]], label="planned_displacement")
+
+
 def random_layout(rng: np.random.Generator, n: int, half_m: float, min_gap_m: float, *, what: str) -> np.ndarray:
     """``(n, 2)`` uniform random centres in ``[-half_m, half_m]^2`` at least ``min_gap_m`` apart."""
     pts: list[np.ndarray] = []
