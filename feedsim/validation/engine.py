@@ -97,38 +97,39 @@ def run_sweep(
         raise InputError(f"--workers must be >= 1, got {workers}")
     out = Path(out)
     plan = make_plan(sc, seeds, dict(sets or {}), {k: list(v) for k, v in (grid or {}).items()})
-    store = ResultsStore(out, sc.name, {p.name: p.type for p in sc.params}, flush_interval_s=flush_interval_s)
+    ex = make_executor(executor, workers, address)
+    if batch is not None and batch < 1:
+        raise InputError(f"batch must be >= 1, got {batch}")
     rec_dir = recordings_dir(out)
     if record != "none":
         if rec_dir.exists() and not rec_dir.is_dir():
             raise InputError(f"--record: {rec_dir} exists and is not a folder")
-        rec_dir.mkdir(exist_ok=True)
-        outputs.check_writable(rec_dir / "probe.mcap", what="--record folder")
-    varied = sorted(set(plan.sets) | set(plan.grid))
-    todo = [s for s in plan.runs if not store.has(s.key)]
-    skipped = len(plan.runs) - len(todo)
-    tasks = (
-        Task(
-            scenario=sc.name,
-            seed=s.seed,
-            overrides=s.overrides,
-            params=s.params,
-            recording=None if record == "none" else str(rec_dir / recording_name(sc.name, s, varied)),
-            keep=record,
-        )
-        for s in todo
-    )
-    ex = make_executor(executor, workers, address)
-    if batch is None:  # local: one run per hand-over (a stop loses least); Ray: batches amortise its ~1 ms per task
-        batch = 1 if executor == "local" else batch_size(len(todo), workers)
-    if batch < 1:
-        raise InputError(f"batch must be >= 1, got {batch}")
-    ex.batch = int(batch)
+        outputs.check_writable(out, suffixes=(".parquet",))  # before creating the folder beside it
+    store = ResultsStore(out, sc.name, {p.name: p.type for p in sc.params}, flush_interval_s=flush_interval_s)
     bar = None
-    if todo:
-        if progress is None:
-            progress = sys.stderr.isatty()
-        try:
+    try:
+        if record != "none":
+            rec_dir.mkdir(exist_ok=True)
+            outputs.check_writable(rec_dir / "probe.mcap", what="--record folder")
+        varied = sorted(set(plan.sets) | set(plan.grid))
+        todo = [s for s in plan.runs if not store.has(s.key)]
+        skipped = len(plan.runs) - len(todo)
+        tasks = (
+            Task(
+                scenario=sc.name,
+                seed=s.seed,
+                overrides=s.overrides,
+                params=s.params,
+                recording=None if record == "none" else str(rec_dir / recording_name(sc.name, s, varied)),
+                keep=record,
+            )
+            for s in todo
+        )
+        # Local: one run per hand-over (a stop loses least); Ray: batches amortise its ~1 ms per task.
+        ex.batch = int(batch) if batch is not None else (1 if executor == "local" else batch_size(len(todo), workers))
+        if todo:
+            if progress is None:
+                progress = sys.stderr.isatty()
             with ex:
                 if progress:
                     from tqdm import tqdm
@@ -149,13 +150,13 @@ def run_sweep(
                         bar.update(1)
                         if row.get("error") is None and not row.get("passed"):
                             bar.set_postfix_str("some checks failed", refresh=False)
-        except BaseException:
-            store.abandon()
-            raise
-        finally:
-            if bar is not None:
-                bar.close()
-    store.sort([s.key for s in plan.runs])
+        store.sort([s.key for s in plan.runs])
+    except BaseException:
+        store.abandon()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
     store.close()
     rows = [store.get(s.key) for s in plan.runs]
     stats = statistics.summarize(rows)

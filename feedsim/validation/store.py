@@ -6,11 +6,13 @@ atomically (temporary file, then rename) from all rows at most every
 ``flush_interval_s`` and when the sweep ends, so the Parquet file is always a complete,
 readable table and a killed sweep loses only the runs that were in flight.  Opening the
 store again reads the table and the journal (a torn last line is ignored) and knows which
-runs are done; the journal is removed once its rows are in the table.
+runs are done; the journal is removed once its rows are in the table.  The journal is
+locked (``flock``) while a sweep writes, so a second sweep on the same file is refused.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -120,24 +122,51 @@ class ResultsStore:
         outputs.check_writable(self.journal, what="journal")
         self.rows: list[dict[str, Any]] = []
         self._by_key: dict[tuple, int] = {}
-        if self.out.exists() and self.out.stat().st_size > 0:
-            for row in read_table(self.out).to_pylist():
-                self._check_row(row, str(self.out))
-                self._put(row)
-        elif self.out.exists():
-            raise InputError(f"--out {self.out}: not a readable Parquet file (empty file)")
-        self._journal_rows = 0
-        if self.journal.exists():
+        self._fh = self._lock()
+        try:
+            if self.out.exists() and self.out.stat().st_size > 0:
+                for row in read_table(self.out).to_pylist():
+                    self._check_row(row, str(self.out))
+                    self._put(row)
+            elif self.out.exists():
+                raise InputError(f"--out {self.out}: not a readable Parquet file (empty file)")
+            self._journal_rows = 0
             for row in self._read_journal():
                 self._check_row(row, str(self.journal))
                 if self._put(row):
                     self._journal_rows += 1
-        self._fh = None
+        except BaseException:
+            self._release(remove=not self._journal_existed)
+            raise
         self._dirty = self._journal_rows > 0
+        self._written = 0
         self._last_flush = time.monotonic()
+
+    def _lock(self):
+        """Open the journal for appending and lock it: one sweep at a time writes ``out``."""
+        self._journal_existed = self.journal.exists()
+        fh = open(self.journal, "a", encoding="utf-8")  # noqa: SIM115 - closed by close()/abandon()
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            raise InputError(
+                f"--out {self.out}: another sweep is writing it (its journal {self.journal} is locked)"
+            ) from None
+        return fh
+
+    def _release(self, *, remove: bool) -> None:
+        if self._fh is None:
+            return
+        if remove:
+            self.journal.unlink(missing_ok=True)  # still holding the lock: no other sweep sees it half-gone
+        self._fh.close()
+        self._fh = None
 
     # -- reading ------------------------------------------------------------------
     def _read_journal(self) -> Iterable[dict[str, Any]]:
+        if not self.journal.exists():
+            return
         lines = self.journal.read_text(encoding="utf-8", errors="replace").splitlines()
         for i, line in enumerate(lines):
             try:
@@ -189,9 +218,10 @@ class ResultsStore:
         if not self._put(row):
             return
         if self._fh is None:
-            self._fh = open(self.journal, "a", encoding="utf-8")  # noqa: SIM115 - closed by close()
+            raise RuntimeError("the results store is closed")
         self._fh.write(json.dumps(row, separators=(",", ":")) + "\n")
         self._fh.flush()
+        self._written += 1
         self._dirty = True
         if time.monotonic() - self._last_flush >= self.flush_interval_s:
             self.flush()
@@ -218,17 +248,12 @@ class ResultsStore:
     def close(self) -> None:
         """Final flush; the journal is removed once the table holds its rows."""
         self.flush()
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
-        if self.journal.exists() and self.out.exists():
-            self.journal.unlink()
+        self._release(remove=self.out.exists())
 
     def abandon(self) -> None:
         """Stop after an interruption: flush what is done, keep the journal (it is merged next time)."""
         try:
             self.flush()
         finally:
-            if self._fh is not None:
-                self._fh.close()
-                self._fh = None
+            # A journal this sweep created and never wrote to goes; any other is merged next time.
+            self._release(remove=not self._journal_existed and self._written == 0)

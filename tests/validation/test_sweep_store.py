@@ -33,7 +33,9 @@ def test_journal_rows_survive_and_a_torn_line_is_ignored(tmp_path):
     store = ResultsStore(out, "s", TYPES, flush_interval_s=3600)
     store.add(_row(0, **{"metric.n": 1}))
     store.add(_row(1, **{"metric.n": 2}))
-    # Simulated kill: no flush, no close; a third row half written.
+    # Simulated kill: no flush, no close; the process's journal file (and its lock) just goes away,
+    # and a third row was half written.
+    store._fh.close()
     with open(journal_path(out), "a") as f:
         f.write(json.dumps(_row(2))[:20])
     again = ResultsStore(out, "s", TYPES)
@@ -81,3 +83,16 @@ def test_report_png(tmp_path):
     png = (tmp_path / "report.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     assert summary["runs"] == 3 and set(summary["checks"]) >= {"settled", "rest_com_height_m"}
+
+
+def test_a_second_sweep_on_the_same_file_is_refused(tmp_path):
+    out = tmp_path / "t.parquet"
+    first = ResultsStore(out, "s", TYPES)
+    try:
+        with pytest.raises(InputError, match="another sweep is writing it"):
+            ResultsStore(out, "s", TYPES)
+    finally:
+        first.add(_row(0))
+        first.close()
+    assert not journal_path(out).exists()
+    ResultsStore(out, "s", TYPES).close()  # free again once the first one closed
