@@ -66,6 +66,7 @@ def test_force_sim_runs_the_gauge(capsys: pytest.CaptureFixture[str]) -> None:
         ["upm", "jet-map", "--out", "x.png", "--grid", "4"],
         ["upm", "jet-map", "--out", "x.txt"],
         ["upm", "jet-map", "--out", "no/such/dir/x.png"],
+        ["upm", "jet-map", "--out", "/proc/j.png"],  # unwritable: refused before any measurement
         ["upm", "jet-map", "--out", "x.png", "--rho", "-1"],
         ["upm", "jet-map", "--out", "x.png", "--rho", "0.01"],
         ["upm", "nosuch"],
