@@ -39,7 +39,7 @@ or single-mode response, exactly the zero set of W).  They are extracted with co
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -157,12 +157,20 @@ class ForcedResponse:
     def on_grid(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(W, dW/dx, dW/dy)`` complex ``(ny, nx)`` on the tensor grid xs (nx,) x ys (ny,) (m), exact:
         three matrix products of the 1-D beam-function values with the coefficient matrix."""
-        fx, dfx = self.modes.bx.evaluate_pair(np.asarray(xs, float))  # (nbx, nx)
-        fy, dfy = self.modes.by.evaluate_pair(np.asarray(ys, float))  # (nby, ny)
+        xs = np.asarray(xs, float)
+        ys = np.asarray(ys, float)
+        cache = self.modes.__dict__.setdefault("_grid_values", {})
+        key = (xs.tobytes(), ys.tobytes())
+        if key not in cache:  # the same grid for every response of these modes (note libraries)
+            cache.clear()
+            cache[key] = (*self.modes.bx.evaluate_pair(xs), *self.modes.by.evaluate_pair(ys))
+        fx, dfx, fy, dfy = cache[key]  # (nbx, nx), (nby, ny)
         c = self.grid
-        w = fy.T @ (c.T @ fx) + self.base
-        wx = fy.T @ (c.T @ dfx)
-        wy = dfy.T @ (c.T @ fx)
+        # einsum, not BLAS: these small products are slower through BLAS threads on a loaded machine
+        cx = np.einsum("ij,ix->jx", c, fx)
+        w = np.einsum("jy,jx->yx", fy, cx) + self.base
+        wx = np.einsum("jy,jx->yx", fy, np.einsum("ij,ix->jx", c, dfx))
+        wy = np.einsum("jy,jx->yx", dfy, cx)
         return w, wx, wy
 
     def squared_amplitude(self, points: np.ndarray) -> np.ndarray:
@@ -237,7 +245,9 @@ def forced_response(
         base = complex(-drive.amplitude / om**2)
     else:
         px, py = drive.point
-        fk = drive.amplitude * np.array([modes.shape(k, np.array(px), np.array(py)) for k in range(modes.count)])
+        fx = modes.bx.evaluate(np.array([px]))[:, 0]
+        fy = modes.by.evaluate(np.array([py]))[:, 0]
+        fk = drive.amplitude * np.einsum("kij,i,j->k", modes.coef_grid(), fx, fy)  # W_k(point) for every k
         base = 0j
     zeta = plate.damping_ratio
     ok = modes.omega
@@ -266,12 +276,18 @@ class ModalField:
     :meth:`force_density_exact` evaluates the modal sum at the points themselves.  Implements the
     planar-field protocol of ``feedsim.sim.force_fields`` (:meth:`wrench`) by adaptive quadrature
     (:mod:`feedsim.chladni.quadrature`) to relative tolerance ``rtol``.
+
+    ``origin_m``: plate-frame coordinates (m) of the frame the field is queried in; (0, 0) is the
+    plate frame itself, :meth:`centred` gives the frame of ``models/chladni`` (origin at the plate's
+    centre, as :class:`feedsim.chladni.plant.ChladniPlant` uses).  ``name`` labels runs.
     """
 
     response: ForcedResponse
     kappa: float = 1.0
     rtol: float = 1e-4  # the table is accurate to ~1e-5 of the peak: tighter buys nothing
     table_spacing_m: float = TABLE_SPACING_M
+    origin_m: tuple[float, float] = (0.0, 0.0)
+    name: str = ""
 
     @property
     def freq_hz(self) -> float:
@@ -283,21 +299,25 @@ class ModalField:
 
     def force_density_exact(self, points: np.ndarray) -> np.ndarray:
         """f at points ``(N, 2)`` m (plate frame) -> ``(N, 2)`` N/m^2, from the modal sum at each point."""
-        return -self.kappa * self.response.freq_hz * self.response.grad_squared_amplitude(points)
+        p = np.asarray(points, dtype=float).reshape(-1, 2) + np.asarray(self.origin_m)
+        return -self.kappa * self.response.freq_hz * self.response.grad_squared_amplitude(p)
 
     def _table(self):
-        t = self.__dict__.get("_table_cache")
+        """-nu grad|W|^2 on the grid (kappa = 1), cached on the response so that scaled and
+        re-framed copies of a field share it."""
+        cache = self.response.__dict__.setdefault("_field_tables", {})
+        t = cache.get(self.table_spacing_m)
         if t is None:
             p = self.plate
             nx = int(round(p.length_m / self.table_spacing_m)) + 1
             ny = int(round(p.width_m / self.table_spacing_m)) + 1
             xs, ys = np.linspace(0.0, p.length_m, nx), np.linspace(0.0, p.width_m, ny)
             w, wx, wy = self.response.on_grid(xs, ys)
-            s = -2.0 * self.kappa * self.response.freq_hz
+            s = -2.0 * self.response.freq_hz
             fx = s * (w.real * wx.real + w.imag * wx.imag)
             fy = s * (w.real * wy.real + w.imag * wy.imag)
             t = (nx, ny, (nx - 1) / p.length_m, (ny - 1) / p.width_m, fx.ravel(), fy.ravel())
-            object.__setattr__(self, "_table_cache", t)
+            cache[self.table_spacing_m] = t
         return t
 
     def force_density(self, points: np.ndarray) -> np.ndarray:
@@ -307,7 +327,7 @@ class ModalField:
         """
         p = np.asarray(points, dtype=float)
         shape = p.shape
-        p = p.reshape(-1, 2)
+        p = p.reshape(-1, 2) + np.asarray(self.origin_m)
         nx, ny, sx, sy, fx, fy = self._table()
         u = p[:, 0] * sx
         v = p[:, 1] * sy
@@ -325,16 +345,22 @@ class ModalField:
             a = f00 + tx * (f01 - f00)
             b = f10 + tx * (f11 - f10)
             out[:, c] = a + ty * (b - a)
+        if self.kappa != 1.0:
+            out *= self.kappa
         return out.reshape(shape)
 
     def scaled(self, factor: float) -> ModalField:
         """The same field with kappa multiplied by ``factor``."""
-        return ModalField(self.response, self.kappa * factor, self.rtol, self.table_spacing_m)
+        return replace(self, kappa=self.kappa * factor)
+
+    def centred(self) -> ModalField:
+        """The field in the ``models/chladni`` frame: origin at the plate's centre, axes as the plate's."""
+        return replace(self, origin_m=(0.5 * self.plate.length_m, 0.5 * self.plate.width_m))
 
     def peak_density(self) -> float:
         """max |f| (N/m^2) over the table's grid."""
         _, _, _, _, fx, fy = self._table()
-        return float(np.sqrt(np.max(fx * fx + fy * fy)))
+        return abs(self.kappa) * float(np.sqrt(np.max(fx * fx + fy * fy)))
 
     def wrench(self, p0: np.ndarray, p1: np.ndarray, owner: np.ndarray, centres: np.ndarray):
         """Net force ``(n, 2)`` N and moment about ``centres`` ``(n,)`` N m over footprints given by edges

@@ -127,9 +127,7 @@ def _roots(left: str, right: str) -> tuple[float, ...]:
     det = lambda z: _det(left, right, z)  # noqa: E731
     grid = np.arange(0.05, 12.0, 0.01)
     vals = _det_batch(left, right, grid)
-    roots = [
-        brentq(det, grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14) for i in np.nonzero(vals[:-1] * vals[1:] < 0)[0]
-    ]
+    roots = [brentq(det, grid[i], grid[i + 1], xtol=1e-13, rtol=1e-14) for i in np.nonzero(vals[:-1] * vals[1:] < 0)[0]]
     while len(roots) < _MAX_ROOTS:
         lo, hi = roots[-1] + math.pi - 0.5, roots[-1] + math.pi + 0.5
         if det(lo) * det(hi) >= 0.0:  # pragma: no cover - asymptotics guarantee a bracket

@@ -91,13 +91,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_json_flag(p)
     p.set_defaults(func=cmd_figure)
 
+    _register_notes(sub)
+
 
 def _register_notes(sub) -> None:
     p = sub.add_parser(
         "notes",
-        help="greedy note sequence that moves N parts to N targets on set-up 1",
-        description="Plan a sequence of notes (drive frequency, duration) from a library of averaged fields of "
-        "set-up 1 that moves every part from its start towards its target (first-order motion model).",
+        help="greedy note sequence that moves N parts to N targets (64-note library of set-up 2)",
+        description="Plan a sequence of notes (drive frequency, duration) from a library of 64 averaged fields of "
+        "set-up 2 (8..400 Hz) that moves every part's centre from its start towards its target "
+        "(first-order motion model; positions in the plate frame, m).",
     )
     p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
     p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
