@@ -190,7 +190,8 @@ class Plant:
             raise ValueError(f"batched ctrl must have shape ({len(states0)}, nstep, {m.nu}), got {ctrl.shape}")
         n = nthread if nthread is not None else min(len(states0), os.cpu_count() or 1)
         datas = [mujoco.MjData(m) for _ in range(max(1, n))]
-        states, sensors = mj_rollout.rollout(m, datas, states0, ctrl)
+        # one MjData: a plain single-threaded rollout (a list starts MuJoCo's thread pool)
+        states, sensors = mj_rollout.rollout(m, datas[0] if len(datas) == 1 else datas, states0, ctrl)
         if not np.all(np.isfinite(sensors)):
             raise SimulationError("batched rollout diverged: non-finite sensor data")
         return (sensors, states) if return_states else sensors
