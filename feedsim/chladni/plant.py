@@ -281,6 +281,7 @@ class ChladniPlant(Plant):
             [m.joint(f"{n}_x").damping[0] / a for n, a in zip(self.names, self.footprints.area, strict=True)]
         )
         self.applier = FieldApplier(m, self.data, self.footprints, None, gain=self.drag * self.field_speed_m_s)
+        self._gain0 = self.applier.gain.copy()
         self._qx = np.array([m.joint(f"{n}_x").qposadr[0] for n in self.names])
         self._qy = np.array([m.joint(f"{n}_y").qposadr[0] for n in self.names])
         self._qz = np.array([m.joint(f"{n}_z").qposadr[0] for n in self.names])
@@ -333,6 +334,19 @@ class ChladniPlant(Plant):
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
+    def place(self, name: str, pose: Sequence[float], *, active: bool = True) -> None:
+        """Move part ``name`` alone to planar ``pose``, at rest; ``active`` False takes it out of
+        the field (gain 0: a part parked off the plate, waiting or fed out)."""
+        k = self.names.index(name)
+        full = qpos_for(self.model, [name], np.asarray(pose, dtype=float)[None, :])
+        idx = [self._qx[k], self._qy[k], self._qz[k], *range(self._qq[k], self._qq[k] + 4)]
+        self.data.qpos[idx] = full[idx]
+        for adr in (self._vx[k], self._vy[k], self.model.joint(f"{name}_z").dofadr[0]):
+            self.data.qvel[adr] = 0.0
+        self.data.qvel[self._vs[k] : self._vs[k] + 3] = 0.0
+        self.applier.gain[k] = self._gain0[k] if active else 0.0
+        mujoco.mj_forward(self.model, self.data)
+
     # -- running fields ----------------------------------------------------------------------
     def run_field(
         self,
@@ -372,7 +386,8 @@ class ChladniPlant(Plant):
                 next_check += check
                 if settle:
                     v, w = self.speeds()
-                    if np.all(v <= SETTLE_SPEED_M_S) and np.all(w <= SETTLE_SPIN_RAD_S):
+                    live = self.applier.gain > 0
+                    if np.all(v[live] <= SETTLE_SPEED_M_S) and np.all(w[live] <= SETTLE_SPIN_RAD_S):
                         quiet += check
                     else:
                         quiet = 0
