@@ -174,6 +174,9 @@ class Settled:
         com_x: centre-of-mass x at rest (the new throwing radius R1), m.
         impacts: number of impacts during rolling (the flight's first impact included).
         settled: False where ``max_events`` was reached first.
+        mu_needed: with ``friction=True``, the largest tangential-to-normal force (rolling, sampled
+            along each roll) or impulse (impacts) ratio the sticking/rolling model asked of the
+            contact (``inf`` where the normal force would pull); else nan.
     """
 
     edge: np.ndarray
@@ -181,6 +184,12 @@ class Settled:
     com_x: np.ndarray
     impacts: np.ndarray
     settled: np.ndarray
+    mu_needed: np.ndarray
+
+
+def _ratio(ft: np.ndarray, fn: np.ndarray) -> np.ndarray:
+    """|tangential| / normal, ``inf`` where the normal component is not positive."""
+    return np.where(fn > 0.0, np.abs(ft) / np.where(fn > 0.0, fn, 1.0), np.inf)
 
 
 def _target(part: ThrowPart, k: np.ndarray, psi: np.ndarray, s: np.ndarray):
@@ -205,6 +214,7 @@ def roll(
     *,
     g: float,
     max_events: int = 200,
+    friction: bool = False,
 ) -> Settled:
     """Roll without slipping about vertex ``k`` (at world x ``px``, on the arm) until settled.
 
@@ -213,6 +223,7 @@ def roll(
         psi: ``(N,)`` orientation, rad.
         px: ``(N,)`` world x of the pivot, m.
         omega: ``(N,)`` angular rate right after the pivot's impact, rad/s.
+        friction: also compute :attr:`Settled.mu_needed` (slower).
     """
     H = part.hull
     rho2 = part.rho_m**2
@@ -227,6 +238,8 @@ def roll(
     edge_out = np.full(n, -1)
     impacts = np.ones(n, dtype=int)
     active = np.ones(n, dtype=bool)
+    mu_need = np.zeros(n) if friction else np.full(n, np.nan)
+    fr = np.linspace(0.0, 1.0, 9)
     for _ in range(max_events):
         idx = np.flatnonzero(active)
         if idx.size == 0:
@@ -256,6 +269,22 @@ def roll(
         qx = px[idx] + _rot(ps_new, hq - hk)[:, 0]
         kappa = (rho2 + np.sum(hq * hk, axis=1)) / (rho2 + np.sum(hq * hq, axis=1))
         w_post = kappa * w_land
+        if friction:
+            # rolling about the pivot: contact force per unit mass F = a_com - g along the path
+            for f in fr:
+                af = _rot(f * delta, a)
+                w2f = np.maximum(ww * ww + 2.0 * ga * (a[:, 1] - af[:, 1]) / inertia, 0.0)
+                wdot = g * af[:, 0] / inertia
+                acc = wdot[:, None] * np.stack([-af[:, 1], af[:, 0]], axis=1) - w2f[:, None] * af
+                mu_need[idx] = np.maximum(mu_need[idx], _ratio(acc[:, 0], acc[:, 1] + ga))
+            # the impact at q: impulse = change of centre-of-mass velocity (q sticks; or both stop)
+            aq = -_rot(ps_new, hq)
+            al = _rot(delta, a)
+            v_minus = w_land[:, None] * np.stack([-al[:, 1], al[:, 0]], axis=1)
+            w_after = np.where(kappa <= 0.0, 0.0, w_post)
+            v_plus = w_after[:, None] * np.stack([-aq[:, 1], aq[:, 0]], axis=1)
+            jmp = v_plus - v_minus
+            mu_need[idx] = np.maximum(mu_need[idx], _ratio(jmp[:, 0], jmp[:, 1]))
         impacts[idx] += 1
         psi[idx] = ps_new
         # flat on edge j now; the new pivot is q unless the impact stops the part on the edge
@@ -282,7 +311,7 @@ def roll(
     # centre of mass x: pivot + (pivot -> com)
     com_x = px - _rot(psi, H[k])[:, 0]
     settled = ~active
-    return Settled(np.where(settled, edge_out, -1), psi, com_x, impacts, settled)
+    return Settled(np.where(settled, edge_out, -1), psi, com_x, impacts, settled, mu_need)
 
 
 @dataclass(frozen=True)
@@ -297,6 +326,8 @@ class ThrowOutcome:
         impact: the first impact of the flight.
         omega_plus: rate right after the first impact, rad/s.
         impacts: impacts until settled.
+        mu_needed: with ``friction=True``, the largest friction ratio the catch asked for (first
+            impact, rolling and later impacts); a catch needing more than the arm's mu slips.
     """
 
     edge1: np.ndarray
@@ -307,10 +338,23 @@ class ThrowOutcome:
     impact: Impact
     omega_plus: np.ndarray
     impacts: np.ndarray
+    mu_needed: np.ndarray
 
 
-def throw(part: ThrowPart, edge0: np.ndarray, r0: np.ndarray, *, h: float, theta_dot: float, g: float) -> ThrowOutcome:
-    """Throw (impulsive, eq. 5) and catch (eqs. 7-9 and rolling) from every ``(edge0, r0)``."""
+def throw(
+    part: ThrowPart,
+    edge0: np.ndarray,
+    r0: np.ndarray,
+    *,
+    h: float,
+    theta_dot: float,
+    g: float,
+    friction: bool = False,
+) -> ThrowOutcome:
+    """Throw (impulsive, eq. 5) and catch (eqs. 7-9 and rolling) from every ``(edge0, r0)``.
+
+    ``friction``: also report the friction ratio the catch needs (:attr:`ThrowOutcome.mu_needed`).
+    """
     edge0 = np.atleast_1d(np.asarray(edge0, dtype=int))
     r0 = np.atleast_1d(np.asarray(r0, dtype=float))
     edge0, r0 = np.broadcast_arrays(edge0, r0)
@@ -318,12 +362,18 @@ def throw(part: ThrowPart, edge0: np.ndarray, r0: np.ndarray, *, h: float, theta
     ok = imp.valid
     r = np.where(ok[:, None], imp.r, 0.0)
     vel = np.where(ok[:, None], imp.vel, 0.0)
-    _, w_plus = sticking_impact(r, vel, imp.omega, part.rho_m)
+    v_plus, w_plus = sticking_impact(r, vel, imp.omega, part.rho_m)
     px = np.where(ok, imp.com[:, 0] + r[:, 0], 0.0)
     psi0 = np.where(ok, imp.psi, part.psi_rest[edge0])
-    st = roll(part, imp.vertex, psi0, px, w_plus, g=g)
+    st = roll(part, imp.vertex, psi0, px, w_plus, g=g, friction=friction)
     valid = ok & st.settled
     rotation = st.psi - part.psi_rest[edge0]
     edge1 = np.where(valid, st.edge, -1)
     jog = valid & (edge1 == edge0) & (np.abs(rotation) < math.pi)
-    return ThrowOutcome(edge1, np.where(valid, st.com_x, np.nan), jog, rotation, valid, imp, w_plus, st.impacts)
+    mu_needed = st.mu_needed
+    if friction:
+        jmp = v_plus - vel
+        mu_needed = np.maximum(mu_needed, _ratio(jmp[:, 0], jmp[:, 1]))
+    return ThrowOutcome(
+        edge1, np.where(valid, st.com_x, np.nan), jog, rotation, valid, imp, w_plus, st.impacts, mu_needed
+    )

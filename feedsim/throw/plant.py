@@ -502,18 +502,26 @@ class ThrowPlant(Plant):
         return iyy + float(b.mass[0]) * float(com[0] ** 2 + com[2] ** 2)
 
 
+def _nanmedian(x: np.ndarray) -> float | None:
+    return float(np.nanmedian(x)) if np.isfinite(x).any() else None
+
+
 # -- comparisons with the analytic model (used by the CLI's --sim and the scenarios) -------------
 def compare_map(part: ThrowPart, s, *, n_r: int = 12, threads: int = 2) -> dict:
     """MuJoCo against the analytic throw map on a grid of (stable edge, R) from R_min to R_max.
 
     Returns a JSON-ready dict: ``same_edge_fraction``, ``same_kind_fraction``, ``median_abs_dr1_m``,
     ``p95_abs_dr1_m``, first-impact ``slip_m``/``bounce_m`` medians and maxima, and
-    ``disagreements`` (every grid state whose landing edge or jog/flip differs, or |dR1| > 3 mm).
+    ``disagreements`` (every grid state whose landing edge or jog/flip differs, or |dR1| > 3 mm, with
+    the friction ratio ``mu_needed`` its analytic catch asks for), and the median |dR1| split by
+    whether that catch stays within the arm's friction (``inf``: a pivot would unload).
     """
+    from feedsim.throw.flight import throw
     from feedsim.throw.throwmap import initial_grid, throw_map
 
     e0, r0 = initial_grid(part, s, n_r)
     an = throw_map(part, e0, r0, s)
+    need = throw(part, e0, r0, h=s.h, theta_dot=s.theta_dot, g=s.g, friction=True).mu_needed
     plant = ThrowPlant.for_part(part, h=s.h)
     sim = plant.throw_batch(e0, r0, s.theta_dot, threads=threads)
     both = an.valid & sim.settled
@@ -527,8 +535,12 @@ def compare_map(part: ThrowPart, s, *, n_r: int = 12, threads: int = 2) -> dict:
                 "r": float(r0[k]),
                 "analytic": {"edge1": int(an.edge1[k]), "r1": float(an.r1_m[k]), "kind": str(an.kind[k])},
                 "sim": {"edge1": int(sim.edge1[k]), "r1": float(sim.r1_m[k]), "kind": "jog" if sim.jog[k] else "flip"},
+                "mu_needed": float(need[k]),
             }
         )
+    slips = need > s.mu  # the sticking/rolling catch asks for more friction than the arm has (or unloads)
+    dr_ok = np.where(same & ~slips, dr, np.nan)
+    dr_slip = np.where(same & slips, dr, np.nan)
     return {
         "states": int(len(r0)),
         "same_edge_fraction": float(np.mean(same)),
@@ -539,8 +551,11 @@ def compare_map(part: ThrowPart, s, *, n_r: int = 12, threads: int = 2) -> dict:
         "slip_max_m": float(np.nanmax(sim.slip_m)),
         "bounce_median_m": float(np.nanmedian(sim.bounce_m)),
         "bounce_max_m": float(np.nanmax(sim.bounce_m)),
+        "catch_needs_more_friction_fraction": float(np.mean(slips)),
+        "median_abs_dr1_m_catch_within_friction": _nanmedian(dr_ok),
+        "median_abs_dr1_m_catch_beyond_friction": _nanmedian(dr_slip),
         "disagreements": dis,
-        "_arrays": {"edge0": e0, "r0": r0, "analytic": an, "sim": sim},
+        "_arrays": {"edge0": e0, "r0": r0, "analytic": an, "sim": sim, "mu_needed": need},
     }
 
 

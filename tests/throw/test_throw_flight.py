@@ -107,3 +107,36 @@ def test_pure_modules_do_not_import_mujoco():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_friction_need_bounds_the_first_impact_and_leaves_the_outcome_unchanged():
+    part = load_throw_part("1jag-bracket")
+    edges = np.array([0, 1, 3, 4])
+    rs = np.array([0.1, 0.2, 0.15, 0.3])
+    plain = throw(part, edges, rs, h=H, theta_dot=TD, g=G)
+    fr = throw(part, edges, rs, h=H, theta_dot=TD, g=G, friction=True)
+    assert (plain.edge1 == fr.edge1).all() and np.allclose(plain.r1_m, fr.r1_m, rtol=0, atol=0)
+    assert np.isnan(plain.mu_needed).all()
+    imp = fr.impact
+    vp, _ = sticking_impact(imp.r, imp.vel, imp.omega, part.rho_m)
+    j = vp - imp.vel
+    assert np.all(fr.mu_needed >= np.abs(j[:, 0]) / j[:, 1] - 1e-12)  # the first impact's |J_t| / J_n
+
+
+def test_square_tipping_from_rest_needs_closed_form_friction():
+    # a square (half side b) released from rest balanced 0.3 rad past its corner: at the start the
+    # contact force is F = m (w_dot k x a - g) with w_dot = g a_x / (rho^2 + 2 b^2); its ratio is exact
+    b = 0.01
+    sq = _square(b)
+    tilt = 0.3
+    psi = np.array([sq.psi_rest[0] - tilt])  # flat on edge 0, then turned CW by `tilt` about corner 1
+    st = roll(sq, np.array([1]), psi, np.array([0.0]), np.array([0.0]), g=G, friction=True)
+    a = -np.array(
+        [
+            math.cos(psi[0]) * sq.hull[1, 0] - math.sin(psi[0]) * sq.hull[1, 1],
+            math.sin(psi[0]) * sq.hull[1, 0] + math.cos(psi[0]) * sq.hull[1, 1],
+        ]
+    )
+    wdot = G * a[0] / (sq.rho_m**2 + 2 * b * b)
+    f = wdot * np.array([-a[1], a[0]]) + np.array([0.0, abs(G)])
+    assert st.mu_needed[0] >= abs(f[0]) / f[1] - 1e-12  # the start of the roll is among the samples
