@@ -41,7 +41,7 @@ def test_regime_applies_options_classes_and_records_itself():
             ContactClass(solref=(0.01, 1.0), condim=3),
             ContactClass(dclass="part", solref=(0.002, 1.5), friction=(0.4, 0.01, 1e-4), priority=1),
         ),
-        numerical_devices=("normal_load_scaling",),
+        numerical_devices=("a_named_device", NormalLoadScaling(20.0)),
         description="unit test",
     )
     root = regime.apply(_root())
@@ -73,7 +73,7 @@ def test_regime_applies_options_classes_and_records_itself():
         "friction": [0.4, 0.01, 1e-4],
         "priority": 1,
     }
-    assert meta["numerical_devices"] == ["normal_load_scaling"]
+    assert meta["numerical_devices"] == ["a_named_device", {"name": "normal_load_scaling", "factor": 20.0}]
     assert regime.with_solver(timestep_s=1e-3).solver.timestep_s == 1e-3
     assert regime.contact("part").priority == 1
 

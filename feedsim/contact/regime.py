@@ -111,15 +111,16 @@ class Regime:
         name: short name recorded with a run (``upm-free-parts``).
         solver: the ``<option>`` settings.
         contacts: default-class contact settings, applied in order.
-        numerical_devices: names of the numerical devices the plant applies with this regime
-            (documented values in ``feedsim.contact``), for the record.
+        numerical_devices: the numerical devices the plant applies with this regime (documented
+            values in ``feedsim.contact``), for the record: a name, or a value with
+            ``as_metadata()`` (e.g. :class:`feedsim.contact.normal_load.NormalLoadScaling`).
         description: one line: what it is for.
     """
 
     name: str
     solver: SolverRegime = field(default_factory=SolverRegime)
     contacts: tuple[ContactClass, ...] = ()
-    numerical_devices: tuple[str, ...] = ()
+    numerical_devices: tuple[Any, ...] = ()
     description: str = ""
 
     def apply(self, root: Any) -> Any:
@@ -151,7 +152,9 @@ class Regime:
             "description": self.description,
             "solver": clean(asdict(self.solver)),
             "contacts": [clean(asdict(c)) for c in self.contacts],
-            "numerical_devices": list(self.numerical_devices),
+            "numerical_devices": [
+                d.as_metadata() if hasattr(d, "as_metadata") else d for d in self.numerical_devices
+            ],
         }
 
 

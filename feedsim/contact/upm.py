@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import math
 
-from feedsim.contact.normal_load import NAME as NORMAL_LOAD_NAME
 from feedsim.contact.normal_load import NormalLoadScaling
 from feedsim.contact.regime import ContactClass, Regime, SolverRegime
 
@@ -107,7 +106,7 @@ UPM_FREE_PARTS = Regime(
             priority=PART_PRIORITY,
         ),
     ),
-    numerical_devices=(NORMAL_LOAD_NAME,),
+    numerical_devices=(NORMAL_LOAD,),
     description="free chips and pennies on the UPM plate, normal-load scaling lambda = 20",
 )
 
