@@ -156,11 +156,12 @@ class Cycle:
     thickness_m: dict[int, tuple[float, float]] = field(default_factory=dict)
 
 
-def find_cycle(edges: np.ndarray, r_m: np.ndarray, flip: np.ndarray, *, tail: int) -> Cycle:
+def find_cycle(edges: np.ndarray, r_m: np.ndarray, flip: np.ndarray, *, tail: int, min_periods: int = 3) -> Cycle:
     """The periodic edge-visit pattern of the last ``tail`` throws of one trajectory.
 
     ``edges``, ``r_m``: ``(T+1,)``; ``flip``: ``(T,)``.  A visit starts at every flip; the visit
-    sequence must repeat with a period p that occurs at least twice in the tail.
+    sequence must repeat with a period p, and at least ``min_periods`` complete periods must follow
+    the first (partial) visit.
     """
     T = len(flip)
     if np.any(edges < 0) or T < tail or tail < 2:
@@ -189,8 +190,10 @@ def find_cycle(edges: np.ndarray, r_m: np.ndarray, flip: np.ndarray, *, tail: in
     # throws per period: between the first and last visit that start at the same cycle phase
     first = starts[1]
     n_full = (nv - 1 - 1) // period
-    last = starts[1 + n_full * period] if n_full >= 1 else None
-    tpc = (last - first) / n_full if last is not None else math.nan
+    if n_full < min_periods:  # too few repetitions to call it a cycle (e.g. the end of a transient)
+        return Cycle((), math.nan)
+    last = starts[1 + n_full * period]
+    tpc = (last - first) / n_full
     thick = {}
     e_cyc, r_cyc = edges[first:], r_m[first:]  # from the first complete visit on
     for e in sorted(set(canon)):
