@@ -55,6 +55,11 @@ def test_sort_is_deterministic_to_the_recording_byte(tmp_path):
     b = run_scenario("upm-sort", seed=5, overrides=kw, out=tmp_path / "b.mcap")
     assert a["metrics"] == b["metrics"]
     assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
+    from feedsim.recording.reader import read_recording
+
+    regime = read_recording(tmp_path / "a.mcap").metadata["contact_regime"]
+    assert regime["name"] == "upm-free-parts"
+    assert regime["numerical_devices"] == [{"name": "normal_load_scaling", "factor": 20.0}]
 
 
 def test_jets_beat_rotations_on_time_and_crosstalk():
