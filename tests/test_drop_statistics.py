@@ -4,9 +4,10 @@ The drops are a sweep of drop-test over seeds (feedsim.validation); the quasi-st
 prediction and the dynamic MuJoCo drops are compared per stable-pose height class
 (symmetric faces are indistinguishable).  The bound is twice the sampling-noise scale
 0.5 * sqrt(K / N) of the total-variation distance for K classes and N drops: a wrong
-centre of mass or stable set gives TV > 0.3, measured model error is < 0.06 at N = 200
-(benchmarks/bench_drop_statistics.py).  CI runs 60 seeded drops of two parts; the full
-set (every built-in part, 300 drops) is marked slow.
+centre of mass or stable set gives TV > 0.3; at N = 200 released just clear of the plate
+every built-in part is within 1.01 x the noise scale (benchmarks/bench_drop_statistics.py).
+CI runs 60 seeded drops of two parts from the default height; the full set (every built-in
+part, 300 drops, released at 0 mm) is marked slow.
 """
 
 from __future__ import annotations
@@ -49,6 +50,9 @@ def test_drop_frequencies_small_sample(part, tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("part", builtin_names())
 def test_drop_frequencies_full(part, tmp_path):
-    c, summary = drop_rest_pose_study(part, range(300), out=tmp_path / f"{part}.parquet")
+    # Released just clear of the plate: the quasi-static situation trimesh's probabilities model.
+    # From the default 30 mm the wedge and the stepped block land measurably more often in their
+    # lowest poses than predicted (TV 1.7 x the noise scale at 200 drops; docs/sweeps.md).
+    c, summary = drop_rest_pose_study(part, range(300), drop_height_m=0.0, out=tmp_path / f"{part}.parquet")
     assert summary["errors"] == 0
     assert c.tv <= 2 * c.noise_scale, (c.tv, c.noise_scale, c.predicted, c.simulated)
