@@ -537,3 +537,116 @@ def cross_trap_all(
             "stuck": fates.count("stuck"),
         }
     return out
+
+
+# --- the helical bowl ------------------------------------------------------------------------------------
+BOTTOM_CONE_RAD = float(np.deg2rad(6.0))  # the bowl bottom's cone (raised centre): parts drift out to the wall
+
+
+def helix_drive_amplitudes(track: BowlTrack, drive: Drive) -> tuple[float, float]:
+    """(angular accel amplitude rad/s^2, vertical accel amplitude m/s^2) that vibrate the wall-side track
+    along a line at ``drive.angle_rad`` above its surface (the helix angle added) with ``drive.accel_g``."""
+    phi = drive.angle_rad + track.slope_rad
+    a = drive.accel_g * G
+    return a * np.cos(phi) / track.radius_m, a * np.sin(phi)
+
+
+def build_bowl(*, track: BowlTrack = TRACK, trap=None, regime=None) -> mjcf.RootElement:
+    """The helical bowl scene (no parts): ramp and wall collision pieces, the visual ramp (trap cut)."""
+    from feedsim.bowl import helix
+
+    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "bowl_scene.xml"))
+    body = root.find("body", "bowl")
+    for g in ("bottom_collision", "bottom_visual"):
+        root.find("geom", g).size = [track.radius_m, 0.005]
+    col = root.find("default", "collision")
+    vis = root.find("default", "visual")
+    # a shallow cone in the middle (raised centre, BOTTOM_CONE_RAD) sends parts out to the track's foot
+    rc = track.radius_m - track.width_m
+    ang = np.linspace(0, 2 * np.pi, 49)[:-1]
+    ring = np.c_[rc * np.cos(ang), rc * np.sin(ang)]
+    cone = np.vstack(
+        [
+            np.c_[ring, np.zeros(len(ring))],
+            np.c_[ring, np.full(len(ring), -0.004)],
+            [[0.0, 0.0, rc * np.tan(BOTTOM_CONE_RAD)]],
+        ]
+    )
+    for kind, cls in (("collision", col), ("visual", vis)):
+        m = root.asset.add("mesh", name=f"cone_{kind}", vertex=cone.ravel())
+        body.add("geom", name=f"cone_{kind}", type="mesh", mesh=m, dclass=cls)
+    for kind, pieces in (("ramp", helix.ramp_pieces(track, trap)), ("wall", helix.wall_pieces(track))):
+        for i, v in enumerate(pieces):
+            name = f"{kind}{i}_collision"
+            mesh = root.asset.add("mesh", name=name, vertex=np.asarray(v, float).ravel())
+            body.add("geom", name=name, type="mesh", mesh=mesh, dclass=col)
+    ramp = helix.ramp_visual(track, trap)
+    mesh = root.asset.add("mesh", name="ramp_visual", vertex=ramp.vertices.ravel(), face=ramp.faces.ravel())
+    body.add("geom", name="ramp_visual", type="mesh", mesh=mesh, dclass=vis)
+    for i, v in enumerate(helix.wall_pieces(track, seg_rad=np.deg2rad(12.0))):
+        m = root.asset.add("mesh", name=f"wall{i}_visual", vertex=np.asarray(v, float).ravel())
+        body.add("geom", name=f"wall{i}_visual", type="mesh", mesh=m, dclass=vis, rgba=[0.62, 0.64, 0.68, 0.35])
+    if regime is not None:
+        regime.apply(root)
+    root.default.find("default", "bowl").geom.friction = [track.mu, 0.005, 0.0001]
+    root.default.find("default", "part").geom.friction = [track.mu, 0.005, 0.0001]
+    return root
+
+
+class HelixBowlPlant(Plant):
+    """Named access to the helical bowl (twist hinge and lift slide driven in phase).
+
+    Args:
+        sim: the simulation.
+        drive: the vibration of the wall-side track (amplitude along a line ``angle_rad`` above it).
+        track: the bowl's geometry (for the helix angle and radius).
+    """
+
+    def __init__(self, sim, drive: Drive, track: BowlTrack = TRACK) -> None:
+        super().__init__(sim)
+        self.drive = drive
+        self.track = track
+        self.ang_amp, self.z_amp = helix_drive_amplitudes(track, drive)
+        bid = self.model.body("bowl").id
+        self.mass_kg = float(self.model.body_subtreemass[bid])
+        self.izz = float(self.model.body_inertia[bid][2])
+        self._ids = (self.model.actuator("twist_drive").id, self.model.actuator("lift_drive").id)
+
+    def start_drive(self) -> None:
+        """Bowl at the phase-0 state of the sinusoids (displacement 0, velocity -amplitude / omega)."""
+        w = self.drive.omega
+        t = self.data.time
+        for j, amp in (("twist", self.ang_amp), ("lift", self.z_amp)):
+            jid = self.model.joint(j).id
+            self.data.qpos[self.model.jnt_qposadr[jid]] = -(amp / w**2) * np.sin(w * t)
+            self.data.qvel[self.model.jnt_dofadr[jid]] = -(amp / w) * np.cos(w * t)
+        mujoco.mj_forward(self.model, self.data)
+
+    def controls(self, nstep: int) -> np.ndarray:
+        """``(nstep, nu)`` torque and force realising the helical vibration over the next steps."""
+        dt = self.model.opt.timestep
+        tm = self.data.time + dt * (np.arange(nstep) + 0.5)
+        w = self.drive.omega
+        s = np.sin(w * tm)
+        k_t = float(self.model.jnt_stiffness[self.model.joint("twist").id])
+        k_z = float(self.model.jnt_stiffness[self.model.joint("lift").id])
+        ctrl = np.zeros((nstep, self.model.nu))
+        ctrl[:, self._ids[0]] = self.izz * self.ang_amp * s + k_t * (-(self.ang_amp / w**2) * s)
+        ctrl[:, self._ids[1]] = (
+            self.mass_kg * self.z_amp * s
+            + k_z * (-(self.z_amp / w**2) * s)
+            - self.mass_kg * float(self.model.opt.gravity[2])
+        )
+        return ctrl
+
+    def free_qpos_adr(self, name: str) -> int:
+        return int(self.model.jnt_qposadr[self.model.joint(f"{name}_free").id])
+
+    def place(self, name: str, pos: np.ndarray, quat: np.ndarray) -> None:
+        """Teleport part ``name`` (free joint) to a world pose at rest (between rollouts)."""
+        a = self.free_qpos_adr(name)
+        self.data.qpos[a : a + 3] = pos
+        self.data.qpos[a + 3 : a + 7] = quat
+        v = int(self.model.jnt_dofadr[self.model.joint(f"{name}_free").id])
+        self.data.qvel[v : v + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
