@@ -1,0 +1,132 @@
+"""chladni-orient: a general squeeze plan (section 5.2, Goldberg's algorithm) for any part, in MuJoCo.
+
+Prediction (pure): :func:`feedsim.chladni.models.plan`: squeeze-line angles (lines through the
+plate centre) that bring every initial orientation to one orientation modulo the period
+2 pi / lcm(k, 2), built on the 2PHASE squeeze function (translate first, then turn); and, from
+this run's initial pose, the first-order simulator's pose after each squeeze (translation and
+rotation together: no 2PHASE).  Simulation: MuJoCo from a seeded random pose, each squeeze until
+settled.  Checks: the final orientation is the plan's (1 deg, modulo the period), and MuJoCo agrees
+with the first-order prediction after every squeeze.  The final *position* along the last line is
+not unique (section 5.3); only the first-order prediction gives it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from feedsim.chladni import models
+from feedsim.chladni.fields import SqueezeField
+from feedsim.chladni.firstorder import FirstOrderSimulator
+from feedsim.planar import PlanarPart, builtin_names, builtin_part
+from feedsim.runner import RunContext
+from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
+
+THETA_TOL_RAD = math.radians(1.0)
+POS_TOL_M = 1e-3
+
+
+@dataclass(frozen=True)
+class OrientSetup:
+    part: PlanarPart
+    angles: tuple[float, ...]
+    finals: tuple[float, ...]
+    period: float
+    margins: tuple[float, ...]
+
+
+def setup(p: Params) -> OrientSetup:
+    part = builtin_part(p.part)
+    plan = models.plan(part)
+    return OrientSetup(part, tuple(plan.angles), tuple(plan.final_orientations), plan.period, tuple(plan.margins))
+
+
+def run(ctx: RunContext) -> ScenarioResult:
+    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error
+
+    p = ctx.params
+    prep: OrientSetup = ctx.prepared
+    part = prep.part
+    q0 = np.array([ctx.rng.uniform(-0.15, 0.15), ctx.rng.uniform(-0.12, 0.12), ctx.rng.uniform(0, 2 * math.pi)])
+    sim = ctx.simulate(build_scene({"part": part}, {"part": q0}))
+    plant = ChladniPlant(sim, {"part": part}, field_speed_m_s=p.field_speed_m_s)
+    fields = [SqueezeField(a, (0.0, 0.0), name=f"S{k + 1}") for k, a in enumerate(prep.angles)]
+    fo = FirstOrderSimulator.for_part(part, 1, plant.first_order_model())
+    predicted = [r.poses[0] for r in fo.run_sequence(fields, q0[None, :])]
+    step_pos, step_th, settled = [], [], True
+    for k, (f, pred) in enumerate(zip(fields, predicted, strict=True)):
+        r = plant.run_field(f, max_time_s=p.max_field_time_s)
+        settled &= r.settled
+        ctx.predict_pose("part", r.t_end_s, *plant.body_pose_for("part", pred), label=f"first_order_{k + 1}")
+        dp, dt = pose_error(r.poses, pred, prep.period)
+        step_pos.append(float(dp[0]))
+        step_th.append(float(dt[0]))
+        sim.event("squeeze_done", f"line {f.angle:.4f} rad: settled {r.settled}", pose=r.poses[0].tolist())
+    final = plant.poses()[0]
+    d = np.mod(final[2] - np.asarray(prep.finals), prep.period)
+    err = float(np.min(np.minimum(d, prep.period - d)))
+    # the plan's orientation drawn at the simulated position (the plan does not predict a position)
+    ctx.predict_pose(
+        "part", sim.time_s, *plant.body_pose_for("part", [final[0], final[1], prep.finals[0]]), label="plan_orientation"
+    )
+    fo_err = float(
+        np.min(
+            np.minimum(
+                *(lambda e: (e, prep.period - e))(np.mod(predicted[-1][2] - np.asarray(prep.finals), prep.period))
+            )
+        )
+    )
+    notes = [
+        f"plan: lines at {np.round(prep.angles, 4).tolist()} rad, final orientation "
+        f"{np.round(prep.finals, 4).tolist()} rad mod {prep.period:.4f} (2PHASE squeeze function)"
+    ]
+    if fo_err > THETA_TOL_RAD:
+        notes.append(
+            f"the first-order prediction (no 2PHASE) ends {fo_err:.4f} rad from the 2PHASE plan's "
+            "orientation from this start: the plan's margins do not cover rotation during translation"
+        )
+    checks = [
+        Check.close("final_orientation_error_rad", 0.0, err, THETA_TOL_RAD),
+        Check.close("max_step_position_error_vs_first_order_m", 0.0, max(step_pos), POS_TOL_M),
+        Check.close("max_step_orientation_error_vs_first_order_rad", 0.0, max(step_th), THETA_TOL_RAD),
+        Check("all_fields_settled", True, bool(settled), f"within {p.max_field_time_s} s", bool(settled)),
+    ]
+    return ScenarioResult(
+        metrics={
+            "squeezes": len(fields),
+            "final_orientation_error_rad": err,
+            "first_order_vs_plan_orientation_rad": fo_err,
+            "max_step_position_error_m": max(step_pos),
+            "max_step_orientation_error_rad": max(step_th),
+            "sim_time_s": sim.time_s,
+        },
+        checks=checks,
+        notes=notes,
+    )
+
+
+SCENARIO = Scenario(
+    name="chladni-orient",
+    device="chladni",
+    description="general squeeze plan (Goldberg's algorithm on the squeeze function) orients any part in MuJoCo",
+    params=(
+        Param("part", str, "R20", help="built-in planar part", choices=tuple(builtin_names())),
+        Param(
+            "field_speed_m_s",
+            float,
+            0.1,
+            unit="m/s",
+            help="part speed in a uniform unit field (sigma / gamma)",
+            minimum=0.005,
+            maximum=0.5,
+        ),
+        Param(
+            "max_field_time_s", float, 60.0, unit="s", help="longest time one field may run", minimum=1.0, maximum=600.0
+        ),
+    ),
+    run=run,
+    setup=setup,
+    setup_params=("part",),
+)
