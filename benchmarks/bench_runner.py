@@ -6,11 +6,15 @@ Measures, in one run on the same machine:
             drop-test's per-frame work (settle predicate, two metrics), no recording
   recorded  the same with an MCAP recorder attached (/tf at 100 Hz, metrics, events), for
             each candidate writer, side by side in the same run (interleaved repeats):
-              thread   today's Recorder: encoding on a background thread (mcap package)
+              thread   the recorder before issue 8: per-record encoding on a background
+                       thread, mcap package (feedsim.recording.backends.ThreadRecorder)
               process  the same encoding in a forked writer process fed batches of NumPy
                        pose arrays through a pipe (feedsim.recording.backends.ProcessRecorder)
               sdk      the thread writing through foxglove-sdk's MCAP writer (Rust)
                        (feedsim.recording.backends.SdkRecorder)
+              bulk     the default Recorder (kept): no thread; poses copied into NumPy
+                       buffers, /tf encoded vectorised and everything written through
+                       foxglove-sdk at commit (feedsim.recording.writer.Recorder)
 and prints runner/bare (goal <= 1.2) and recorded/runner per candidate (goal <= 1.1), plus
 whether each candidate writes the same channels and payloads as the thread and the same
 bytes twice for the same seed.
@@ -33,7 +37,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from feedsim.recording.backends import ProcessRecorder, SdkRecorder  # noqa: E402
+from feedsim.recording.backends import ProcessRecorder, SdkRecorder, ThreadRecorder  # noqa: E402
 from feedsim.recording.reader import read_recording  # noqa: E402
 from feedsim.recording.writer import Recorder  # noqa: E402
 from feedsim.runner import run_scenario  # noqa: E402
@@ -79,7 +83,7 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> float
     return time.perf_counter() - t0
 
 
-CANDIDATES = {"thread": Recorder, "process": ProcessRecorder, "sdk": SdkRecorder}
+CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk": Recorder}
 
 
 def _same_content(a: Path, b: Path) -> bool:

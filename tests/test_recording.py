@@ -156,20 +156,75 @@ def test_runner_plots_final_metrics_of_a_scenario_without_time_series(tmp_path, 
 
 
 def test_benchmark_candidate_writers_write_the_same_recording(tmp_path, monkeypatch):
-    """The recording-cost candidates (benchmarks/bench_runner.py) write what the thread writes:
-    the writer process byte for byte, foxglove-sdk's writer the same channels and payloads
-    (its header names another library), each the same bytes twice for one seed."""
+    """The recording-cost candidates (benchmarks/bench_runner.py) write what the default Recorder
+    writes: the same channels and payloads; the SDK thread the same bytes (same writer and
+    byte-identical encoders: vectorised /tf = protobuf runtime, metrics = json.dumps); the
+    writer process the thread's bytes; each the same bytes twice for one seed."""
     import feedsim.runner as runner
-    from feedsim.recording.backends import ProcessRecorder, SdkRecorder
+    from feedsim.recording.backends import ProcessRecorder, SdkRecorder, ThreadRecorder
 
     paths = {}
-    for name, cls in (("thread", Recorder), ("process", ProcessRecorder), ("sdk", SdkRecorder), ("sdk2", SdkRecorder)):
+    candidates = (("bulk", Recorder), ("bulk2", Recorder), ("thread", ThreadRecorder), ("process", ProcessRecorder),
+                  ("sdk", SdkRecorder))
+    for name, cls in candidates:
         monkeypatch.setattr(runner, "Recorder", cls)
         paths[name] = runner.run_scenario("drop-test", seed=2, out=tmp_path / f"{name}.mcap")["recording"]
     raw = {k: open(v, "rb").read() for k, v in paths.items()}
+    assert raw["bulk"] == raw["bulk2"] == raw["sdk"]
     assert raw["process"] == raw["thread"]
-    assert raw["sdk"] == raw["sdk2"]
-    a, b = read_recording(paths["thread"]), read_recording(paths["sdk"])
+    a, b = read_recording(paths["thread"]), read_recording(paths["bulk"])
     assert a.tf_payloads == b.tf_payloads and a.events == b.events and a.predictions == b.predictions
     assert a.scene_payload == b.scene_payload and a.metadata == b.metadata and a.model_xml == b.model_xml
     assert {k: v[1].tolist() for k, v in a.metrics.items()} == {k: v[1].tolist() for k, v in b.metrics.items()}
+
+
+def test_vectorised_tf_encoder_matches_the_protobuf_runtime():
+    from feedsim.recording.foxglove import tf_template
+    from feedsim.recording.tf_encode import encode_frame_transforms
+
+    rng = np.random.default_rng(0)
+    names = ["plate", "part", "a_longer_body_name"]
+    t = np.arange(300) * 10_000_000
+    t[5], t[6] = 3_000_000_000, 0  # whole seconds (nanos 0), and t = 0 (empty timestamp)
+    pos, quat = rng.normal(size=(300, 3, 3)), rng.normal(size=(300, 3, 4))
+    pos[0], quat[0] = 0.0, [1.0, 0.0, 0.0, 0.0]  # zero fields are left out ...
+    pos[1, 0, 1], quat[3, 2, 2] = -0.0, -0.0  # ... but -0.0 is not (its bits are not zero)
+    msg = tf_template(names)
+    expected = []
+    for i in range(len(t)):
+        sec, nsec = divmod(int(t[i]), 1_000_000_000)
+        for tr, p, q in zip(msg.transforms, pos[i].tolist(), quat[i].tolist(), strict=True):
+            tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
+            tr.translation.x, tr.translation.y, tr.translation.z = p
+            tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
+        expected.append(msg.SerializeToString())
+    assert encode_frame_transforms(t, pos, quat, "world", names) == expected
+    with pytest.raises(ValueError):
+        encode_frame_transforms(t[:2], pos[:2, :1], quat[:2, :1], "world", ["x" * 200])
+
+
+def test_intermediate_writes_and_long_body_names_give_the_same_payloads(tmp_path, monkeypatch):
+    import feedsim.recording.writer as writer
+    from feedsim.recording.backends import ThreadRecorder
+
+    long_xml = XML.replace('name="tumbler"', 'name="' + "tumbler_with_a_very_long_body_name_" * 3 + '"')
+
+    def record(path, cls, xml):
+        with cls(path, tf_rate_hz=50.0) as rec:
+            rec.write_metadata({"scenario": "unit", "seed": 1, "parameters": {}})
+            sim = Simulation(CompiledScene(mujoco.MjModel.from_xml_string(xml), xml, {}), recorder=rec, tf_rate_hz=50.0)
+            for _ in range(12):
+                sim.step(20)
+                sim.metrics(height_m=float(sim.data.xpos[1, 2]))
+            rec.commit()
+        return read_recording(path)
+
+    ref = record(tmp_path / "ref.mcap", ThreadRecorder, XML)
+    monkeypatch.setattr(writer, "BULK_FRAMES", 5)  # flushes every 5 frames mid-run
+    chunked = record(tmp_path / "chunked.mcap", Recorder, XML)
+    assert chunked.tf_payloads == ref.tf_payloads
+    assert chunked.metrics["height_m"][1].tolist() == ref.metrics["height_m"][1].tolist()
+    # a transform over 127 bytes: the protobuf runtime encodes it, frame by frame
+    long_ref = record(tmp_path / "long_ref.mcap", ThreadRecorder, long_xml)
+    long_new = record(tmp_path / "long.mcap", Recorder, long_xml)
+    assert long_new.tf_payloads == long_ref.tf_payloads and len(long_new.tf_payloads) == 13

@@ -1,35 +1,97 @@
-"""Other ways to run the :class:`~feedsim.recording.writer.Recorder`'s encoding, for the
-recording-cost benchmark (``benchmarks/bench_runner.py``).
+"""The other recording-cost candidates measured by ``benchmarks/bench_runner.py``, against the
+default :class:`~feedsim.recording.writer.Recorder` (buffer in NumPy, encode vectorised and
+write through ``foxglove-sdk`` at commit, no thread).  All write the same channels and payloads.
 
-* :class:`ProcessRecorder` - the same encoding code, in a forked writer process fed batches of
-  records (NumPy pose arrays, metric dicts) through a pipe: no GIL shared with the simulation.
-  The child runs the very ``_do_*`` methods the thread runs, in the same order, so the file is
-  byte-identical to the thread's.  POSIX only (``os.fork``).
-* :class:`SdkRecorder` - today's thread, writing through the ``foxglove-sdk`` package's MCAP
-  writer (Rust) instead of the ``mcap`` package's; same channels, schemas and payloads.  Its
-  header names the SDK as the library, so its bytes differ from the thread's (but are the same
-  run to run).
-
-The default :class:`~feedsim.recording.writer.Recorder` stays the thread: see the benchmark
-for the measured costs.
+* :class:`ThreadRecorder` - the recorder before issue 8: per-record encoding (protobuf runtime,
+  ``json``) and the ``mcap`` package's writer on a background thread fed batches of records.
+* :class:`ProcessRecorder` - the thread's encoding code in a forked writer process fed batches
+  of records (NumPy pose arrays, metric dicts) through a pipe: no GIL shared with the
+  simulation.  The child runs the very ``_do_*`` methods the thread runs, in the same order, so
+  the file is byte-identical to the thread's.  POSIX only (``os.fork``).
+* :class:`SdkRecorder` - the thread, writing through ``foxglove-sdk``'s MCAP writer (Rust)
+  instead of the ``mcap`` package's.  Its header names the SDK, so its bytes differ from the
+  thread's; they equal the default Recorder's (same writer, byte-identical encoders).
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import queue
 import signal
 import sys
+import threading
 import traceback
 from typing import Any
 
-from feedsim.recording.foxglove import tf_template
+from mcap.writer import CompressionType, Writer
+
+from feedsim.recording.foxglove import sim_time_ns, tf_template
 from feedsim.recording.geometry import body_names
+from feedsim.recording.mcap_sdk import SdkMcapWriter
 from feedsim.recording.writer import _BATCH, Recorder
 
 
-class ProcessRecorder(Recorder):
-    """A :class:`Recorder` whose encoding and writing run in a forked child process."""
+class ThreadRecorder(Recorder):
+    """Per-record encoding and the ``mcap`` package's writer on a background thread (the
+    recorder before issue 8)."""
+
+    def _new_writer(self) -> Any:
+        writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer.start(profile="", library="feedsim")
+        return writer
+
+    def _start_worker(self) -> None:
+        self._writer = self._new_writer()
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._drain, name="feedsim-recorder", daemon=True)
+        self._thread.start()
+
+    def _drain(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            for fn, args in item:
+                if self._error is not None:
+                    break
+                try:
+                    fn(*args)
+                except BaseException as exc:  # noqa: BLE001 - re-raised on the caller's thread
+                    self._error = exc
+
+    def _submit(self, fn: Any, *args: Any) -> None:
+        if self._done:
+            raise RuntimeError("recording already closed")
+        if self._error is not None:
+            raise RuntimeError(f"recording {self.path}: writing failed") from self._error
+        self._batch.append((fn, args))
+        if len(self._batch) >= _BATCH:
+            self._queue.put(self._batch)
+            self._batch = []
+
+    def _stop_thread(self) -> None:
+        if self._batch:
+            self._queue.put(self._batch)
+            self._batch = []
+        self._queue.put(None)
+        self._thread.join()
+
+    def write_tf(self, t_s: float, data: Any) -> None:
+        if self._tf_msg is None:
+            raise RuntimeError("attach_model() must be called before write_tf()")
+        self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
+
+
+class SdkRecorder(ThreadRecorder):
+    """The writer thread, writing through ``foxglove-sdk``'s MCAP writer."""
+
+    def _new_writer(self) -> Any:
+        return SdkMcapWriter(self._fh)
+
+
+class ProcessRecorder(ThreadRecorder):
+    """The writer thread's encoding and writing in a forked child process."""
 
     def _start_worker(self) -> None:
         if not hasattr(os, "fork"):
@@ -51,7 +113,7 @@ class ProcessRecorder(Recorder):
                             break
                         for name, args in batch:
                             getattr(self, name)(*args)
-                Recorder._finish_file(self)
+                Recorder._finish_file(self)  # the child's writer: summary and footer
                 self._fh.flush()
                 code = 0
             except BaseException:  # noqa: BLE001 - reported by the exit status
@@ -103,49 +165,3 @@ class ProcessRecorder(Recorder):
         pass  # the child wrote the summary and footer before exiting
 
 
-class _SdkWriter:
-    """The subset of ``mcap.writer.Writer`` the Recorder uses, on ``foxglove-sdk``'s writer."""
-
-    def __init__(self, fh: Any) -> None:
-        import foxglove
-        from foxglove.mcap import MCAPWriteOptions
-
-        self._fx = foxglove
-        self._ctx = foxglove.Context()
-        # one compression thread: the output must not depend on thread timing
-        opts = MCAPWriteOptions(compression_threads=0, calculate_data_section_crc=True)
-        self._mcap = foxglove.open_mcap(fh, context=self._ctx, writer_options=opts)
-        self._schemas: list[Any] = []
-        self._channels: list[Any] = []
-
-    def start(self, profile: str = "", library: str = "") -> None:
-        pass  # the SDK writes the header itself
-
-    def register_schema(self, name: str, encoding: str, data: bytes) -> int:
-        self._schemas.append(self._fx.Schema(name=name, encoding=encoding, data=data))
-        return len(self._schemas)
-
-    def register_channel(self, topic: str, message_encoding: str, schema_id: int, metadata=None) -> int:
-        ch = self._fx.Channel(topic, schema=self._schemas[schema_id - 1], message_encoding=message_encoding,
-                              context=self._ctx)
-        self._channels.append(ch)
-        return len(self._channels)
-
-    def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
-        self._channels[channel_id - 1].log(data, log_time=log_time)
-
-    def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
-        self._mcap.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
-
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        self._mcap.write_metadata(name, data)
-
-    def finish(self) -> None:
-        self._mcap.close()
-
-
-class SdkRecorder(Recorder):
-    """A :class:`Recorder` writing through ``foxglove-sdk``'s MCAP writer (on today's thread)."""
-
-    def _new_writer(self) -> Any:
-        return _SdkWriter(self._fh)

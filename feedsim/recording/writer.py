@@ -1,4 +1,4 @@
-"""Write a feedsim MCAP recording, atomically, off the simulation thread.
+"""Write a feedsim MCAP recording, atomically, at almost no cost to the simulation.
 
 The file is written to a temporary file beside the target and renamed onto
 the target only by :meth:`Recorder.commit`; :meth:`Recorder.abort` (or leaving
@@ -6,20 +6,22 @@ the ``with`` block without committing) deletes it, so an interrupted or failed
 run never leaves a half-written file at the target path and never clobbers an
 earlier recording there.
 
-Serialisation and MCAP writing run on one background thread fed by a FIFO
-queue, in batches: the simulation thread only copies the poses (MuJoCo
-releases the GIL while it steps, so the two overlap).  One queue, one consumer: the file's
-content and order do not depend on timing.  All log times are simulated time
-(ns), never wall-clock time, so the same scenario and seed give byte-identical
-``/tf`` payloads.
+While the simulation runs, the recorder only copies each frame's poses into NumPy
+buffers and keeps the other records in order; at :meth:`Recorder.commit` (and every
+:data:`BULK_FRAMES` frames) it encodes all buffered ``/tf`` frames at once
+(:func:`~feedsim.recording.tf_encode.encode_frame_transforms`, byte-identical to the
+protobuf runtime's) and writes everything in order through ``foxglove-sdk``'s MCAP writer
+(Rust; :mod:`feedsim.recording.mcap_sdk`).  No thread competes with the simulation for the
+GIL; ``benchmarks/bench_runner.py`` measures this against a writer thread, a writer
+process and the SDK on a thread (:mod:`feedsim.recording.backends`).  All log times are
+simulated time (ns), never wall-clock time, and nothing depends on timing, so the same
+scenario and seed give a byte-identical file.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import queue
-import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -30,7 +32,6 @@ from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
 from feedsim import outputs
@@ -38,10 +39,14 @@ from feedsim.jsonable import jsonable
 from feedsim.recording import topics
 from feedsim.recording.foxglove import event_log, prediction_scene_update, scene_update, sim_time_ns, tf_template
 from feedsim.recording.geometry import GeomShape, body_names, drawable_geoms
+from feedsim.recording.mcap_sdk import SdkMcapWriter
+from feedsim.recording.tf_encode import encode_frame_transforms
 
-# Records are handed to the writer thread in batches: one hand-over per batch, not per
-# message, keeps the two threads from trading the GIL at every frame.
+# Records are handed to a writer thread (feedsim.recording.backends) in batches: one hand-over
+# per batch, not per message, keeps the two threads from trading the GIL at every frame.
 _BATCH = 64
+BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
+_TF = object()  # a buffered /tf frame's place among the other records
 
 
 def _json_bytes(obj: Any) -> bytes:
@@ -101,56 +106,71 @@ class Recorder:
         self._done = False
         self._error: BaseException | None = None
         self._batch: list[tuple[Any, tuple]] = []
+        self._key_json: dict[str, str] = {}  # metric name -> its JSON string
         self._start_worker()
 
-    # -- the writer thread (feedsim.recording.backends has other workers) -------------------
+    # -- buffering and writing (feedsim.recording.backends has the other candidates) ----------
     def _new_writer(self) -> Any:
-        """The started MCAP writer on ``self._fh``."""
-        # Data CRCs on: DataEnd.data_section_crc is the CRC-32 of everything before it, so a reader
-        # can tell a damaged file (chunk CRCs cover the chunks only).
-        writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
-        writer.start(profile="", library="feedsim")
-        return writer
+        """The MCAP writer on ``self._fh`` (chunk and data-section CRCs on: DataEnd's
+        data_section_crc lets a reader tell a damaged file)."""
+        return SdkMcapWriter(self._fh)
 
     def _finish_file(self) -> None:
-        """Write the MCAP summary and footer (after the worker has stopped)."""
+        """Write the MCAP summary and footer (after the last records are written)."""
         self._writer.finish()
 
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
-        self._thread = threading.Thread(target=self._drain, name="feedsim-recorder", daemon=True)
-        self._thread.start()
-
-    def _drain(self) -> None:
-        while True:
-            item = self._queue.get()
-            if item is None:
-                return
-            for fn, args in item:
-                if self._error is not None:
-                    break
-                try:
-                    fn(*args)
-                except BaseException as exc:  # noqa: BLE001 - re-raised on the caller's thread
-                    self._error = exc
+        self._ops: list[Any] = []  # records in order: (fn, args) or _TF
+        self._n_tf = 0
+        self._aborting = False
 
     def _submit(self, fn: Callable[..., None], *args: Any) -> None:
         if self._done:
             raise RuntimeError("recording already closed")
-        if self._error is not None:
-            raise RuntimeError(f"recording {self.path}: writing failed") from self._error
-        self._batch.append((fn, args))
-        if len(self._batch) >= _BATCH:
-            self._queue.put(self._batch)
-            self._batch = []
+        self._ops.append((fn, args))
+
+    def _flush(self) -> None:
+        """Encode the buffered /tf frames and write every buffered record, in order."""
+        n = self._n_tf
+        payloads: list[bytes] = []
+        if n:
+            try:
+                payloads = encode_frame_transforms(
+                    self._tf_t[:n], self._tf_pos[:n], self._tf_quat[:n], topics.WORLD_FRAME, self._tf_names
+                )
+            except ValueError:  # a body name too long for the vectorised encoder: frame by frame
+                payloads = [self._tf_payload(k) for k in range(n)]
+        k = 0
+        tf_channel = None
+        for op in self._ops:
+            if op is _TF:
+                if tf_channel is None:
+                    tf_channel = self._proto_channel(topics.TF, FrameTransforms)
+                self._write(tf_channel, int(self._tf_t[k]), payloads[k])
+                k += 1
+            else:
+                fn, args = op
+                fn(*args)
+        self._ops = []
+        self._n_tf = 0
+
+    def _tf_payload(self, k: int) -> bytes:
+        """Buffered frame ``k`` serialised by the protobuf runtime (the template filled in place)."""
+        sec, nsec = divmod(int(self._tf_t[k]), 1_000_000_000)
+        pos, quat = self._tf_pos[k].tolist(), self._tf_quat[k].tolist()
+        for (stamp, tr, rot), p, q in zip(self._tf_fields, pos, quat, strict=True):
+            stamp.seconds, stamp.nanos = sec, nsec
+            tr.x, tr.y, tr.z = p
+            rot.w, rot.x, rot.y, rot.z = q
+        return self._tf_msg.SerializeToString()
 
     def _stop_thread(self) -> None:
-        if self._batch:
-            self._queue.put(self._batch)
-            self._batch = []
-        self._queue.put(None)
-        self._thread.join()
+        if not self._aborting:
+            try:
+                self._flush()
+            except BaseException as exc:  # noqa: BLE001 - re-raised by commit()
+                self._error = exc
 
     # -- channels (writer thread only) ------------------------------------------------
     def _proto_channel(self, topic: str, message_class: type) -> int:
@@ -196,8 +216,16 @@ class Recorder:
         self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
 
     def _do_metrics(self, t_ns: int, payload: dict) -> None:
-        # Values are plain floats or None already (write_metrics): skip the generic clean-up.
-        data = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
+        # Values are plain floats or None already (write_metrics).  Spelled out, this is what
+        # json.dumps(payload, separators=(",", ":")) writes (floats by repr, as json does).
+        keys = self._key_json
+        parts = []
+        for name, v in payload["values"].items():
+            key = keys.get(name)
+            if key is None:
+                key = keys[name] = json.dumps(name)
+            parts.append(f"{key}:{'null' if v is None else repr(v)}")
+        data = f'{{"t_s":{payload["t_s"]!r},"values":{{{",".join(parts)}}}}}'.encode()
         self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, data)
 
     def _do_event(self, t_ns: int, payload: dict) -> None:
@@ -223,13 +251,28 @@ class Recorder:
         self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
         for shape in drawable_geoms(model):
             self._body_shapes.setdefault(shape.body, []).append(shape)
+        self._tf_names = body_names(model)
+        n = len(self._tf_names)
+        self._tf_t = np.empty(BULK_FRAMES, np.int64)
+        self._tf_pos = np.empty((BULK_FRAMES, n, 3))
+        self._tf_quat = np.empty((BULK_FRAMES, n, 4))
         self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
         """Write every body's world pose (``data.xpos``/``data.xquat``) at simulated time ``t_s``."""
         if self._tf_msg is None:
             raise RuntimeError("attach_model() must be called before write_tf()")
-        self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
+        if self._done:
+            raise RuntimeError("recording already closed")
+        i = self._n_tf
+        if i == BULK_FRAMES:
+            self._flush()
+            i = 0
+        self._tf_t[i] = sim_time_ns(t_s)
+        self._tf_pos[i] = data.xpos[1:]
+        self._tf_quat[i] = data.xquat[1:]
+        self._n_tf = i + 1
+        self._ops.append(_TF)
 
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
         """An event on ``/feedsim/events`` (``kind`` e.g. ``settled``, ``fell_off``)."""
@@ -340,6 +383,7 @@ class Recorder:
         if self._done:
             return
         self._done = True
+        self._aborting = True  # nothing more to encode: the file is thrown away
         self._stop_thread()
         self._discard()
 
