@@ -166,6 +166,18 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
     return loaded
 
 
+_LAST: list = [None, None]  # (file key, Part3D) of the last mesh file loaded
+
+
+def _file_key(path: Path, com: np.ndarray | None, density: float | None) -> tuple | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    com_key = None if com is None else tuple(np.asarray(com, dtype=float).ravel().tolist())
+    return (str(path.resolve()), st.st_mtime_ns, st.st_size, st.st_ino, com_key, density)
+
+
 def load_part3d(spec: str, *, com: np.ndarray | None = None, density_kg_m3: float | None = None) -> Part3D:
     """A built-in 3-D part by name, or a part from a mesh file path.
 
@@ -184,6 +196,12 @@ def load_part3d(spec: str, *, com: np.ndarray | None = None, density_kg_m3: floa
         return make_part(spec, _BUILTINS[spec][0](), com=com, **kwargs)
     path = Path(spec)
     if path.suffix.lower() in MESH_SUFFIXES or path.exists() or "/" in spec:
+        key = _file_key(path, com, density_kg_m3)
+        if key is not None and key == _LAST[0]:
+            return _LAST[1]  # the same unchanged file again (a scenario's check, then its run)
         mesh = load_mesh_file(path)
-        return make_part(path.stem, mesh, source=str(path), com=com, **kwargs)
+        part = make_part(path.stem, mesh, source=str(path), com=com, **kwargs)
+        if key is not None:
+            _LAST[:] = [key, part]
+        return part
     raise InputError(f"unknown part {spec!r} (3-D built-ins: {', '.join(builtin_names())}; or a mesh file path)")

@@ -134,10 +134,8 @@ def stable_poses(part: Part3D) -> list[StablePose]:
     normals = -transforms[:, 2, :3]
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     heights = transforms[:, 2, :3] @ np.asarray(part.com, dtype=float) + transforms[:, 2, 3]
-    return [
-        StablePose(normal=n, height_m=float(h), probability=float(p), transform=T)
-        for n, h, p, T in zip(normals, heights, probs, transforms, strict=True)
-    ]  # already most probable first (ties by normal)
+    # already most probable first (ties by normal)
+    return list(map(StablePose, list(normals), heights.tolist(), probs.tolist(), list(transforms)))
 
 
 def match_rest_pose(poses: list[StablePose], down_in_part: np.ndarray) -> tuple[int, float]:

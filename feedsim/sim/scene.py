@@ -20,6 +20,8 @@ from feedsim.parts3d.decompose import convex_pieces
 from feedsim.parts3d.part import Part3D
 from feedsim.paths import MODELS_DIR, scene_path
 
+SHARED_MESH_FACES = 20_000  # above this a convex part's collision and visual geoms share one mesh asset
+
 
 def available_devices() -> list[str]:
     """Devices that have a ``models/<device>/scene.xml``."""
@@ -94,10 +96,14 @@ def add_part(
         diaginertia=moments,
     )
     extra = {} if rgba is None else {"rgba": rgba}
-    for i, piece in enumerate(convex_pieces(part)):
+    pieces = convex_pieces(part)
+    for i, piece in enumerate(pieces):
         mesh = root.asset.add("mesh", name=f"{name}_collision{i}", **_mesh_attrs(piece))
         body.add("geom", name=f"{name}_collision{i}", type="mesh", mesh=mesh, dclass=collision_class, **extra)
-    vis = root.asset.add("mesh", name=f"{name}_visual", **_mesh_attrs(part.mesh))
+    if len(pieces) == 1 and pieces[0] is part.mesh and len(part.mesh.faces) > SHARED_MESH_FACES:
+        vis = mesh  # a large convex part: one mesh asset for both geoms (half the XML and compile time)
+    else:
+        vis = root.asset.add("mesh", name=f"{name}_visual", **_mesh_attrs(part.mesh))
     body.add("geom", name=f"{name}_visual", type="mesh", mesh=vis, dclass=visual_class, **extra)
     return body
 
