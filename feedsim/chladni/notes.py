@@ -129,6 +129,16 @@ def cost(positions: np.ndarray, targets: np.ndarray) -> float:
     return float(np.sum(d * d))
 
 
+def planner_model(speed_m_s: float = FIELD_SPEED_M_S) -> FirstOrderModel:
+    """The planner's first-order model at ``speed_m_s`` (m/s in a unit-peak field).
+
+    Heun steps of up to 25 % of a part's radius (3.5-6 mm for the built-ins): the library's fields
+    vary over >= 40 mm (a quarter wavelength at 400 Hz), so the step error stays well below a
+    millimetre over a note (the scenario checks the predictions against MuJoCo).
+    """
+    return FirstOrderModel(speed_m_s=speed_m_s, max_move_frac=0.25, max_turn_rad=0.1)
+
+
 class NotePlanner:
     """Greedy note selection for the parts ``parts`` (see the module docstring)."""
 
@@ -144,10 +154,7 @@ class NotePlanner:
     ) -> None:
         self.library = library
         self.parts = list(parts)
-        # Heun steps of up to 10 % of a part's radius (1.5-2.5 mm for the built-ins): the library's
-        # fields vary over >= 40 mm (a quarter wavelength at 400 Hz), so the step error stays far
-        # below a millimetre over a note
-        self.model = model or FirstOrderModel(speed_m_s=FIELD_SPEED_M_S, max_move_frac=0.1, max_turn_rad=0.05)
+        self.model = model or planner_model()
         self.sim = FirstOrderSimulator(footprints_of(self.parts), self.model)
         self.tau_min_s = float(tau_min_s)
         self.tau_max_s = float(tau_max_s)
@@ -158,8 +165,29 @@ class NotePlanner:
         return np.stack([self.sim.velocity(f, poses) for f in self.library.fields])
 
     def predict(self, k: int, poses: np.ndarray, duration_s: float) -> np.ndarray:
-        """Poses ``(n, 3)`` after note ``k`` for ``duration_s`` (first-order model)."""
-        return self.sim.trajectory(self.library.fields[k], poses, np.array([duration_s]))[0]
+        """Poses ``(n, 3)`` after note ``k`` for ``duration_s`` (first-order model, Heun steps).
+
+        Steps are sized by motion, not by the squeeze-field stiffness bound of
+        :meth:`FirstOrderSimulator.trajectory` (these fields are smooth): each moves a part by at most
+        ``max_move_frac`` of its radius and turns it by at most ``max_turn_rad``, re-sized after every
+        step from the current rates.
+        """
+        f = self.library.fields[k]
+        q = np.array(poses, dtype=float)
+        t = 0.0
+        m = self.model
+        r = self.sim.radius
+        while t < duration_s - 1e-12:
+            k1 = self.sim.velocity(f, q)
+            lim = min(
+                float(np.min(m.max_move_frac * r / np.maximum(np.hypot(k1[:, 0], k1[:, 1]), 1e-300))),
+                float(m.max_turn_rad / max(np.max(np.abs(k1[:, 2])), 1e-300)),
+            )
+            dt = min(duration_s - t, lim)
+            k2 = self.sim.velocity(f, q + dt * k1)
+            q = q + 0.5 * dt * (k1 + k2)
+            t += dt
+        return q
 
     def step(self, poses: np.ndarray, targets: np.ndarray) -> tuple[int, float, np.ndarray] | None:
         """The next note ``(k, tau, predicted poses)`` that lowers the cost, or None."""

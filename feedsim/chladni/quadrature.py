@@ -67,8 +67,9 @@ class WrenchResult:
     converged: bool
 
 
-def _rule(density: DensityFn, tri: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Q(T) for triangles ``(T, 3, 2)``: ``(T, 3)`` = (force x, force y, moment about vertex 0)."""
+def _rule(density: DensityFn, tri: np.ndarray, ref: np.ndarray, *, with_abs: bool = False):
+    """Q(T) for triangles ``(T, 3, 2)``: ``(T, 3)`` = (force x, force y, moment about ``ref``); with
+    ``with_abs`` also the rule's value of the integral of |f| over T ``(T,)``."""
     a = tri[:, 0]
     e1 = tri[:, 1] - a
     e2 = tri[:, 2] - a
@@ -78,17 +79,10 @@ def _rule(density: DensityFn, tri: np.ndarray, ref: np.ndarray) -> np.ndarray:
     r = pts - ref[:, None, :]
     m = r[..., 0] * f[..., 1] - r[..., 1] * f[..., 0]
     w = REF_W[None, :] * det[:, None]
-    return np.stack([(w * f[..., 0]).sum(1), (w * f[..., 1]).sum(1), (w * m).sum(1)], axis=1)
-
-
-def _abs_rule(density: DensityFn, tri: np.ndarray) -> np.ndarray:
-    a = tri[:, 0]
-    e1 = tri[:, 1] - a
-    e2 = tri[:, 2] - a
-    det = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    pts = a[:, None, :] + REF_X[None, :, None] * e1[:, None, :] + REF_Y[None, :, None] * e2[:, None, :]
-    f = np.asarray(density(pts.reshape(-1, 2)), dtype=float).reshape(pts.shape)
-    return (REF_W[None, :] * det[:, None] * np.linalg.norm(f, axis=-1)).sum(1)
+    q = np.stack([(w * f[..., 0]).sum(1), (w * f[..., 1]).sum(1), (w * m).sum(1)], axis=1)
+    if with_abs:
+        return q, (np.abs(w) * np.hypot(f[..., 0], f[..., 1])).sum(1)
+    return q
 
 
 def _children(tri: np.ndarray) -> np.ndarray:
@@ -155,9 +149,9 @@ def integrate_wrench(
     fan_area = np.bincount(own, weights=area, minlength=n)
     radius = np.zeros(n)
     np.maximum.at(radius, own, np.linalg.norm(tri[:, 1:] - tri[:, :1], axis=-1).max(axis=1))
-    evaluations = 2 * tri.shape[0] * REF_W.size
-    q = _rule(density, tri, centres[own])
-    scale = np.bincount(own, weights=_abs_rule(density, tri), minlength=n)
+    evaluations = tri.shape[0] * REF_W.size
+    q, qabs = _rule(density, tri, centres[own], with_abs=True)
+    scale = np.bincount(own, weights=qabs, minlength=n)
     tol_f = np.maximum(rtol * scale, atol)
     tol_m = np.maximum(rtol * scale * radius, atol)
     level = 0
