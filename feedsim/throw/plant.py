@@ -866,3 +866,30 @@ def make_design_scenario():
             Param("search_offsets", int, 3, help="offsets searched", minimum=2, maximum=20),
         ),
     )
+
+
+def sim_r_flip(part: ThrowPart, s, *, half_width_m: float = 0.004, n: int = 17, threads: int = 2) -> dict:
+    """MuJoCo's R_flip per stable edge: the first R of a grid around the analytic R_flip that flips.
+
+    Returns ``{edge: {"analytic": R_flip, "sim": R or None, "grid_step_m": step}}`` (m).
+    """
+    from feedsim.throw.throwmap import edge_ranges
+
+    ranges = edge_ranges(part, s)
+    plant = ThrowPlant.for_part(part, h=s.h)
+    es, rs = [], []
+    for i, er in ranges.items():
+        es.append(np.full(n, i))
+        rs.append(np.linspace(er.r_flip - half_width_m, er.r_flip + half_width_m, n))
+    e, r = np.concatenate(es), np.concatenate(rs)
+    res = plant.throw_batch(e, r, s.theta_dot, threads=threads)
+    out = {}
+    for q, i in enumerate(ranges):
+        sl = slice(q * n, (q + 1) * n)
+        flips = res.settled[sl] & ~res.jog[sl]
+        out[int(i)] = {
+            "analytic": ranges[i].r_flip,
+            "sim": float(r[sl][np.argmax(flips)]) if flips.any() else None,
+            "grid_step_m": 2 * half_width_m / (n - 1),
+        }
+    return out
