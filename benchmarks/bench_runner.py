@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -54,16 +55,28 @@ def _scene(tmp: Path, part: str) -> tuple[CompiledScene, float]:
     return CompiledScene(model, rec.model_xml, rec.assets), full_wall
 
 
-def bare(scene: CompiledScene, nstep: int) -> float:
+def _clock() -> tuple[float, float]:
+    """(wall s, CPU s of this process and its reaped children): CPU time is what the work costs,
+    whatever else the machine is running; wall time is what a user waits."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.perf_counter(), time.process_time() + ch.ru_utime + ch.ru_stime
+
+
+def _since(start: tuple[float, float]) -> tuple[float, float]:
+    now = _clock()
+    return now[0] - start[0], now[1] - start[1]
+
+
+def bare(scene: CompiledScene, nstep: int) -> tuple[float, float]:
     m = scene.model
     d = mujoco.MjData(m)
-    t0 = time.perf_counter()
+    t0 = _clock()
     for _ in range(nstep):
         mujoco.mj_step(m, d)
-    return time.perf_counter() - t0
+    return _since(t0)
 
 
-def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> float:
+def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple[float, float]:
     if recorder is not None:
         recorder.write_metadata({"scenario": "bench", "seed": 7, "parameters": {}})
     sim = Simulation(scene, recorder=recorder)
@@ -75,12 +88,12 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> float
         s.metrics(part_speed_m_s=v, part_angular_speed_rad_s=w)
         return False
 
-    t0 = time.perf_counter()
+    t0 = _clock()
     sim.run(nstep * sim.timestep_s, until=at_rest)
     sim.event("done")
     if recorder is not None:
-        recorder.commit()
-    return time.perf_counter() - t0
+        recorder.commit()  # a writer process is reaped here: its CPU time counts
+    return _since(t0)
 
 
 CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk": Recorder}
@@ -103,37 +116,46 @@ def main() -> None:
         tmp = Path(tmpdir)
         scene, full_wall = _scene(tmp, args.part)
         nstep = int(round(args.duration / scene.model.opt.timestep))
-        t_bare, t_run = [], []
-        t_rec: dict[str, list[float]] = {k: [] for k in CANDIDATES}
+        t_bare, t_run = [], []  # (wall s, CPU s) per repeat
+        t_rec: dict[str, list[tuple[float, float]]] = {k: [] for k in CANDIDATES}
         for i in range(args.repeats):
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
             for name, cls in CANDIDATES.items():
                 with cls(tmp / f"{name}{i}.mcap") as rec:
                     t_rec[name].append(runner(scene, nstep, rec))
-        b, r = min(t_bare), min(t_run)
         same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in CANDIDATES}
         identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in CANDIDATES}
         as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in CANDIDATES}
         sizes = {n: (tmp / f"{n}0.mcap").stat().st_size for n in CANDIDATES}
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, best of {args.repeats} "
-          f"(interleaved), {os.cpu_count()} CPUs, load average {load:.1f} at the end")
-    print(f"  full run_scenario (setup + settle + recording): {full_wall * 1e3:8.1f} ms")
-    print(f"  bare mj_step loop                             : {b * 1e3:8.1f} ms  ({nstep / b:,.0f} steps/s)")
-    print(f"  feedsim runner, no recording                  : {r * 1e3:8.1f} ms  ({nstep / r:,.0f} steps/s)")
     frames = nstep // int(round(0.01 / scene.model.opt.timestep))
-    print(f"  runner overhead    runner / bare    = {r / b:.3f}  (goal <= 1.2)")
-    print("  recording, per candidate (goal: recorded / runner <= 1.1):")
+
+    def best(rows, k):  # k = 0 wall, 1 CPU
+        return min(x[k] for x in rows)
+
+    def median(rows, k):
+        return float(np.median([x[k] for x in rows]))
+
+    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, {frames} frames, best and "
+          f"median of {args.repeats} interleaved repeats, {os.cpu_count()} CPUs, load average {load:.1f} at the end")
+    print(f"  full run_scenario (setup + settle + recording): {full_wall * 1e3:8.1f} ms wall")
+    for label, rows in (("bare mj_step loop", t_bare), ("feedsim runner, no recording", t_run)):
+        print(f"  {label:29s}: wall best {best(rows, 0) * 1e3:7.1f} ms median {median(rows, 0) * 1e3:7.1f} ms; "
+              f"CPU best {best(rows, 1) * 1e3:7.1f} ms median {median(rows, 1) * 1e3:7.1f} ms")
+    print(f"  runner overhead  runner / bare = wall {best(t_run, 0) / best(t_bare, 0):.3f}, "
+          f"CPU {best(t_run, 1) / best(t_bare, 1):.3f}  (goal <= 1.2)")
+    print("  recording, recorded / runner per candidate (goal <= 1.1); CPU includes a writer process's:")
     for n in CANDIDATES:
-        w = min(t_rec[n])
-        med = float(np.median(t_rec[n]))
-        print(f"    {n:8s} best {w * 1e3:7.1f} ms  median {med * 1e3:7.1f} ms  recorded/runner = {w / r:.3f} "
-              f"(median {med / float(np.median(t_run)):.3f})  {(w - r) / frames * 1e6:6.1f} us/frame  "
-              f"{sizes[n] / 1024:.0f} KiB  same channels+payloads as thread: {same[n]}  "
-              f"same bytes per seed: {identical[n]}  bytes == thread's: {as_thread[n]}")
-    print(f"  (physics per 100 Hz frame: {b / frames * 1e6:.1f} us; the ratios fall as models get heavier "
-          "or steps smaller)")
+        rows = t_rec[n]
+        print(f"    {n:8s} wall best {best(rows, 0) / best(t_run, 0):.3f} "
+              f"median {median(rows, 0) / median(t_run, 0):.3f}"
+              f" | CPU best {best(rows, 1) / best(t_run, 1):.3f} median {median(rows, 1) / median(t_run, 1):.3f}"
+              f" | {(best(rows, 1) - best(t_run, 1)) / frames * 1e6:6.1f} us CPU/frame | {sizes[n] / 1024:.0f} KiB"
+              f" | same channels+payloads as thread: {same[n]}, same bytes per seed: {identical[n]},"
+              f" bytes == thread's: {as_thread[n]}")
+    print(f"  (physics per 100 Hz frame: {best(t_bare, 1) / frames * 1e6:.1f} us CPU; the ratios fall as models get "
+          "heavier or steps smaller)")
 
 
 if __name__ == "__main__":

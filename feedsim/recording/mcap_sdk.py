@@ -23,6 +23,7 @@ class SdkMcapWriter:
         self._mcap = foxglove.open_mcap(fh, context=self._ctx, writer_options=opts)
         self._schemas: list[Any] = []
         self._channels: list[Any] = []
+        self._log: list[Any] = []
 
     def start(self, profile: str = "", library: str = "") -> None:
         """The SDK writes the header (its own library name) when opened."""
@@ -36,10 +37,11 @@ class SdkMcapWriter:
             topic, schema=self._schemas[schema_id - 1], message_encoding=message_encoding, context=self._ctx
         )
         self._channels.append(ch)
+        self._log.append(ch.base.log)  # the Rust channel: the Python wrapper re-reads the encoding per call
         return len(self._channels)
 
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
-        self._channels[channel_id - 1].log(data, log_time=log_time)
+        self._log[channel_id - 1](data, log_time, None)
 
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
         self._mcap.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
