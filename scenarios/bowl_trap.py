@@ -128,8 +128,8 @@ SCENARIO = Scenario(
     params=(
         Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=_check_part),
         # defaults: the l-block's most robust designed trap (``vtrap design l-block``'s robust_trap)
-        Param("alpha", float, 0.4756, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
-        Param("beta", float, 2.7942, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
+        Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
+        Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param("pose", int, -1, help="track pose index (-1: seed mod number of poses)", minimum=-1, maximum=10000),
         Param(
             "max_time_s", float, 12.0, unit="s", help="give up after this much drive time", minimum=1.0, maximum=120.0

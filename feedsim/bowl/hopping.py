@@ -87,20 +87,77 @@ def jump_valid_set(design: Design, jump_m: float, slide_m: float) -> list[JumpCh
     return [check_solution(design, s, jump_m, slide_m) for s in design.solutions]
 
 
-def most_robust(design: Design, *, beta_fraction: float = 0.5) -> tuple[AlphaSolution, JumpCheck] | None:
-    """The solution trap whose shortest "longest unsafe stretch" over the rejected poses is longest.
+def perturbed_pose(pose, *, wall_gap_m: float = 0.0, yaw_rad: float = 0.0):
+    """``pose`` turned by ``yaw_rad`` about C_i and moved ``wall_gap_m`` off the wall (its lowest floor
+    point at y = ``wall_gap_m``): a part that does not hug the wall exactly."""
+    from feedsim.bowl.poses import FloorFeatures, TrackPose
 
-    That length is the largest jump distance d_j the trap tolerates (section 4 with d_s = 0); on a
-    vibrating track a part advances in steps, so this is the trap least likely to let a rejected
-    pose slip across.  Each alpha's trap is taken at beta = beta_min + ``beta_fraction`` (beta_max -
-    beta_min): the middle of Sigma by default, so that the fed pose keeps half the interval as margin
-    below its own critical curve (a trap at F^s itself rejected the fed l-block pose in 6 of 17 MuJoCo
-    crossings: yaw jitter and vibration eat a 0.3 degree margin).
+    c = pose.com_xy
+    cs, sn = np.cos(yaw_rad), np.sin(yaw_rad)
+    rot = np.array([[cs, -sn], [sn, cs]])
+    f = pose.features
+
+    def move(a):
+        return (np.asarray(a, float) - c) @ rot.T + c
+
+    polys = [move(q) for q in f.polygons]
+    holes = [tuple(move(h) for h in hs) for hs in f.holes]
+    segs = [move(q) for q in f.segments]
+    pts = [move(q) for q in f.points]
+    allv = np.vstack([*polys, *segs, *(np.reshape(q, (1, 2)) for q in pts)])
+    dy = wall_gap_m - float(allv[:, 1].min())
+    sh = np.array([0.0, dy])
+    feats = FloorFeatures(
+        tuple(q + sh for q in polys),
+        tuple(tuple(h + sh for h in hs) for hs in holes),
+        tuple(q + sh for q in segs),
+        tuple(q + sh for q in pts),
+    )
+    com = pose.com + np.array([0.0, dy, 0.0])
+    return TrackPose(pose.id, pose.floor_normal, pose.transform, com, feats, pose.wall_edge, pose.multiplicity)
+
+
+def fed_pose_margin_beta(design: Design, sol: AlphaSolution, *, wall_gap_m: float, yaw_rad: float) -> float:
+    """The fed pose's critical beta at ``sol.alpha`` when it is off the wall by ``wall_gap_m`` and turned by
+    +-``yaw_rad`` (the smallest of the three cases)."""
+    from feedsim.bowl.traps import critical_beta, prepare
+
+    prep = next(p for p in design.preps if p.pose.id == sol.pose)
+    out = np.inf
+    for yaw in (-yaw_rad, 0.0, yaw_rad):
+        pp = perturbed_pose(prep.pose, wall_gap_m=wall_gap_m, yaw_rad=yaw)
+        out = min(out, critical_beta(prepare(pp, prep.width_m), sol.alpha, design.beta_range[1]))
+    return float(out)
+
+
+def most_robust(
+    design: Design,
+    *,
+    wall_gap_m: float = 0.0005,
+    yaw_rad: float = float(np.deg2rad(1.0)),
+    candidates: int = 36,
+) -> tuple[AlphaSolution, JumpCheck] | None:
+    """The trap least likely to misfeed on a vibrating track, among Sigma's solutions.
+
+    Two ways a quasi-static design fails in MuJoCo (``docs/bowl.md``): a rejected pose slips across a
+    short unsafe stretch (the part advances in steps), and the fed pose falls because it is not
+    exactly against the wall (a V-trap's apex sits on the wall; at small alpha the fed pose's
+    critical beta drops from 2.85 to 1.55 rad for the l-block 0.5 mm off the wall).  So: the fed pose
+    must still pass when ``wall_gap_m`` off the wall and turned by +-``yaw_rad`` (beta capped there),
+    beta is the middle of what is left of Sigma, and among those traps the one whose rejected poses'
+    shortest "longest unsafe stretch" (the largest jump it tolerates, section 4) is longest wins.
+    ``candidates``: at most this many solutions, evenly spread over Sigma's alphas, are tried.
     """
+    sols = design.solutions
+    if len(sols) > candidates:
+        sols = [sols[int(round(k))] for k in np.linspace(0, len(sols) - 1, candidates)]
     best: tuple[float, AlphaSolution, JumpCheck] | None = None
-    for s in design.solutions:
-        beta = s.beta_min + beta_fraction * (s.beta_max - s.beta_min)
-        chk = check_solution(design, s, 0.0, 0.0, beta=beta)
+    for s in sols:
+        cap = fed_pose_margin_beta(design, s, wall_gap_m=wall_gap_m, yaw_rad=yaw_rad)
+        hi = min(s.beta_max, cap)
+        if hi <= s.beta_min:
+            continue
+        chk = check_solution(design, s, 0.0, 0.0, beta=0.5 * (s.beta_min + hi))
         score = min(chk.longest_unsafe_m.values(), default=np.inf)
         if best is None or score > best[0]:
             best = (score, s, chk)

@@ -50,7 +50,7 @@ def test_sliding_speed_matches_theory(accel_g):
 
 @pytest.mark.parametrize("seed", [0, 3, 5])
 def test_bowl_trap_scenario_fates(seed):
-    """The l-block's most robust designed trap (alpha 0.4756, beta 2.7942): pose seed mod 9 meets its predicted fate."""
+    """The l-block's most robust designed trap (alpha 0.6283, beta 2.7705): pose seed mod 9 meets its predicted fate."""
     s = run_scenario("bowl-trap", seed=seed, record=False)
     assert all(c["passed"] for c in s["checks"]), s["checks"]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from vtrap_brute import placement_safe
 
 from feedsim.bowl import hopping, traps
@@ -55,3 +56,21 @@ def test_unsafe_stretch_length_matches_brute_force():
         bad = np.array([not placement_safe(prep.features.geometry(), c, sol.alpha, sol.beta_max, x) for x in xs])
         assert abs(bad.sum() * step - sum(b - a for a, b, _ in iv)) <= 2 * step * max(1, len(iv))
         break
+
+
+def test_wall_gap_sensitivity_of_the_fed_pose():
+    """A V-trap's apex is on the wall, and wall points are never over the gap: a pose that hugs the wall
+    keeps its wall edge supported.  0.5 mm off the wall the l-block's fed pose loses that: at alpha 0.4756
+    its critical beta falls from 2.848 to about 1.55 rad (the trap then rejects it), at alpha 1.0 only to
+    2.826 (measured here; MuJoCo rejected the fed pose 3/20 with the first, 0/20 with the second)."""
+    poses = track_poses(load_part3d("l-block"))
+    fed = poses[3]
+    far = hopping.perturbed_pose(fed, wall_gap_m=0.0005)
+    assert min(np.min(q[:, 1]) for q in far.features.polygons) == pytest.approx(0.0005)
+    small, big = 0.4756, 1.0
+    c0 = traps.critical_beta(traps.prepare(fed, W), small)
+    c1 = traps.critical_beta(traps.prepare(far, W), small)
+    assert c0 - c1 > 1.0  # rad: the wall edge carried the fed pose over the whole gap
+    d0 = traps.critical_beta(traps.prepare(fed, W), big)
+    d1 = traps.critical_beta(traps.prepare(far, W), big)
+    assert 0 < d0 - d1 < 0.05  # a gentle loss at the steeper left edge
