@@ -47,6 +47,7 @@ from feedsim.recording.tf_encode import encode_frame_transforms
 _BATCH = 64
 BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
 _TF = object()  # a buffered /tf frame's place among the other records
+_METRICS = object()  # tags a buffered /feedsim/metrics sample: (_METRICS, t_ns, t_s, names, values)
 
 
 def _json_bytes(obj: Any) -> bytes:
@@ -107,6 +108,7 @@ class Recorder:
         self._error: BaseException | None = None
         self._batch: list[tuple[Any, tuple]] = []
         self._key_json: dict[str, str] = {}  # metric name -> its JSON string
+        self._metrics_tmpl: dict[tuple[str, ...], str] = {}  # metric names -> JSON template
         self._start_worker()
 
     # -- buffering and writing (feedsim.recording.backends has the other candidates) ----------
@@ -142,13 +144,19 @@ class Recorder:
             except ValueError:  # a body name too long for the vectorised encoder: frame by frame
                 payloads = [self._tf_payload(k) for k in range(n)]
         k = 0
-        tf_channel = None
+        tf_channel = metrics_channel = None
+        write = self._write
         for op in self._ops:
             if op is _TF:
                 if tf_channel is None:
                     tf_channel = self._proto_channel(topics.TF, FrameTransforms)
-                self._write(tf_channel, int(self._tf_t[k]), payloads[k])
+                write(tf_channel, int(self._tf_t[k]), payloads[k])
                 k += 1
+            elif op[0] is _METRICS:
+                if metrics_channel is None:
+                    metrics_channel = self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
+                _, t_ns, t_s, names, vals = op
+                write(metrics_channel, t_ns, self._metrics_json(t_s, names, vals))
             else:
                 fn, args = op
                 fn(*args)
@@ -214,6 +222,15 @@ class Recorder:
             tr.x, tr.y, tr.z = p
             rot.w, rot.x, rot.y, rot.z = q
         self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
+
+    def _metrics_json(self, t_s: float, names: tuple[str, ...], vals: list) -> bytes:
+        """What json.dumps({"t_s": t_s, "values": dict(zip(names, vals))}, separators=(",", ":"))
+        writes (floats by repr, as json does; None as null), from a template per name set."""
+        tmpl = self._metrics_tmpl.get(names)
+        if tmpl is None:
+            fields = ",".join(json.dumps(n).replace("%", "%%") + ":%s" for n in names)
+            tmpl = self._metrics_tmpl[names] = '{"t_s":%s,"values":{' + fields + "}}"
+        return (tmpl % (repr(t_s), *["null" if v is None else repr(v) for v in vals])).encode()
 
     def _do_metrics(self, t_ns: int, payload: dict) -> None:
         # Values are plain floats or None already (write_metrics).  Spelled out, this is what
@@ -282,11 +299,13 @@ class Recorder:
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
         """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
         self.metrics_written = True
-        clean = {}
-        for k, v in values.items():
-            v = float(v)
-            clean[str(k)] = v if math.isfinite(v) else None
-        self._submit(self._do_metrics, sim_time_ns(t_s), {"t_s": float(t_s), "values": clean})
+        if self._done:
+            raise RuntimeError("recording already closed")
+        vals = [float(v) for v in values.values()]
+        for i, v in enumerate(vals):
+            if not math.isfinite(v):
+                vals[i] = None
+        self._ops.append((_METRICS, sim_time_ns(t_s), float(t_s), tuple(map(str, values)), vals))
 
     def write_prediction(
         self,
