@@ -1,14 +1,15 @@
-"""Bad-input cases for ``feedsim sweep`` and ``feedsim sweep report``: each row is (case id, argv, a
-fragment of the one-line error).  Every case must exit with status 2, one line on stderr, no traceback.
+"""Bad-input cases for ``feedsim sweep`` and ``feedsim sweep report`` (rows: see README.md beside this file).
 
-``{tmp}`` in an argument is replaced by a fresh temporary folder (the corrupt and foreign tables are
-written there by :func:`make_files`).  tests/validation/test_sweep_bad_inputs.py runs these rows
-in-process and also checks that an existing table is left byte-for-byte as it was.
+Every case exits with status 2 and one line on stderr naming what is wrong, no traceback; no
+results table or journal is created, and the existing tables written by :func:`make_files` (corrupt,
+empty, another scenario's, not a sweep table) are left byte-for-byte as they were.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+
+from corpus_case import Case
 
 OUT = ["--out", "{tmp}/r.parquet"]
 
@@ -17,7 +18,22 @@ def _sweep(*args: str, out: list[str] | None = None) -> list[str]:
     return ["sweep", "drop-test", *args, *(OUT if out is None else out)]
 
 
-CASES: list[tuple[str, list[str], str]] = [
+EXISTING = ("corrupt.parquet", "empty.parquet", "other.parquet", "plain.parquet")
+
+
+def _bad(case_id: str, argv: list[str], fragment: str) -> Case:
+    """Exit 2 with ``fragment``; nothing created, the existing tables untouched."""
+    return Case(
+        id=case_id,
+        argv=tuple(argv),
+        exit=2,
+        stderr=fragment,
+        unchanged=EXISTING,
+        absent=("r.parquet", "r.parquet.journal", "r.recordings", "x.png") + tuple(f"{t}.journal" for t in EXISTING),
+    )
+
+
+_ROWS: list[tuple[str, list[str], str]] = [
     ("unknown-scenario", ["sweep", "nope", "--seeds", "0:2", *OUT], "unknown scenario 'nope'"),
     ("seeds-reversed", _sweep("--seeds", "5:2"), "B must be greater than A"),
     ("seeds-empty", _sweep("--seeds", "3:3"), "B must be greater than A"),
@@ -90,6 +106,9 @@ CASES: list[tuple[str, list[str], str]] = [
         "only apply to a sweep",
     ),
 ]
+
+
+CASES = [_bad(*row) for row in _ROWS]
 
 
 def make_files(tmp: Path) -> None:
