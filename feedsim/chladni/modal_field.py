@@ -178,9 +178,10 @@ class ForcedResponse:
         w = self.amplitude(points)
         return w.real**2 + w.imag**2
 
-    def grad_squared_amplitude(self, points: np.ndarray) -> np.ndarray:
-        """grad |W|^2 = 2 Re(conj(W) grad W), ``(N, 2)`` (m), at points ``(N, 2)`` m."""
-        w, wx, wy = self.amplitude_and_gradient(points)
+    def grad_squared_amplitude(self, points: np.ndarray, *, exact: bool = False) -> np.ndarray:
+        """grad |W|^2 = 2 Re(conj(W) grad W), ``(N, 2)`` (m), at points ``(N, 2)`` m (``exact``: the
+        beam functions in closed form, else the Hermite tables; see :meth:`amplitude_and_gradient`)."""
+        w, wx, wy = self.amplitude_and_gradient(points, exact=exact)
         gx = 2.0 * (w.real * wx.real + w.imag * wx.imag)
         gy = 2.0 * (w.real * wy.real + w.imag * wy.imag)
         return np.stack([gx, gy], axis=-1)
@@ -298,9 +299,10 @@ class ModalField:
         return self.response.plate
 
     def force_density_exact(self, points: np.ndarray) -> np.ndarray:
-        """f at points ``(N, 2)`` m (plate frame) -> ``(N, 2)`` N/m^2, from the modal sum at each point."""
+        """f at points ``(N, 2)`` m (plate frame) -> ``(N, 2)`` N/m^2, from the modal sum at each point with
+        the beam functions in closed form (the reference the table is measured against)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2) + np.asarray(self.origin_m)
-        return -self.kappa * self.response.freq_hz * self.response.grad_squared_amplitude(p)
+        return -self.kappa * self.response.freq_hz * self.response.grad_squared_amplitude(p, exact=True)
 
     def _table(self):
         """-nu grad|W|^2 on the grid (kappa = 1), cached on the response so that scaled and

@@ -53,7 +53,7 @@ def test_field_table_is_within_1e3_of_the_modal_sum(setup, freq):
     a, b = f.force_density(PTS), f.force_density_exact(PTS)
     assert np.abs(a - b).max() <= 1e-3 * f.peak_density()  # bilinear 1 mm table: (k h)^2 / 8 < 1e-3 up to 400 Hz
     # f = -kappa nu grad|W|^2 exactly (sign and scale)
-    g = f.response.grad_squared_amplitude(PTS)
+    g = f.response.grad_squared_amplitude(PTS, exact=True)
     assert np.allclose(b, -2.5 * freq * g, rtol=1e-12, atol=0)
 
 
