@@ -206,6 +206,8 @@ def _check_h(part, h: float) -> None:
 
 
 def cmd_cycle(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from feedsim.throw.grasp import friction_need
     from feedsim.throw.throwmap import limit_set, r_clear_all, r_grasp_all
 
@@ -242,12 +244,16 @@ def cmd_cycle(args: argparse.Namespace) -> int:
         from feedsim.throw.plant import compare_cycle
 
         sim = compare_cycle(part, s, ls, n_states=args.sim_states, n_throws=args.sim_throws)
-        sim.pop("_arrays")
+        arrays = sim.pop("_arrays")
         payload["sim"] = sim
     if plot is not None:
         from feedsim.throw.plots import plot_cycle
 
-        plot_cycle(part, s, ls, plot)
+        overlay, state = None, None
+        if args.sim:  # the last simulated initial state (the largest R) beside its analytic run
+            k = int(np.linspace(0, len(ls.r0_m) - 1, args.sim_states).round().astype(int)[-1])
+            overlay, state = {"edges": arrays["edges"][:, -1], "radii": arrays["radii"][:, -1]}, k
+        plot_cycle(part, s, ls, plot, state=state, sim=overlay)
         payload["plot"] = str(plot)
 
     def text(p: dict[str, Any]) -> str:

@@ -39,6 +39,7 @@ def plot_cycle(part: ThrowPart, s, ls, path: Path, *, state: int | None = None, 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
     e, r = tr.edges[:, k], tr.r_m[:, k]
     n = np.arange(len(e))
+    a1.plot(n, 100 * r, "-", lw=0.4, color="0.75", zorder=0)  # throw order (the sawtooth of Fig. 5)
     for i in part.stable_edges:
         m = e == i
         a1.plot(n[m], 100 * r[m], "o", ms=3, color=_COLORS[i % 8], label=f"edge {i} (analytic)")

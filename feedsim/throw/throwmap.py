@@ -192,10 +192,14 @@ def find_cycle(edges: np.ndarray, r_m: np.ndarray, flip: np.ndarray, *, tail: in
     n_full = (nv - 1 - 1) // period
     if n_full < min_periods:  # too few repetitions to call it a cycle (e.g. the end of a transient)
         return Cycle((), math.nan)
+    # statistics over the later half of the complete periods: a transient whose jog runs already
+    # follow the cycle's edge order (long runs, growing R) is then left out
+    n_use = max(1, n_full // 2)
+    first = starts[1 + (n_full - n_use) * period]
     last = starts[1 + n_full * period]
-    tpc = (last - first) / n_full
+    tpc = (last - first) / n_use
     thick = {}
-    e_cyc, r_cyc = edges[first:], r_m[first:]  # from the first complete visit on
+    e_cyc, r_cyc = edges[first:last], r_m[first:last]
     for e in sorted(set(canon)):
         vals = r_cyc[e_cyc == e]
         thick[e] = (float(np.min(vals)), float(np.max(vals)))
