@@ -270,8 +270,13 @@ def cmd_cycle(args: argparse.Namespace) -> int:
             lines.append("no cycle found")
         if p["sim"] is not None:
             sim = p["sim"]
+            cyc = (
+                f"cycle {' -> '.join(map(str, sim['cycle']))} ({sim['throws_per_cycle']:.1f} throws)"
+                if sim["cycle"]
+                else f"no cycle within {sim['throws_per_state']} throws"
+            )
             lines.append(
-                f"MuJoCo: cycle {sim['cycle']} ({sim['throws_per_cycle']} throws), "
+                f"MuJoCo: {cyc}, "
                 f"same landing edge {100 * sim['same_edge_fraction']:.0f} %, "
                 f"median |dR1| {1000 * sim['median_abs_dr1_m']:.2f} mm"
             )
