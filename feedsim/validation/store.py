@@ -3,7 +3,8 @@
 Each finished row is appended at once to a journal beside the table
 (``RESULTS.parquet.journal``, one JSON object a line), and the Parquet file is rewritten
 atomically (temporary file, then rename) from all rows at most every
-``flush_interval_s`` and when the sweep ends, so the Parquet file is always a complete,
+``flush_interval_s`` (or ten times the last rewrite's duration, for big tables) and when the
+sweep ends, so the Parquet file is always a complete,
 readable table and a killed sweep loses only the runs that were in flight.  Opening the
 store again reads the table and the journal (a torn last line is ignored) and knows which
 runs are done; the journal is removed once its rows are in the table.  The journal is
@@ -141,6 +142,7 @@ class ResultsStore:
         self._dirty = self._journal_rows > 0
         self._written = 0
         self._last_flush = time.monotonic()
+        self._last_write_s = 0.0
 
     def _lock(self):
         """Open the journal for appending and lock it: one sweep at a time writes ``out``."""
@@ -223,16 +225,19 @@ class ResultsStore:
         self._fh.flush()
         self._written += 1
         self._dirty = True
-        if time.monotonic() - self._last_flush >= self.flush_interval_s:
+        # Rewriting grows with the table: never spend more than ~10 % of the time on it.
+        if time.monotonic() - self._last_flush >= max(self.flush_interval_s, 10 * self._last_write_s):
             self.flush()
 
     def flush(self) -> None:
         """Rewrite the Parquet file with every row so far (atomic)."""
         if not self._dirty:
             return
+        t0 = time.monotonic()
         _write_table(to_table(self.rows, self.param_types), self.out)
         self._dirty = False
         self._last_flush = time.monotonic()
+        self._last_write_s = self._last_flush - t0
 
     def sort(self, order: Sequence[tuple]) -> None:
         """Put the rows whose keys are in ``order`` into that order, after the others."""
