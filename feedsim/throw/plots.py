@@ -112,3 +112,35 @@ def plot_map(part: ThrowPart, s, payload: dict[str, Any], path: Path) -> Path:
     out = _save(fig, path)
     plt.close(fig)
     return out
+
+
+def plot_sim_basin(part: ThrowPart, rows: list[dict], path: Path, *, analytic_cycle: tuple[int, ...]) -> Path:
+    """Figs. 6-7 from a ``feedsim sweep 1jag-basin`` table: each seed's initial state, coloured by
+    whether the MuJoCo arm reached the analytic cycle (``check.cycle_edge_sequence.passed``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    ok = [r for r in rows if r.get("check.cycle_edge_sequence.passed")]
+    bad = [r for r in rows if not r.get("check.cycle_edge_sequence.passed")]
+    for group, color, label in ((ok, "tab:green", "reaches the cycle"), (bad, "tab:red", "does not")):
+        ax.scatter(
+            [100 * r["metric.initial_r_m"] for r in group],
+            [r["metric.initial_edge"] for r in group],
+            marker="D",
+            s=22,
+            color=color,
+            label=f"{label} ({len(group)})",
+        )
+    ax.set_yticks(part.stable_edges)
+    ax.set_xlabel("initial R (cm)")
+    ax.set_ylabel("initial edge")
+    cyc = " -> ".join(map(str, analytic_cycle))
+    ax.set_title(f"{part.name} on the MuJoCo arm: {len(ok)} of {len(rows)} initial states reach {cyc}", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = _save(fig, path)
+    plt.close(fig)
+    return out
