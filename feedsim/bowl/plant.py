@@ -562,8 +562,8 @@ def build_bowl(*, track: BowlTrack = TRACK, trap=None, regime=None) -> mjcf.Root
     col = root.find("default", "collision")
     vis = root.find("default", "visual")
     # a shallow cone in the middle (raised centre, BOTTOM_CONE_RAD) sends parts out to the track's foot
-    rc = track.radius_m - track.width_m
-    ang = np.linspace(0, 2 * np.pi, 49)[:-1]
+    rc = track.radius_m - 1e-4  # out to the wall: in the exit gap parts slide to the ramp's foot
+    ang = np.linspace(0, 2 * np.pi, 97)[:-1]
     ring = np.c_[rc * np.cos(ang), rc * np.sin(ang)]
     cone = np.vstack(
         [

@@ -74,3 +74,26 @@ def test_bowl_trap_check_fails_when_prediction_is_wrong():
     finally:
         object.__setattr__(sc, "setup", real)
     assert not s["checks"][0]["passed"]
+
+
+@pytest.mark.slow
+def test_bowl_feed_trap_fates_agree():
+    """The helical bowl: 6 l-blocks over 25 s; every trap passage meets its predicted fate (seed 0:
+    one passage, rejected as predicted; no delivery yet in 25 s)."""
+    s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "6", "duration_s": "25"}, record=False)
+    assert s["metrics"]["trap_passages"] >= 1
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "part,alpha,beta,n_poses", [("box", "0.6283", "2.5827", 6), ("l-block", "0.6283", "2.7705", 9)]
+)
+def test_bowl_trap_every_pose_20_runs(part, alpha, beta, n_poses):
+    """The issue's goal: 20 seeded crossings per pose; every non-fed pose rejected, the fed pose >= 95 %."""
+    fates: dict[int, list[bool]] = {}
+    for seed in range(20 * n_poses):
+        s = run_scenario("bowl-trap", seed=seed, overrides={"part": part, "alpha": alpha, "beta": beta}, record=False)
+        fates.setdefault(s["metrics"]["pose"], []).append(s["checks"][0]["passed"])
+    for pose, ok in fates.items():
+        assert sum(ok) >= (19 if len(ok) == 20 else len(ok)), (pose, ok)
