@@ -92,8 +92,11 @@ def test_bowl_feed_trap_fates_agree():
 def test_bowl_trap_every_pose_20_runs(part, alpha, beta, n_poses):
     """The issue's goal: 20 seeded crossings per pose; every non-fed pose rejected, the fed pose >= 95 %."""
     fates: dict[int, list[bool]] = {}
+    fed: dict[int, bool] = {}
     for seed in range(20 * n_poses):
         s = run_scenario("bowl-trap", seed=seed, overrides={"part": part, "alpha": alpha, "beta": beta}, record=False)
         fates.setdefault(s["metrics"]["pose"], []).append(s["checks"][0]["passed"])
+        fed[s["metrics"]["pose"]] = s["metrics"]["predicted_passes"]
     for pose, ok in fates.items():
-        assert sum(ok) >= (19 if len(ok) == 20 else len(ok)), (pose, ok)
+        need = 19 if fed[pose] else 20  # fed pose passes >= 95 %; every other pose rejected 100 %
+        assert sum(ok) >= need, (pose, ok)
