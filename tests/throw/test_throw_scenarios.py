@@ -65,3 +65,10 @@ def test_cycle_sim_flag(capsys):
     assert sim["throws"] == 6
     assert sim["same_edge_fraction"] == 1.0
     assert np.isfinite(sim["median_abs_dr1_m"]) and sim["median_abs_dr1_m"] < 0.003
+
+
+def test_same_seed_same_recording(tmp_path):
+    a = run_scenario("1jag-triangle", seed=5, overrides={"throws": "2"}, out=tmp_path / "a.mcap")
+    b = run_scenario("1jag-triangle", seed=5, overrides={"throws": "2"}, out=tmp_path / "b.mcap")
+    assert a["metrics"] == b["metrics"]
+    assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
