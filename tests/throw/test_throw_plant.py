@@ -69,3 +69,20 @@ def test_actuated_throw_keeps_the_grasp_and_lands_as_predicted(tri_plant):
     assert out["edge1"] == pred.edge1[0]
     assert abs(out["r1_m"] - pred.r1_m[0]) < 0.003
     assert math.isfinite(out["r1_m"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["1jag-triangle", "1jag-bracket"])
+def test_mujoco_arm_reaches_the_analytic_cycle(name):
+    # Figs. 6-7 on the MuJoCo arm: states spread over the grid, thrown until the cycle shows
+    from feedsim.throw.plant import compare_cycle
+    from feedsim.throw.throwmap import limit_set
+
+    part = load_throw_part(name)
+    ls = limit_set(part, S, n_r=6)
+    n_throws = 400 if name == "1jag-bracket" else 250
+    out = compare_cycle(part, S, ls, n_states=6, n_throws=n_throws)
+    assert out["same_cycle_as_analytic"]
+    assert out["converged_fraction"] >= 5 / 6  # one slow transient from R_min may still be jogging
+    assert abs(out["throws_per_cycle"] - ls.throws_per_cycle) <= 1.0  # the comparison goal: +-1 throw
+    assert out["same_edge_fraction"] >= 0.95 and out["median_abs_dr1_m"] <= 0.003
