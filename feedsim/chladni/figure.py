@@ -1,8 +1,8 @@
 """Chladni figures: node lines and the averaged force field of a forced response (matplotlib, Agg).
 
 Plate frame of :mod:`feedsim.chladni.plate` (x along the length, y along the width, metres, drawn in
-cm).  The colour map is the deflection Re(W e^{-i phi}) at the principal phase (red up, blue down,
-scaled to its peak); node lines are black; arrows show f = -kappa nu grad|W|^2, their length
+cm).  The colour bands are the deflection Re(W e^{-i phi}) at the principal phase (red up, blue down,
+scaled to its peak, 16 bands); node lines are black; arrows show f = -kappa nu grad|W|^2, their length
 proportional to |f|^(1/2) (so that the field near the node lines, where it is small, stays
 visible).  Set-up 1's clamped edge x = 0 is a thick grey bar; set-up 2's hinge axis is dashed and the
 rod's point is marked.  A second panel plots the first modes' frequencies and the drive frequency.
@@ -59,15 +59,8 @@ def plot_response(field: ModalField, path: Path | str, *, n_modes: int = 8) -> P
     xs, ys, pts = plate_grid(plate, nx, ny)
     shape = resp.real_shape(pts).reshape(ny, nx)
     peak = float(np.max(np.abs(shape))) or 1.0
-    ax.imshow(
-        shape / peak,
-        origin="lower",
-        extent=(0, plate.length_m * 100, 0, plate.width_m * 100),
-        cmap="RdBu_r",
-        vmin=-1,
-        vmax=1,
-        alpha=0.85,
-    )
+    levels = np.linspace(-1, 1, 17)  # flat colour bands: readable, and the PNG stays small
+    ax.contourf(xs * 100, ys * 100, shape / peak, levels=levels, cmap="RdBu_r", alpha=0.85)
     lines = response_node_lines(resp)
     for i, ln in enumerate(lines):
         ax.plot(ln[:, 0] * 100, ln[:, 1] * 100, color="k", lw=2.2, label="node line" if i == 0 else None)
@@ -105,7 +98,7 @@ def plot_response(field: ModalField, path: Path | str, *, n_modes: int = 8) -> P
     ax2.set_xlabel(f"|modal amplitude| at {resp.freq_hz:g} Hz (relative)", fontsize=8)
     ax2.set_title(f"drive {resp.freq_hz:g} Hz (omega = {om:.0f} rad/s)", fontsize=9)
     fig.tight_layout()
-    out = save_figure(fig, path, dpi=130)
+    out = save_figure(fig, path, dpi=100)
     plt.close(fig)
     return out
 
@@ -126,14 +119,7 @@ def plot_modes(modes, path: Path | str, *, count: int = 10) -> Path:
             continue
         w = modes.shape(k, pts[:, 0], pts[:, 1]).reshape(81, 101)
         pk = float(np.max(np.abs(w))) or 1.0
-        ax.imshow(
-            w / pk,
-            origin="lower",
-            extent=(0, plate.length_m * 100, 0, plate.width_m * 100),
-            cmap="RdBu_r",
-            vmin=-1,
-            vmax=1,
-        )
+        ax.contourf(xs * 100, ys * 100, w / pk, levels=np.linspace(-1, 1, 17), cmap="RdBu_r")
         for ln in mode_node_lines(modes, k, 151):
             ax.plot(ln[:, 0] * 100, ln[:, 1] * 100, "k", lw=1.5)
         _plate_axes(ax, plate, modes.setup, None)
@@ -141,6 +127,6 @@ def plot_modes(modes, path: Path | str, *, count: int = 10) -> Path:
         ax.tick_params(labelsize=7)
     fig.suptitle(f"set-up {modes.setup}: free modes (Rayleigh-Ritz, {modes.bx.size} x {modes.by.size} beam functions)")
     fig.tight_layout()
-    out = save_figure(fig, path, dpi=110)
+    out = save_figure(fig, path, dpi=72)
     plt.close(fig)
     return out
