@@ -1,4 +1,4 @@
-"""Write a feedsim MCAP recording, atomically, at almost no cost to the simulation.
+"""Write a feedsim MCAP recording, atomically, at a small cost to the simulation.
 
 The file is written to a temporary file beside the target and renamed onto
 the target only by :meth:`Recorder.commit`; :meth:`Recorder.abort` (or leaving
@@ -12,8 +12,9 @@ buffers and keeps the other records in order; at :meth:`Recorder.commit` (and ev
 (:func:`~feedsim.recording.tf_encode.encode_frame_transforms`, byte-identical to the
 protobuf runtime's) and writes everything in order through ``foxglove-sdk``'s MCAP writer
 (Rust; :mod:`feedsim.recording.mcap_sdk`).  No thread competes with the simulation for the
-GIL; ``benchmarks/bench_runner.py`` measures this against a writer thread, a writer
-process and the SDK on a thread (:mod:`feedsim.recording.backends`).  All log times are
+GIL; the cost is about 10-20 us of CPU per frame (buffering, then encoding and writing), the
+MCAP summary and the final fsync.  ``benchmarks/bench_runner.py`` measures it against a writer
+thread, a writer process and the SDK on a thread (:mod:`feedsim.recording.backends`).  All log times are
 simulated time (ns), never wall-clock time, and nothing depends on timing, so the same
 scenario and seed give a byte-identical file.
 """
