@@ -21,6 +21,7 @@ scenario and seed give a byte-identical file.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from collections.abc import Callable
@@ -120,6 +121,7 @@ class Recorder:
 
     def _finish_file(self) -> None:
         """Write the MCAP summary and footer (after the last records are written)."""
+        self._finished = True  # one finish() only, even if it fails
         self._writer.finish()
 
     def _start_worker(self) -> None:
@@ -396,6 +398,12 @@ class Recorder:
         return self.path
 
     def _discard(self) -> None:
+        # Close the MCAP writer before its file goes (feedsim.outputs removes it): an SDK writer
+        # left open logs "Failed to close MCAP writer" when collected, a second stderr line.
+        writer, self._writer = self._writer, None
+        if writer is not None and not getattr(self, "_finished", False):
+            with contextlib.suppress(Exception):
+                writer.finish()
         self._pending.discard()
 
     def abort(self) -> None:
