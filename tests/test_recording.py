@@ -228,3 +228,19 @@ def test_intermediate_writes_and_long_body_names_give_the_same_payloads(tmp_path
     long_ref = record(tmp_path / "long_ref.mcap", ThreadRecorder, long_xml)
     long_new = record(tmp_path / "long.mcap", Recorder, long_xml)
     assert long_new.tf_payloads == long_ref.tf_payloads and len(long_new.tf_payloads) == 13
+
+
+def test_many_records_without_frames_are_written_in_order(tmp_path, monkeypatch):
+    import feedsim.recording.writer as writer
+
+    monkeypatch.setattr(writer, "MAX_BUFFERED", 4)  # intermediate writes every 4 records
+    path = tmp_path / "m.mcap"
+    with Recorder(path) as rec:
+        rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
+        for i in range(10):
+            rec.write_metrics(i * 0.1, {"x_m": float(i)})
+            rec.write_event(i * 0.1, "tick", str(i))
+        rec.commit()
+    r = read_recording(path)
+    assert r.metrics["x_m"][1].tolist() == [float(i) for i in range(10)]
+    assert [e["message"] for e in r.events] == [str(i) for i in range(10)]

@@ -48,6 +48,7 @@ from feedsim.recording.tf_encode import encode_frame_transforms
 # per batch, not per message, keeps the two threads from trading the GIL at every frame.
 _BATCH = 64
 BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
+MAX_BUFFERED = 65536  # records of any kind buffered before an intermediate write
 _TF = object()  # a buffered /tf frame's place among the other records
 _METRICS = object()  # tags a buffered /feedsim/metrics sample: (_METRICS, t_ns, t_s, names, values)
 
@@ -134,6 +135,8 @@ class Recorder:
         if self._done:
             raise RuntimeError("recording already closed")
         self._ops.append((fn, args))
+        if len(self._ops) >= MAX_BUFFERED:
+            self._flush()
 
     def _flush(self) -> None:
         """Encode the buffered /tf frames and write every buffered record, in order."""
@@ -309,6 +312,8 @@ class Recorder:
             if not math.isfinite(v):
                 vals[i] = None
         self._ops.append((_METRICS, sim_time_ns(t_s), float(t_s), tuple(map(str, values)), vals))
+        if len(self._ops) >= MAX_BUFFERED:
+            self._flush()
 
     def write_prediction(
         self,
