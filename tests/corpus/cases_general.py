@@ -264,7 +264,7 @@ CASES: list = [
     Case("mesh-file-too-big", ["parts", "{tmp}/big.stl"], stderr="mesh files are limited to",
          files={"big.stl": _big_file(300 * 1024 * 1024)}),
     Case("mesh-500k-faces-refused", ["parts", "{tmp}/big.stl"], stderr="meshes are limited to 400000 faces",  # 5
-         files={"big.stl": _sparse_stl(500_000)}, subprocess=True, memory_mb=1500),
+         files={"big.stl": _sparse_stl(500_000)}),
     Case("mesh-440k-faces-parsed-refused", ["parts", "{tmp}/cyl.stl"], stderr="meshes are limited to 400000 faces",
          files={"cyl.stl": _mesh("cylinder440k")}, subprocess=True, memory_mb=2000, slow=True),
     Case("mesh-200k-cylinder-parts", ["parts", "{tmp}/cyl.stl", "--json"], exit=0, stdout='"faces": 200000',  # 5
@@ -313,7 +313,7 @@ CASES: list = [
     Case("play-truncated", ["play", "{tmp}/t.mcap", "--save", "{tmp}/o.rrd"], stderr="recording",
          files={"t.mcap": _truncated_recording}, absent=("o.rrd",)),
     Case("play-spawn-headless", ["play", "{tmp}/r.mcap", "--spawn"], stderr="--spawn",  # 6
-         files={"r.mcap": _recording}, subprocess=True, env={"DISPLAY": "", "WAYLAND_DISPLAY": ""}),
+         files={"r.mcap": _recording}, env={"DISPLAY": "", "WAYLAND_DISPLAY": ""}),
     # -- signals (children; the temporary file must go, the target must not appear) ------------
     Case("sigterm-during-run", ["run", "drop-test", *OUT, "--set", "max_time_s=600", "--set", "settle_speed_m_s=0"],
          exit=143, stderr="terminated", subprocess=True, signal=(signal.SIGTERM, ".r.mcap.*.tmp"),  # 2

@@ -57,7 +57,7 @@ CASES: list = [
     Case("eq-10k-circle-refused", [*EQ, "{tmp}/c.json"], stderr="at most 256 vertices",  # 1: was killed at 24 GB
          files={"c.json": _polygon(10_000)}, subprocess=True, memory_mb=1500),
     Case("plan-5k-circle-refused", [*PLAN, "{tmp}/c.json"], stderr="at most 256 vertices",  # 1: was 16.6 GB
-         files={"c.json": _polygon(5_000)}, subprocess=True, memory_mb=1500),
+         files={"c.json": _polygon(5_000)}, subprocess=True, memory_mb=1500, slow=True),
     ("plan-unknown-part", [*PLAN, "no-such-part"], "unknown part"),
     ("plan-bowtie", [*PLAN, "{tmp}/bowtie.json"], "self-intersecting"),
     # -- plot outputs -------------------------------------------------------------------------

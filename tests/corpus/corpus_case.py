@@ -45,7 +45,7 @@ class Case:
         memory_mb: address-space cap of the child (``RLIMIT_AS``), so a regression to
             unbounded memory fails the case instead of the machine.
         timeout_s: wall-clock limit of the child.
-        env: extra environment for the child; ``{tmp}`` is replaced.
+        env: extra environment (the child's, or set for the in-process call); ``{tmp}`` is replaced.
         signal: ``(signum, glob)``: send ``signum`` to the child once a file matching ``glob``
             (relative to the temporary folder) exists, i.e. while it is writing.
         cache: in-process runs use ``{tmp}/cache`` as feedsim's cache folder.
@@ -73,8 +73,8 @@ class Case:
     xfail: str | None = None
 
     def __post_init__(self) -> None:
-        if (self.memory_mb is not None or self.signal is not None or self.env) and not self.subprocess:
-            raise ValueError(f"case {self.id}: memory_mb, signal and env need subprocess=True")
+        if (self.memory_mb is not None or self.signal is not None) and not self.subprocess:
+            raise ValueError(f"case {self.id}: memory_mb and signal need subprocess=True")
 
 
 def as_case(row: Case | tuple) -> Case:

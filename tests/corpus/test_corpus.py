@@ -79,6 +79,8 @@ def _run_in_process(case: Case, argv: list[str], tmp: Path, capfd, monkeypatch) 
     from feedsim.cli import main
 
     monkeypatch.chdir(tmp)
+    for k, v in case.env.items():
+        monkeypatch.setenv(k, _subst(v, tmp))
     if case.cache:
         import feedsim.parts3d.decompose as decompose
         import feedsim.paths as paths
