@@ -8,6 +8,8 @@ from __future__ import annotations
 
 MODES = ["chladni", "modes"]
 FIGURE = ["chladni", "figure", "--setup", "1"]
+NOTES = ["chladni", "notes", "--parts", "square,R10"]
+GOOD_TARGETS = ["--targets", "0.2,0.1;0.3,0.3"]
 
 CASES: list[tuple[str, list[str], str]] = [
     ("modes-bad-setup", [*MODES, "--setup", "3"], "--setup"),
@@ -31,4 +33,22 @@ CASES: list[tuple[str, list[str], str]] = [
     ("figure-out-is-folder", [*FIGURE, "--freq", "60", "--out", "{tmp}"], "--out"),
     ("figure-bad-suffix", [*FIGURE, "--freq", "60", "--out", "{tmp}/f.txt"], "--out"),
     ("figure-missing-out", [*FIGURE, "--freq", "60"], "--out"),
+    ("notes-starts-one-number", [*NOTES, "--starts", "0.1;0.2,0.2", *GOOD_TARGETS], "--starts"),
+    ("notes-starts-word", [*NOTES, "--starts", "a,b;0.2,0.2", *GOOD_TARGETS], "--starts"),
+    ("notes-starts-nan", [*NOTES, "--starts", "nan,0.1;0.2,0.2", *GOOD_TARGETS], "--starts"),
+    ("notes-starts-empty", [*NOTES, "--starts", "", *GOOD_TARGETS], "--starts"),
+    ("notes-count-mismatch", [*NOTES, "--starts", "0.1,0.1", *GOOD_TARGETS], "same count"),
+    ("notes-start-off-plate", [*NOTES, "--starts", "0.1,0.1;0.7,0.2", *GOOD_TARGETS], "off the plate"),
+    (
+        "notes-negative-target",
+        [*NOTES, "--starts", "0.1,0.1;0.2,0.2", "--targets", "-0.1,0.1;0.3,0.3"],
+        "off the plate",
+    ),
+    (
+        "notes-unknown-part",
+        ["chladni", "notes", "--parts", "square,nope", "--starts", "0.1,0.1;0.2,0.2", *GOOD_TARGETS],
+        "unknown part",
+    ),
+    ("notes-zero-max-notes", [*NOTES, "--starts", "0.1,0.1;0.2,0.2", *GOOD_TARGETS, "--max-notes", "0"], "--max-notes"),
+    ("notes-missing-targets", [*NOTES, "--starts", "0.1,0.1;0.2,0.2"], "--targets"),
 ]
