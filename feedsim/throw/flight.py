@@ -25,6 +25,7 @@ import numpy as np
 from feedsim.throw.part import ThrowPart
 
 TWO_PI = 2.0 * math.pi
+_CHUNK = 1024  # states per block in the first-impact grid search
 _ANGLE_TOL = 1e-9  # rad: an orientation this close to an edge's rest orientation is "flat on it"
 
 
@@ -118,22 +119,25 @@ def first_impact(
         return d[:, None] + vy0[:, None] * t + 0.5 * g * t * t + uv[:, :, 0] * np.sin(ph) + uv[:, :, 1] * np.cos(ph)
 
     tg = t_max[:, None] * (np.arange(1, n_grid + 1) / n_grid)[None, :]  # (N, G)
-    ph = theta_dot * tg
-    hv = (
-        d[:, None, None]
-        + vy0[:, None, None] * tg[:, None, :]
-        + 0.5 * g * tg[:, None, :] ** 2
-        + uv[:, :, 0, None] * np.sin(ph)[:, None, :]
-        + uv[:, :, 1, None] * np.cos(ph)[:, None, :]
-    )  # (N, m, G)
-    below = hv <= 0.0
-    below[:, :, -1] |= hv[:, :, -1] <= hv[:, :, -1].min(axis=1, keepdims=True)  # t_max bounds the flight
-    any_below = below.any(axis=1)  # (N, G)
-    jstar = np.argmax(any_below, axis=1)  # first grid cell with a vertex below
+    jstar = np.empty(n, dtype=int)
+    crosses = np.empty((n, m), dtype=bool)
+    for a in range(0, n, _CHUNK):  # blocks of states keep the (n, m, G) temporaries in cache
+        b = min(n, a + _CHUNK)
+        t_blk = tg[a:b]
+        ph = theta_dot * t_blk
+        hv = (
+            (d[a:b, None] + vy0[a:b, None] * t_blk + 0.5 * g * t_blk * t_blk)[:, None, :]
+            + uv[a:b, :, 0, None] * np.sin(ph)[:, None, :]
+            + uv[a:b, :, 1, None] * np.cos(ph)[:, None, :]
+        )  # (n_blk, m, G)
+        below = hv <= 0.0
+        below[:, :, -1] |= hv[:, :, -1] <= hv[:, :, -1].min(axis=1, keepdims=True)  # t_max bounds the flight
+        js = np.argmax(below.any(axis=1), axis=1)  # first grid cell with a vertex below
+        jstar[a:b] = js
+        crosses[a:b] = below[np.arange(b - a), :, js]
     rows = np.arange(n)
     hi = np.broadcast_to(tg[rows, jstar][:, None], (n, m)).copy()
     lo = np.where(jstar > 0, tg[rows, np.maximum(jstar - 1, 0)], 0.0)[:, None] * np.ones((1, m))
-    crosses = below[rows, :, jstar]
     hlo = height(lo)
     crosses &= ~((lo == 0.0) & (hlo <= 1e-15))  # the resting edge's vertices start at zero height
     for _ in range(12):  # bisection narrows the bracket to 1/4096 of a grid cell ...
