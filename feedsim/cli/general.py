@@ -43,10 +43,28 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also (or only) write a Foxglove layout for this recording")
     p.set_defaults(func=cmd_play)
 
-    p = sub.add_parser("parts", help="list the built-in parts, or validate and describe one part")
+    p = sub.add_parser(
+        "parts",
+        help="list the built-in parts, or validate and describe one part",
+        description="List the built-in parts, or validate and describe one part (built-in name, planar JSON "
+        "part file, or .stl/.obj/.ply mesh).",
+        epilog=_limits_epilog(),
+    )
     p.add_argument("part", nargs="?", metavar="PART", help="a built-in name or a part file to describe")
     add_json_flag(p)
     p.set_defaults(func=cmd_parts)
+
+
+def _limits_epilog() -> str:
+    from feedsim.parts3d.limits import COACD_MAX_FACES, MAX_FACES, MIN_PRINCIPAL_INERTIA_KG_M2
+    from feedsim.planar.limits import MAX_VERTICES, SQUEEZE_MAX_VERTICES
+
+    return (
+        f"Limits (docs/cli.md): planar parts up to {MAX_VERTICES} vertices ({SQUEEZE_MAX_VERTICES} for squeeze); "
+        f"meshes up to {MAX_FACES} triangles, non-convex ones above {COACD_MAX_FACES} collide through their "
+        f"convex hull; parts whose principal moments of inertia are below {MIN_PRINCIPAL_INERTIA_KG_M2:g} kg m^2 "
+        "(MuJoCo's floor; an 0402 chip is above it) are refused."
+    )
 
 
 # -- list -------------------------------------------------------------------------
