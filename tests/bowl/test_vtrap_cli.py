@@ -2,22 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
-from pathlib import Path
 
 import pytest
 
 from feedsim.cli import main
 
-_spec = importlib.util.spec_from_file_location(
-    "cases_vtrap", Path(__file__).resolve().parents[1] / "corpus" / "cases_vtrap.py"
-)
-cases_vtrap = importlib.util.module_from_spec(_spec)
-sys.modules["cases_vtrap"] = cases_vtrap
-_spec.loader.exec_module(cases_vtrap)
+# Bad input: tests/corpus/cases_vtrap.py, run by tests/corpus/test_corpus.py.
 
 
 def _run(capsys, argv):
@@ -83,13 +75,3 @@ def test_convey_fields(capsys):
     d = json.loads(out)
     assert d["motion"] == "hop" and d["speed_m_s"] > 0 and d["jump_m"] != 0 and d["sim"] is None
     assert set(d) >= {"motion", "speed_m_s", "jump_m", "slide_m", "sim"}
-
-
-@pytest.mark.parametrize("case", cases_vtrap.CASES, ids=[c[0] for c in cases_vtrap.CASES])
-def test_bad_input_corpus(case, capsys, tmp_path):
-    cases_vtrap.make_files(tmp_path)
-    _, argv, fragment = case
-    rc, out, err = _run(capsys, [a.replace("{tmp}", str(tmp_path)) for a in argv])
-    assert rc == 2, (out, err)
-    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err
-    assert fragment in err, err

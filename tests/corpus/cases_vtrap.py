@@ -51,6 +51,18 @@ CASES: list[tuple[str, list[str], str]] = [
     ("convey-angle-90", _convey(angle_deg="90"), "--angle-deg"),
     ("convey-slope-inf", _convey(slope_deg="inf"), "--slope-deg"),
     ("convey-text-mu", _convey(mu="abc"), "--mu"),
+    ("convey-study-unwritable-out", ["bowl", "convey-study", "--out", "/nonexistent-dir/x.png"], "--out"),
+    ("convey-study-alpha-nan", ["bowl", "convey-study", "--out", "{tmp}/x.png", "--alpha", "nan"], "--alpha"),
+    ("check-sim-runs-zero", [*CHECK, "box", "--alpha", "1", "--beta", "2", "--sim", "--runs", "0"], "--runs"),
+    (
+        "run-bowl-trap-alpha-ge-beta",
+        ["run", "bowl-trap", "--no-record", "--set", "alpha=2.0", "--set", "beta=1.0"],
+        "alpha < beta",
+    ),
+    ("run-bowl-trap-pose-out-of-range", ["run", "bowl-trap", "--no-record", "--set", "pose=50"], "out of range"),
+    ("run-bowl-trap-unknown-part", ["run", "bowl-trap", "--no-record", "--set", "part=nope"], "unknown part"),
+    ("run-bowl-convey-mu-nan", ["run", "bowl-convey", "--no-record", "--set", "mu=nan"], "mu"),
+    ("run-bowl-feed-no-parts", ["run", "bowl-feed", "--no-record", "--set", "n_parts=0"], "n_parts"),
 ]
 
 
