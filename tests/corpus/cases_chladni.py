@@ -41,7 +41,7 @@ CASES: list[tuple[str, list[str], str]] = [
     ("notes-start-off-plate", [*NOTES, "--starts", "0.1,0.1;0.7,0.2", *GOOD_TARGETS], "off the plate"),
     (
         "notes-negative-target",
-        [*NOTES, "--starts", "0.1,0.1;0.2,0.2", "--targets", "-0.1,0.1;0.3,0.3"],
+        [*NOTES, "--starts", "0.1,0.1;0.2,0.2", "--targets=-0.1,0.1;0.3,0.3"],
         "off the plate",
     ),
     (
