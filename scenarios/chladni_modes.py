@@ -130,7 +130,15 @@ SCENARIO = Scenario(
     device="chladni",
     description="parts drift to the node lines of the plate's forced response (set-up 1 at 60 Hz, set-up 2)",
     params=(
-        Param("setup", int, 1, help="1: clamped edge x = 0; 2: hinged about y = width/2", choices=(1, 2)),
+        Param(
+            "setup",
+            int,
+            1,
+            help="1: clamped edge x = 0; 2: hinged about y = width/2",
+            minimum=1,
+            maximum=2,
+            choices=(1, 2),
+        ),
         Param(
             "freq_hz",
             float,
