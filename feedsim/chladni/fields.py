@@ -117,6 +117,18 @@ class SqueezeField(Field):
         """Fast path: wrench on footprints ``fp`` at ``poses`` ``(n, 3)`` (body-frame clipping)."""
         return interaction.squeeze_wrench_at_poses(fp, poses, np.asarray(self.point), self.normal, self.magnitude)
 
+    def line_tuple(self) -> tuple[float, float, float, float, float]:
+        """``(px, py, nx, ny, magnitude)`` as Python floats (the scalar kernel's line)."""
+        n = self.normal
+        return (self.point[0], self.point[1], float(n[0]), float(n[1]), float(self.magnitude))
+
+    def wrench_lists(self, fp, poses):
+        """Scalar fast path for a few footprints: ``[(fx, fy, moment), ...]`` (see ``force_fields``)."""
+        if len(fp.owner) > interaction.SMALL_EDGES:
+            f, m = self.wrench_at_poses(fp, np.asarray(poses, dtype=float).reshape(-1, 3))
+            return [(a, b, c) for (a, b), c in zip(f.tolist(), m.tolist(), strict=True)]
+        return interaction.squeeze_wrench_lists(fp, poses, [self.line_tuple()])
+
     def regions(self, extent_m: float = 10.0):
         e = float(extent_m)
         t, n, p = self.direction, self.normal, np.asarray(self.point)
@@ -161,6 +173,14 @@ class SumField(Field):
 
     def wrench_at_poses(self, fp, poses):
         """Sum of the terms' wrenches at ``poses`` (their fast paths where they have one)."""
+        if len(fp.owner) <= interaction.SMALL_EDGES and all(type(f) is SqueezeField for f in self.terms):
+            return interaction.squeeze_wrench_small(
+                fp,
+                np.asarray(poses, dtype=float).reshape(-1, 3),
+                [f.point for f in self.terms],
+                [f.normal for f in self.terms],
+                [f.magnitude for f in self.terms],
+            )
         force = np.zeros((len(poses), 2))
         moment = np.zeros(len(poses))
         for f in self.terms:
@@ -172,6 +192,13 @@ class SumField(Field):
             force += fo
             moment += mo
         return force, moment
+
+    def wrench_lists(self, fp, poses):
+        """Scalar fast path (squeeze terms only; otherwise the array path)."""
+        if len(fp.owner) <= interaction.SMALL_EDGES and all(type(f) is SqueezeField for f in self.terms):
+            return interaction.squeeze_wrench_lists(fp, poses, [f.line_tuple() for f in self.terms])
+        f, m = self.wrench_at_poses(fp, np.asarray(poses, dtype=float).reshape(-1, 3))
+        return [(a, b, c) for (a, b), c in zip(f.tolist(), m.tolist(), strict=True)]
 
     def regions(self, extent_m: float = 10.0):
         # overlay: every combination of the terms' pieces, with the vectors summed

@@ -24,6 +24,7 @@ in N m; with a unit field (1 N/m^2) they are the areas (m^2) and first moments (
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -158,6 +159,8 @@ def squeeze_wrench_at_poses(
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
     n = len(poses)
+    if len(fp.owner) <= SMALL_EDGES and np.ndim(normal) == 1 and np.ndim(magnitude) == 0:
+        return squeeze_wrench_small(fp, poses, point, normal, magnitude)
     nw = np.broadcast_to(np.asarray(normal, dtype=float), (n, 2))
     pt = np.broadcast_to(np.asarray(point, dtype=float), (n, 2))
     c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
@@ -183,6 +186,78 @@ def squeeze_wrench_at_poses(
     force = (mag * (fp.area - 2.0 * area))[:, None] * nw
     moment = mag * (-2.0) * (spx * nw[:, 1] - spy * nw[:, 0])
     return force, moment
+
+
+SMALL_EDGES = 96  # up to this many edges in total, the scalar (pure-Python) kernel is faster than numpy's
+
+
+def squeeze_wrench_small(
+    fp: Footprints,
+    poses: np.ndarray,
+    point: Sequence[float] | Sequence[Sequence[float]],
+    normal: Sequence[float] | Sequence[Sequence[float]],
+    magnitude: float | Sequence[float] = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`squeeze_wrench_at_poses` for few edges, in scalar Python (the same formulas, term by
+    term): per call it costs microseconds where numpy's per-operation overhead costs hundreds (the
+    MuJoCo field hook evaluates it on a handful of parts every few steps).  Several lines
+    (``point``, ``normal`` of shape ``(L, 2)``, ``magnitude`` ``(L,)``) give their superposition."""
+    pts = np.asarray(point, dtype=float).reshape(-1, 2).tolist()
+    nrm = np.asarray(normal, dtype=float).reshape(-1, 2).tolist()
+    mags = np.broadcast_to(np.asarray(magnitude, dtype=float), (len(nrm),)).tolist()
+    lines = [(p[0], p[1], q[0], q[1], m) for p, q, m in zip(pts, nrm, mags, strict=True)]
+    n = len(poses)
+    out = squeeze_wrench_lists(fp, poses.tolist(), lines)
+    arr = np.array(out, dtype=float).reshape(n, 3)
+    return arr[:, :2].copy(), arr[:, 2].copy()
+
+
+def squeeze_wrench_lists(
+    fp: Footprints, poses: list, lines: list[tuple[float, float, float, float, float]]
+) -> list[tuple[float, float, float]]:
+    """The scalar kernel: ``poses`` ``[(x, y, theta), ...]``, ``lines`` ``[(px, py, nx, ny, magnitude)]``
+    (their superposition) -> ``[(fx, fy, moment), ...]``, plain Python floats (no numpy at all)."""
+    geo = fp.small_edges()
+    fa = fp.small_areas()
+    n = len(poses)
+    fx = [0.0] * n
+    fy = [0.0] * n
+    mo = [0.0] * n
+    trig = [(math.cos(q[2]), math.sin(q[2]), q[0], q[1]) for q in poses]
+    for px, py, nx, ny, mag in lines:
+        area = [0.0] * n
+        ms = [0.0] * n
+        mu = [0.0] * n
+        frame = [(c * nx + s * ny, -s * nx + c * ny, (x - px) * nx + (y - py) * ny) for c, s, x, y in trig]
+        for k, x0, y0, x1, y1 in geo:
+            ex, ey, d = frame[k]
+            u0 = x0 * ex + y0 * ey + d
+            u1 = x1 * ex + y1 * ey + d
+            if u0 < 0 and u1 < 0:
+                continue
+            s0 = x0 * ey - y0 * ex
+            s1 = x1 * ey - y1 * ex
+            if u0 < 0:  # enters the half-plane
+                s0 = s0 + u0 / (u0 - u1) * (s1 - s0)
+                u0 = 0.0
+            elif u1 < 0:  # leaves it
+                s1 = s0 + u0 / (u0 - u1) * (s1 - s0)
+                u1 = 0.0
+            du = u1 - u0
+            area[k] += 0.5 * (s0 + s1) * du
+            ms[k] += du * (s0 * s0 + s0 * s1 + s1 * s1)
+            mu[k] -= (s1 - s0) * (u0 * u0 + u0 * u1 + u1 * u1)
+        for k in range(n):
+            a = area[k]
+            m_s = ms[k] / 6.0
+            m_u = mu[k] / 6.0 - frame[k][2] * a
+            spx = m_s * ny + m_u * nx
+            spy = -m_s * nx + m_u * ny
+            f = mag * (fa[k] - 2.0 * a)
+            fx[k] += f * nx
+            fy[k] += f * ny
+            mo[k] += -2.0 * mag * (spx * ny - spy * nx)
+    return list(zip(fx, fy, mo, strict=True))
 
 
 def _clip_sums(s0, u0, s1, u1, owner, n):

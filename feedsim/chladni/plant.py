@@ -373,12 +373,19 @@ class ChladniPlant(Plant):
         quiet = 0
         settled = False
         next_check = check
+        next_apply = 0  # step count at which the held wrench is re-evaluated
+        if field is None:
+            self.applier.clear()
         while done < total:
-            k = min(self.hold_steps, sim.steps_to_next_frame(), total - done, next_check - done)
-            if field is None:
-                self.applier.clear()
-            else:
+            k = min(
+                next_apply - done if done < next_apply else self.hold_steps,
+                sim.steps_to_next_frame(),
+                total - done,
+                next_check - done,
+            )
+            if field is not None and done >= next_apply:
                 self.applier.apply()
+                next_apply = done + self.hold_steps
             mujoco.mj_step(m, d, nstep=k)
             sim.advanced(k)
             done += k

@@ -39,7 +39,10 @@ CONDIM = 1  # frictionless: the vibration removes stiction (module docs)
 FRICTION = (0.0, 0.0, 0.0)
 DRAG_TIME_S = 0.005  # tau = rho h / gamma: the part's velocity lag behind the first-order model, s
 FIELD_SPEED_M_S = 0.1  # sigma / gamma: speed of a part in a uniform unit squeeze field, m/s (assumed)
-HOLD_STEPS = 5  # the field wrench is re-evaluated every 5 steps (5 ms; zero-order hold)
+# The field wrench is re-evaluated every 40 steps (40 ms, a few periods of the 60-100 Hz drive the
+# field averages) and held in between: final poses equal those with a hold of 1 step within 1e-7 m and
+# 1e-5 rad (R20, fig21, T through A B C D); cost in benchmarks/bench_chladni_rollout.py.
+HOLD_STEPS = 40
 
 CHLADNI_AVERAGED = Regime(
     name="chladni-averaged",

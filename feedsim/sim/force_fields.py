@@ -25,6 +25,7 @@ is bounded by how far a part moves in ``period_steps * timestep`` (report it, se
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -50,8 +51,10 @@ class PlanarField(Protocol):
 
 # A field may also offer ``wrench_at_poses(footprints, poses (n, 3)) -> (force, moment)``: the same
 # wrench from the :class:`Footprints` (body frame, centred) and the poses (x, y of the centres, yaw),
-# e.g. by turning the field into each body frame instead of moving the edges.  The applier uses it
-# when present.
+# e.g. by turning the field into each body frame instead of moving the edges; and
+# ``wrench_lists(footprints, poses [(x, y, yaw), ...]) -> [(fx, fy, moment), ...]`` in plain Python
+# floats (for a few bodies, where numpy's per-call overhead dominates).  The applier uses them when
+# present.
 
 
 def _ring_area_moment(ring: np.ndarray) -> tuple[float, np.ndarray]:
@@ -85,6 +88,25 @@ class Footprints:
     @property
     def count(self) -> int:
         return len(self.names)
+
+    def small_edges(self) -> list[tuple[int, float, float, float, float]]:
+        """The edges as Python tuples ``(owner, x0, y0, x1, y1)`` (cached): for scalar kernels."""
+        cached = self.__dict__.get("_small_edges")
+        if cached is None:
+            cached = [
+                (int(k), float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+                for k, a, b in zip(self.owner, self.p0, self.p1, strict=True)
+            ]
+            object.__setattr__(self, "_small_edges", cached)
+        return cached
+
+    def small_areas(self) -> list[float]:
+        """The areas as Python floats (cached): for scalar kernels."""
+        cached = self.__dict__.get("_small_areas")
+        if cached is None:
+            cached = [float(a) for a in self.area]
+            object.__setattr__(self, "_small_areas", cached)
+        return cached
 
     @classmethod
     def from_rings(cls, names: Sequence[str], rings: Sequence[Sequence[np.ndarray]]) -> Footprints:
@@ -184,6 +206,10 @@ class FieldApplier:
         self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (footprints.count,)).copy()
         self._data = data
         self.body_ids = np.array([model.body(n).id for n in footprints.names], dtype=np.intp)
+        self._ids = [int(i) for i in self.body_ids]
+        self._gain_list: list[float] | None = None
+        self._gain_arr: np.ndarray | None = None
+        self._gain_src: np.ndarray | None = None
         ipos = np.asarray(model.body_ipos[self.body_ids])[:, :2]
         # inertial frame offset only matters in the plane; the body frame itself is the footprint frame
         off = np.abs(ipos - footprints.centre).max() if len(ipos) else 0.0
@@ -191,33 +217,79 @@ class FieldApplier:
             raise ValueError(f"body centres of mass differ from footprint centres of area by {off:.3g} m")
         self.applications = 0
 
+    def pose_array(self) -> np.ndarray:
+        """``(n, 3)`` current planar poses: centre of mass x, y (m) and yaw (rad, (-pi, pi])."""
+        d = self._data
+        ids = self._ids
+        if len(ids) > 8:
+            out = np.empty((len(ids), 3))
+            out[:, :2] = d.xipos[self.body_ids, :2]
+            out[:, 2] = yaw_from_quat(d.xquat[self.body_ids])
+            return out
+        xi, xq = d.xipos, d.xquat
+        rows = []
+        for i in ids:  # a few bodies: scalar reads beat numpy's fancy indexing
+            w, x, y, z = xq[i]
+            rows.append((xi[i, 0], xi[i, 1], math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
+        return np.array(rows, dtype=float).reshape(len(ids), 3)
+
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Current ``(xy (n, 2) m, yaw (n,) rad)`` of the footprints' centres (the bodies' centres of mass)."""
-        d = self._data
-        xy = d.xipos[self.body_ids, :2]
-        yaw = yaw_from_quat(d.xquat[self.body_ids])
-        return xy, yaw
+        q = self.pose_array()
+        return q[:, :2], q[:, 2]
 
     def wrench(self) -> tuple[np.ndarray, np.ndarray]:
         """``(force (n, 2), moment (n,))`` of the field on the bodies at their current poses (before ``gain``)."""
         n = self.footprints.count
         if self.field is None:
             return np.zeros((n, 2)), np.zeros(n)
-        xy, yaw = self.poses()
+        q = self.pose_array()
         fast = getattr(self.field, "wrench_at_poses", None)
         if fast is not None:
-            return fast(self.footprints, np.column_stack([xy, yaw]))
-        p0, p1 = self.footprints.placed(xy, yaw)
-        return self.field.wrench(p0, p1, self.footprints.owner, xy)
+            return fast(self.footprints, q)
+        p0, p1 = self.footprints.placed(q[:, :2], q[:, 2])
+        return self.field.wrench(p0, p1, self.footprints.owner, q[:, :2])
 
     def apply(self) -> None:
         """Write the current wrench into ``data.xfrc_applied`` (force x, y; torque z)."""
+        lists = getattr(self.field, "wrench_lists", None)
+        if lists is not None and len(self._ids) <= 8:
+            self._apply_small(lists)
+            return
         force, moment = self.wrench()
         g = self.gain
         x = self._data.xfrc_applied
-        x[self.body_ids, 0] = g * force[:, 0]
-        x[self.body_ids, 1] = g * force[:, 1]
-        x[self.body_ids, 5] = g * moment
+        if len(self._ids) > 8:
+            x[self.body_ids, 0] = g * force[:, 0]
+            x[self.body_ids, 1] = g * force[:, 1]
+            x[self.body_ids, 5] = g * moment
+        else:
+            for j, i in enumerate(self._ids):
+                row = x[i]
+                gj = g[j]
+                row[0] = gj * force[j, 0]
+                row[1] = gj * force[j, 1]
+                row[5] = gj * moment[j]
+        self.applications += 1
+
+    def _apply_small(self, lists) -> None:
+        """A few bodies and a field with a scalar kernel: no numpy between MjData and MjData."""
+        d = self._data
+        xi, xq, xf = d.xipos, d.xquat, d.xfrc_applied
+        poses = []
+        for i in self._ids:
+            w, x, y, z = xq[i]
+            poses.append((xi[i, 0], xi[i, 1], math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
+        gain = self._gain_list if self._gain_list is not None and len(self._gain_list) == len(self._ids) else None
+        if gain is None or self._gain_src is not self.gain or not np.array_equal(self._gain_arr, self.gain):
+            self._gain_list = [float(g) for g in self.gain]
+            self._gain_arr = self.gain.copy()
+            self._gain_src = self.gain
+        for i, g, (fx, fy, m) in zip(self._ids, self._gain_list, lists(self.footprints, poses), strict=True):
+            row = xf[i]
+            row[0] = g * fx
+            row[1] = g * fy
+            row[5] = g * m
         self.applications += 1
 
     def clear(self) -> None:

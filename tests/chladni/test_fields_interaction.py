@@ -115,3 +115,32 @@ def test_body_frame_fast_path_equals_placed_footprints():
         # tolerance: rounding (the two paths sum the same terms in different frames)
         np.testing.assert_allclose(f2, f1, atol=1e-17)
         np.testing.assert_allclose(m2, m1, atol=1e-19)
+
+
+def test_scalar_kernel_equals_numpy_kernel():
+    """The few-edges scalar path (used by the MuJoCo hook) computes the same sums as the numpy path."""
+    part = builtin_part("fig21")
+    rng = np.random.default_rng(5)
+    poses = np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(-0.05, 0.05, 3), rng.uniform(-7, 7, 3)])
+    fp = interaction.tiled(interaction.footprints_of([part]), 3)
+    assert len(fp.owner) <= interaction.SMALL_EDGES
+    f = paper_vocabulary()["C"]
+    f1, m1 = interaction.squeeze_wrench_small(fp, poses, f.point, f.normal, 2.0)
+    p0, p1, c = interaction.place(fp, poses)
+    f2, m2 = interaction.squeeze_wrench(p0, p1, fp.owner, c, np.asarray(f.point), f.normal, 2.0)
+    np.testing.assert_allclose(f1, f2, atol=1e-17)  # rounding only
+    np.testing.assert_allclose(m1, m2, atol=1e-19)
+
+
+def test_scalar_kernel_superposition_equals_sum_of_terms():
+    part = builtin_part("L")
+    fp = interaction.tiled(interaction.footprints_of([part]), 2)
+    poses = np.array([[0.05, 0.03, 0.4], [-0.02, 0.05, 2.9]])
+    v = paper_vocabulary()
+    s = v["A"] + v["F"] + SqueezeField(0.3, (0.01, 0.0), -1.0)
+    f1, m1 = s.wrench_at_poses(fp, poses)  # one scalar pass over the three lines
+    p0, p1, c = interaction.place(fp, poses)
+    f2 = sum(t.wrench(p0, p1, fp.owner, c)[0] for t in s.terms)
+    m2 = sum(t.wrench(p0, p1, fp.owner, c)[1] for t in s.terms)
+    np.testing.assert_allclose(f1, f2, atol=1e-17)  # rounding only
+    np.testing.assert_allclose(m1, m2, atol=1e-19)
