@@ -129,13 +129,12 @@ def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
         w = prep.width_m * 1e3
         c = prep.c
         x0 = c[0] + c[1] * 0.5 * (1 / np.tan(a) + 1 / np.tan(b))  # C midway across the gap
-        reach = prep.width_m / np.sin(max(min(a, b), 1e-3)) * 1e3 * 3
         apex = np.array([x0 * 1e3, 0.0])
         ax.axhspan(0, w, color="0.9")
         cone = [
             apex,
-            apex + reach * np.array([-np.cos(a), np.sin(a)]),
-            apex + reach * np.array([-np.cos(b), np.sin(b)]),
+            apex + w / np.sin(a) * np.array([-np.cos(a), np.sin(a)]),  # both edges up to y = width
+            apex + w / np.sin(b) * np.array([-np.cos(b), np.sin(b)]),
         ]
         ax.add_patch(MplPolygon(cone, closed=True, fc="0.35", ec="none", alpha=0.6))
         _draw_features(ax, prep, cols[pose])
