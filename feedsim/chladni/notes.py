@@ -4,7 +4,8 @@ Several parts are moved independently with a single actuator by choosing, note a
 drive frequency whose averaged field best moves every part toward its own target.
 
 Library (:func:`note_library`): the averaged fields f_k = -kappa_k nu_k grad|W_k|^2 of set-up 2
-(the plate hinged about y = b/2 and driven by the rod at (L/2, b/4), :mod:`feedsim.chladni.modal_field`)
+(the plate hinged about y = b/2, driven by the rod at :data:`LIBRARY_ROD_POINT`, off both of the
+plate's mirror lines; :mod:`feedsim.chladni.modal_field`)
 at ``count`` frequencies log-spaced over a band (default 64 notes, 8 .. 400 Hz).  Set-up 2 is used
 because its drive point is off the plate's mirror line: set-up 1's base drive excites only modes
 symmetric about y = b/2, so its fields move mirror-image parts mirror-symmetrically and cannot
@@ -44,7 +45,7 @@ import numpy as np
 
 from feedsim.chladni.firstorder import FirstOrderModel, FirstOrderSimulator
 from feedsim.chladni.interaction import footprints_of
-from feedsim.chladni.modal_field import ModalField, forced_response
+from feedsim.chladni.modal_field import DEFAULT_ROD_FORCE_N, Drive, ModalField, forced_response
 from feedsim.chladni.plate import DEFAULT_PLATE, Plate
 from feedsim.contact.chladni import FIELD_SPEED_M_S
 from feedsim.planar import PlanarPart
@@ -53,6 +54,11 @@ LIBRARY_SETUP = 2
 LIBRARY_BAND_HZ = (8.0, 400.0)
 LIBRARY_COUNT = 64
 LIBRARY_SPACING_M = 2e-3
+#: The rod's point for the library (plate frame, m): off both mirror lines of the plate.  With the rod
+#: at (L/2, b/4) (the figures' default) every field is symmetric about x = L/2, so a part on that
+#: line gets no force across it; measured on the CLI example below, the greedy planner then stalls
+#: with the parts 18, 32 and 14 mm from their targets, against 14, 11 and 18 mm with this point.
+LIBRARY_ROD_POINT = (0.18, 0.07)
 
 
 @dataclass(frozen=True)
@@ -76,6 +82,10 @@ class NoteLibrary:
         return len(self.fields)
 
 
+def _library_drive(setup: int) -> Drive | None:
+    return Drive("point", DEFAULT_ROD_FORCE_N, LIBRARY_ROD_POINT) if setup == 2 else None
+
+
 def note_library(
     setup: int = LIBRARY_SETUP,
     band_hz: tuple[float, float] = LIBRARY_BAND_HZ,
@@ -86,7 +96,8 @@ def note_library(
     freqs = np.geomspace(band_hz[0], band_hz[1], count)
     fields = []
     for f in freqs:
-        base = ModalField(forced_response(setup, float(f), plate), 1.0, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)
+        resp = forced_response(setup, float(f), plate, drive=_library_drive(setup))
+        base = ModalField(resp, 1.0, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)
         fields.append(base.scaled(1.0 / base.peak_density()).centred())
     fields = [ModalField(**{**fl.__dict__, "name": f"note {f:.2f} Hz"}) for fl, f in zip(fields, freqs, strict=True)]
     return NoteLibrary(freqs, tuple(fields), setup, plate)
