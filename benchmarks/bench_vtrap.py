@@ -49,8 +49,17 @@ def random_part(n: int, seed: int = 0):
     return make_part(f"rand{n}", trimesh.convex.convex_hull(u * np.array([0.02, 0.012, 0.008])))
 
 
-def bench_design(n: int) -> dict:
-    part = random_part(n)
+def prism_part(n: int):
+    """A prism on an irregular n/2-gon inscribed in a 20 mm circle: large floor features (the caps)."""
+    nb = n // 2
+    t = 2 * np.pi * (np.arange(nb) + 0.3 * np.sin(np.arange(nb))) / nb
+    base = np.c_[0.02 * np.cos(t), 0.02 * np.sin(t)]
+    pts = np.vstack([np.c_[base, np.zeros(nb)], np.c_[base, np.full(nb, 0.012)]])
+    return make_part(f"prism{n}", trimesh.convex.convex_hull(pts))
+
+
+def bench_design(n: int, kind: str = "random") -> dict:
+    part = random_part(n) if kind == "random" else prism_part(n)
     t0 = time.perf_counter()
     poses = track_poses(part)
     t_poses = time.perf_counter() - t0
@@ -127,6 +136,7 @@ def bench_crossings(n: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="*", default=[8, 16, 32, 64, 100, 200])
+    ap.add_argument("--prisms", type=int, nargs="*", default=[16, 50, 100, 200])
     ap.add_argument("--crossings", type=int, default=12)
     args = ap.parse_args()
     print("V-trap design (Sigma every 0.5 deg of alpha, critical betas to 1e-9 rad)")
@@ -134,8 +144,9 @@ def main() -> None:
         f"{'n':>4} {'poses':>5} {'sum n_i':>7} {'design s':>9} {'cpu s':>6} {'grid s*':>10} {'ratio':>9} "
         f"{'brute s*':>10} {'ratio':>8}"
     )
-    for n in args.sizes:
-        r = bench_design(n)
+    rows = [("random", n) for n in args.sizes] + [("prism", n) for n in args.prisms]
+    for kind, n in rows:
+        r = bench_design(n, kind)
         print(
             f"{r['vertices']:4d} {r['poses']:5d} {r['floor_feature_vertices']:7d} {r['design_s'] + r['poses_s']:9.2f} "
             f"{r['design_cpu_s']:6.2f} "
@@ -143,6 +154,7 @@ def main() -> None:
             f"{r['brute_s_extrapolated']:10.3g} {r['brute_s_extrapolated'] / r['design_s']:8.3g}",
             flush=True,
         )
+    print("rows: random convex polytopes (triangular faces), then prisms on n/2-gons (cap features of n/2 vertices)")
     print("* extrapolated from timed samples (cost proportional to the number of trap tests)")
     print("  grid: same exact test on a 2e-9 rad beta grid (equal accuracy)")
     print("  brute: shapely hull test, 1000 placements per trap, 0.5 deg beta grid")
