@@ -137,6 +137,10 @@ def result_payload(res) -> dict[str, Any]:
     }
 
 
+def _f(v: float) -> str:
+    return f"{round(v, 4) + 0.0:+.4f}"  # no "-0.0000"
+
+
 def _text(p: dict[str, Any]) -> str:
     lines = [f"part {p['part']}: operators {' '.join(p['operators'])}"]
     for e in p["equilibria"]:
