@@ -107,9 +107,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--sim-throws",
         type=int,
-        default=60,
+        default=100,
         metavar="N",
-        help="throws per initial state on the MuJoCo arm with --sim (default 60)",
+        help="throws per initial state on the MuJoCo arm with --sim (default 100)",
     )
     p.add_argument(
         "--plot",
@@ -251,7 +251,7 @@ def cmd_cycle(args: argparse.Namespace) -> int:
 
         overlay, state = None, None
         if args.sim:  # the last simulated initial state (the largest R) beside its analytic run
-            k = int(np.linspace(0, len(ls.r0_m) - 1, args.sim_states).round().astype(int)[-1])
+            k = int(np.flatnonzero(ls.r0_m >= np.median(ls.r0_m))[-1])
             overlay, state = {"edges": arrays["edges"][:, -1], "radii": arrays["radii"][:, -1]}, k
         plot_cycle(part, s, ls, plot, state=state, sim=overlay)
         payload["plot"] = str(plot)

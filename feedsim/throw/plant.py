@@ -560,7 +560,7 @@ def compare_map(part: ThrowPart, s, *, n_r: int = 12, threads: int = 2) -> dict:
 
 
 def compare_cycle(part: ThrowPart, s, ls, *, n_states: int = 4, n_throws: int = 60, threads: int = 2) -> dict:
-    """Chain ``n_throws`` MuJoCo throws from ``n_states`` of the limit set's initial states.
+    """Chain ``n_throws`` MuJoCo throws from ``n_states`` of the limit set's initial states (upper half in R).
 
     Each simulated throw is also predicted by the analytic map from the same simulated state.
     Returns the MuJoCo cycle (:func:`feedsim.throw.throwmap.find_cycle`), throws per cycle, the
@@ -570,7 +570,10 @@ def compare_cycle(part: ThrowPart, s, ls, *, n_states: int = 4, n_throws: int = 
 
     from feedsim.throw.throwmap import find_cycle, throw_map
 
-    pick = np.linspace(0, len(ls.r0_m) - 1, n_states).round().astype(int)
+    # states spread over the upper half of the grid's radii: their analytic transients are short, so
+    # ``n_throws`` shows the cycle (states near R_clear jog for hundreds of throws first)
+    upper = np.flatnonzero(ls.r0_m >= np.median(ls.r0_m))
+    pick = upper[np.linspace(0, len(upper) - 1, n_states).round().astype(int)]
     plant = ThrowPlant.for_part(part, h=s.h)
     edges, radii, flips, _ = plant.chain(ls.edge0[pick], ls.r0_m[pick], s.theta_dot, n_throws, threads=threads)
     tail = max(2, min(n_throws // 2, 150))
