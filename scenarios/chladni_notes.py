@@ -6,6 +6,7 @@ Prediction (pure, :mod:`feedsim.chladni.notes`): the greedy planner picks, from 
 averaged fields (set-up 2, 8..400 Hz, unit peak), the note and duration that lower the cost
 sum_i |p_i - t_i|^2 most, the targets t_i being each part's next waypoint on its path (10 mm apart;
 a waypoint counts as reached within 5 mm); the first-order model predicts the poses after the note.
+When no single note lowers the cost the planner may play a pair of notes (two-note look-ahead).
 Simulation: the note's field acts on the parts in MuJoCo (frictionless averaged support with viscous
 drag, field through ``xfrc_applied``); the planner then starts again from the simulated poses
 (closed loop, as Zhou et al. tracked the parts with a camera).
@@ -77,7 +78,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     cost0 = cost(q, ends)
     track, step_pos, step_th, played = [], [], [], []
     reason = "max_notes"
-    for _ in range(p.max_notes):
+    while len(played) < p.max_notes:
         for i in range(3):
             while idx[i] < len(waypoints[i]) - 1 and np.hypot(*(q[i, :2] - waypoints[i][idx[i]])) < REACHED_M:
                 idx[i] += 1
@@ -87,20 +88,26 @@ def run(ctx: RunContext) -> ScenarioResult:
         targets = np.array([waypoints[i][idx[i]] for i in range(3)])
         nxt = planner.step(q, targets)
         if nxt is None:
-            reason = "no note lowers the cost"
+            reason = "no note or pair of notes lowers the cost"
             break
-        k, tau, pred = nxt
-        f = library.fields[k]
-        r = plant.run_field(f, max_time_s=tau, settle=False, name=f.name)
-        q = r.poses
-        dp, dt = pose_error(q, pred, 2 * math.pi)
-        step_pos.append(float(dp.max()))
-        step_th.append(float(dt.max()))
-        played.append((float(library.freqs_hz[k]), tau))
-        for i, n in enumerate(names):
-            ctx.predict_pose(n, r.t_end_s, *plant.body_pose_for(n, pred[i]), label="after_note")
-            track.append(float(distance_to_polyline(q[i : i + 1, :2], paths[i])[0]))
-        sim.event("note", f"{f.name} for {tau:.3f} s", freq_hz=float(library.freqs_hz[k]), duration_s=tau)
+        if len(played) + len(nxt) > p.max_notes:
+            break
+        start = q
+        for n_in_move, (k, tau, pred) in enumerate(nxt):
+            if n_in_move:  # the pair's second note: re-predict from the simulated poses (closed loop)
+                pred = planner.predict(k, start, tau)
+            f = library.fields[k]
+            r = plant.run_field(f, max_time_s=tau, settle=False, name=f.name)
+            q = r.poses
+            dp, dt = pose_error(q, pred, 2 * math.pi)
+            step_pos.append(float(dp.max()))
+            step_th.append(float(dt.max()))
+            played.append((float(library.freqs_hz[k]), tau))
+            for i, n in enumerate(names):
+                ctx.predict_pose(n, r.t_end_s, *plant.body_pose_for(n, pred[i]), label="after_note")
+                track.append(float(distance_to_polyline(q[i : i + 1, :2], paths[i])[0]))
+            sim.event("note", f"{f.name} for {tau:.3f} s", freq_hz=float(library.freqs_hz[k]), duration_s=tau)
+            start = q
     cost1 = cost(q, ends)
     end_dist = np.hypot(q[:, 0] - ends[:, 0], q[:, 1] - ends[:, 1])
     track_arr = np.array(track) if track else np.zeros(1)

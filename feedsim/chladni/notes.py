@@ -28,7 +28,11 @@ and targets t_i.  At each step:
 3. the notes are tried in order of Delta_k (best first, at most ``tries``): each is simulated with
    the first-order model for tau_k; the first whose simulated cost is lower than C(0) is played
    (appended to the plan, poses advanced);
-4. stop when no tried note lowers the cost, when C <= ``tol_m``^2 * N, or after ``max_notes``.
+4. when no single note lowers the cost (every field also pulls the parts to its own node lines), a
+   two-note look-ahead: for the ``pairs`` best first notes, simulated, the best second note by the
+   same linearisation; the pair is played if its simulated cost is below C(0) (the intermediate
+   cost may rise);
+5. stop when neither exists, when C <= ``tol_m``^2 * N, or after ``max_notes`` notes.
 
 The plan's notes (frequency, duration) and the predicted poses after every note are returned; a
 MuJoCo rollout of the same notes is what ``scenarios/chladni_notes.py`` compares them with.
@@ -162,6 +166,7 @@ class NotePlanner:
         tau_min_s: float = 0.02,
         tau_max_s: float = 2.0,
         tries: int = 6,
+        pairs: int = 8,
     ) -> None:
         self.library = library
         self.parts = list(parts)
@@ -170,6 +175,7 @@ class NotePlanner:
         self.tau_min_s = float(tau_min_s)
         self.tau_max_s = float(tau_max_s)
         self.tries = int(tries)
+        self.pairs = int(pairs)
 
     def rates(self, poses: np.ndarray) -> np.ndarray:
         """``(K, n, 3)`` pose rates of every part under every note at ``poses`` ``(n, 3)``."""
@@ -200,21 +206,41 @@ class NotePlanner:
             t += dt
         return q
 
-    def step(self, poses: np.ndarray, targets: np.ndarray) -> tuple[int, float, np.ndarray] | None:
-        """The next note ``(k, tau, predicted poses)`` that lowers the cost, or None."""
+    def _candidates(self, poses: np.ndarray, targets: np.ndarray):
+        """Per note: linearised best duration ``tau`` (K,) and predicted cost (K,) at ``poses``."""
         c0 = cost(poses, targets)
         d = poses[:, :2] - targets
         v = self.rates(poses)[:, :, :2]  # (K, n, 2)
         dv = np.einsum("knc,nc->k", v, d)
         vv = np.einsum("knc,knc->k", v, v)
         tau = np.clip(-dv / np.maximum(vv, 1e-300), self.tau_min_s, self.tau_max_s)
-        predicted = c0 + 2 * tau * dv + tau * tau * vv
-        for k in np.argsort(predicted)[: self.tries]:
+        return tau, c0 + 2 * tau * dv + tau * tau * vv
+
+    def step(self, poses: np.ndarray, targets: np.ndarray) -> list[tuple[int, float, np.ndarray]] | None:
+        """The next move: one note ``[(k, tau, predicted poses)]`` that lowers the cost or, when no single
+        note does, a pair of notes that does (two-note look-ahead, :attr:`pairs` first notes tried);
+        None when neither exists."""
+        c0 = cost(poses, targets)
+        tau, predicted = self._candidates(poses, targets)
+        order = np.argsort(predicted)
+        for k in order[: self.tries]:
             if predicted[k] >= c0:
                 break
             q = self.predict(int(k), poses, float(tau[k]))
             if cost(q, targets) < c0:
-                return int(k), float(tau[k]), q
+                return [(int(k), float(tau[k]), q)]
+        best = None
+        for k in order[: self.pairs]:
+            q1 = self.predict(int(k), poses, float(tau[k]))
+            tau2, pred2 = self._candidates(q1, targets)
+            k2 = int(np.argmin(pred2))
+            if pred2[k2] < c0 and (best is None or pred2[k2] < best[0]):
+                best = (float(pred2[k2]), int(k), float(tau[k]), q1, k2, float(tau2[k2]))
+        if best is not None:
+            _, k, t1, q1, k2, t2 = best
+            q2 = self.predict(k2, q1, t2)
+            if cost(q2, targets) < c0:
+                return [(k, t1, q1), (k2, t2, q2)]
         return None
 
 
@@ -245,22 +271,23 @@ def plan_notes(
     notes: list[Note] = []
     index: list[int] = []
     reason = "max_notes"
-    for _ in range(max_notes):
+    while True:
         if costs[-1] <= tol_m * tol_m * len(parts):
             reason = "converged"
+            break
+        if len(notes) >= max_notes:
             break
         nxt = p.step(q, t)
         if nxt is None:
-            reason = "no note lowers the cost"
+            reason = "no note or pair of notes lowers the cost"
             break
-        k, tau, q = nxt
-        notes.append(Note(float(library.freqs_hz[k]), round(tau, 6)))
-        index.append(k)
-        poses.append(q.copy())
-        costs.append(cost(q, t))
-    else:
-        if costs[-1] <= tol_m * tol_m * len(parts):
-            reason = "converged"
+        if len(notes) + len(nxt) > max_notes:  # a pair with one note left: its first note alone may not help
+            break
+        for k, tau, q in nxt:
+            notes.append(Note(float(library.freqs_hz[k]), round(tau, 6)))
+            index.append(k)
+            poses.append(q.copy())
+            costs.append(cost(q, t))
     arr = np.stack(poses)
     arr[:, :, :2] += offset
     return NotePlan(tuple(notes), tuple(index), arr, np.array(costs), reason)

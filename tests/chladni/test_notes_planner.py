@@ -89,3 +89,15 @@ def test_notes_cli_follows_the_contract(capsys):
     assert all(set(n) == {"freq_hz", "duration_s"} and n["duration_s"] > 0 for n in data["notes"])
     assert np.array(data["predicted_final"]).shape == (2, 2)
     assert data["cost_final"] < data["cost_initial"]
+
+
+def test_two_note_look_ahead_returns_a_verified_pair(small_library, parts):
+    # with single notes disabled (tries=0) the planner must fall back to a pair whose simulated cost is lower
+    planner = NotePlanner(small_library, parts, tries=0, pairs=4)
+    q = np.column_stack([np.array(STARTS) - (0.25, 0.2), np.zeros(3)])
+    t = np.array(TARGETS) - (0.25, 0.2)
+    move = planner.step(q, t)
+    assert move is not None and len(move) == 2
+    (k1, t1, q1), (k2, t2, q2) = move
+    assert np.allclose(planner.predict(k1, q, t1), q1) and np.allclose(planner.predict(k2, q1, t2), q2)
+    assert cost(q2, t) < cost(q, t)
