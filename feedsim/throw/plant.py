@@ -26,7 +26,7 @@ from mujoco import rollout as mj_rollout
 
 from feedsim.contact.regime import Regime
 from feedsim.contact.throw import STICKING_CATCH
-from feedsim.sim.plant import STATE_SPEC, Plant
+from feedsim.sim.plant import Plant
 from feedsim.throw.part import ThrowPart
 
 SPHERE_RADIUS_M = 0.0005  # vertex contact spheres: small against the part (cm) and the 3 mm goal
@@ -137,8 +137,9 @@ class SimThrows:
         t_impact_s, t_settle_s: first contact after release and settling, s after release.
         slip_m: horizontal travel of the first impact's vertex during the 20 ms after impact.
         bounce_m: the largest height of that vertex above the arm in those 20 ms.
-        release_rate: the arm's rate at release (actuated mode), rad/s; nan for impulsive throws.
-        grasp_ok: the carry stayed in a dynamic grasp (actuated mode; True for impulsive throws).
+
+    The actuated throw (:meth:`ThrowPlant.actuated_throw`) reports its release rate and grasp check
+    separately.
     """
 
     edge1: np.ndarray
@@ -599,11 +600,6 @@ def compare_cycle(part: ThrowPart, s, ls, *, n_states: int = 4, n_throws: int = 
         "median_abs_dr1_m": float(np.nanmedian(np.where(same, dr, np.nan))) if same.size else float("nan"),
         "_arrays": {"edges": edges, "radii": radii, "flips": flips},
     }
-
-
-def state_size(model: mujoco.MjModel) -> int:
-    """Length of a full-physics state vector of ``model``."""
-    return int(mujoco.mj_stateSize(model, STATE_SPEC))
 
 
 def confirm_design(part: ThrowPart, design, *, n_states: int = 50, seed: int = 0, threads: int = 2) -> dict:
