@@ -284,6 +284,7 @@ def measure_conveying(
     track: BowlTrack = TRACK,
     cycles: int = 40,
     measure_cycles: int = 10,
+    regime=None,
 ) -> list[dict]:
     """Convey the flat box part on the straight track for each (accel_g, freq_hz, angle_rad, slope_rad, mu).
 
@@ -297,11 +298,12 @@ def measure_conveying(
 
     from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
 
+    regime = BOWL_TRACK if regime is None else regime
     out = []
     for a_g, f, psi, slope, mu in settings:
         trk = replace(track, mu=float(mu))
         drive = Drive(float(a_g), float(f), float(psi))
-        root = build_straight(track=trk, drive=drive, slope_rad=slope, regime=BOWL_TRACK)
+        root = build_straight(track=trk, drive=drive, slope_rad=slope, regime=regime)
         half = (0.01, 0.01, 0.0025)
         add_coupon(root, "coupon", track=trk, slope_rad=slope, size_m=half, x_m=-0.2)
         plant = BowlPlant.from_root(root, drive=drive)

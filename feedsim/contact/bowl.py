@@ -51,27 +51,3 @@ BOWL_TRACK = Regime(
     "Coulomb theory in the sliding regime)",
 )
 
-# Opt-in, 4x the cost: where the 1 ms contact's friction lag matters (sloped track, 60 Hz).  Measured
-# (straight track, psi 20 deg, mu 0.4, theory in brackets): 2 g, 30 Hz, 3-degree slope 13.9 -> 11.0 mm/s
-# (10.7); 2 g, 60 Hz, level 16.7 -> 14.9 mm/s (14.8).  MuJoCo converges to the Coulomb theory as the
-# contact time constant shrinks: the disagreement is the regularisation, not the theory.
-FINE_TIMESTEP_S = 2.5e-5
-FINE_SOLREF = (0.00025, 1.0)
-BOWL_TRACK_FINE = Regime(
-    name="bowl-track-fine",
-    solver=SolverRegime(
-        timestep_s=FINE_TIMESTEP_S,
-        integrator="implicitfast",
-        cone="elliptic",
-        impratio=1.0,
-        noslip_iterations=0,
-        solver="Newton",
-        iterations=50,
-        tolerance=1e-10,
-    ),
-    contacts=(
-        ContactClass(dclass="bowl", solref=FINE_SOLREF, solimp=SOLIMP, condim=3),
-        ContactClass(dclass="part", solref=FINE_SOLREF, solimp=SOLIMP, condim=3),
-    ),
-    description="vibratory track, stiff: 0.25 ms contacts at 25 us steps (slopes and 60 Hz within 3 % of theory)",
-)
