@@ -50,4 +50,3 @@ BOWL_TRACK = Regime(
     description="vibratory track: 1 ms critically damped contacts at 0.1 ms steps (conveying speed within 5 % of "
     "Coulomb theory in the sliding regime)",
 )
-
