@@ -105,7 +105,7 @@ def build_straight(
     regime=None,
 ) -> mjcf.RootElement:
     """The straight-segment scene (no parts yet): slope, tilt, vibration axis and floor set."""
-    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "scene.xml"))
+    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "straight_scene.xml"))
     slope = track.slope_rad if slope_rad is None else slope_rad
     R = frame_rotation(slope, track.tilt_rad)
     root.find("body", "track_frame").quat = _quat(R)
@@ -557,7 +557,7 @@ def build_bowl(*, track: BowlTrack = TRACK, trap=None, regime=None) -> mjcf.Root
     """The helical bowl scene (no parts): ramp and wall collision pieces, the visual ramp (trap cut)."""
     from feedsim.bowl import helix
 
-    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "bowl_scene.xml"))
+    root = mjcf.from_path(str(MODELS_DIR / "bowl" / "scene.xml"))
     body = root.find("body", "bowl")
     for g in ("bottom_collision", "bottom_visual"):
         root.find("geom", g).size = [track.radius_m, 0.005]

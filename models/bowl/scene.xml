@@ -1,11 +1,11 @@
-<mujoco model="bowl straight-track scene">
-  <include file="straight.xml"/>
+<mujoco model="bowl scene">
+  <include file="bowl.xml"/>
 
-  <statistic center="0 0.02 0.02" extent="0.25"/>
+  <statistic center="0 0 0.03" extent="0.5"/>
 
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
-    <global azimuth="-120" elevation="-30"/>
+    <global azimuth="-120" elevation="-45"/>
   </visual>
 
   <asset>

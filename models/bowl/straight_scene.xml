@@ -1,11 +1,11 @@
-<mujoco model="bowl scene">
-  <include file="bowl.xml"/>
+<mujoco model="bowl straight-track scene">
+  <include file="straight.xml"/>
 
-  <statistic center="0 0 0.03" extent="0.5"/>
+  <statistic center="0 0.02 0.02" extent="0.25"/>
 
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
-    <global azimuth="-120" elevation="-45"/>
+    <global azimuth="-120" elevation="-30"/>
   </visual>
 
   <asset>
