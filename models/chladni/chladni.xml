@@ -50,7 +50,7 @@
   </default>
 
   <asset>
-    <material name="aluminium" rgba="0.78 0.79 0.80 1" specular="0.4" shininess="0.3"/>
+    <material name="aluminium" rgba="0.55 0.57 0.6 1" specular="0.1" shininess="0.2"/>
   </asset>
 
   <worldbody>
