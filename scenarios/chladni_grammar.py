@@ -62,11 +62,7 @@ def setup(p: Params) -> GrammarSetup:
         ops = tuple(res.plan)
     else:  # no plan: run two operators anyway and check the predicted set of equilibria
         ops = (res.operators[0], res.operators[min(2, len(res.operators) - 1)])
-    names: list[str] = []
-    for op in ops:
-        for f in (op[0], op[1:]):
-            if not names or names[-1] != f:
-                names.append(f)
+    names = res.fields_of(ops)
     return GrammarSetup(part, res, tuple(names), ops)
 
 

@@ -119,6 +119,7 @@ class GrammarResult:
         parents: state -> (parent state or None for the start, operator name).
         max_claim11_error: largest distance between a simulated equilibrium and its candidate
             (m for position, rad for orientation), as ``(pos, theta)``.
+        operator_fields: operator name -> (first field, second field).
     """
 
     part: str
@@ -131,22 +132,24 @@ class GrammarResult:
     states: list[frozenset]
     parents: dict
     max_claim11_error: tuple[float, float] = (0.0, 0.0)
-    notes: list[str] = field(default_factory=list)
+    operator_fields: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     @property
     def plan_fields(self) -> list[str] | None:
         """The plan as field names with repeated consecutive fields merged (AB BA -> A B A)."""
         if self.plan is None:
             return None
+        return self.fields_of(self.plan)
+
+    def fields_of(self, operators: Sequence[str]) -> list[str]:
+        """Field names of an operator sequence, consecutive repeats merged (a field applied twice
+        in a row leaves the part where the first left it)."""
         out: list[str] = []
-        names = {op: op for op in self.operators}
-        for op in self.plan:
-            for name in _split_operator(names[op], self._field_names):
+        for op in operators:
+            for name in self.operator_fields[op]:
                 if not out or out[-1] != name:
                     out.append(name)
         return out
-
-    _field_names: tuple[str, ...] = ()
 
     def operator_equilibria(self, name: str) -> frozenset:
         """Numbers of the equilibria of operator ``name`` (the state after it from any pose)."""
@@ -162,13 +165,6 @@ class GrammarResult:
     def state_bits(self, state: frozenset) -> str:
         """State as the paper's binary string ("11000000": equilibria 1 and 2)."""
         return "".join("1" if e.index in state else "0" for e in self.equilibria)
-
-
-def _split_operator(name: str, field_names: Sequence[str]) -> list[str]:
-    for f in sorted(field_names, key=len, reverse=True):
-        if name.startswith(f) and name[len(f) :] in field_names:
-            return [f, name[len(f) :]]
-    raise ValueError(f"cannot split operator {name!r}")
 
 
 def _wrap(theta: np.ndarray, period: float) -> np.ndarray:
@@ -419,8 +415,8 @@ class GrammarPlanner:
             states=order,
             parents=parents,
             max_claim11_error=(pe, te),
+            operator_fields={op.name: (op.first.name, op.second.name) for op in self.operators},
         )
-        res._field_names = tuple(self.vocabulary)
         return res
 
 
