@@ -49,3 +49,12 @@ def test_grammar_r20_two_operators_from_random_poses(seed):
 def test_rectangles_all_parts(part):
     _, checks, _ = _run("chladni-rectangles", 1, part=part)
     assert all(c["passed"] for c in checks.values()), checks
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [5, 6])
+def test_grammar_fig21_with_f_and_g_poses_the_holed_part(seed):
+    """Section 6.2.2: with F and G added the non-convex holed part is posed uniquely, in MuJoCo."""
+    m, checks, _ = _run("chladni-grammar", seed, part="fig21", vocabulary="ABCDFG", samples=21)
+    assert m["plan_length_operators"] >= 1 and m["predicted_final_equilibria"] == 1
+    assert all(c["passed"] for c in checks.values()), checks
