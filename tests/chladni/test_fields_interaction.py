@@ -144,3 +144,18 @@ def test_scalar_kernel_superposition_equals_sum_of_terms():
     m2 = sum(t.wrench(p0, p1, fp.owner, c)[1] for t in s.terms)
     np.testing.assert_allclose(f1, f2, atol=1e-17)  # rounding only
     np.testing.assert_allclose(m1, m2, atol=1e-19)
+
+
+def test_pure_modules_import_no_mujoco():
+    """Fields, interaction, first-order simulator and grammar planner are pure (no MuJoCo)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; import feedsim.chladni.fields, feedsim.chladni.interaction, feedsim.chladni.firstorder, "
+        "feedsim.chladni.grammar, feedsim.chladni.grammar_graph, feedsim.sim.force_fields; "
+        "print('mujoco' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
