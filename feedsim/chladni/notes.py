@@ -86,8 +86,8 @@ class NoteLibrary:
         return len(self.fields)
 
 
-def _library_drive(setup: int) -> Drive | None:
-    return Drive("point", DEFAULT_ROD_FORCE_N, LIBRARY_ROD_POINT) if setup == 2 else None
+def _library_drive(setup: int, rod_point: tuple[float, float] = LIBRARY_ROD_POINT) -> Drive | None:
+    return Drive("point", DEFAULT_ROD_FORCE_N, tuple(rod_point)) if setup == 2 else None
 
 
 def note_library(
@@ -95,12 +95,14 @@ def note_library(
     band_hz: tuple[float, float] = LIBRARY_BAND_HZ,
     count: int = LIBRARY_COUNT,
     plate: Plate = DEFAULT_PLATE,
+    rod_point: tuple[float, float] = LIBRARY_ROD_POINT,
 ) -> NoteLibrary:
-    """``count`` notes log-spaced over ``band_hz`` (Hz) of ``setup``, each scaled to unit peak density."""
+    """``count`` notes log-spaced over ``band_hz`` (Hz) of ``setup``, each scaled to unit peak density
+    (set-up 2: the rod at ``rod_point``, plate frame, m)."""
     freqs = np.geomspace(band_hz[0], band_hz[1], count)
     fields = []
     for f in freqs:
-        resp = forced_response(setup, float(f), plate, drive=_library_drive(setup))
+        resp = forced_response(setup, float(f), plate, drive=_library_drive(setup, rod_point))
         base = ModalField(resp, 1.0, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)
         fields.append(base.scaled(1.0 / base.peak_density()).centred())
     fields = [ModalField(**{**fl.__dict__, "name": f"note {f:.2f} Hz"}) for fl, f in zip(fields, freqs, strict=True)]
@@ -312,3 +314,220 @@ def distance_to_polyline(points: np.ndarray, path: np.ndarray) -> np.ndarray:
     t = np.clip(np.sum((p - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
     c = a + t[..., None] * ab
     return np.min(np.linalg.norm(p - c, axis=-1), axis=1)
+
+
+# -- path tracking: every note at once, closed loop -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FieldStack:
+    """The library's force-density tables stacked, for evaluating every note at once.
+
+    ``fx``, ``fy``: ``(K, nx * ny)`` N/m^2 (kappa folded in) on the shared grid of spacing
+    ``1 / sx``, ``1 / sy`` (m) over the plate; ``origin_m``: plate-frame coordinates of the query frame.
+    """
+
+    fx: np.ndarray
+    fy: np.ndarray
+    nx: int
+    ny: int
+    sx: float
+    sy: float
+    origin_m: tuple[float, float]
+
+    @classmethod
+    def of(cls, library: NoteLibrary) -> FieldStack:
+        tabs = [f._table() for f in library.fields]
+        nx, ny, sx, sy = tabs[0][:4]
+        if any(t[:4] != (nx, ny, sx, sy) for t in tabs) or len({f.origin_m for f in library.fields}) != 1:
+            raise ValueError("the library's fields must share one table grid and frame")
+        kappa = np.array([f.kappa for f in library.fields])[:, None]
+        fx = kappa * np.stack([t[4] for t in tabs])
+        fy = kappa * np.stack([t[5] for t in tabs])
+        return cls(fx, fy, nx, ny, sx, sy, library.fields[0].origin_m)
+
+    def density(self, points: np.ndarray) -> np.ndarray:
+        """f of every note at points ``(P, 2)`` m (query frame) -> ``(K, P, 2)`` N/m^2 (bilinear, as
+        :meth:`ModalField.force_density`)."""
+        p = np.asarray(points, float).reshape(-1, 2) + np.asarray(self.origin_m)
+        u, v = p[:, 0] * self.sx, p[:, 1] * self.sy
+        i = np.clip(np.floor(u).astype(np.intp), 0, self.nx - 2)
+        j = np.clip(np.floor(v).astype(np.intp), 0, self.ny - 2)
+        tx, ty = u - i, v - j
+        k = j * self.nx + i
+        out = np.empty((self.fx.shape[0], len(p), 2))
+        for c, g in enumerate((self.fx, self.fy)):
+            a = g[:, k] + tx * (g[:, k + 1] - g[:, k])
+            b = g[:, k + self.nx] + tx * (g[:, k + self.nx + 1] - g[:, k + self.nx])
+            out[:, :, c] = a + ty * (b - a)
+        return out
+
+
+@dataclass(frozen=True)
+class PartSamples:
+    """Fixed quadrature of n parts: cell centres ``points`` ``(P, 2)`` (m, each part's frame centred on
+    its centre of area), ``weight`` ``(P,)`` m^2 (summing to each part's area), ``owner`` ``(P,)``."""
+
+    points: np.ndarray
+    weight: np.ndarray
+    owner: np.ndarray
+    count: int
+
+    @classmethod
+    def of(cls, parts: Sequence[PlanarPart], spacing_m: float = 1.5e-3) -> PartSamples:
+        import shapely
+
+        pts, wts, own = [], [], []
+        for i, part in enumerate(parts):
+            poly = part.shapely
+            x0, y0, x1, y1 = poly.bounds
+            xs = np.arange(x0 + 0.5 * spacing_m, x1, spacing_m)
+            ys = np.arange(y0 + 0.5 * spacing_m, y1, spacing_m)
+            gx, gy = (a.ravel() for a in np.meshgrid(xs, ys))
+            inside = shapely.contains_xy(poly, gx, gy)
+            p = np.column_stack([gx[inside], gy[inside]]) - part.centroid
+            pts.append(p)
+            wts.append(np.full(len(p), part.area_m2 / len(p)))
+            own.append(np.full(len(p), i, dtype=np.intp))
+        return cls(np.concatenate(pts), np.concatenate(wts), np.concatenate(own), len(parts))
+
+    def wrenches(self, stack: FieldStack, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force ``(K, n, 2)`` N and moment about the centres ``(K, n)`` N m of every note on every part
+        at ``poses`` ``(n, 3)`` (centre x, y m, yaw rad)."""
+        q = np.asarray(poses, float)
+        c, s = np.cos(q[self.owner, 2]), np.sin(q[self.owner, 2])
+        r = np.column_stack(
+            [c * self.points[:, 0] - s * self.points[:, 1], s * self.points[:, 0] + c * self.points[:, 1]]
+        )
+        f = stack.density(r + q[self.owner, :2]) * self.weight[:, None]  # (K, P, 2)
+        onehot = np.zeros((len(self.owner), self.count))
+        onehot[np.arange(len(self.owner)), self.owner] = 1.0
+        force = np.einsum("kpc,pn->knc", f, onehot)
+        moment = (f[:, :, 1] * r[:, 0] - f[:, :, 0] * r[:, 1]) @ onehot
+        return force, moment
+
+
+@dataclass
+class PathState:
+    """Progress of n parts along their paths: arc length ``s_m`` ``(n,)`` of each part's projection
+    (never decreasing), the paths ``(k_i, 2)`` m."""
+
+    paths: list[np.ndarray]
+    s_m: np.ndarray
+
+    @classmethod
+    def start(cls, paths: Sequence[np.ndarray]) -> PathState:
+        return cls([np.asarray(p, float) for p in paths], np.zeros(len(paths)))
+
+    def lengths(self) -> np.ndarray:
+        return np.array([np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)) for p in self.paths])
+
+    def point_at(self, i: int, s: float) -> np.ndarray:
+        p = self.paths[i]
+        cum = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+        s = float(np.clip(s, 0.0, cum[-1]))
+        return np.array([np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])])
+
+    def project(self, i: int, xy: np.ndarray, window_m: float) -> float:
+        """Arc length of the point of path ``i`` nearest ``xy`` within ``[s_i, s_i + window_m]``."""
+        cum = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(self.paths[i], axis=0), axis=1))]
+        ss = np.linspace(self.s_m[i], min(self.s_m[i] + window_m, cum[-1]), 64)
+        pts = np.column_stack([np.interp(ss, cum, self.paths[i][:, 0]), np.interp(ss, cum, self.paths[i][:, 1])])
+        return float(ss[np.argmin(np.hypot(*(pts - xy).T))])
+
+    def carrots(self, xy: np.ndarray, lookahead_m: float, *, sync: bool = True) -> np.ndarray:
+        """Advance the progress to the parts' projections ``xy`` ``(n, 2)`` and return the targets
+        ``(n, 2)``.  ``sync``: every part's target is at the same fraction of its path, the least
+        fraction reached plus ``lookahead_m`` over the longest path (so the parts arrive together and
+        none has to be held still while another moves); else each path's point ``lookahead_m`` ahead
+        of its own projection.  The ends at most."""
+        for i in range(len(self.paths)):
+            self.s_m[i] = self.project(i, xy[i], 4 * lookahead_m)
+        lengths = self.lengths()
+        if sync:
+            frac = float(np.min(self.s_m / lengths)) + lookahead_m / float(lengths.max())
+            ahead = frac * lengths
+        else:
+            ahead = self.s_m + lookahead_m
+        return np.array([self.point_at(i, ahead[i]) for i in range(len(self.paths))])
+
+
+class PathTracker:
+    """Closed-loop path tracking with every note of a library (see ``docs/chladni-modes.md``).
+
+    At the measured poses, the velocities V ``(2n, K)`` of every part under every note (fixed quadrature,
+    :class:`PartSamples`, all notes at once); the wanted displacement D ``(2n,)`` towards each part's
+    carrot; the durations tau >= 0 ``(K,)`` minimising ``|V tau - D|^2 + ridge^2 |tau|^2`` (non-negative
+    least squares: notes can only be played forward), notes under ``tau_min_s`` dropped and the rest
+    re-solved, each at most ``tau_max_s``.  The returned notes are played in turn; then the loop
+    measures and plans again.  First-order sequence = sum of displacements while the moves are small
+    (a few mm against field scales >= 40 mm).
+    """
+
+    def __init__(
+        self,
+        library: NoteLibrary,
+        parts: Sequence[PlanarPart],
+        *,
+        model: FirstOrderModel | None = None,
+        tau_min_s: float = 0.005,
+        tau_max_s: float = 0.1,
+        ridge_m: float = 2e-4,
+        max_group: int = 6,
+    ) -> None:
+        self.library = library
+        self.parts = list(parts)
+        self.model = model or planner_model()
+        self.stack = FieldStack.of(library)
+        self.samples = PartSamples.of(self.parts)
+        fp = footprints_of(self.parts)
+        self.area, self.polar = fp.area, fp.polar
+        self.tau_min_s, self.tau_max_s = float(tau_min_s), float(tau_max_s)
+        self.ridge_m = float(ridge_m)
+        self.max_group = int(max_group)
+
+    def rates(self, poses: np.ndarray) -> np.ndarray:
+        """``(K, n, 3)`` pose rates (m/s, m/s, rad/s) of every part under every note at ``poses``."""
+        force, moment = self.samples.wrenches(self.stack, poses)
+        v = self.model.speed_m_s
+        return np.concatenate(
+            [v * force / self.area[None, :, None], (v * moment / self.polar[None, :])[..., None]], axis=2
+        )
+
+    def durations(self, poses: np.ndarray, wanted: np.ndarray) -> np.ndarray:
+        """Durations ``(K,)`` s (mostly zero) whose summed first-order displacement best matches
+        ``wanted`` ``(n, 2)`` m."""
+        from scipy.optimize import nnls
+
+        v = self.rates(poses)[:, :, :2].reshape(len(self.library), -1).T  # (2n, K)
+        # the ridge is a distance (m) per second of notes: it keeps the total time short when D is unreachable
+        lam = self.ridge_m / 1.0
+        k_all = np.arange(v.shape[1])
+        keep = k_all
+        tau = np.zeros(v.shape[1])
+        for _ in range(4):
+            a = np.vstack([v[:, keep], lam * np.eye(len(keep))])
+            b = np.r_[np.asarray(wanted, float).ravel(), np.zeros(len(keep))]
+            x, _ = nnls(a, b, maxiter=50 * len(keep))
+            big = x >= self.tau_min_s
+            if big.all() or not big.any():
+                break
+            keep = keep[big] if big.sum() <= self.max_group else keep[np.argsort(-x)[: self.max_group]]
+        tau[:] = 0.0
+        tau[keep] = x
+        tau[tau < self.tau_min_s] = 0.0
+        if np.count_nonzero(tau) > self.max_group:
+            tau[np.argsort(-tau)[self.max_group :]] = 0.0
+        return np.minimum(tau, self.tau_max_s)
+
+    def group(self, poses: np.ndarray, wanted: np.ndarray) -> list[tuple[int, float]]:
+        """The notes to play next: ``[(library index, duration s)]``, longest first (rounded to 1 ms)."""
+        tau = self.durations(poses, wanted)
+        ks = np.flatnonzero(tau)
+        ks = ks[np.argsort(-tau[ks])]
+        return [(int(k), round(float(tau[k]), 3)) for k in ks if round(float(tau[k]), 3) > 0]
+
+
+def wanted_moves(state: PathState, xy: np.ndarray, lookahead_m: float, *, sync: bool = True) -> np.ndarray:
+    """Displacements ``(n, 2)`` m from the parts' centres ``xy`` to their carrots (``state`` advanced)."""
+    return state.carrots(xy, lookahead_m, sync=sync) - xy
