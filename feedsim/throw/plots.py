@@ -122,7 +122,7 @@ def plot_sim_basin(part: ThrowPart, rows: list[dict], path: Path, *, analytic_cy
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = plt.subplots(figsize=(8.5, 3.8))
     ok = [r for r in rows if r.get("check.cycle_edge_sequence.passed")]
     bad = [r for r in rows if not r.get("check.cycle_edge_sequence.passed")]
     for group, color, label in ((ok, "tab:green", "reaches the cycle"), (bad, "tab:red", "does not")):
@@ -139,7 +139,7 @@ def plot_sim_basin(part: ThrowPart, rows: list[dict], path: Path, *, analytic_cy
     ax.set_ylabel("initial edge")
     cyc = " -> ".join(map(str, analytic_cycle))
     ax.set_title(f"{part.name} on the MuJoCo arm: {len(ok)} of {len(rows)} initial states reach {cyc}", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     out = _save(fig, path)
     plt.close(fig)
