@@ -100,4 +100,3 @@ def test_bowl_trap_every_pose_20_runs(part, alpha, beta, n_poses):
     for pose, ok in fates.items():
         need = 19 if fed[pose] else 20  # fed pose passes >= 95 %; every other pose rejected 100 %
         assert sum(ok) >= need, (pose, ok)
-
