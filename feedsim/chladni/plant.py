@@ -39,9 +39,13 @@ from feedsim.sim.simulation import Simulation
 
 PART_THICKNESS_M = 0.003  # assumed: thin plastic parts (the paper gives no thickness)
 PART_DENSITY_KG_M3 = 1190.0  # assumed: PMMA (acrylic) parts
-SETTLE_SPEED_M_S = 2e-5  # settled: every part slower than this ...
-SETTLE_SPIN_RAD_S = 2e-4  # ... and turning slower than this ...
-SETTLE_WINDOW_S = 0.1  # ... for this long
+# Settled: every part slower than SETTLE_SPEED_M_S and turning slower than SETTLE_SPIN_RAD_S for
+# SETTLE_WINDOW_S.  Tight on purpose: a part that starts within Delta of an *unstable* equilibrium
+# turns at about (rate) x Delta, and a loose spin limit (2e-4 rad/s was measured) took a part that
+# started 5e-4 rad from R20's unstable orientation for settled (chladni-orient sweep, seed 109).
+SETTLE_SPEED_M_S = 5e-6
+SETTLE_SPIN_RAD_S = 2e-5
+SETTLE_WINDOW_S = 0.2
 
 
 # -- geometry ------------------------------------------------------------------------------------
