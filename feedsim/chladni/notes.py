@@ -494,14 +494,14 @@ class PathTracker:
             [v * force / self.area[None, :, None], (v * moment / self.polar[None, :])[..., None]], axis=2
         )
 
-    def durations(self, poses: np.ndarray, wanted: np.ndarray) -> np.ndarray:
+    def durations(self, poses: np.ndarray, wanted: np.ndarray, ridge_m: float | None = None) -> np.ndarray:
         """Durations ``(K,)`` s (mostly zero) whose summed first-order displacement best matches
         ``wanted`` ``(n, 2)`` m."""
         from scipy.optimize import nnls
 
         v = self.rates(poses)[:, :, :2].reshape(len(self.library), -1).T  # (2n, K)
-        # the ridge is a distance (m) per second of notes: it keeps the total time short when D is unreachable
-        lam = self.ridge_m / 1.0
+        # ridge (m/s): a residual of ridge * tau (m) per note of tau s; keeps the note time short when D is unreachable
+        lam = self.ridge_m if ridge_m is None else float(ridge_m)
         k_all = np.arange(v.shape[1])
         keep = k_all
         tau = np.zeros(v.shape[1])
@@ -515,14 +515,21 @@ class PathTracker:
             keep = keep[big] if big.sum() <= self.max_group else keep[np.argsort(-x)[: self.max_group]]
         tau[:] = 0.0
         tau[keep] = x
+        best = int(np.argmax(tau))
+        short = tau[best] < self.tau_min_s
         tau[tau < self.tau_min_s] = 0.0
+        if short and tau[best] == 0.0 and np.max(x) >= 1e-3:  # only short notes wanted: the longest alone
+            tau[best] = float(np.max(x))
         if np.count_nonzero(tau) > self.max_group:
             tau[np.argsort(-tau)[self.max_group :]] = 0.0
         return np.minimum(tau, self.tau_max_s)
 
     def group(self, poses: np.ndarray, wanted: np.ndarray) -> list[tuple[int, float]]:
         """The notes to play next: ``[(library index, duration s)]``, longest first (rounded to 1 ms)."""
-        tau = self.durations(poses, wanted)
+        for factor in (1.0, 0.1, 0.0):  # a stall under the ridge: retry with less of it (longer notes)
+            tau = self.durations(poses, wanted, self.ridge_m * factor)
+            if np.any(np.round(tau, 3) > 0):
+                break
         ks = np.flatnonzero(tau)
         ks = ks[np.argsort(-tau[ks])]
         return [(int(k), round(float(tau[k]), 3)) for k in ks if round(float(tau[k]), 3) > 0]
@@ -531,3 +538,79 @@ class PathTracker:
 def wanted_moves(state: PathState, xy: np.ndarray, lookahead_m: float, *, sync: bool = True) -> np.ndarray:
     """Displacements ``(n, 2)`` m from the parts' centres ``xy`` to their carrots (``state`` advanced)."""
     return state.carrots(xy, lookahead_m, sync=sync) - xy
+
+
+#: Defaults of the path tracker (measured on the ``chladni-notes`` paths, docs/chladni-modes.md).
+TRACK_BAND_HZ = (8.0, 800.0)
+TRACK_COUNT = 256
+TRACK_LOOKAHEAD_M = 4e-3
+TRACK_RIDGE_M_S = 3e-3
+TRACK_END_TOL_M = 5e-4
+
+
+@dataclass(frozen=True)
+class TrackPlan:
+    """A path-tracking run: the notes, their library indices, the poses ``(k + 1, n, 3)`` (start, then
+    after each note), the distance of every part to its path after each note ``(k, n)`` m."""
+
+    notes: tuple[Note, ...]
+    note_index: tuple[int, ...]
+    poses: np.ndarray
+    track_error_m: np.ndarray
+    stop_reason: str
+
+    @property
+    def rms_m(self) -> float:
+        return float(np.sqrt(np.mean(self.track_error_m**2))) if self.track_error_m.size else 0.0
+
+    @property
+    def max_m(self) -> float:
+        return float(self.track_error_m.max()) if self.track_error_m.size else 0.0
+
+
+def track_paths(
+    tracker: PathTracker,
+    predictor: NotePlanner,
+    paths: Sequence[np.ndarray],
+    *,
+    start_poses: np.ndarray | None = None,
+    lookahead_m: float = TRACK_LOOKAHEAD_M,
+    max_notes: int = 400,
+    end_tol_m: float = TRACK_END_TOL_M,
+    measure=None,
+) -> TrackPlan:
+    """Closed-loop tracking of ``paths`` (each ``(k_i, 2)`` m, plant frame) from ``start_poses``
+    ``(n, 3)`` (default: the path starts, yaw 0).
+
+    ``measure(k, tau, poses) -> poses``: plays note ``k`` for ``tau`` s from ``poses`` and returns the
+    measured poses (a MuJoCo plant in the scenario); default: the first-order prediction
+    (:meth:`NotePlanner.predict`), i.e. the planner's own forecast of the closed loop.
+    Stops when every part is within ``end_tol_m`` of its path's end, after ``max_notes`` notes, or when
+    no note is wanted ("stalled").
+    """
+    paths = [np.asarray(p, float) for p in paths]
+    q = (
+        np.column_stack([np.array([p[0] for p in paths]), np.zeros(len(paths))])
+        if start_poses is None
+        else np.array(start_poses, float)
+    )
+    play = measure or (lambda k, tau, poses: predictor.predict(k, poses, tau))
+    state = PathState.start(paths)
+    ends = np.array([p[-1] for p in paths])
+    poses, notes, index, err = [q.copy()], [], [], []
+    reason = "max_notes"
+    while len(notes) < max_notes:
+        if np.all(np.hypot(*(q[:, :2] - ends).T) <= end_tol_m):
+            reason = "all paths done"
+            break
+        group = tracker.group(q, wanted_moves(state, q[:, :2], lookahead_m))
+        if not group:
+            reason = "stalled"
+            break
+        for k, tau in group[: max_notes - len(notes)]:
+            q = np.asarray(play(k, tau, q), float)
+            notes.append(Note(float(tracker.library.freqs_hz[k]), tau))
+            index.append(k)
+            poses.append(q.copy())
+            err.append([float(distance_to_polyline(q[i : i + 1, :2], p)[0]) for i, p in enumerate(paths)])
+    return TrackPlan(tuple(notes), tuple(index), np.stack(poses), np.array(err).reshape(-1, len(paths)), reason)
