@@ -16,6 +16,8 @@ import trimesh
 from feedsim.errors import InputError
 from feedsim.parts3d.limits import MIN_MASS_KG, MIN_PRINCIPAL_INERTIA_KG_M2
 
+JOGGLE_ABOVE_VERTICES = 5_000  # larger non-convex meshes: hull triangulated on a joggled copy (see _joggled_hull)
+JOGGLE_RELATIVE = 1e-9  # joggle, relative to the part's bounding-box diagonal
 DEFAULT_DENSITY_KG_M3 = 1200.0  # a typical engineering plastic (ABS/nylon ~1050-1150, POM ~1400)
 
 
@@ -59,7 +61,14 @@ class Part3D:
     @cached_property
     def hull(self) -> trimesh.Trimesh:
         """The convex hull of the mesh (part frame, metres): the mesh itself when it is convex."""
-        return convex_hull(self.mesh)
+        hull = convex_hull(self.mesh)
+        if hull is not self.mesh and len(self.mesh.vertices) > JOGGLE_ABOVE_VERTICES:
+            self._extra.setdefault("notes", []).append(
+                f"convex hull of {len(self.mesh.vertices)} vertices triangulated by qhull on a copy joggled by "
+                f"{JOGGLE_RELATIVE:g} of the part's size (qhull is quadratic on cocircular points); "
+                "stable-pose heights change by less than that"
+            )
+        return hull
 
     @cached_property
     def is_convex(self) -> bool:
@@ -150,11 +159,56 @@ def convex_hull(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     skipping qhull matters for meshes with 10^5 faces, all of them on the hull.
     """
     try:
-        if mesh.is_watertight and mesh.is_winding_consistent and mesh.body_count == 1 and mesh.is_convex:
+        if _is_convex_surface(mesh):
             return mesh
     except Exception:  # noqa: BLE001 - fall back to qhull on any degenerate adjacency
         pass
+    if len(mesh.vertices) > JOGGLE_ABOVE_VERTICES:
+        return _joggled_hull(np.asarray(mesh.vertices, dtype=float))
     return mesh.convex_hull
+
+
+def _joggled_hull(v: np.ndarray) -> trimesh.Trimesh:
+    """Convex hull of ``v`` (N, 3) whose triangles come from qhull on a slightly joggled copy.
+
+    qhull slows down quadratically on many cocircular or coplanar points (the caps of a finely
+    tessellated cylinder: 111 s for 80k points); joggling them by 1e-9 of the size (seeded, so
+    reproducible) removes the degeneracy (0.09 s for 20k).  The hull is that of the joggled
+    copy (heights change by <= 1e-9 of the size, far below any tolerance feedsim uses); each
+    triangle is oriented outwards from the hull's centre.
+    """
+    from scipy.spatial import ConvexHull
+
+    scale = float(np.linalg.norm(np.ptp(v, axis=0)))
+    rng = np.random.default_rng(0)
+    vj = v + rng.uniform(-1.0, 1.0, size=v.shape) * JOGGLE_RELATIVE * scale
+    faces = ConvexHull(vj, qhull_options="Qt").simplices
+    used = np.unique(faces)
+    centre = vj[used].mean(axis=0)
+    a, b, c = vj[faces[:, 0]], vj[faces[:, 1]], vj[faces[:, 2]]
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), a - centre) < 0
+    faces[inward] = faces[inward][:, [0, 2, 1]]
+    remap = np.full(len(v), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    # The joggled coordinates: strictly convex, no zero-area slivers where cocircular points met.
+    return trimesh.Trimesh(vj[used], remap[faces], process=False)
+
+
+def _is_convex_surface(mesh: trimesh.Trimesh) -> bool:
+    """Whether a mesh is the boundary of a convex solid (O(F), no qhull).
+
+    One closed, consistently oriented shell of genus 0 (Euler number 2) whose every edge is
+    convex: the unshared vertex of each face lies on or below its neighbour's plane, to
+    1e-10 of the part's size.  trimesh's own ``is_convex`` uses an absolute 1e-5 (10 um for
+    parts in metres), which passes a finely tessellated concave wall (an annulus' bore).
+    """
+    if not (mesh.is_watertight and mesh.is_winding_consistent and mesh.body_count == 1):
+        return False
+    if mesh.euler_number != 2:
+        return False
+    scale = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+    proj = np.asarray(mesh.face_adjacency_projections)
+    return bool(np.all(proj <= 1e-10 * scale))
 
 
 def _check_simulatable(part: Part3D, where: str) -> None:

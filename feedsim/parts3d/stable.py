@@ -66,13 +66,18 @@ def _compute_stable_poses(hull: trimesh.Trimesh, com: np.ndarray) -> tuple[np.nd
     faces = np.asarray(hull.faces)
     nf = len(faces)
     tri = np.asarray(hull.triangles)
-    normals = np.asarray(hull.face_normals)
+    # Own unit normals: trimesh zeroes those of triangles below its absolute area tolerance, and
+    # fine hulls of millimetre parts have many valid slivers that small.
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(cross, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        normals = cross / length  # NaN for an exactly degenerate triangle: unstable below
     centroid = np.asarray(hull.triangles_center)
     prob = _static_probabilities(tri, com)
     dist = np.einsum("ij,ij->i", normals, com - tri[:, 0])
     proj = com - dist[:, None] * normals
     bary = trimesh.triangles.points_to_barycentric(tri, proj)
-    unstable = np.any(bary < 0, axis=1)
+    unstable = ~np.all(bary >= 0, axis=1)  # NaN (a zero-area sliver) counts as unstable, never a rest face
 
     pairs = np.asarray(hull.face_adjacency)
     edges = np.asarray(hull.face_adjacency_edges)
