@@ -71,8 +71,9 @@ class SceneInfo:
         return self.rec.positions[:, self.rec.frame_names.index(body)]
 
 
-def framing_around(target_m, radius_m: float, *, azimuth_deg: float = -60.0, elevation_deg: float = 35.0,
-                   fill: float = 0.5) -> Framing:
+def framing_around(
+    target_m, radius_m: float, *, azimuth_deg: float = -60.0, elevation_deg: float = 35.0, fill: float = 0.5
+) -> Framing:
     """A camera looking at ``target_m`` from the given azimuth (from +x towards +y) and elevation,
     at the distance where a sphere of ``radius_m`` fills about ``fill`` of the view's height."""
     target = np.asarray(target_m, float)
@@ -114,14 +115,81 @@ def upm_framing(scene: SceneInfo) -> Framing:
     if "plate" not in scene.rec.frame_names:
         return generic_framing(scene)
     centre = scene.track("plate").mean(axis=0)
-    half = max((float(np.max(np.abs(s.size[:2]))) for s in scene.body_shapes.get("plate", []) if s.type == "box"),
-               default=0.2)
+    half = max(
+        (float(np.max(np.abs(s.size[:2]))) for s in scene.body_shapes.get("plate", []) if s.type == "box"), default=0.2
+    )
     return framing_around(centre, half * 1.15, azimuth_deg=-90.0, elevation_deg=62.0, fill=0.9)
+
+
+def predicted_positions(scene: SceneInfo, bodies: list[str]) -> np.ndarray:
+    """(K, 3) positions of the pose and fate predictions about ``bodies``, m (the ghosts)."""
+    pts = [p["pos_m"] for p in scene.rec.predictions if p["name"] in bodies and p.get("pos_m") is not None]
+    return np.asarray(pts, float).reshape(-1, 3)
+
+
+def _parts_box(scene: SceneInfo, parts: list[str], first_frame: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) world box, m, of the parts' tracks (from ``first_frame`` on) and their ghosts,
+    widened by each part's radius."""
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    for n in parts:
+        track, r = scene.track(n)[first_frame:], scene.radius_m(n)
+        lo = np.minimum(lo, track.min(axis=0) - r)
+        hi = np.maximum(hi, track.max(axis=0) + r)
+    ghosts = predicted_positions(scene, parts)
+    if len(ghosts):
+        r = max(scene.radius_m(n) for n in parts)
+        lo, hi = np.minimum(lo, ghosts.min(axis=0) - r), np.maximum(hi, ghosts.max(axis=0) + r)
+    return lo, hi
+
+
+def _parts(scene: SceneInfo) -> list[str]:
+    """The moving bodies named ``part`` or ``part_<k>`` (the devices' part bodies)."""
+    return [n for n in scene.moving if n == "part" or (n.startswith("part") and not n.endswith("carrier"))]
+
+
+def chladni_framing(scene: SceneInfo) -> Framing:
+    """The parts' paths over the plate and their ghosts, seen steeply from above (planar parts:
+    their outline is their shape), near enough that a 20 mm part is about a tenth of the view."""
+    parts = _parts(scene)
+    if not parts:
+        return generic_framing(scene)
+    lo, hi = _parts_box(scene, parts)
+    half = float(np.linalg.norm((hi - lo)[:2])) / 2
+    # at least 3 part radii: a lone part that hardly moves still shows the plate around it
+    radius = max(half, 3.0 * max(scene.radius_m(n) for n in parts))
+    return framing_around((lo + hi) / 2, radius, azimuth_deg=-90.0, elevation_deg=62.0, fill=0.75)
+
+
+def throw_framing(scene: SceneInfo) -> Framing:
+    """1JAG: the part's throws and landings (ghosts) on the arm, looking along the normal of the
+    vertical plane the part moves in (seen from its -y side: x to the right, z up).
+
+    The first recorded frame is left out: it is the model's default pose (part at the pivot),
+    before the scenario places the part on the arm."""
+    if "part" not in scene.moving or len(scene.rec.tf_times_s) < 2:
+        return generic_framing(scene)
+    lo, hi = _parts_box(scene, ["part"], first_frame=1)
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 3.0 * scene.radius_m("part"))
+    return framing_around((lo + hi) / 2, radius, azimuth_deg=-90.0, elevation_deg=8.0, fill=0.8)
+
+
+def bowl_framing(scene: SceneInfo) -> Framing:
+    """Bowl track: the part's path across the V-trap and its predicted fate, from above the open
+    (+y) side of the track, whose wall (at -y) would hide the part from the other side."""
+    parts = _parts(scene)
+    if not parts:
+        return generic_framing(scene)
+    lo, hi = _parts_box(scene, parts)
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 3.0 * max(scene.radius_m(n) for n in parts))
+    return framing_around((lo + hi) / 2, radius, azimuth_deg=70.0, elevation_deg=40.0, fill=0.8)
 
 
 FRAMINGS: dict[str, Callable[[SceneInfo], Framing]] = {
     "testbed": testbed_framing,
     "upm": upm_framing,
+    "chladni": chladni_framing,
+    "1jag": throw_framing,
+    "bowl": bowl_framing,
 }
 
 
