@@ -429,11 +429,22 @@ class PathState:
         return np.array([np.interp(s, cum, p[:, 0]), np.interp(s, cum, p[:, 1])])
 
     def project(self, i: int, xy: np.ndarray, window_m: float) -> float:
-        """Arc length of the point of path ``i`` nearest ``xy`` within ``[s_i, s_i + window_m]``."""
-        cum = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(self.paths[i], axis=0), axis=1))]
-        ss = np.linspace(self.s_m[i], min(self.s_m[i] + window_m, cum[-1]), 64)
-        pts = np.column_stack([np.interp(ss, cum, self.paths[i][:, 0]), np.interp(ss, cum, self.paths[i][:, 1])])
-        return float(ss[np.argmin(np.hypot(*(pts - xy).T))])
+        """Arc length of the point of path ``i`` nearest ``xy`` within ``[s_i, s_i + window_m]`` (exact,
+        per segment)."""
+        p = self.paths[i]
+        seg = np.diff(p, axis=0)
+        ln = np.linalg.norm(seg, axis=1)
+        cum = np.r_[0.0, np.cumsum(ln)]
+        lo, hi = self.s_m[i], min(self.s_m[i] + window_m, cum[-1])
+        t = np.sum((np.asarray(xy, float) - p[:-1]) * seg, axis=1) / np.maximum(ln * ln, 1e-300)
+        s = np.clip(cum[:-1] + np.clip(t, 0.0, 1.0) * ln, lo, hi)  # per segment, clipped to the window
+        s = np.clip(s, cum[:-1], cum[1:])
+        ok = (s >= lo - 1e-12) & (s <= hi + 1e-12)
+        if not ok.any():
+            return float(lo)
+        pts = p[:-1] + ((s - cum[:-1]) / np.maximum(ln, 1e-300))[:, None] * seg
+        d = np.where(ok, np.hypot(*(pts - xy).T), np.inf)
+        return float(s[np.argmin(d)])
 
     def carrots(self, xy: np.ndarray, lookahead_m: float, *, sync: bool = True) -> np.ndarray:
         """Advance the progress to the parts' projections ``xy`` ``(n, 2)`` and return the targets

@@ -9,11 +9,14 @@ import pytest
 
 from feedsim.chladni.notes import (
     NotePlanner,
+    PathState,
+    PathTracker,
     cost,
     distance_to_polyline,
     note_library,
     path_points,
     plan_notes,
+    track_paths,
 )
 from feedsim.cli import main
 from feedsim.planar import builtin_part
@@ -101,3 +104,61 @@ def test_two_note_look_ahead_returns_a_verified_pair(small_library, parts):
     (k1, t1, q1), (k2, t2, q2) = move
     assert np.allclose(planner.predict(k1, q, t1), q1) and np.allclose(planner.predict(k2, q1, t2), q2)
     assert cost(q2, t) < cost(q, t)
+
+
+# -- closed-loop path tracking ----------------------------------------------------------------------
+
+# 15-18 mm paths from the scenario's starts (models/chladni frame, m)
+SHORT_PATHS = [
+    np.array([[-0.13, -0.12], [-0.12, -0.105]]),
+    np.array([[0.0, 0.10], [-0.015, 0.09]]),
+    np.array([[0.15, -0.08], [0.14, -0.065]]),
+]
+
+
+@pytest.fixture(scope="module")
+def track_library():
+    return note_library(count=64, band_hz=(8.0, 800.0))
+
+
+def test_stacked_rates_match_the_adaptive_quadrature(track_library, parts):
+    # all notes at once (fixed 1.5 mm cells, stacked tables) vs the planner's adaptive quadrature per note
+    tracker, ref = PathTracker(track_library, parts), NotePlanner(track_library, parts)
+    q = np.array([[-0.1, -0.1, 0.3], [0.0, 0.08, -1.0], [0.14, -0.05, 2.0]])
+    fast, slow = tracker.rates(q), ref.rates(q)
+    assert fast.shape == slow.shape == (64, 3, 3)
+    # 1 % of the largest speed: the cells cut the outline to 1.5 mm (measured 0.34 %)
+    assert np.abs(fast[..., :2] - slow[..., :2]).max() <= 0.01 * np.abs(slow[..., :2]).max()
+
+
+def test_durations_reproduce_a_reachable_move(track_library, parts):
+    tracker = PathTracker(track_library, parts, ridge_m=0.0)
+    q = np.column_stack([[p[0] for p in SHORT_PATHS], np.zeros(3)])
+    v = tracker.rates(q)[:, :, :2]
+    wanted = 0.02 * v[5] + 0.03 * v[40] + 0.015 * v[60]  # a move some notes make: reachable
+    tau = tracker.durations(q, wanted)
+    assert np.all(tau >= 0) and 1 <= np.count_nonzero(tau) <= tracker.max_group
+    got = np.einsum("k,knc->nc", tau, v)
+    assert np.abs(got - wanted).max() <= 0.02 * np.abs(wanted).max()  # NNLS exact up to the 1 ms rounding
+
+
+def test_carrots_advance_together():
+    state = PathState.start([np.array([[0.0, 0.0], [0.02, 0.0]]), np.array([[0.0, 0.1], [0.0, 0.14]])])
+    xy = np.array([[0.01, 0.001], [0.0, 0.11]])  # part 1 half-way, part 2 a quarter of the way
+    t = state.carrots(xy, 0.004)
+    assert state.s_m == pytest.approx([0.01, 0.01], abs=1e-3)
+    # the least fraction (0.25) plus 4 mm over the longest path (0.1): both targets at 35 % of their paths
+    assert t == pytest.approx(np.array([[0.007, 0.0], [0.0, 0.114]]), abs=1e-9)
+
+
+def test_closed_loop_tracks_three_paths_in_the_first_order_model(track_library, parts):
+    tracker, predictor = PathTracker(track_library, parts), NotePlanner(track_library, parts)
+    run = track_paths(tracker, predictor, SHORT_PATHS, max_notes=200)
+    ends = np.array([p[-1] for p in SHORT_PATHS])
+    assert run.stop_reason == "all paths done"  # measured: 74 notes
+    assert np.hypot(*(run.poses[-1, :, :2] - ends).T).max() <= 5e-4  # the stop criterion
+    # the goal (RMS <= 3 mm); measured RMS 0.83 mm, max 2.5 mm
+    assert run.rms_m <= 3e-3 and run.max_m <= 4e-3
+    # every note's poses are the first-order model's from the previous ones
+    k, note = run.note_index[0], run.notes[0]
+    assert np.allclose(predictor.predict(k, run.poses[0], note.duration_s), run.poses[1])
