@@ -485,6 +485,7 @@ class PathTracker:
         tau_max_s: float = 0.1,
         ridge_m: float = 2e-4,
         max_group: int = 6,
+        min_reach: float = 0.3,
     ) -> None:
         self.library = library
         self.parts = list(parts)
@@ -496,6 +497,7 @@ class PathTracker:
         self.tau_min_s, self.tau_max_s = float(tau_min_s), float(tau_max_s)
         self.ridge_m = float(ridge_m)
         self.max_group = int(max_group)
+        self.min_reach = float(min_reach)
 
     def rates(self, poses: np.ndarray) -> np.ndarray:
         """``(K, n, 3)`` pose rates (m/s, m/s, rad/s) of every part under every note at ``poses``."""
@@ -537,9 +539,14 @@ class PathTracker:
 
     def group(self, poses: np.ndarray, wanted: np.ndarray) -> list[tuple[int, float]]:
         """The notes to play next: ``[(library index, duration s)]``, longest first (rounded to 1 ms)."""
-        for factor in (1.0, 0.1, 0.0):  # a stall under the ridge: retry with less of it (longer notes)
+        # where the wanted move is hard to reach the ridge shrinks it to a crawl (or to nothing): retry with
+        # less of it (longer notes) until the first-order move covers at least ``min_reach`` of the wanted one
+        v = self.rates(poses)[:, :, :2]
+        w = np.asarray(wanted, float)
+        for factor in (1.0, 0.1, 0.0):
             tau = self.durations(poses, wanted, self.ridge_m * factor)
-            if np.any(np.round(tau, 3) > 0):
+            got = np.einsum("k,knc->nc", np.round(tau, 3), v)
+            if np.any(np.round(tau, 3) > 0) and float(np.sum(got * w)) >= self.min_reach * float(np.sum(w * w)):
                 break
         ks = np.flatnonzero(tau)
         ks = ks[np.argsort(-tau[ks])]
