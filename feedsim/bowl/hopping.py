@@ -17,6 +17,7 @@ exactly the part's displacement relative to the track.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,10 +61,25 @@ class JumpCheck:
     escapes: tuple[int, ...]
 
 
+def _per_pose(value: float | Mapping[int, float], pid: int) -> float:
+    """``value`` itself, or its entry for pose ``pid`` (0 where a mapping has none)."""
+    if isinstance(value, Mapping):
+        return float(value.get(pid, 0.0))
+    return float(value)
+
+
 def check_solution(
-    design: Design, sol: AlphaSolution, jump_m: float, slide_m: float, beta: float | None = None
+    design: Design,
+    sol: AlphaSolution,
+    jump_m: float | Mapping[int, float],
+    slide_m: float | Mapping[int, float],
+    beta: float | None = None,
 ) -> JumpCheck:
-    """Def. 6 for one trap T(alpha, beta) of Sigma (default beta = F^s(alpha) = ``sol.beta_max``)."""
+    """Def. 6 for one trap T(alpha, beta) of Sigma (default beta = F^s(alpha) = ``sol.beta_max``).
+
+    ``jump_m``, ``slide_m``: one d_j, d_s for every pose, or per pose id (the MuJoCo-measured motion of
+    each pose, :func:`feedsim.bowl.plant.measure_hop_distances`; a pose missing from the mapping gets 0).
+    """
     b = sol.beta_max if beta is None else float(beta)
     longest: dict[int, float] = {}
     escapes = []
@@ -72,10 +88,10 @@ def check_solution(
         if pid == sol.pose or not prep.on_track:
             continue
         iv = [(lo, hi) for lo, hi, _ in unsafe_intervals(prep, sol.alpha, b)]
-        merged = merge_false_safety(iv, slide_m)
+        merged = merge_false_safety(iv, _per_pose(slide_m, pid))
         L = longest_unsafe(merged)
         longest[pid] = L
-        if not L > jump_m:
+        if not L > _per_pose(jump_m, pid):
             escapes.append(pid)
     return JumpCheck(sol.alpha, b, int(sol.pose), not escapes, longest, tuple(escapes))
 
@@ -136,6 +152,8 @@ def most_robust(
     wall_gap_m: float = 0.0005,
     yaw_rad: float = float(np.deg2rad(1.0)),
     candidates: int = 36,
+    jump_m: float | Mapping[int, float] = 0.0,
+    slide_m: float | Mapping[int, float] = 0.0,
 ) -> tuple[AlphaSolution, JumpCheck] | None:
     """The trap least likely to misfeed on a vibrating track, among Sigma's solutions.
 
@@ -147,6 +165,11 @@ def most_robust(
     beta is the middle of what is left of Sigma, and among those traps the one whose rejected poses'
     shortest "longest unsafe stretch" (the largest jump it tolerates, section 4) is longest wins.
     ``candidates``: at most this many solutions, evenly spread over Sigma's alphas, are tried.
+
+    Hop-aware (section 4 with measured distances): with ``jump_m``/``slide_m`` (one value or per pose
+    id) a candidate must be jump-valid at its beta (safe gaps shorter than d_s merged, every rejected
+    pose's longest stretch > its d_j), and the score is the smallest margin min_i (L_i - d_j,i) over the
+    rejected poses instead of min_i L_i (the two agree for d_j = d_s = 0).
     """
     sols = design.solutions
     if len(sols) > candidates:
@@ -157,8 +180,10 @@ def most_robust(
         hi = min(s.beta_max, cap)
         if hi <= s.beta_min:
             continue
-        chk = check_solution(design, s, 0.0, 0.0, beta=0.5 * (s.beta_min + hi))
-        score = min(chk.longest_unsafe_m.values(), default=np.inf)
+        chk = check_solution(design, s, jump_m, slide_m, beta=0.5 * (s.beta_min + hi))
+        if not chk.jump_valid:
+            continue
+        score = min((L - _per_pose(jump_m, pid) for pid, L in chk.longest_unsafe_m.items()), default=np.inf)
         if best is None or score > best[0]:
             best = (score, s, chk)
     return None if best is None else (best[1], best[2])

@@ -377,6 +377,91 @@ def measure_creep(
 TRAP_DRIVE = Drive(accel_g=2.5, freq_hz=20.0, angle_rad=float(np.deg2rad(20.0)))  # sliding regime (< 2.92 g hop)
 
 
+def measure_pose_motion(
+    part: Part3D,
+    pose: TrackPose,
+    *,
+    track: BowlTrack = TRACK,
+    drive: Drive = TRAP_DRIVE,
+    settle_cycles: int = 4,
+    measure_cycles: int = 8,
+) -> dict:
+    """MuJoCo: ``part`` in ``pose`` on the flat (untrapped) straight track under ``drive``.
+
+    Measured over ``measure_cycles`` periods after ``settle_cycles``, C_i relative to the track:
+    ``advance_m`` (mean advance per cycle, m), ``speed_m_s``, ``flight_fraction`` (share of steps with
+    C_i more than ``FLIGHT_THRESHOLD_M`` above its rest height), ``jump_m`` (mean advance per flight,
+    0 without flights), ``slide_m`` (forward advance in contact per cycle), ``max_rise_m``,
+    ``slide_fraction`` (share of steps moving forward faster than 1 mm/s), ``forward_m`` (forward
+    excursion per cycle: every forward displacement, in flight or sliding, summed, per cycle; the part
+    slides back the difference to ``advance_m``), ``tilt_rad`` (largest turn of the part), ``motion``
+    (stick/slide/hop, as :func:`measure_conveying`).
+    """
+    from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
+
+    root = build_straight(track=track, drive=drive, slope_rad=track.slope_rad, regime=BOWL_TRACK)
+    add_posed_part(root, part, pose, "part", track=track, slope_rad=track.slope_rad, x_m=-0.15)
+    plant = BowlPlant.from_root(root, drive=drive)
+    plant.start_drive()
+    dt = plant.model.opt.timestep
+    per = int(round(1.0 / (drive.freq_hz * dt)))
+    plant.rollout(plant.controls(per * settle_cycles))
+    sens = plant.rollout(plant.controls(per * measure_cycles))
+    pos = sens[:, plant.sensor_slice("part_pos")]
+    quat = sens[:, plant.sensor_slice("part_quat")]
+    x, z = pos[:, 0], pos[:, 2]
+    rest = float(np.percentile(z, 5))
+    fly = (z - rest) > FLIGHT_THRESHOLD_M
+    dx = np.diff(x, prepend=x[0])
+    jumps = [x[min(b, len(x) - 1)] - x[max(a - 1, 0)] for a, b in _segments(fly)]
+    hop = fly.mean() > 0.01
+    # floor normal's turn: z axis of the part-vs-track-frame rotation relative to the first sample
+    q0 = quat[0].copy()
+    q0[1:] *= -1
+    tilt = 0.0
+    for q in quat[:: max(1, per // 8)]:
+        dq = np.zeros(4)
+        mujoco.mju_mulQuat(dq, q, q0)
+        tilt = max(tilt, 2 * float(np.arccos(np.clip(abs(dq[0]), 0.0, 1.0))))
+    adv = float(x[-1] - x[0]) / measure_cycles
+    moving = dx / dt > 1e-3
+    return {
+        "advance_m": adv,
+        "speed_m_s": adv * drive.freq_hz,
+        "flight_fraction": float(fly.mean()),
+        "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
+        "slide_m": float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / measure_cycles,
+        "max_rise_m": float((z - rest).max()),
+        "slide_fraction": float(moving.mean()),
+        "forward_m": float(np.sum(np.clip(dx, 0.0, None))) / measure_cycles,
+        "tilt_rad": tilt,
+        "motion": "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick"),
+    }
+
+
+def measure_hop_distances(
+    part: Part3D, poses: list[TrackPose], *, track: BowlTrack = TRACK, drive: Drive = TRAP_DRIVE
+) -> dict[int, dict]:
+    """Section 4's d_j, d_s per pose, measured in MuJoCo (:func:`measure_pose_motion`) under ``drive``.
+
+    Per pose id: the raw measurement plus ``jump_eff_m`` and ``slide_eff_m``, the distances fed to
+    :func:`feedsim.bowl.hopping.check_solution`.  At the trap drive (2.5 g, 20 Hz, psi 20 degrees) every
+    pose moves in forward-backward slides (a few micro-hops under 0.1 mm high): per cycle it slides
+    forward ~3.8 mm while the track accelerates backward and down (normal load 1 - A sin(psi) = 0.15 g
+    at its lowest) and back ~1.9 mm under the high load (up to 1.85 g).  Section 4's worst case is a part
+    that leaves its last safe placement and is next loaded d_j further on; the longest stretch one
+    low-load phase can carry a part across is its forward excursion per cycle, so
+    ``jump_eff_m = forward_m`` (the flights, if any, are inside it) and ``slide_eff_m = 0`` (the
+    slide after landing is part of the same excursion).  Conservative as a jump: the part slides back
+    into the stretch under load.
+    """
+    out: dict[int, dict] = {}
+    for pose in poses:
+        m = measure_pose_motion(part, pose, track=track, drive=drive)
+        out[pose.id] = {**m, "jump_eff_m": m["forward_m"], "slide_eff_m": 0.0}
+    return out
+
+
 def trap_run_extent(pose: TrackPose, trap: Trap, width_m: float, margin_m: float = 0.004) -> tuple[float, float]:
     """(start, finish) track x of C_i: at the start no floor feature is over the trap's left edge,
     at the finish every floor feature lies past its right edge."""

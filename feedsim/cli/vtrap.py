@@ -46,6 +46,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--jump", default=None, metavar="DJ", help="effective jump distance d_j of a hopping part, m")
     p.add_argument("--slide", default=None, metavar="DS", help="slide distance d_s after landing, m (default 0)")
+    import importlib.util
+
+    if importlib.util.find_spec("mujoco") is not None:
+        p.add_argument(
+            "--sim-hop",
+            action="store_true",
+            help="measure every pose's d_j, d_s in MuJoCo at the trap drive and add a hop-aware robust trap",
+        )
     p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
     p.add_argument(
         "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
@@ -276,6 +284,34 @@ def cmd_design(args: argparse.Namespace) -> int:
             "min_unsafe_stretch_m": min(rc.longest_unsafe_m.values(), default=None),
             "unsafe_stretch_m": {str(k): v for k, v in rc.longest_unsafe_m.items()},
         }
+    if getattr(args, "sim_hop", False):
+        from feedsim.bowl import plant as bplant
+
+        meas = bplant.measure_hop_distances(part, poses)
+        dj = {pid: m["jump_eff_m"] for pid, m in meas.items()}
+        ds = {pid: m["slide_eff_m"] for pid, m in meas.items()}
+        hop = hopping.most_robust(d, jump_m=dj, slide_m=ds)
+        payload["hop_trap"] = {
+            "drive": {
+                "accel_g": bplant.TRAP_DRIVE.accel_g,
+                "freq_hz": bplant.TRAP_DRIVE.freq_hz,
+                "angle_rad": bplant.TRAP_DRIVE.angle_rad,
+            },
+            "measured": {
+                str(pid): {k: m[k] for k in ("motion", "advance_m", "forward_m", "jump_m", "slide_m", "jump_eff_m")}
+                for pid, m in meas.items()
+            },
+            "trap": None,
+        }
+        if hop is not None:
+            hs, hc = hop
+            payload["hop_trap"]["trap"] = {
+                "pose": hs.pose,
+                "alpha": hs.alpha,
+                "beta": hc.beta,
+                "min_margin_m": min((v - dj.get(k, 0.0) for k, v in hc.longest_unsafe_m.items()), default=None),
+                "unsafe_stretch_m": {str(k): v for k, v in hc.longest_unsafe_m.items()},
+            }
     if jump is not None:
         jv = []
         for s in d.solutions:
@@ -321,6 +357,15 @@ def cmd_design(args: argparse.Namespace) -> int:
             rows = [s for s in p["solutions"] if s["pose"] == pose]
             a = np.rad2deg([r["alpha"] for r in rows])
             lines.append(f"pose {pose}: fed for {len(rows)} sampled alphas in {a.min():.2f}..{a.max():.2f} deg")
+        ht = (p.get("hop_trap") or {}).get("trap")
+        if p.get("hop_trap") is not None:
+            if ht is None:
+                lines.append("hop-aware trap (MuJoCo-measured d_j): none is jump-valid")
+            else:
+                lines.append(
+                    f"hop-aware trap (MuJoCo-measured d_j): T({ht['alpha']:.4f}, {ht['beta']:.4f}) feeds pose "
+                    f"{ht['pose']}, smallest stretch - d_j margin {ht['min_margin_m'] * 1e3:.2f} mm"
+                )
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)

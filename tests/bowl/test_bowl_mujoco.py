@@ -76,6 +76,25 @@ def test_bowl_trap_check_fails_when_prediction_is_wrong():
     assert not s["checks"][0]["passed"]
 
 
+def test_peg_hop_distances_predict_the_escape():
+    """Section 4 with MuJoCo-measured d_j (docs/bowl.md): the chamfered peg's pose 1 slides forward
+    ~3.9 mm per cycle at the trap drive, longer than its 1.0 mm unsafe stretch in the quasi-static
+    robust trap T(0.3491, 1.3567), so the hop model says the trap cannot hold it; MuJoCo agrees (it
+    crossed 17 of 20 seeded runs).  Sample: 3 seeds; the quasi-static design predicts 0 crossings."""
+    from feedsim.bowl.poses import track_poses
+    from feedsim.parts3d import load_part3d
+
+    part = load_part3d("chamfered-peg")
+    poses = track_poses(part)
+    m = bp.measure_hop_distances(part, [poses[1]])[1]
+    assert m["forward_m"] >= m["advance_m"] > 0.0  # forward-backward slides: the excursion covers the advance
+    assert m["jump_eff_m"] > 0.0010  # > the 1.0 mm stretch (measured 3.9 mm; the threshold is the stretch)
+    over = {"part": "chamfered-peg", "alpha": "0.3491", "beta": "1.3567", "pose": "1", "max_time_s": "4"}
+    fates = [run_scenario("bowl-trap", seed=k, overrides=over, record=False)["checks"][0] for k in range(3)]
+    assert all(f["predicted"] == "rejected" for f in fates)  # the quasi-static prediction
+    assert any(f["simulated"] == "passed" for f in fates), fates
+
+
 @pytest.mark.slow
 def test_bowl_feed_trap_fates_agree():
     """The helical bowl: 6 l-blocks over 25 s; every trap passage meets its predicted fate (seed 0:

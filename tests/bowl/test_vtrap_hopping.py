@@ -74,3 +74,29 @@ def test_wall_gap_sensitivity_of_the_fed_pose():
     d0 = traps.critical_beta(traps.prepare(fed, W), big)
     d1 = traps.critical_beta(traps.prepare(far, W), big)
     assert 0 < d0 - d1 < 0.05  # a gentle loss at the steeper left edge
+
+
+def test_per_pose_jump_distances():
+    """Measured d_j per pose (a mapping): only the pose whose own d_j reaches its stretch escapes."""
+    d = _design()
+    sol = d.solutions[0]
+    lengths = hopping.check_solution(d, sol, 0.0, 0.0).longest_unsafe_m
+    pid = min(lengths, key=lengths.get)
+    other = max(lengths, key=lengths.get)
+    chk = hopping.check_solution(d, sol, {pid: 1.01 * lengths[pid]}, {})
+    assert chk.escapes == (pid,)
+    # the same d_j given to another pose (whose stretch is longer) lets nothing escape
+    assert hopping.check_solution(d, sol, {other: 1.01 * lengths[pid]}, {}).jump_valid
+
+
+def test_most_robust_is_hop_aware():
+    """most_robust with d_j = 0 is the quasi-static choice; with d_j above every stretch none is jump-valid;
+    with a d_j below the chosen trap's smallest stretch the margin is that stretch minus d_j."""
+    d = _design()
+    s0, c0 = hopping.most_robust(d)
+    s1, c1 = hopping.most_robust(d, jump_m={}, slide_m={})
+    assert (s0.alpha, c0.beta) == (s1.alpha, c1.beta)
+    assert hopping.most_robust(d, jump_m=1.0) is None  # 1 m: longer than any unsafe stretch
+    smallest = min(c0.longest_unsafe_m.values())
+    s2, c2 = hopping.most_robust(d, jump_m=0.5 * smallest)
+    assert c2.jump_valid and min(c2.longest_unsafe_m.values()) > 0.5 * smallest
