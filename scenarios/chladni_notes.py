@@ -24,6 +24,10 @@ import math
 import numpy as np
 
 from feedsim.chladni.notes import (
+    TRACK_BAND_HZ,
+    TRACK_COUNT,
+    TRACK_LOOKAHEAD_M,
+    TRACK_RIDGE_M_S,
     NotePlanner,
     PathTracker,
     note_library,
@@ -158,15 +162,29 @@ SCENARIO = Scenario(
     "(closed loop on the measured poses)",
     params=(
         Param("parts", str, "square,triangle,R20", help="three built-in planar parts", check=_parts),
-        Param("library_notes", int, 256, help="notes in the library (log-spaced)", minimum=8, maximum=512),
-        Param("band_max_hz", float, 800.0, unit="Hz", help="top of the library's band", minimum=50.0, maximum=1500.0),
+        Param("library_notes", int, TRACK_COUNT, help="notes in the library (log-spaced)", minimum=8, maximum=512),
         Param(
-            "lookahead_m", float, 4e-3, unit="m", help="carrot ahead on the longest path", minimum=5e-4, maximum=0.02
+            "band_max_hz",
+            float,
+            TRACK_BAND_HZ[1],
+            unit="Hz",
+            help="top of the library's band",
+            minimum=50.0,
+            maximum=1500.0,
+        ),
+        Param(
+            "lookahead_m",
+            float,
+            TRACK_LOOKAHEAD_M,
+            unit="m",
+            help="carrot ahead on the longest path",
+            minimum=5e-4,
+            maximum=0.02,
         ),
         Param(
             "ridge_m_s",
             float,
-            3e-3,
+            TRACK_RIDGE_M_S,
             unit="m/s",
             help="penalty on note time in the duration fit (keeps moves short when unreachable)",
             minimum=0.0,

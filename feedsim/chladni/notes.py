@@ -34,8 +34,26 @@ and targets t_i.  At each step:
    cost may rise);
 5. stop when neither exists, when C <= ``tol_m``^2 * N, or after ``max_notes`` notes.
 
-The plan's notes (frequency, duration) and the predicted poses after every note are returned; a
-MuJoCo rollout of the same notes is what ``scenarios/chladni_notes.py`` compares them with.
+The plan's notes (frequency, duration) and the predicted poses after every note are returned (the
+``feedsim chladni notes`` command).
+
+Path tracker (:class:`PathTracker`, :func:`track_paths`; the ``chladni-notes`` scenario), closed loop
+on the measured poses as Zhou et al. re-plan from their camera after every note:
+
+1. carrots (:class:`PathState`): each part's progress is its projection on its path; every part's
+   target is at the same fraction of its path, the least fraction reached plus ``lookahead_m`` over
+   the longest path (so no part has to be held still while another moves - a hard move for fields
+   that all pull to their node lines);
+2. the rates ``(K, n, 3)`` of every part under every note at once (:class:`FieldStack`: the library's
+   tables stacked; :class:`PartSamples`: a fixed 1.5 mm cell quadrature of each part);
+3. durations tau >= 0 minimising ``|V tau - D|^2 + ridge^2 |tau|^2`` (scipy's NNLS; D the wanted moves
+   to the carrots), notes under ``tau_min_s`` dropped and the rest re-fitted, at most ``max_group``
+   notes, each at most ``tau_max_s``; where the fit covers under ``min_reach`` of D the ridge is cut
+   (x0.1, then 0);
+4. the group is played note by note (each note's poses predicted from the measured ones), then 1.
+
+A library of ``TRACK_COUNT`` notes over ``TRACK_BAND_HZ`` (to 800 Hz: the finer fields of the higher
+notes make more wanted moves reachable) is the tracker's default.
 """
 
 from __future__ import annotations
@@ -319,6 +337,14 @@ def distance_to_polyline(points: np.ndarray, path: np.ndarray) -> np.ndarray:
 # -- path tracking: every note at once, closed loop -------------------------------------------------
 
 
+#: Defaults of the path tracker (measured on the ``chladni-notes`` paths, docs/chladni-modes.md).
+TRACK_BAND_HZ = (8.0, 800.0)
+TRACK_COUNT = 256
+TRACK_LOOKAHEAD_M = 4e-3
+TRACK_RIDGE_M_S = 3e-3
+TRACK_END_TOL_M = 5e-4
+
+
 @dataclass(frozen=True)
 class FieldStack:
     """The library's force-density tables stacked, for evaluating every note at once.
@@ -483,7 +509,7 @@ class PathTracker:
         model: FirstOrderModel | None = None,
         tau_min_s: float = 0.005,
         tau_max_s: float = 0.1,
-        ridge_m: float = 2e-4,
+        ridge_m: float = TRACK_RIDGE_M_S,
         max_group: int = 6,
         min_reach: float = 0.3,
     ) -> None:
@@ -556,14 +582,6 @@ class PathTracker:
 def wanted_moves(state: PathState, xy: np.ndarray, lookahead_m: float, *, sync: bool = True) -> np.ndarray:
     """Displacements ``(n, 2)`` m from the parts' centres ``xy`` to their carrots (``state`` advanced)."""
     return state.carrots(xy, lookahead_m, sync=sync) - xy
-
-
-#: Defaults of the path tracker (measured on the ``chladni-notes`` paths, docs/chladni-modes.md).
-TRACK_BAND_HZ = (8.0, 800.0)
-TRACK_COUNT = 256
-TRACK_LOOKAHEAD_M = 4e-3
-TRACK_RIDGE_M_S = 3e-3
-TRACK_END_TOL_M = 5e-4
 
 
 @dataclass(frozen=True)
