@@ -143,8 +143,11 @@ def _parts_box(scene: SceneInfo, parts: list[str], first_frame: int = 0) -> tupl
 
 
 def _parts(scene: SceneInfo) -> list[str]:
-    """The moving bodies named ``part`` or ``part_<k>`` (the devices' part bodies)."""
-    return [n for n in scene.moving if n == "part" or (n.startswith("part") and not n.endswith("carrier"))]
+    """The moving bodies the predictions are about (the parts: ``part``, ``part2``, ``coupon``);
+    without predictions, the moving bodies named ``part...`` (not a ``..._carrier``)."""
+    predicted = {p["name"] for p in scene.rec.predictions}
+    parts = [n for n in scene.moving if n in predicted]
+    return parts or [n for n in scene.moving if n.startswith("part") and not n.endswith("carrier")]
 
 
 def chladni_framing(scene: SceneInfo) -> Framing:
