@@ -85,22 +85,20 @@ def convex_pieces(
     """Convex meshes whose union approximates ``part`` (part frame, metres).
 
     A convex part is returned as its own hull; a non-convex one is decomposed
-    with coacd (cached by mesh hash and threshold).  A non-convex part above
-    :data:`~feedsim.parts3d.limits.COACD_MAX_FACES` faces collides through its
-    convex hull (its ``notes`` say so).  A cache entry that cannot be read or
-    does not hold valid pieces is rebuilt (and rewritten atomically).
+    with coacd (cached by mesh hash and threshold); one above
+    :data:`~feedsim.parts3d.limits.COACD_MAX_FACES` faces is refused (InputError).
+    A cache entry that cannot be read or does not hold valid pieces is rebuilt
+    (and rewritten atomically).
     """
     if part.is_convex:
         return [part.hull]
     if len(part.mesh.faces) > COACD_MAX_FACES:
-        note = (
-            f"{len(part.mesh.faces)} faces is above the coacd limit of {COACD_MAX_FACES}: "
-            "MuJoCo collides this non-convex part through its convex hull (its concavities are ignored)"
+        # coacd's cost grows steeply with faces, and MuJoCo's compile of large non-convex meshes
+        # (its own qhull on the visual mesh) took minutes: refuse, naming the limit.
+        raise InputError(
+            f"part {part.source}: non-convex mesh with {len(part.mesh.faces)} faces; simulations accept non-convex "
+            f"meshes up to {COACD_MAX_FACES} faces (convex ones up to the mesh limit; see docs/cli.md, Limits)"
         )
-        notes = part._extra.setdefault("notes", [])
-        if note not in notes:
-            notes.append(note)
-        return [part.hull]
     cache_dir = CACHE_DIR if cache_dir is None else cache_dir
     path = _cache_file(part, threshold, cache_dir)
     if path.is_file():

@@ -78,7 +78,15 @@ class Part3D:
     @property
     def notes(self) -> list[str]:
         """Plain-language remarks on how the part is modelled (e.g. hull collision for a huge mesh)."""
-        return list(self._extra.get("notes", ()))
+        from feedsim.parts3d.limits import COACD_MAX_FACES
+
+        notes = list(self._extra.get("notes", ()))
+        if len(self.mesh.faces) > COACD_MAX_FACES and not self.is_convex:
+            notes.append(
+                f"{len(self.mesh.faces)} faces is above the limit of {COACD_MAX_FACES} for non-convex parts in a "
+                "simulation (coacd decomposition); its stable poses are computed, simulations refuse it"
+            )
+        return notes
 
     @cached_property
     def digest(self) -> str:

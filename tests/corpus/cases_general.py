@@ -272,10 +272,12 @@ CASES: list = [
     Case("mesh-327k-icosphere-drop", ["run", "drop-test", "--set", "part={tmp}/ico.stl", "--set", "max_time_s=0.05",
                                       "--no-record"], exit=0, stdout="scenario drop-test",  # 5
          files={"ico.stl": _mesh("icosphere327k")}, subprocess=True, memory_mb=4000, timeout_s=120, slow=True),
-    Case("mesh-160k-annulus-hull-collision", ["run", "drop-test", "--set", "part={tmp}/ann.stl",
-                                              "--set", "max_time_s=0.05", "--no-record", "--json"],
-         exit=0, stdout="coacd limit", files={"ann.stl": _mesh("annulus160k")}, subprocess=True, memory_mb=3000,
-         timeout_s=120, slow=True),
+    Case("mesh-160k-annulus-parts-notes", ["parts", "{tmp}/ann.stl", "--json"], exit=0, stdout="simulations refuse",
+         files={"ann.stl": _mesh("annulus160k")}, subprocess=True, memory_mb=3000, timeout_s=120, slow=True),
+    Case("mesh-160k-annulus-drop-refused", ["run", "drop-test", "--set", "part={tmp}/ann.stl",
+                                            "--set", "max_time_s=0.05", "--no-record"],
+         stderr="non-convex meshes up to 50000 faces", files={"ann.stl": _mesh("annulus160k")}, subprocess=True,
+         memory_mb=3000, timeout_s=120, slow=True),
     # -- output paths (checked before any work; an existing target unchanged) ------------------
     Case("out-is-directory", ["run", "drop-test", "--out", "{tmp}/d.mcap"], stderr="is a directory",  # 8
          files={"d.mcap": DIR}),
