@@ -20,7 +20,7 @@ PREDICTION_CHECKS = (
     "max_note_position_error_vs_first_order_m",
     "max_note_orientation_error_vs_first_order_rad",
     "tracking_rms_vs_first_order_loop_m",
-    "tracking_max_vs_first_order_loop_m",
+    "tracking_max_vs_first_order_m",
     "end_distance_max_vs_first_order_loop_m",
 )
 
