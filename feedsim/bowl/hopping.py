@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import shapely.geometry as sg
 
 from feedsim.bowl.traps import AlphaSolution, Design, unsafe_intervals
 
@@ -187,3 +188,38 @@ def most_robust(
         if best is None or score > best[0]:
             best = (score, s, chk)
     return None if best is None else (best[1], best[2])
+
+
+def overhang_depth(prep, alpha: float, beta: float, samples: int = 41) -> float:
+    """How far C_i lies outside its support in the worst placement of T(alpha, beta), metres.
+
+    Over each finite unsafe x0 interval (``samples`` evenly spaced interior placements), the distance
+    from C_i to the convex hull of the floor features left outside the open trap cone; infinite when a
+    placement leaves no support at all, 0 for a pose the trap passes.  The quasi-static topple test only
+    asks whether C_i is outside (distance > 0); on the vibrating track a part tips over the support
+    edge like an inverted pendulum, theta(t) = (e / h) (cosh(t / tau) - 1), so an overhang e of a tenth of
+    a millimetre takes several drive cycles to tip the part and it can slide out of the stretch first
+    (``docs/bowl.md``: the poses that crossed their trap in MuJoCo are exactly those with e < 0.5 mm).
+    """
+    from feedsim.bowl.traps import unsafe_intervals
+
+    feats = prep.features.geometry()
+    pt = sg.Point(prep.c)
+    worst = 0.0
+    for lo, hi, _ in unsafe_intervals(prep, alpha, beta):
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            return float("inf")
+        for x0 in np.linspace(lo, hi, samples + 2)[1:-1]:
+            apex = np.array([x0, 0.0])
+            cone = sg.Polygon(
+                [
+                    apex,
+                    apex + 10.0 * np.array([-np.cos(alpha), np.sin(alpha)]),
+                    apex + 10.0 * np.array([-np.cos(beta), np.sin(beta)]),
+                ]
+            )
+            rest = feats.difference(cone)
+            if rest.is_empty:
+                return float("inf")
+            worst = max(worst, float(rest.convex_hull.distance(pt)))
+    return worst
