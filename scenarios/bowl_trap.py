@@ -32,6 +32,10 @@ class TrapSetup:
     passes: list[bool]
     unsafe: list[list]
     speed_m_s: float
+    overhang_m: list = ()
+
+
+SHALLOW_OVERHANG_M = 5e-4  # docs/bowl.md: every pose that crossed had < 0.5 mm; >= 2.2 mm always fell
 
 
 def _check_part(spec: str) -> str:
@@ -56,7 +60,14 @@ def setup(p: Params) -> TrapSetup:
     rows = check(poses, TRACK.width_m, p.alpha, p.beta)
     d = TRAP_DRIVE
     speed = float(conveying.steady_state(d.accel_g, d.freq_hz, d.angle_rad, TRACK.slope_rad, TRACK.mu).speed_m_s)
-    return TrapSetup(part, poses, [r["passes"] for r in rows], [r["unsafe"] for r in rows], speed)
+    return TrapSetup(
+        part,
+        poses,
+        [r["passes"] for r in rows],
+        [r["unsafe"] for r in rows],
+        speed,
+        [r["overhang_depth_m"] for r in rows],
+    )
 
 
 def run(ctx: RunContext) -> ScenarioResult:
@@ -103,6 +114,12 @@ def run(ctx: RunContext) -> ScenarioResult:
     if res["fate"] != predicted and res["fate"] != "reoriented":
         notes.append(
             f"pose {idx}: predicted {predicted}, simulated {res['fate']} (quasi-static design vs vibrating track)"
+        )
+    depth = prep.overhang_m[idx] if len(prep.overhang_m) > idx else None
+    if predicted == "rejected" and depth is not None and depth < SHALLOW_OVERHANG_M:
+        notes.append(
+            f"pose {idx}: its rejection rests on C_i getting only {depth * 1e3:.2f} mm outside its support (a shallow "
+            "topple); on the vibrating track such poses crossed in MuJoCo (docs/bowl.md)"
         )
     checks = [Check("fate", predicted, res["fate"], "equal", res["fate"] == predicted)]
     return ScenarioResult(

@@ -451,19 +451,29 @@ def design(
 
 
 def check(poses: list[TrackPose], width_m: float, alpha: float, beta: float) -> list[dict]:
-    """``vtrap check``: which poses pass T(alpha, beta), with the unsafe placements of the others."""
+    """``vtrap check``: which poses pass T(alpha, beta), with the unsafe placements of the others.
+
+    ``overhang_depth_m``: how far C_i gets outside its support in the worst unsafe placement
+    (:func:`feedsim.bowl.hopping.overhang_depth`; None where a placement leaves no support at all, 0
+    for a pose that passes): a rejection resting on a topple of a few tenths of a millimetre is not
+    reliable on the vibrating track (``docs/bowl.md``).
+    """
+    from feedsim.bowl.hopping import overhang_depth
+
     out = []
     for p in poses:
         prep = prepare(p, width_m)
         iv = unsafe_intervals(prep, alpha, beta)
         min_len = 1e-12 * prep.scale
         bad = [(a, b, k) for a, b, k in iv if b - a > min_len]
+        depth = overhang_depth(prep, alpha, beta) if bad and prep.on_track else 0.0
         out.append(
             {
                 "id": p.id,
                 "passes": not bad,
                 "on_track": prep.on_track,
                 "unsafe": [{"x0_from": a, "x0_to": b, "kind": k} for a, b, k in bad],
+                "overhang_depth_m": depth if np.isfinite(depth) else None,
             }
         )
     return out

@@ -100,3 +100,17 @@ def test_most_robust_is_hop_aware():
     smallest = min(c0.longest_unsafe_m.values())
     s2, c2 = hopping.most_robust(d, jump_m=0.5 * smallest)
     assert c2.jump_valid and min(c2.longest_unsafe_m.values()) > 0.5 * smallest
+
+
+def test_overhang_depth_separates_shallow_topples():
+    """docs/bowl.md: in the wedge's trap T(0.9076, 2.8453) pose 3 is topple-unsafe with C_i only ~0.08 mm
+    outside its support (it crossed 19/20 in MuJoCo), pose 2 by ~9 mm (always fell); the fed pose 1: 0."""
+    poses = track_poses(load_part3d("wedge"))
+    a, b = 0.9076, 2.8453
+    depth = {p.pose.id: hopping.overhang_depth(p, a, b) for p in (traps.prepare(poses[i], W) for i in (1, 2, 3))}
+    assert depth[1] == 0.0
+    assert 0.0 < depth[3] < 0.5e-3  # shallow: tenths of a mm (grid of 41 placements per interval)
+    assert depth[2] > 2e-3
+    # the largest distance is a real placement's: C_i is outside the hull of the remaining support there
+    rows = {r["id"]: r for r in traps.check(poses, W, a, b)}
+    assert rows[3]["overhang_depth_m"] == pytest.approx(depth[3], rel=1e-12)
