@@ -13,8 +13,8 @@ drag, field through ``xfrc_applied``); the tracker then plans again from the sim
 loop, as Zhou et al. tracked the parts with a camera).
 Checks: after every note MuJoCo agrees with the first-order prediction from the same poses (1 mm,
 1 deg) and so in its largest distance to the paths; MuJoCo's path-tracking RMS and end distances agree
-with the planner's own first-order forecast of the whole closed loop; every part ends within 2 mm of its path's end and the
-RMS tracking error is at most 3 mm (the goal).
+with the planner's own first-order forecast of the whole closed loop; every part ends within 2 mm of
+its path's end and the RMS tracking error is at most 3 mm (the goal).
 """
 
 from __future__ import annotations
