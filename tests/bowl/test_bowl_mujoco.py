@@ -119,3 +119,32 @@ def test_bowl_trap_every_pose_20_runs(part, alpha, beta, n_poses):
     for pose, ok in fates.items():
         need = 19 if fed[pose] else 20  # fed pose passes >= 95 %; every other pose rejected 100 %
         assert sum(ok) >= need, (pose, ok)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "part,alpha,beta",
+    [("wedge", "0.9076", "2.8453"), ("tetrahedron", "1.6755", "2.7317"), ("chamfered-peg", "0.3491", "1.3567")],
+)
+def test_trap_20_runs_deep_poses_never_cross(part, alpha, beta):
+    """The parts that miss the issue's goal (docs/bowl.md): 20 seeded crossings per pose.  The fed pose
+    passes >= 95 %; every rejected pose whose worst overhang is >= 2 mm never crosses in its start pose
+    (it falls, or, for the peg, sometimes rides on in another pose: the paper's second idealisation).
+    Poses with a shallow topple (< 0.5 mm) or a stretch shorter than their measured d_j are known to
+    cross and are not asserted (reported in the docs)."""
+    from feedsim.bowl.poses import track_poses
+    from feedsim.bowl.traps import check
+    from feedsim.parts3d import load_part3d
+
+    poses = track_poses(load_part3d(part))
+    rows = check(poses, 0.045, float(alpha), float(beta))
+    fates: dict[int, list[str]] = {}
+    for seed in range(20 * len(poses)):
+        s = run_scenario("bowl-trap", seed=seed, overrides={"part": part, "alpha": alpha, "beta": beta}, record=False)
+        fates.setdefault(s["metrics"]["pose"], []).append(s["checks"][0]["simulated"])
+    for r in rows:
+        got = fates[r["id"]]
+        if r["passes"]:
+            assert got.count("passed") >= 19, (r["id"], got)
+        elif r["on_track"] and (r["overhang_depth_m"] is None or r["overhang_depth_m"] >= 2e-3):
+            assert "passed" not in got, (r["id"], got)
