@@ -7,6 +7,6 @@ Modules:
     conveying  point-mass conveying theory on an inclined vibrating track (Boothroyd, Gaberson)
     plant      the only MuJoCo-facing module (imports mujoco; not imported here)
 
-Track frame (``../shared/cli-contract.md``): the wall lies along the x axis (y = 0), the floor is
+Track frame (``docs/cli.md``): the wall lies along the x axis (y = 0), the floor is
 0 <= y <= width, parts travel +x, z is up.  Lengths in metres, angles in radians.
 """

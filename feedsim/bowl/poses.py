@@ -5,7 +5,7 @@ perpendicular projection of the centre of mass C strictly inside the face) combi
 stable wall contact (an edge of the convex hull of the part's projection onto the floor whose
 line contains the projected C's foot strictly inside the edge).
 
-Track frame (``../shared/cli-contract.md``): wall along the x axis (y = 0), floor 0 <= y <= width,
+Track frame (``docs/cli.md``): wall along the x axis (y = 0), floor 0 <= y <= width,
 parts travel +x, z up.  A pose's transform puts the floor face on z = 0, the wall edge on y = 0
 with the part at y >= 0, and the projected centre of mass at x = 0.  Metres throughout.
 

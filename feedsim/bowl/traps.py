@@ -1,6 +1,6 @@
 """V-trap design (sections 2.2-3.4): placements, safety, critical trap functions, solution set.
 
-Convention (``../shared/cli-contract.md``): track frame with the wall on the x axis (y = 0), floor
+Convention (``docs/cli.md``): track frame with the wall on the x axis (y = 0), floor
 0 <= y <= width, parts travel +x.  A trap placement T(alpha, beta, x0) removes the open cone with
 apex (x0, 0) between the left edge l(alpha) (the ray along (-cos alpha, sin alpha)) and the right
 edge r(beta) (along (-cos beta, sin beta)), 0 < alpha < beta < pi.  Seen from the apex, a floor

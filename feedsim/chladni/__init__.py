@@ -1,6 +1,6 @@
 """Exact squeeze-field analysis of planar parts (source paper sections 5.1-5.4, Appendix B).
 
-Pure analysis, no MuJoCo.  Conventions (``../shared/cli-contract.md``): squeeze line x = 0,
+Pure analysis, no MuJoCo.  Conventions (``docs/cli.md``): squeeze line x = 0,
 unit field (-sign x, 0); theta is the CCW rotation of the part from its own frame, rad;
 plan angles are squeeze-line directions, rad CCW from the x axis.  Modules, one job each:
 

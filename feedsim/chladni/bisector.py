@@ -1,6 +1,6 @@
 """Exact area bisector and squeeze-field moment of a polygonal part, batched over orientations.
 
-Convention (``../shared/cli-contract.md``): squeeze line x = 0, unit field (-sign x, 0) (one
+Convention (``docs/cli.md``): squeeze line x = 0, unit field (-sign x, 0) (one
 unit of force per unit area), part orientation ``theta`` rad CCW.  For each ``theta`` the part
 (centred frame, see :mod:`feedsim.chladni.geometry`) is rotated and the unique vertical
 bisector ``x = offset`` is found; translating the part by ``-offset`` puts the bisector on the

@@ -5,7 +5,7 @@ vibrating surface", section 3.1 and Figs. 2-3: an aluminium plate of 50 cm x 40 
 clamped on one edge (the edge attached to the shaker armature) and free on the other three,
 set-up 2 hinged about an axis midway between, and parallel to, two of its sides.
 
-Plate frame (``../shared/cli-contract.md``): x along the length (0 .. length_m), y along the width
+Plate frame (``docs/cli.md``): x along the length (0 .. length_m), y along the width
 (0 .. width_m), origin at a corner, z up (transverse displacement w is along +z).  Set-up 1 clamps
 the edge x = 0; set-up 2 hinges the plate about the line y = width_m / 2.
 

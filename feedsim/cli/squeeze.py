@@ -1,6 +1,6 @@
 """``feedsim squeeze equilibria|plan|plot``: squeeze-field analysis of planar parts.
 
-Conventions (``../shared/cli-contract.md``): squeeze line x = 0, unit field (-sign x, 0);
+Conventions (``docs/cli.md``): squeeze line x = 0, unit field (-sign x, 0);
 theta is the CCW rotation of the part from its own frame, rad in ``[0, 2 pi)``; plan angles are
 squeeze-line directions, rad CCW from the x axis.  See ``docs/squeeze.md`` for every field.
 """

@@ -13,7 +13,7 @@ every throw (``slip_m``, ``bounce_m`` of the first impact; ``docs/throw.md`` has
   tangential-to-normal impulse ratio), the elliptic cone, ``impratio = 20`` (a stiffer friction
   constraint than the normal one, so tangential slip during the short impact is small) and the
   noslip post-solver (20 iterations) that removes the residual creep of a part resting on the
-  arm (see ``../shared/mujoco-friction-notes.md``: 169 um/s at defaults).
+  arm (MuJoCo 4.0.1 measured 169 um/s at defaults for a box on a 3 deg slope).
 - **Timestep** 0.25 ms: an impact lasts a few contact time constants; ~16 steps per time
   constant resolve it.
 

@@ -1,4 +1,4 @@
-"""Loading planar parts: a built-in name or a JSON part file (``../shared/cli-contract.md``).
+"""Loading planar parts: a built-in name or a JSON part file (``docs/cli.md``).
 
 Part file: ``{"name": "L", "vertices": [[x, y], ...], "holes": [[[x, y], ...], ...]}`` in
 metres, the outer boundary in either orientation, ``holes`` optional, ``name`` optional
