@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from feedsim import __version__
@@ -87,7 +88,10 @@ class RunContext:
         Args:
             qpos0: optional (nq,) initial generalized positions of this run, written to the
                 model's ``qpos0`` (so the first recorded frame already shows them); a scenario
-                that passes it for a shared model passes it on every run.
+                that passes it for a shared model passes it on every run.  Only free-joint
+                entries may differ from the model's: MuJoCo measures slide and hinge joints
+                from ``qpos0``, so a new value there would move the reference, not the body
+                (ValueError).
         """
         if self.simulation is not None:
             raise RuntimeError("a scenario run records one simulation; simulate() was already called")
@@ -96,6 +100,7 @@ class RunContext:
             q = np.asarray(qpos0, dtype=float)
             if q.shape != (compiled.model.nq,):
                 raise ValueError(f"qpos0 must have shape ({compiled.model.nq},), got {q.shape}")
+            _check_free_only_qpos0(compiled.model, q)
             compiled.model.qpos0[:] = q
         self.simulation = Simulation(compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits)
         return self.simulation
@@ -185,6 +190,19 @@ class SetupCache:
 
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
+def _check_free_only_qpos0(model, q: np.ndarray) -> None:
+    """ValueError if ``q`` changes a slide or hinge joint's entry of ``model.qpos0``."""
+    for j in range(model.njnt):
+        if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)):
+            adr = model.jnt_qposadr[j]
+            if q[adr] != model.qpos0[adr]:
+                name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"#{j}"
+                raise ValueError(
+                    f"qpos0 changes slide/hinge joint {name!r}, which MuJoCo measures from qpos0: "
+                    "build the body at its start pose instead"
+                )
 
 
 def default_recording_path(scenario: str, seed: int) -> Path:
