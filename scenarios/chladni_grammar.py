@@ -20,6 +20,7 @@ import numpy as np
 from feedsim.chladni.fields import paper_vocabulary
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
+from feedsim.chladni.plant import FIELD_SPEED_PARAM
 from feedsim.errors import InputError
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
 from feedsim.runner import RunContext
@@ -204,15 +205,7 @@ SCENARIO = Scenario(
             minimum=0.0,
             maximum=0.15,
         ),
-        Param(
-            "field_speed_m_s",
-            float,
-            0.1,
-            unit="m/s",
-            help="part speed in a uniform unit field (sigma / gamma)",
-            minimum=0.005,
-            maximum=0.5,
-        ),
+        FIELD_SPEED_PARAM,
         Param(
             "max_field_time_s",
             float,

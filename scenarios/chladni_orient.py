@@ -20,6 +20,7 @@ import numpy as np
 from feedsim.chladni import models
 from feedsim.chladni.fields import SqueezeField
 from feedsim.chladni.firstorder import FirstOrderSimulator
+from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -113,18 +114,8 @@ SCENARIO = Scenario(
     description="general squeeze plan (Goldberg's algorithm on the squeeze function) orients any part in MuJoCo",
     params=(
         Param("part", str, "R20", help="built-in planar part", choices=tuple(builtin_names())),
-        Param(
-            "field_speed_m_s",
-            float,
-            0.1,
-            unit="m/s",
-            help="part speed in a uniform unit field (sigma / gamma)",
-            minimum=0.005,
-            maximum=0.5,
-        ),
-        Param(
-            "max_field_time_s", float, 60.0, unit="s", help="longest time one field may run", minimum=1.0, maximum=600.0
-        ),
+        FIELD_SPEED_PARAM,
+        MAX_FIELD_TIME_PARAM,
     ),
     run=run,
     setup=setup,

@@ -21,6 +21,7 @@ from feedsim.chladni import find_equilibria
 from feedsim.chladni.fields import SqueezeField, paper_vocabulary
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
+from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
 from feedsim.planar import PlanarPart, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -169,18 +170,8 @@ SCENARIO = Scenario(
             minimum=5,
             maximum=401,
         ),
-        Param(
-            "field_speed_m_s",
-            float,
-            0.1,
-            unit="m/s",
-            help="part speed in a uniform unit field (sigma / gamma)",
-            minimum=0.005,
-            maximum=0.5,
-        ),
-        Param(
-            "max_field_time_s", float, 60.0, unit="s", help="longest time one field may run", minimum=1.0, maximum=600.0
-        ),
+        FIELD_SPEED_PARAM,
+        MAX_FIELD_TIME_PARAM,
     ),
     run=run,
     setup=setup,

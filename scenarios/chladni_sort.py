@@ -24,6 +24,7 @@ import numpy as np
 from feedsim.chladni.fields import SqueezeField
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.interaction import footprints_of
+from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
 from feedsim.planar import make_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
@@ -136,18 +137,8 @@ SCENARIO = Scenario(
             minimum=-0.2,
             maximum=-0.06,
         ),
-        Param(
-            "field_speed_m_s",
-            float,
-            0.1,
-            unit="m/s",
-            help="part speed in a uniform unit field (sigma / gamma)",
-            minimum=0.005,
-            maximum=0.5,
-        ),
-        Param(
-            "max_field_time_s", float, 60.0, unit="s", help="longest time one field may run", minimum=1.0, maximum=600.0
-        ),
+        FIELD_SPEED_PARAM,
+        MAX_FIELD_TIME_PARAM,
     ),
     run=run,
 )

@@ -33,6 +33,7 @@ from shapely.geometry import Polygon
 from feedsim.chladni.firstorder import FirstOrderModel
 from feedsim.contact import chladni as regime
 from feedsim.planar import PlanarPart
+from feedsim.scenario import Param
 from feedsim.sim.force_fields import FieldApplier, Footprints, PlanarField
 from feedsim.sim.plant import Plant
 from feedsim.sim.simulation import Simulation
@@ -46,6 +47,20 @@ PART_DENSITY_KG_M3 = 1190.0  # assumed: PMMA (acrylic) parts
 SETTLE_SPEED_M_S = 5e-6
 SETTLE_SPIN_RAD_S = 2e-5
 SETTLE_WINDOW_S = 0.2
+
+# Scenario parameters every squeeze-field scenario on this plant shares.
+FIELD_SPEED_PARAM = Param(
+    "field_speed_m_s",
+    float,
+    0.1,
+    unit="m/s",
+    help="part speed in a uniform unit field (sigma / gamma)",
+    minimum=0.005,
+    maximum=0.5,
+)
+MAX_FIELD_TIME_PARAM = Param(
+    "max_field_time_s", float, 60.0, unit="s", help="longest time one field may run", minimum=1.0, maximum=600.0
+)
 
 
 # -- geometry ------------------------------------------------------------------------------------
