@@ -21,23 +21,14 @@ Usage: .venv/bin/python benchmarks/bench_chladni_modes.py [--points 1000000] [--
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
+from _timing import best_of  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 from feedsim.chladni.modal_field import modal_field
 from feedsim.chladni.plate import DEFAULT_PLATE
 from feedsim.chladni.plate_modes import plate_modes
-
-
-def best_of(fn, repeats: int) -> tuple[float, object]:
-    best, out = math.inf, None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
 
 
 def main() -> None:

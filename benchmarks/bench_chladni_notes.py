@@ -16,22 +16,13 @@ Usage: .venv/bin/python benchmarks/bench_chladni_notes.py [--notes 256] [--repea
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
+from _timing import best_of  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 from feedsim.chladni.notes import NotePlanner, PathTracker, note_library
 from feedsim.planar import builtin_part
-
-
-def best_of(fn, repeats: int) -> tuple[float, object]:
-    best, out = math.inf, None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
 
 
 def main() -> None:

@@ -22,6 +22,7 @@ import math
 import time
 
 import numpy as np
+from _timing import best_of  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 from feedsim.chladni.equilibria import dense_scan, find_equilibria
 from feedsim.chladni.geometry import part_edges
@@ -38,15 +39,6 @@ def random_polygon(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.c_[r * np.cos(ang), r * np.sin(ang)]
 
 
-def best_of(fn, repeats: int) -> tuple[float, object]:
-    best, out = math.inf, None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[8, 32, 128, 512])
@@ -55,8 +47,7 @@ def main() -> None:
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     print(f"dense-scan baseline: uniform grid of {STEP:g} rad on [0, pi) (accuracy {ACCURACY:g} rad)")
-    print(f"{'n':>5} {'equilibria':>10} {'exact s':>9} {'scan s':>10} {'scanned':>8} {'ratio':>8} "
-          f"{'max |dtheta|':>12}")
+    print(f"{'n':>5} {'equilibria':>10} {'exact s':>9} {'scan s':>10} {'scanned':>8} {'ratio':>8} {'max |dtheta|':>12}")
     for n in args.sizes:
         edges = part_edges(make_part(f"random{n}", random_polygon(n, rng).tolist()))
         find_equilibria(edges)  # warm-up
