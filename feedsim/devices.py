@@ -31,7 +31,7 @@ class Device:
         model: its folder under ``models/`` (``models/<model>/scene.xml``).
         plant: ``"module:Class"`` of its :class:`feedsim.sim.plant.Plant` subclass.
         contact: ``"module:NAME"`` of its :class:`feedsim.contact.regime.Regime`.
-        cli: the ``feedsim`` command family for it (module ``feedsim.cli.<cli>``), or None.
+        commands: the top-level ``feedsim`` commands for it (``feedsim <command> ...``), empty if none.
         description: one line for ``feedsim devices``.
     """
 
@@ -39,7 +39,7 @@ class Device:
     model: str
     plant: str
     contact: str
-    cli: str | None
+    commands: tuple[str, ...]
     description: str
 
     def plant_class(self) -> type:
@@ -59,7 +59,7 @@ DEVICES: dict[str, Device] = {
             model="chladni",
             plant="feedsim.chladni.plant:ChladniPlant",
             contact="feedsim.contact.chladni:CHLADNI_AVERAGED",
-            cli="grammar",
+            commands=("chladni", "grammar", "squeeze"),
             description="programmable vibrating plate: planar parts posed by sequences of averaged squeeze fields",
         ),
         Device(
@@ -67,7 +67,7 @@ DEVICES: dict[str, Device] = {
             model="testbed",
             plant="feedsim.sim.plant:Plant",
             contact="feedsim.contact.regime:AS_MODELLED",
-            cli=None,
+            commands=(),
             description="a flat plate to drop parts onto (rest poses, contact checks)",
         ),
         Device(
@@ -75,7 +75,7 @@ DEVICES: dict[str, Device] = {
             model="upm",
             plant="feedsim.upm.plant:UpmPlant",
             contact="feedsim.contact.upm:UPM_FREE_PARTS",
-            cli="upm",
+            commands=("upm",),
             description="Universal Planar Manipulator: a voice-coil-driven plate that feeds parts by friction jets",
         ),
         Device(
@@ -83,7 +83,7 @@ DEVICES: dict[str, Device] = {
             model="bowl",
             plant="feedsim.bowl.plant:BowlPlant",
             contact="feedsim.contact.bowl:BOWL_TRACK",
-            cli="vtrap",
+            commands=("vtrap", "bowl"),
             description=(
                 "vibratory bowl feeder track with V-traps: a straight vibrating segment conveys 3-D parts across a trap"
             ),
@@ -93,7 +93,7 @@ DEVICES: dict[str, Device] = {
             model="1jag",
             plant="feedsim.throw.plant:ThrowPlant",
             contact="feedsim.contact.throw:STICKING_CATCH",
-            cli="throw",
+            commands=("throw",),
             description="1JAG one-joint arm that throws and catches a planar part (limit cycles of the throw map)",
         ),
     )

@@ -28,6 +28,17 @@ def test_device_entry_resolves(name):
     assert d.description and "\n" not in d.description
 
 
+@pytest.mark.parametrize("name", sorted(DEVICES))
+def test_device_commands_are_registered_feedsim_commands(name):
+    """Each command a device names is a real top-level ``feedsim`` command (``--help`` exits 0)."""
+    from feedsim.cli import main
+
+    for command in get_device(name).commands:
+        with pytest.raises(SystemExit) as exc:
+            main([command, "--help"])
+        assert exc.value.code == 0, command
+
+
 def test_unknown_device_is_one_line_input_error():
     with pytest.raises(InputError, match=r"unknown device 'nope' \(known: .*upm") as exc:
         get_device("nope")
@@ -48,7 +59,7 @@ def test_devices_cli_json_lists_every_device_with_its_scenarios(capsys):
     rows = {d["name"]: d for d in json.loads(out)["devices"]}
     assert set(rows) == set(DEVICES)
     for d in rows.values():
-        assert set(d) == {"name", "description", "model", "scenarios"}
+        assert set(d) == {"name", "description", "model", "scenarios", "commands"}
     assert rows["upm"]["model"] == "upm"
     assert {"upm-sort", "upm-bowtie", "upm-jets-vs-rotations"} <= set(rows["upm"]["scenarios"])
     assert "drop-test" in rows["testbed"]["scenarios"]

@@ -16,7 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def device_rows() -> list[dict[str, Any]]:
-    """One ``{"name", "description", "model", "scenarios"}`` row per device, sorted by name."""
+    """One ``{"name", "description", "model", "scenarios", "commands"}`` row per device, sorted by name."""
     from feedsim.devices import all_devices
     from feedsim.registry import all_scenarios
 
@@ -27,6 +27,7 @@ def device_rows() -> list[dict[str, Any]]:
             "description": d.description,
             "model": d.model,
             "scenarios": sorted(s.name for s in scenarios if s.device == d.name),
+            "commands": list(d.commands),
         }
         for d in all_devices()
     ]
@@ -40,6 +41,7 @@ def cmd_devices(args: argparse.Namespace) -> int:
         for d in p["devices"]:
             lines.append(f"{d['name']:<10} models/{d['model']:<10} {d['description']}")
             lines.append(f"{'':<10} scenarios: {', '.join(d['scenarios']) or 'none'}")
+            lines.append(f"{'':<10} commands:  {', '.join('feedsim ' + c for c in d['commands']) or 'none'}")
         return "\n".join(lines)
 
     emit({"devices": device_rows()}, as_json=args.json, text=text)
