@@ -128,3 +128,15 @@ def test_play_draws_every_prediction_kind(tmp_path):
     for needle in (ghost, f"{ghost}/outline", "/world/predicted/tumbler/fall", "LineStrips3D:strips",
                    "/world/predicted/tumbler/fate", "Points3D:labels"):
         assert needle in text, needle
+
+
+def test_prediction_paths_escape_spaces_in_labels():
+    """A label such as "theory mean speed" becomes one escaped entity-path part (Rerun warns about
+    raw whitespace in entity paths)."""
+    import rerun as rr
+
+    from feedsim.playback.predictions import prediction_path
+
+    path = prediction_path({"name": "part", "label": "theory mean speed", "kind": "trajectory"})
+    assert path == "world/predicted/part/theory\\ mean\\ speed"
+    assert rr.new_entity_path(["world", "predicted", "part", "theory mean speed"]).lstrip("/") == path

@@ -28,8 +28,10 @@ FATE_RGBA = (1.0, 0.85, 0.2, 1.0)
 
 
 def prediction_path(pred: dict) -> str:
-    """``world/predicted/<name>/<label or kind>``."""
-    return f"{PREDICTED_ROOT}/{pred['name']}/{pred['label'] or pred['kind']}"
+    """``world/predicted/<name>/<label or kind>``; the name and label are escaped as entity-path
+    parts (a label may contain spaces)."""
+    parts = (pred["name"], pred["label"] or pred["kind"])
+    return PREDICTED_ROOT + "/" + "/".join(rr.escape_entity_path_part(p) for p in parts)
 
 
 def log_predictions(
