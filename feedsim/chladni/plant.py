@@ -22,7 +22,7 @@ rotation of the part's own frame about z (rad).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -330,6 +330,11 @@ class ChladniPlant(Plant):
         v = self.data.qvel
         return np.hypot(v[self._vx], v[self._vy]), np.abs(v[self._vs + 2])
 
+    def velocities(self) -> np.ndarray:
+        """``(n, 3)`` planar velocities: centre of mass vx, vy (m/s, world) and spin about z (rad/s)."""
+        v = self.data.qvel
+        return np.column_stack([v[self._vx], v[self._vy], v[self._vs + 2]])
+
     def heights(self) -> np.ndarray:
         """``(n,)`` height of each part's centre of mass above the plate, m."""
         return self.data.xipos[self.applier.body_ids, 2].copy()
@@ -375,11 +380,17 @@ class ChladniPlant(Plant):
         min_time_s: float = 0.0,
         settle: bool = True,
         name: str | None = None,
+        rest: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     ) -> FieldRun:
         """Apply ``field`` (None: none) until the parts settle, or for ``max_time_s``.
 
         The field wrench is re-evaluated every ``hold_steps`` steps and held in between; MuJoCo
-        steps the chunks itself (no per-step Python).  Settling is checked every 20 ms.
+        steps the chunks itself (no per-step Python).  Settling is checked every 20 ms: the parts
+        in the field count as at rest when ``rest(poses (n, 3), velocities (n, 3)) -> (n,) bool``
+        holds for all of them (default: speed <= :data:`SETTLE_SPEED_M_S` and spin <=
+        :data:`SETTLE_SPIN_RAD_S`), and settled after :data:`SETTLE_WINDOW_S` at rest.  A custom
+        ``rest`` serves equilibria that are not points, e.g. a node line along which a part
+        still creeps (``chladni-modes``).
         """
         m, d, sim = self.model, self.data, self.sim
         self.applier.field = field
@@ -411,9 +422,13 @@ class ChladniPlant(Plant):
             if done >= next_check:
                 next_check += check
                 if settle:
-                    v, w = self.speeds()
                     live = self.applier.gain > 0
-                    if np.all(v[live] <= SETTLE_SPEED_M_S) and np.all(w[live] <= SETTLE_SPIN_RAD_S):
+                    if rest is None:
+                        v, w = self.speeds()
+                        still = bool(np.all(v[live] <= SETTLE_SPEED_M_S) and np.all(w[live] <= SETTLE_SPIN_RAD_S))
+                    else:
+                        still = bool(np.all(np.asarray(rest(self.poses(), self.velocities()))[live]))
+                    if still:
                         quiet += check
                     else:
                         quiet = 0

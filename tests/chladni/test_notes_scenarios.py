@@ -59,9 +59,14 @@ def test_chladni_notes_check_fails_when_the_rollout_disagrees(monkeypatch):
 
 @pytest.mark.slow
 def test_chladni_modes_setup2_parts_rest_on_the_hinge():
+    # at rest across the hinge (normal speed <= 5e-6 m/s for 0.2 s), where the first-order model puts it;
+    # measured (seed 0): after 26 s, 0.18 mm from the hinge, still creeping along it at 8.5 um/s
     s = _run("chladni-modes", setup=2, parts="square")
     assert s["passed"], s["checks"]
-    assert s["metrics"]["max_node_distance_m"] < 2e-3
+    assert s["metrics"]["max_node_distance_m"] < 2e-3  # the part's centre on the hinge (its radius is 14 mm)
+    # the creep along the hinge is the first-order model's too (not a MuJoCo artefact): 10 % of it
+    m = s["metrics"]
+    assert m["max_creep_speed_along_node_m_s"] == pytest.approx(m["predicted_max_creep_speed_along_node_m_s"], rel=0.1)
 
 
 def test_chladni_modes_check_fails_when_the_rollout_disagrees(monkeypatch):
