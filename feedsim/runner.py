@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import importlib.metadata
 import time
+import weakref
 from collections import OrderedDict
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +62,7 @@ class RunContext:
         *,
         tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
         prepared: Any = None,
+        data_source: Callable[[mujoco.MjModel], mujoco.MjData] | None = None,
     ) -> None:
         self.scenario = scenario
         self.params = params
@@ -69,6 +71,7 @@ class RunContext:
         self.recorder = recorder
         self.tf_rate_hz = tf_rate_hz
         self.prepared = prepared  # Scenario.setup's result (shared between a sweep worker's runs)
+        self._data_source = data_source  # a sweep worker's reusable MjData per shared model
         self.simulation: Simulation | None = None
 
     def load_scene(self, device: str | None = None):
@@ -80,10 +83,13 @@ class RunContext:
     ) -> Simulation:
         """Compile ``scene`` (an MJCF tree or a :class:`CompiledScene`) and start its simulation.
 
-        One simulation per run: it is the one the recording shows.  Every run gets fresh
-        ``MjData``.  A :class:`CompiledScene` from ``Scenario.setup`` is shared by a sweep
-        worker's runs and is not copied (copying its textures costs more than the physics of
-        a drop): a run must not change its model, except through ``qpos0`` here.
+        One simulation per run: it is the one the recording shows.  Every run starts from a
+        fresh ``MjData`` state: newly allocated, or, for a :class:`CompiledScene` in a sweep
+        worker, the worker's one ``MjData`` of that model reset with ``mj_resetData`` (the same
+        state bit for bit, without the allocation).  A :class:`CompiledScene` from
+        ``Scenario.setup`` is shared by a sweep worker's runs and is not copied (copying its
+        textures costs more than the physics of a drop): a run must not change its model,
+        except through ``qpos0`` here.
 
         Args:
             qpos0: optional (nq,) initial generalized positions of this run, written to the
@@ -102,7 +108,10 @@ class RunContext:
                 raise ValueError(f"qpos0 must have shape ({compiled.model.nq},), got {q.shape}")
             _check_free_only_qpos0(compiled.model, q)
             compiled.model.qpos0[:] = q
-        self.simulation = Simulation(compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits)
+        data = self._data_source(compiled.model) if self._data_source is not None and compiled is scene else None
+        self.simulation = Simulation(
+            compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits, data=data
+        )
         return self.simulation
 
     def event(self, kind: str, message: str = "", **data: Any) -> None:
@@ -170,8 +179,37 @@ class SetupCache:
     def __init__(self, maxsize: int = 16) -> None:
         self.maxsize = int(maxsize)
         self._items: OrderedDict[tuple, Any] = OrderedDict()
+        self._data: OrderedDict[int, tuple[mujoco.MjModel, mujoco.MjData]] = OrderedDict()
+        self._seen: OrderedDict[int, weakref.ref] = OrderedDict()
         self.hits = 0
         self.misses = 0
+
+    def data_for(self, model: mujoco.MjModel) -> mujoco.MjData | None:
+        """This worker's one reusable ``MjData`` of ``model``, or None on the model's first run.
+
+        Only a model that comes back in a later run (one shared through ``Scenario.setup``) gets
+        one: the first run of a model is only remembered (weakly), so a scenario that compiles a
+        new model every run keeps allocating its own ``MjData`` and nothing of it is held here.
+        A run's :class:`~feedsim.sim.simulation.Simulation` resets the data (``mj_resetData``)
+        before stepping; a worker's runs are sequential, so one per model suffices (least
+        recently used out beyond ``maxsize``).
+        """
+        key = id(model)
+        entry = self._data.get(key)
+        if entry is not None and entry[0] is model:
+            self._data.move_to_end(key)
+            return entry[1]
+        ref = self._seen.pop(key, None)
+        if ref is None or ref() is not model:  # first run of this model (or a dead model's id reused)
+            self._seen[key] = weakref.ref(model)
+            while len(self._seen) > 4 * self.maxsize:
+                self._seen.popitem(last=False)
+            return None
+        data = mujoco.MjData(model)
+        self._data[key] = (model, data)  # the data keeps its model alive, so the id stays its own
+        while len(self._data) > self.maxsize:
+            self._data.popitem(last=False)
+        return data
 
     def get(self, scenario: Scenario, params: Params) -> Any:
         """The setup for ``params``: reused when this worker built it before, else built now."""
@@ -260,7 +298,15 @@ def run_scenario(
                 }
             )
         prepared = cache.get(scenario, params) if cache is not None else scenario.prepare(params)
-        ctx = RunContext(scenario, params, seed, recorder, tf_rate_hz=tf_rate_hz, prepared=prepared)
+        ctx = RunContext(
+            scenario,
+            params,
+            seed,
+            recorder,
+            tf_rate_hz=tf_rate_hz,
+            prepared=prepared,
+            data_source=cache.data_for if cache is not None else None,
+        )
         result = scenario.run(ctx)
         if not isinstance(result, ScenarioResult):
             raise RuntimeError(f"scenario {name} returned {type(result).__name__}, not ScenarioResult")

@@ -161,15 +161,20 @@ def run(ctx: RunContext) -> ScenarioResult:
 
     cvel = sim.data.cvel[sim.model.body("part").id]  # view, updated in place: (angular (3,), linear (3,))
     window = max(1, int(round(p.settle_window_s * ctx.tf_rate_hz)))
-    calm = {"frames": 0}
+    max_v, max_w = p.settle_speed_m_s, p.settle_angular_speed_rad_s
+    recording = sim.recorder is not None
+    calm = 0
 
     def at_rest(s) -> bool:
-        lin, ang = cvel[3:], cvel[:3]
-        v = math.sqrt(float(lin @ lin))  # what np.linalg.norm computes, without its overhead per frame
-        w = math.sqrt(float(ang @ ang))
-        s.metrics(part_speed_m_s=v, part_angular_speed_rad_s=w)
-        calm["frames"] = calm["frames"] + 1 if (v < p.settle_speed_m_s and w < p.settle_angular_speed_rad_s) else 0
-        return calm["frames"] >= window
+        # Called at every recorded frame: plain floats, no numpy call per component.
+        nonlocal calm
+        wx, wy, wz, vx, vy, vz = cvel.tolist()
+        v = math.sqrt(vx * vx + vy * vy + vz * vz)
+        w = math.sqrt(wx * wx + wy * wy + wz * wz)
+        if recording:
+            s.metrics(part_speed_m_s=v, part_angular_speed_rad_s=w)
+        calm = calm + 1 if (v < max_v and w < max_w) else 0
+        return calm >= window
 
     settled = sim.run(p.max_time_s, until=at_rest)
     pos, q = sim.body_pose("part")

@@ -170,3 +170,81 @@ def test_until_stops_early():
     stopped = sim.run(1.0, until=lambda s: s.time_s >= 0.3 - 1e-9)
     assert stopped
     assert sim.time_s == pytest.approx(0.3, abs=1e-9)
+
+
+def test_reused_data_gives_the_fresh_trajectory_bit_for_bit():
+    """Simulation(data=...) resets a used MjData (mj_resetData): the same run as with a fresh one."""
+    scene = _scene()
+    fresh = Simulation(scene)
+    fresh.data.ctrl[:] = 1.5
+    fresh.run(0.3)
+    used = mujoco.MjData(scene.model)
+    used.ctrl[:] = -4.0  # leave everything dirty: state, time, warm start, controls, warnings
+    used.xfrc_applied[2, 0] = 3.0
+    mujoco.mj_step(scene.model, used, nstep=77)
+    used.warning[int(mujoco.mjtWarning.mjWARN_INERTIA)].number = 5
+    again = Simulation(scene, data=used)
+    assert again.data is used and again.time_s == 0.0
+    again.data.ctrl[:] = 1.5
+    again.run(0.3)
+    for field in ("qpos", "qvel", "qacc", "qacc_warmstart", "act", "sensordata", "xpos", "cvel"):
+        np.testing.assert_array_equal(getattr(again.data, field), getattr(fresh.data, field), err_msg=field)
+    assert again.time_s == fresh.time_s
+
+
+def test_reused_data_must_belong_to_the_model():
+    other = mujoco.MjModel.from_xml_string(SLIDER_XML)
+    with pytest.raises(ValueError, match="scene.model"):
+        Simulation(_scene(), data=mujoco.MjData(other))
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered")  # 1e200 squared: the point of the sample
+def test_divergence_prefilter_is_clean_on_a_calm_state_and_never_misses():
+    """The scalar pre-filter passes a calm state (else it saves nothing) and fails wherever the
+    full check raises: over random states with NaN, inf, huge and absurd-energy entries."""
+    from feedsim.sim.divergence import DivergenceMonitor
+
+    sim = Simulation(_scene())
+    sim.run(0.05)
+    mon = DivergenceMonitor(sim.model, data=sim.data)
+    assert mon.clean(sim.model, sim.data)
+    rng = np.random.default_rng(3)
+    m, d = sim.model, sim.data
+    q_ok, v_ok = d.qpos.copy(), d.qvel.copy()
+    bad = (np.nan, np.inf, -np.inf, 1e200, 1e5, 0.0)
+    raised = 0
+    for _ in range(400):
+        d.qpos[:], d.qvel[:] = q_ok, v_ok
+        for arr in (d.qpos, d.qvel):
+            if rng.random() < 0.5:
+                arr[rng.integers(len(arr))] = bad[rng.integers(len(bad))]
+        mon = DivergenceMonitor(m, data=d)
+        clean = mon.clean(m, d)
+        try:
+            mon.check(m, d)
+        except SimulationError:
+            raised += 1
+            assert not clean, (d.qpos, d.qvel)
+    assert raised > 100  # the sample does exercise the failing side
+
+
+@pytest.mark.parametrize("field", ["qpos", "qvel"])
+def test_non_finite_state_at_a_frame_is_reported(field):
+    """A NaN written after the chunk's last step (MuJoCo has not seen it yet) is caught at the frame."""
+    sim = Simulation(_scene())
+    sim.step(3)
+    getattr(sim.data, field)[0] = np.nan
+    with pytest.raises(SimulationError, match="non-finite state"):
+        sim._monitor.check(sim.model, sim.data)
+
+
+def test_harmless_warning_does_not_disable_the_prefilter():
+    """An inertia warning is not divergence; after one diagnosis it is the new baseline."""
+    sim = Simulation(_scene())
+    sim.data.warning[int(mujoco.mjtWarning.mjWARN_INERTIA)].number += 1
+    assert not sim._monitor.clean(sim.model, sim.data)
+    sim._monitor.check(sim.model, sim.data)  # not divergence
+    assert sim._monitor.clean(sim.model, sim.data)
+    sim.data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)].number += 1
+    with pytest.raises(SimulationError, match="mjWARN_CONTACTFULL"):
+        sim._monitor.check(sim.model, sim.data)

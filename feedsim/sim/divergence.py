@@ -1,13 +1,27 @@
 """Detect a diverging MuJoCo rollout and say why in one line.
 
-Three signs, checked at every recorded frame (and after every open-loop chunk):
-MuJoCo's own warnings (bad qacc/qpos/qvel: MuJoCo then silently resets the
-state; full contact/constraint buffers), non-finite state, and kinetic energy
-beyond a physical bound.
+Three signs, checked at every recorded frame (and after every open-loop chunk), i.e. once
+per chunk of MuJoCo steps, never per step in Python:
+
+- MuJoCo's own warnings (bad qacc/qpos/qvel: MuJoCo then silently resets the state; bad
+  controls; full contact/constraint buffers).  The counters are cumulative, so a warning
+  raised at any step of the chunk is caught at the chunk's end.
+- Non-finite generalized positions or velocities at the chunk's end (inside the chunk MuJoCo
+  itself flags them: ``mj_step`` checks qpos/qvel before integrating, warns and resets).
+- Kinetic energy ``0.5 qvel^T M qvel`` at the chunk's end beyond a physical bound.
+
+:meth:`DivergenceMonitor.check` first runs a scalar pre-filter (the warning counters compared
+as raw bytes with the last ones seen, ``qpos . qpos`` and the kinetic energy, a handful of
+microseconds); only when the pre-filter is not clean does it run the full per-warning,
+per-element diagnosis, which decides what is reported.  The pre-filter is conservative:
+every state the full check rejects also fails the pre-filter (a non-finite entry makes
+``qpos . qpos`` or the energy non-finite, as M is positive definite), so the pre-filter
+changes the cost, never the outcome.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -44,24 +58,66 @@ DEFAULT_LIMITS = DivergenceLimits()
 
 
 class DivergenceMonitor:
-    """Remembers MuJoCo's warning counters and checks a state for divergence."""
+    """Remembers MuJoCo's warning counters and checks a state for divergence.
 
-    def __init__(self, model: mujoco.MjModel, limits: DivergenceLimits = DEFAULT_LIMITS) -> None:
+    Args:
+        model: the model the checked data belong to (its total mass sets the energy bound).
+        limits: the bounds.
+        data: optionally the one ``MjData`` this monitor will check; its warning counters at
+            construction become the baseline (a reused, reset ``MjData`` starts at zero).
+    """
+
+    def __init__(
+        self, model: mujoco.MjModel, limits: DivergenceLimits = DEFAULT_LIMITS, data: mujoco.MjData | None = None
+    ) -> None:
         self.limits = limits
         total_mass = float(np.sum(model.body_mass))
         self.max_kinetic_j = 0.5 * max(total_mass, 1e-9) * limits.max_speed_m_s**2
+        self._twice_max_kinetic_j = 2.0 * self.max_kinetic_j
+        # The last counters seen, in MuJoCo's own dtype once a data was seen (compared as raw bytes).
         self._seen = np.zeros(int(mujoco.mjtWarning.mjNWARNING), dtype=int)
+        if data is not None:
+            self._seen = np.array(data.warning.number)
+        self._seen_bytes = self._seen.tobytes()
         self._mv = np.zeros(model.nv)
+
+    def clean(self, model: mujoco.MjModel, data: mujoco.MjData) -> bool:
+        """The scalar pre-filter: True when ``data`` certainly shows no sign of divergence.
+
+        No warning counter changed since the last check, ``qpos . qpos`` finite, and the
+        kinetic energy finite and within the bound (NaN fails every comparison).
+        """
+        if data.warning.number.tobytes() != self._seen_bytes:
+            return False
+        qpos = data.qpos
+        if not qpos.dot(qpos) < math.inf:
+            return False
+        if model.nv:
+            qvel = data.qvel
+            mujoco.mj_mulM(model, data, self._mv, qvel)
+            if not self._mv.dot(qvel) <= self._twice_max_kinetic_j:
+                return False
+        return True
 
     def check(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Raise :class:`SimulationError` if ``data`` shows divergence."""
+        if self.clean(model, data):
+            return
+        self._diagnose(model, data)
+
+    def _diagnose(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """The full check: which warning, non-finite state, or energy beyond the bound."""
         counts = data.warning.number
         if np.any(counts[_FATAL_INDEX] > self._seen[_FATAL_INDEX]):
             for w, (name, what) in _FATAL_WARNINGS.items():
                 if counts[w] > self._seen[w]:
-                    self._seen[:] = counts
+                    self._seen = np.array(counts)
+                    self._seen_bytes = self._seen.tobytes()
                     msg = f"simulation diverged at t = {data.time:.6g} s: {what} (MuJoCo warning {name})"
                     raise SimulationError(msg)
+        # No fatal warning is new: only harmless ones (inertia) changed; they are the new baseline.
+        self._seen = np.array(counts)
+        self._seen_bytes = self._seen.tobytes()
         if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
             raise SimulationError(f"simulation diverged at t = {data.time:.6g} s: non-finite state")
         if model.nv:

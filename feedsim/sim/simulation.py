@@ -33,6 +33,9 @@ class Simulation:
         recorder: where frames, events and metrics go; None records nothing.
         tf_rate_hz: ``/tf`` frame rate in simulated time.
         limits: divergence bounds.
+        data: an ``MjData`` of ``scene.model`` to reuse (a sweep worker keeps one per model);
+            it is reset with ``mj_resetData``, which leaves it as a fresh ``MjData(model)``
+            (the same trajectory, bit for bit), at ~1 % of the cost.  None allocates one.
     """
 
     def __init__(
@@ -42,15 +45,22 @@ class Simulation:
         recorder: Recorder | None = None,
         tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
         limits: DivergenceLimits = DEFAULT_LIMITS,
+        data: mujoco.MjData | None = None,
     ) -> None:
         self.scene = scene
         self.model = scene.model
-        self.data = mujoco.MjData(self.model)
+        if data is None:
+            self.data = mujoco.MjData(self.model)
+        else:
+            if data.model is not self.model:
+                raise ValueError("data must be an MjData of scene.model")
+            mujoco.mj_resetData(self.model, data)
+            self.data = data
         self.recorder = recorder
         dt = self.model.opt.timestep
         self.record_every = max(1, int(round(1.0 / (tf_rate_hz * dt))))
         self._hooks: list[tuple[Hook, int]] = []
-        self._monitor = DivergenceMonitor(self.model, limits)
+        self._monitor = DivergenceMonitor(self.model, limits, data=self.data)
         self._steps = 0
         mujoco.mj_forward(self.model, self.data)
         if recorder is not None:
@@ -172,6 +182,18 @@ class Simulation:
         """
         total = int(round(duration_s / self.timestep_s))
         done = 0
+        if not self._hooks:  # what step() does, inlined: one Python pass per frame, MuJoCo steps the chunk
+            m, d, every = self.model, self.data, self.record_every
+            while done < total:
+                k = min(total - done, every - self._steps % every)
+                mujoco.mj_step(m, d, nstep=k)
+                self._steps += k
+                done += k
+                if self._steps % every == 0:
+                    self._frame()
+                    if until is not None and until(self):
+                        return True
+            return False
         while done < total:
             to_frame = self.record_every - self._steps % self.record_every
             k = min(total - done, to_frame)

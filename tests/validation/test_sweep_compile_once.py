@@ -61,3 +61,38 @@ def test_record_failures_keeps_only_failed_runs(tmp_path):
     ok = run_sweep("drop-test", range(0, 2), out=tmp_path / "ok.parquet", workers=1, record="failures")
     assert all(r["passed"] and r["recording"] is None for r in ok.rows)
     assert not list((tmp_path / "ok.recordings").glob("*.mcap"))
+
+
+def test_worker_reuses_one_mjdata_per_shared_model_only():
+    """A model seen again (a reused setup) gets one MjData, handed out again every run; a model
+    compiled per run is only remembered weakly, so nothing of it stays alive in the cache."""
+    import gc
+    import weakref
+
+    import mujoco
+
+    cache = SetupCache()
+    xml = "<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>"
+    shared = mujoco.MjModel.from_xml_string(xml)
+    assert cache.data_for(shared) is None  # first run: the Simulation allocates its own
+    data = cache.data_for(shared)
+    assert data is not None and data.model is shared
+    assert cache.data_for(shared) is data
+    once = mujoco.MjModel.from_xml_string(xml)
+    assert cache.data_for(once) is None
+    gone = weakref.ref(once)
+    del once
+    gc.collect()
+    assert gone() is None
+
+
+def test_runs_on_a_reused_mjdata_equal_fresh_runs_in_any_order():
+    """Seeds in a different order on one worker (the data carries the last run's state) give
+    each seed's fresh result: mj_resetData leaves nothing of the previous run."""
+    cache = SetupCache()
+    order = (4, 1, 4, 0, 1)
+    reused = [_drop_wall(run_scenario("drop-test", seed=s, record=False, cache=cache)) for s in order]
+    fresh = {s: _drop_wall(run_scenario("drop-test", seed=s, record=False)) for s in set(order)}
+    assert cache.data_for(cache.get(get_scenario("drop-test"), get_scenario("drop-test").resolve({})).scene.model)
+    for s, r in zip(order, reused, strict=True):
+        assert r == fresh[s], s
