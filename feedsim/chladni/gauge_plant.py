@@ -62,7 +62,7 @@ GAUGE_HOPPING = Regime(
         ),
     ),
     description="averaged-field gauge: resolved hopping contact of a small part on a rigid patch "
-    "(stiff under-damped normal contact with rebound, Coulomb friction 0.3)",
+    "(stiff critically damped normal contact, Coulomb friction 0.3)",
 )
 
 PATCH_HALF_M = 0.06
@@ -91,6 +91,7 @@ _XML = """
       <joint name="part_y" type="slide" axis="0 1 0"/>
       <joint name="part_z" type="slide" axis="0 0 1"/>
       <geom name="part_geom" type="sphere" size="{r}" density="{rho}" rgba="0.85 0.35 0.2 1"/>
+      <site name="part_touch" type="sphere" size="{rs}" rgba="0 0 0 0"/>
     </body>
   </worldbody>
   <actuator>
@@ -104,6 +105,7 @@ _XML = """
   <sensor>
     <framepos name="part_pos" objtype="body" objname="part"/>
     <jointpos name="patch_z_pos" joint="patch_z"/>
+    <touch name="part_normal" site="part_touch"/>
   </sensor>
   <keyframe>
     <key name="home" qpos="0 0 0  0 0 {pz}"/>
@@ -112,7 +114,7 @@ _XML = """
 """
 
 
-def gauge_xml() -> str:
+def gauge_xml(part_radius_m: float = PART_RADIUS_M) -> str:
     """The gauge's MJCF (servo gains from the patch inertia and :data:`SERVO_HZ`)."""
     ws = 2 * math.pi * SERVO_HZ
     ph = PATCH_HALF_M
@@ -120,8 +122,9 @@ def gauge_xml() -> str:
     return _XML.format(
         ph=ph,
         pm=PATCH_MASS_KG,
-        pz=PART_RADIUS_M + 1e-6,
-        r=PART_RADIUS_M,
+        pz=part_radius_m + 1e-6,
+        r=part_radius_m,
+        rs=1.2 * part_radius_m,
         rho=PART_DENSITY_KG_M3,
         kpz=PATCH_MASS_KG * ws**2,
         kvz=2 * PATCH_MASS_KG * ws,
@@ -134,12 +137,14 @@ class GaugePlant(Plant):
     """The gauge model as a :class:`Plant` with named accessors; build with :meth:`build`."""
 
     @classmethod
-    def build(cls) -> GaugePlant:
+    def build(cls, regime: Regime | None = None, part_radius_m: float = PART_RADIUS_M) -> GaugePlant:
         from dm_control import mjcf
 
-        root = mjcf.from_xml_string(gauge_xml())
-        GAUGE_HOPPING.apply(root)
-        return cls.from_root(root)
+        root = mjcf.from_xml_string(gauge_xml(part_radius_m))
+        (regime or GAUGE_HOPPING).apply(root)
+        plant = cls.from_root(root)
+        plant.part_radius_m = part_radius_m
+        return plant
 
     def part_xy(self) -> np.ndarray:
         """Planar position (2,) m of the part's centre."""
@@ -157,6 +162,17 @@ class GaugePoint:
     ``predicted`` (2,) is -grad|W|^2 (m) there, ``measured`` (2,) the part's mean velocity (m/s);
     ``angle_error_rad`` the angle between them; ``gamma`` the peak acceleration over g at the point;
     ``tracking_error_m`` the largest deviation of the patch height from the prescribed one.
+
+    Hop diagnostics (over the fitted window): ``flight_fraction`` the fraction of steps without
+    contact force; ``landings_per_cycle`` the landings (first contact after >= 1 ms of flight) per
+    drive cycle; ``landing_height`` the mean surface height at the landings over the local
+    amplitude, <cos psi> with z = |W| cos psi (> 0: the part lands while the surface is above its
+    rest position, Appendix A's assumption); ``landing_rise`` the mean of -sin psi at the landings
+    (> 0: the surface is rising); ``landing_spread_rad`` the circular standard deviation of the
+    landing phases (small: a periodic hop, one landing per cycle at a fixed phase);
+    ``phase_law`` (2,) the direction -(Re(u grad W) <cos psi> - Im(u grad W) <sin psi>), u = conj(W)/|W|:
+    the slope -grad w at the measured landing phases, along which the landing impulse's normal
+    rebound pushes the part (NaN without landings).
     """
 
     point: tuple[float, float]
@@ -168,6 +184,29 @@ class GaugePoint:
     angle_error_rad: float
     hops: bool
     tracking_error_m: float
+    flight_fraction: float = 0.0
+    landings_per_cycle: float = 0.0
+    landing_height: float = float("nan")
+    landing_rise: float = float("nan")
+    landing_spread_rad: float = float("nan")
+    phase_law: np.ndarray | None = None
+
+    @property
+    def speed_ratio(self) -> float:
+        """|measured| / |predicted|: drift speed (m/s) per unit |grad|W|^2| (m), i.e. 1/s."""
+        return float(np.linalg.norm(self.measured) / np.linalg.norm(self.predicted))
+
+    @property
+    def phase_law_error_rad(self) -> float:
+        """Angle between the measured drift and :attr:`phase_law` (NaN without landings)."""
+        return _angle(self.measured, self.phase_law) if self.phase_law is not None else float("nan")
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if not (na > 0 and nb > 0) or not np.isfinite(na * nb):
+        return float("nan")
+    return float(math.acos(max(-1.0, min(1.0, float(np.dot(a, b)) / (na * nb)))))
 
 
 def _signals(w: complex, wx: complex, wy: complex, omega: float, t: np.ndarray):
@@ -215,6 +254,32 @@ def measure(
     )
 
 
+MIN_FLIGHT_S = 1e-3  # a landing counts after at least this long without contact (the stiff contact
+# chatters for a few steps at the bottom of the cycle without leaving the surface)
+
+
+def _hop_diagnostics(normal: np.ndarray, t: np.ndarray, w: complex, omega: float, weight: float, dt: float):
+    """(flight fraction, landings per cycle, <cos psi>, <-sin psi>, circular sd) from the normal force."""
+    contact = normal > 1e-3 * weight
+    flight = 1.0 - float(contact.mean())
+    starts = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1
+    ends_before = np.flatnonzero(~contact[1:] & contact[:-1]) + 1  # first step of each flight
+    min_steps = int(round(MIN_FLIGHT_S / dt))
+    landings = []
+    for k in starts:
+        prior = ends_before[ends_before < k]
+        if len(prior) and k - prior[-1] >= min_steps:
+            landings.append(k)
+    ncyc = (t[-1] - t[0]) * omega / (2 * math.pi)
+    if not landings:
+        return flight, 0.0, float("nan"), float("nan"), float("nan")
+    psi = omega * t[np.array(landings)] + np.angle(w)  # z = Re(W e^{i omega t}) = |W| cos(psi)
+    e = np.exp(1j * psi)
+    r = float(np.abs(e.mean()))
+    spread = float(math.sqrt(-2.0 * math.log(max(r, 1e-12))))
+    return flight, len(landings) / ncyc, float(np.cos(psi).mean()), float(-np.sin(psi).mean()), spread
+
+
 def measure_local(
     w: np.ndarray,
     wx: np.ndarray,
@@ -227,7 +292,7 @@ def measure_local(
     plant: GaugePlant | None = None,
 ) -> list[GaugePoint]:
     """The gauge driven with given complex amplitudes ``w`` (m) and slopes ``wx``, ``wy`` ``(n,)`` at
-    ``freq_hz``, batched (``points`` only labels the results)."""
+    ``freq_hz``, batched in one ``mujoco.rollout`` call (``points`` only labels the results)."""
     plant = plant or GaugePlant.build()
     m = plant.model
     w, wx, wy = (np.atleast_1d(np.asarray(a, complex)) for a in (w, wx, wy))
@@ -243,7 +308,9 @@ def measure_local(
     mpp = mfull[:3, :3]
     kv = np.array([m.actuator(n).biasprm[2] for n in ("servo_z", "servo_rx", "servo_ry")]) * -1.0
     states, ctrls, z_des = [], [], []
-    part_z0 = PART_RADIUS_M + 1e-6
+    radius = getattr(plant, "part_radius_m", PART_RADIUS_M)
+    part_z0 = radius + 1e-6
+    weight = float(m.body("part").mass[0]) * 9.81
     for i in range(len(pts)):
         q, qd, qdd = _signals(w[i], wx[i], wy[i], omega, t)
         q0, qd0, _ = _signals(w[i], wx[i], wy[i], omega, np.zeros(1))
@@ -261,19 +328,25 @@ def measure_local(
         states.append(s)
     sens = plant.rollout(np.stack(ctrls), initial_states=np.stack(states))
     sl = plant.sensor_slice("part_pos")
+    sl_z = plant.sensor_slice("patch_z_pos")
+    sl_n = plant.sensor_slice("part_normal")
     keep = t >= settle_s
+    tt = t[keep]
+    a = np.vstack([tt - tt.mean(), np.ones_like(tt)]).T
     out = []
     for i in range(len(pts)):
         xy = sens[i, keep, sl][:, :2]
-        tt = t[keep]
-        a = np.vstack([tt - tt.mean(), np.ones_like(tt)]).T
         vel = np.linalg.lstsq(a, xy - xy.mean(axis=0), rcond=None)[0][0]
         pred = -2.0 * np.array([np.real(np.conj(w[i]) * wx[i]), np.real(np.conj(w[i]) * wy[i])])
-        cosang = float(np.dot(vel, pred) / (np.linalg.norm(vel) * np.linalg.norm(pred) + 1e-300))
         gamma = float(np.abs(w[i]) * omega**2 / 9.81)
         z_part = sens[i, keep, sl][:, 2]
-        z_patch = sens[i, keep, plant.sensor_slice("patch_z_pos")][:, 0]
-        hops = bool(np.max(z_part - z_patch - PART_RADIUS_M) > 1e-5)
+        z_patch = sens[i, keep, sl_z][:, 0]
+        hops = bool(np.max(z_part - z_patch - radius) > 1e-5)
+        flight, lpc, height, rise, spread = _hop_diagnostics(sens[i, keep, sl_n][:, 0], tt, w[i], omega, weight, dt)
+        u = np.conj(w[i]) / max(abs(w[i]), 1e-300)
+        g_in = np.array([np.real(u * wx[i]), np.real(u * wy[i])])
+        g_quad = np.array([np.imag(u * wx[i]), np.imag(u * wy[i])])
+        phase_law = -(g_in * height + g_quad * rise) if np.isfinite(height) else None  # -Re(grad W e^{i psi})
         out.append(
             GaugePoint(
                 point=(float(pts[i, 0]), float(pts[i, 1])),
@@ -282,9 +355,15 @@ def measure_local(
                 gamma=gamma,
                 predicted=pred,
                 measured=vel,
-                angle_error_rad=float(math.acos(max(-1.0, min(1.0, cosang)))),
+                angle_error_rad=_angle(vel, pred),
                 hops=hops,
-                tracking_error_m=float(np.max(np.abs(sens[i, :, plant.sensor_slice("patch_z_pos")][:, 0] - z_des[i]))),
+                tracking_error_m=float(np.max(np.abs(sens[i, :, sl_z][:, 0] - z_des[i]))),
+                flight_fraction=flight,
+                landings_per_cycle=lpc,
+                landing_height=height,
+                landing_rise=rise,
+                landing_spread_rad=spread,
+                phase_law=phase_law,
             )
         )
     return out
