@@ -223,3 +223,386 @@ def overhang_depth(prep, alpha: float, beta: float, samples: int = 41) -> float:
                 return float("inf")
             worst = max(worst, float(rest.convex_hull.distance(pt)))
     return worst
+
+
+# --- dynamic topple criterion -----------------------------------------------------------------------------
+G_M_S2 = 9.81
+TIP_ANGLE_RAD = 0.1  # tilt taken as "tipped": docs/bowl.md (parts that crossed never tilted > 0.03 rad)
+TIP_SAFETY = 2.0  # required tip_ratio of a reliable rejection (dwell time / tipping time)
+PROFILE_SAMPLES = 15  # overhang samples per unsafe interval
+# the straight track's trap drive (accel_g, freq_hz, angle_rad), as feedsim.bowl.plant.TRAP_DRIVE (a test checks)
+TRAP_DRIVE = (2.5, 20.0, float(np.deg2rad(20.0)))
+
+
+def gyration_track(part, pose) -> np.ndarray:
+    """The part's inertia about C per unit mass in track axes, (3, 3), m^2 (``part``: a Part3D)."""
+    R = np.asarray(pose.transform)[:3, :3]
+    return R @ (np.asarray(part.inertia_com) / float(part.mass_kg)) @ R.T
+
+
+def overhang_profile(prep, alpha: float, beta: float, samples: int = PROFILE_SAMPLES) -> list[dict]:
+    """Signed overhang of C_i along each unsafe x0 interval of T(alpha, beta), in the order the part meets it.
+
+    Per finite unsafe interval: ``x0`` ((n,) apex positions from the interval's upper end, where the part
+    enters, down to its lower end), ``e`` ((n,) distance from C_i to the convex hull of the floor features
+    outside the open trap cone, positive outside, negative inside; +inf where nothing is left), ``pivot``
+    ((2,) unit direction of the hull edge nearest C_i at the deepest sample: the edge the part tips
+    about) and ``kind``.  Vectorised over the samples with shapely.
+    """
+    import shapely
+    import shapely.ops
+
+    feats = prep.features.geometry()
+    pt = sg.Point(prep.c)
+    d_l = np.array([-np.cos(alpha), np.sin(alpha)])
+    d_r = np.array([-np.cos(beta), np.sin(beta)])
+    out = []
+    for lo, hi, kind in unsafe_intervals(prep, alpha, beta):
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            continue
+        x0 = hi - (np.arange(samples) + 0.5) * (hi - lo) / samples
+        cones = [
+            sg.Polygon([(x, 0.0), (x + 10.0 * d_l[0], 10.0 * d_l[1]), (x + 10.0 * d_r[0], 10.0 * d_r[1])]) for x in x0
+        ]
+        rest = shapely.difference(feats, np.array(cones, dtype=object))
+        hulls = shapely.convex_hull(rest)
+        empty = shapely.is_empty(hulls)
+        inside = shapely.contains(hulls, pt)
+        dist = np.where(inside, -shapely.distance(shapely.boundary(hulls), pt), shapely.distance(hulls, pt))
+        e = np.where(empty, np.inf, dist)
+        k = int(np.argmax(np.where(np.isfinite(e), e, -np.inf))) if np.isfinite(e).any() else 0
+        pivot = np.array([1.0, 0.0])
+        if not empty[k] and e[k] > 0:
+            q = np.asarray(shapely.ops.nearest_points(hulls[k], pt)[0].coords)[0]
+            n = prep.c - q
+            if np.linalg.norm(n) > 0:
+                n = n / np.linalg.norm(n)
+                pivot = np.array([-n[1], n[0]])
+        out.append({"x0": x0, "e": e, "pivot": pivot, "kind": kind, "length_m": float(hi - lo)})
+    return out
+
+
+def normal_accel(t: np.ndarray, accel_g: float, freq_hz: float, angle_rad: float, slope_rad: float = 0.0):
+    """Apparent gravity normal to the track floor under the drive, m/s^2 (>= 0: no pull off the floor).
+
+    The track accelerates A g sin(omega t) along a line ``angle_rad`` above the floor, so the part's normal
+    load is g (cos(slope) + A sin(angle) sin(omega t)) per unit mass (0.15 g to 1.85 g at 2.5 g, 20 degrees).
+    """
+    w = 2 * np.pi * freq_hz
+    return np.maximum(0.0, G_M_S2 * (np.cos(slope_rad) + accel_g * np.sin(angle_rad) * np.sin(w * t)))
+
+
+@dataclass(frozen=True)
+class TipCheck:
+    """The dynamic topple check of one rejected pose crossing T(alpha, beta) at speed v.
+
+    Attributes:
+        pose: pose id.
+        overhang_m: largest overhang of C_i over the interval the part tips fastest in (inf: no support).
+        stretch_m: that interval's length (m); dwell_s: its length / v.
+        tip_time_s: time from entering it to a tilt of :data:`TIP_ANGLE_RAD` in the slowest drive phase
+            (inf: not reached before the part leaves it).
+        tilt_at_exit_rad: the slowest phase's tilt when it leaves (linearised; large values capped at 10).
+        tip_ratio: dwell_s / tip_time_s where it tips in time, else tilt_at_exit_rad / TIP_ANGLE_RAD (< 1):
+            continuous at 1, the boundary of a rejection; >= :data:`TIP_SAFETY` counts as reliable.
+        tau_s: the pendulum time constant sqrt(I_pivot / (m g h)) at the deepest overhang.
+    """
+
+    pose: int
+    overhang_m: float
+    stretch_m: float
+    dwell_s: float
+    tip_time_s: float
+    tilt_at_exit_rad: float
+    tip_ratio: float
+    tau_s: float
+    kind: str
+
+    @property
+    def reliable(self) -> bool:
+        return self.tip_ratio >= TIP_SAFETY
+
+
+def tip_check(
+    prep,
+    alpha: float,
+    beta: float,
+    gyration: np.ndarray,
+    speed_m_s: float,
+    drive: tuple[float, float, float] | None = None,
+    *,
+    samples: int = PROFILE_SAMPLES,
+    phases: int = 8,
+    slope_rad: float = 0.0,
+) -> TipCheck:
+    """Does a rejected pose tip over before it leaves its unsafe stretch? (the dynamic topple criterion).
+
+    The part slides across the trap at the mean conveying speed ``speed_m_s`` (x0 falls by v per second).
+    Over an unsafe placement it is a rigid body pivoting about the support edge nearest C_i with
+    overhang e(x0) (:func:`overhang_profile`): linearised about the upright pose,
+    I_p phi'' = m g_n(t) (e + h phi), I_p = m (k_u^2 + h^2 + e^2) (k_u^2 = u^T K u about C along the edge
+    u, K = ``gyration``, (3, 3) m^2 in track axes), g_n(t) the normal load under ``drive``
+    ((accel_g, freq_hz, angle_rad); None: steady g), phi >= 0 (the support stops it tipping back).
+    Integrated exactly per step of constant coefficients (1/40 of a period), for ``phases`` drive
+    phases; the slowest phase counts.  Every finite unsafe interval is tried; the one that tips it
+    fastest is reported.  A pose with no finite interval (off the track) is rejected for sure (tip_ratio inf).
+    """
+    pid = int(prep.pose.id)
+    h = float(prep.pose.com[2])
+    prof = overhang_profile(prep, alpha, beta, samples)
+    if not prof:
+        return TipCheck(pid, np.inf, np.inf, np.inf, 0.0, np.inf, np.inf, 0.0, "off_track")
+    v = max(float(speed_m_s), 1e-6)
+    best: TipCheck | None = None
+    for iv in prof:
+        e = np.where(np.isfinite(iv["e"]), iv["e"], 10.0 * h)  # nothing left: a 10 h overhang (falls freely)
+        L = iv["length_m"]
+        dwell = L / v
+        u = np.array([iv["pivot"][0], iv["pivot"][1], 0.0])
+        e_max = float(np.max(e))
+        i_p = float(u @ gyration @ u) + h * h + max(e_max, 0.0) ** 2  # I_pivot / m
+        tau = float(np.sqrt(i_p / (G_M_S2 * h)))
+        if drive is None:
+            period = 4 * tau
+            gn = lambda t: np.full_like(t, G_M_S2 * np.cos(slope_rad))  # noqa: E731
+        else:
+            a_g, f_hz, ang = drive
+            period = 1.0 / f_hz
+            gn = lambda t, a_g=a_g, f_hz=f_hz, ang=ang: normal_accel(t, a_g, f_hz, ang, slope_rad)  # noqa: E731
+        dt = min(period / 40.0, dwell / samples)
+        n_steps = int(np.ceil(dwell / dt))
+        t0 = np.arange(phases) / phases * period
+        phi = np.zeros(phases)
+        dphi = np.zeros(phases)
+        t_tip = np.full(phases, np.inf)
+        for k in range(n_steps):
+            t = k * dt
+            s = min(int((t * v) / L * samples), samples - 1)  # sample index of the part's position
+            ek = e[s] / h
+            k2 = gn(t0 + t + 0.5 * dt) * h / i_p
+            w = np.sqrt(k2)
+            y, dy = phi + ek, dphi
+            ch, sh = np.cosh(w * dt), np.sinh(w * dt)
+            wsafe = np.where(w > 0, w, 1.0)
+            y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
+            dy_new = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
+            phi, dphi = y_new - ek, dy_new
+            back = phi <= 0
+            phi = np.where(back, 0.0, phi)
+            dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
+            newly = (phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip)
+            t_tip = np.where(newly, t + dt, t_tip)
+            phi = np.minimum(phi, 10.0)
+            if np.isfinite(t_tip).all():
+                break
+        slow = float(np.max(t_tip))
+        tilt_exit = float(np.min(phi)) if not np.isfinite(slow) else float(TIP_ANGLE_RAD)
+        ratio = dwell / slow if np.isfinite(slow) and slow > 0 else (np.inf if slow == 0 else tilt_exit / TIP_ANGLE_RAD)
+        chk = TipCheck(pid, e_max, L, dwell, slow, tilt_exit, float(ratio), tau, iv["kind"])
+        if best is None or chk.tip_ratio > best.tip_ratio:
+            best = chk
+    return best
+
+
+def stability_margin(prep, alpha: float, beta: float, samples: int = 41) -> float:
+    """How far inside its support C_i stays over T(alpha, beta) at worst, metres (negative: it tips).
+
+    Placements with C_i over the trap cone, ``samples`` of them evenly over the apex range where it is;
+    the fed pose's quasi-static margin against vibration and misplacement.
+    """
+    import shapely
+    import shapely.ops
+
+    c = prep.c
+    x_b, x_a = c[0] + c[1] / np.tan(beta), c[0] + c[1] / np.tan(alpha)
+    x0 = np.linspace(x_b, x_a, samples + 2)[1:-1]
+    d_l = np.array([-np.cos(alpha), np.sin(alpha)])
+    d_r = np.array([-np.cos(beta), np.sin(beta)])
+    cones = [sg.Polygon([(x, 0.0), (x + 10.0 * d_l[0], 10.0 * d_l[1]), (x + 10.0 * d_r[0], 10.0 * d_r[1])]) for x in x0]
+    hulls = shapely.convex_hull(shapely.difference(prep.features.geometry(), np.array(cones, dtype=object)))
+    pt = sg.Point(c)
+    inside = shapely.contains(hulls, pt)
+    d = np.where(inside, shapely.distance(shapely.boundary(hulls), pt), -shapely.distance(hulls, pt))
+    return float(np.min(np.where(shapely.is_empty(hulls), -np.inf, d)))
+
+
+@dataclass(frozen=True)
+class DynamicTrap:
+    """The trap of Sigma chosen for the largest robustness margin on the vibrating track.
+
+    Attributes:
+        alpha, beta: the trap (radians); pose: the fed pose.
+        beta_margin_rad: distance of beta to the nearer of its cell's bounds in beta (the runner-up's
+            critical beta below, the fed pose's perturbation-capped critical beta above).
+        alpha_margin_rad: distance of alpha to the nearest sampled alpha where Sigma feeds another pose or
+            none (the cell boundary in alpha; sampled, so exact to the alpha step).
+        beta_cap: the fed pose's critical beta off the wall by ``wall_gap_m`` and turned +-``yaw_rad``.
+        fed_stability_m: how far inside its support the fed pose's C_i stays at worst (quasi-static margin).
+        tips: per rejected pose id, its :class:`TipCheck`.
+        min_tip_ratio: the smallest tip ratio (>= :data:`TIP_SAFETY`: every rejection reliable).
+        min_overhang_m: the smallest largest-overhang over the rejected poses.
+        min_jump_margin_m: min_i (longest unsafe stretch_i - d_j,i).
+        reliable: every rejection meets the dynamic criterion.
+        candidates: how many (alpha, beta) were scored.
+    """
+
+    alpha: float
+    beta: float
+    pose: int
+    beta_margin_rad: float
+    alpha_margin_rad: float
+    beta_cap: float
+    fed_stability_m: float
+    tips: dict
+    min_tip_ratio: float
+    min_overhang_m: float
+    min_jump_margin_m: float
+    reliable: bool
+    candidates: int
+
+    def as_dict(self) -> dict:
+        """JSON form (``vtrap design --json`` field ``dynamic_trap``)."""
+        return {
+            "pose": self.pose,
+            "alpha": self.alpha,
+            "beta": self.beta,
+            "reliable": self.reliable,
+            "min_tip_ratio": self.min_tip_ratio,
+            "required_tip_ratio": TIP_SAFETY,
+            "min_overhang_m": self.min_overhang_m,
+            "min_jump_margin_m": self.min_jump_margin_m,
+            "beta_margin_rad": self.beta_margin_rad,
+            "alpha_margin_rad": self.alpha_margin_rad,
+            "beta_cap_rad": self.beta_cap,
+            "fed_stability_margin_m": self.fed_stability_m,
+            "candidates": self.candidates,
+            "rejections": {
+                str(pid): {
+                    "tip_ratio": t.tip_ratio,
+                    "overhang_m": t.overhang_m,
+                    "stretch_m": t.stretch_m,
+                    "dwell_s": t.dwell_s,
+                    "tip_time_s": t.tip_time_s,
+                    "tau_s": t.tau_s,
+                    "kind": t.kind,
+                }
+                for pid, t in sorted(self.tips.items())
+            },
+        }
+
+
+def _alpha_margins(design: Design) -> dict[float, float]:
+    """Per sampled solution alpha: distance to the nearest sampled alpha with another fed pose or none."""
+    fed = {s.alpha: s.pose for s in design.solutions}
+    alphas = np.asarray(design.alphas)
+    poses = [fed.get(float(a)) for a in alphas]
+    out = {}
+    for i, a in enumerate(alphas):
+        if poses[i] is None:
+            continue
+        other = [abs(alphas[j] - a) for j in range(len(alphas)) if poses[j] != poses[i]]
+        edge = min(a - alphas[0], alphas[-1] - a)  # the alpha range's own ends bound the cell too
+        out[float(a)] = float(min(other + [edge]))
+    return out
+
+
+def robust_dynamic(
+    design: Design,
+    part,
+    *,
+    speed_m_s: float | Mapping[int, float],
+    drive: tuple[float, float, float] | None,
+    wall_gap_m: float = 0.0005,
+    yaw_rad: float = float(np.deg2rad(1.0)),
+    jump_m: float | Mapping[int, float] = 0.0,
+    slide_m: float | Mapping[int, float] = 0.0,
+    slope_rad: float = 0.0,
+    tilt_rad: float = 0.0,
+    alphas: int = 18,
+    fractions: tuple[float, ...] = (0.3, 0.55, 0.8, 0.95),
+) -> DynamicTrap | None:
+    """Among Sigma's traps, the one with the largest robustness margin on the vibrating track.
+
+    Candidates: up to ``alphas`` solutions spread evenly over Sigma's sampled alphas, each at the betas
+    ``fractions`` of the way from the runner-up's critical beta to the fed pose's perturbation cap
+    (:func:`fed_pose_margin_beta`, ``wall_gap_m``, ``yaw_rad``).  Feasible: the fed pose still passes
+    perturbed, and the trap is jump-valid for ``jump_m``/``slide_m`` (section 4).  Score, in order:
+    the smallest tip ratio over the rejected poses (:func:`tip_check` at ``speed_m_s``, one value or per
+    pose id, under ``drive``), counted only up to :data:`TIP_SAFETY` (beyond it a rejection is reliable
+    and more margin buys nothing); then the beta margin to the cell's bounds; then the alpha margin.
+    ``part``: the Part3D (its inertia).  None when no candidate is feasible.
+
+    Tilted track (``slope_rad``, ``tilt_rad``): where the track's tilt load goes (into the wall contact,
+    or into the floor support) decides whether C_i or its gravity projection C_i'
+    (:func:`feedsim.bowl.poses.gravity_projected`) is the point that must lie in the support, and
+    MuJoCo shows both (``docs/bowl.md``).  So every test is made for both and the worse counts: the fed
+    pose must pass with C_i' too (its critical beta caps beta), a rejected pose's tip ratio is the
+    smaller of the two, the fed pose's stability margin the smaller of the two.
+    """
+    from feedsim.bowl.poses import gravity_projected
+    from feedsim.bowl.traps import critical_beta, prepare
+
+    tilted = not (slope_rad == 0.0 and tilt_rad == 0.0)
+
+    def projected(prep):
+        return prepare(gravity_projected(prep.pose, slope_rad, tilt_rad), prep.width_m) if tilted else prep
+
+    sols = design.solutions
+    if len(sols) > alphas:
+        sols = [sols[int(round(k))] for k in np.linspace(0, len(sols) - 1, alphas)]
+    a_margin = _alpha_margins(design)
+    gyr = {p.pose.id: gyration_track(part, p.pose) for p in design.preps}
+    best = None
+    count = 0
+    for s in sols:
+        cap = fed_pose_margin_beta(design, s, wall_gap_m=wall_gap_m, yaw_rad=yaw_rad)
+        if tilted:
+            fed = next(p for p in design.preps if p.pose.id == s.pose)
+            cap = min(cap, critical_beta(projected(fed), s.alpha, design.beta_range[1]))
+        hi = min(s.beta_max, cap)
+        if hi <= s.beta_min:
+            continue
+        for f in fractions:
+            b = s.beta_min + f * (hi - s.beta_min)
+            jc = check_solution(design, s, jump_m, slide_m, beta=b)
+            if not jc.jump_valid:
+                continue
+            count += 1
+            tips = {}
+            for prep in design.preps:
+                pid = prep.pose.id
+                if pid == s.pose:
+                    continue
+                v = _per_pose(speed_m_s, pid)
+                tc = [
+                    tip_check(q, s.alpha, b, gyr[pid], v, drive, slope_rad=slope_rad)
+                    for q in ((prep, projected(prep)) if tilted else (prep,))
+                ]
+                tips[pid] = min(tc, key=lambda t: t.tip_ratio)
+            ratio = min((t.tip_ratio for t in tips.values()), default=np.inf)
+            bm = float(min(b - s.beta_min, hi - b))
+            score = (round(min(ratio, TIP_SAFETY), 3), bm, a_margin.get(s.alpha, 0.0))
+            if best is None or score > best[0]:
+                best = (score, s, b, cap, tips, jc, bm)
+    if best is None:
+        return None
+    score, s, b, cap, tips, jc, bm = best
+    fed_prep = next(p for p in design.preps if p.pose.id == s.pose)
+    finite = [t.overhang_m for t in tips.values()]
+    return DynamicTrap(
+        alpha=float(s.alpha),
+        beta=float(b),
+        pose=int(s.pose),
+        beta_margin_rad=bm,
+        alpha_margin_rad=float(a_margin.get(s.alpha, 0.0)),
+        beta_cap=float(cap),
+        fed_stability_m=min(stability_margin(q, s.alpha, b) for q in (fed_prep, projected(fed_prep))),
+        tips=tips,
+        min_tip_ratio=float(min((t.tip_ratio for t in tips.values()), default=np.inf)),
+        min_overhang_m=float(min(finite, default=np.inf)),
+        min_jump_margin_m=float(
+            min((L - _per_pose(jump_m, pid) for pid, L in jc.longest_unsafe_m.items()), default=np.inf)
+        ),
+        reliable=bool(all(t.reliable for t in tips.values())),
+        candidates=count,
+    )

@@ -283,3 +283,51 @@ def star_primitives(features: FloorFeatures, com_xy: np.ndarray) -> tuple[np.nda
         tris.append([c, s[0], s[1]])
     segs = [[c, p] for p in features.points]
     return np.array(tris, dtype=float).reshape(-1, 3, 2), np.array(segs, dtype=float).reshape(-1, 2, 2)
+
+
+def gravity_in_track(slope_rad: float, tilt_rad: float) -> np.ndarray:
+    """Unit gravity direction in the track frame, (3,).
+
+    The track frame is turned from the world by R_y(-slope) R_x(tilt) (x climbs by the slope, the
+    +y side raised by the tilt towards the wall, as :func:`feedsim.bowl.plant.frame_rotation`), so
+    gravity has a component down the track (-x) and towards the wall (-y).
+    """
+    cs, ss = np.cos(slope_rad), np.sin(slope_rad)
+    ct, st = np.cos(tilt_rad), np.sin(tilt_rad)
+    ry = np.array([[cs, 0, -ss], [0, 1, 0], [ss, 0, cs]])
+    rx = np.array([[1, 0, 0], [0, ct, -st], [0, st, ct]])
+    return (ry @ rx).T @ np.array([0.0, 0.0, -1.0])
+
+
+def gravity_projected(pose: TrackPose, slope_rad: float, tilt_rad: float) -> TrackPose:
+    """``pose`` with its C_i replaced by the centre of mass projected onto the floor along gravity.
+
+    The paper projects C along the floor normal; on the real track (climbing at ``slope_rad``, tilted
+    ``tilt_rad`` towards the wall so that the wall contact is stable) the weight's line of action meets
+    the floor at C_xy + h (g_x, g_y) / |g_z| (h = C's height), up to h tan(tilt) = 0.65 mm towards the
+    wall and h tan(slope) = 0.4 mm down the track for a 12.5 mm high C on the 3-degree, 1.8-degree
+    bowl track.  A part is quasi-statically stable iff that point lies in its support, so the design on
+    the tilted track uses it as C_i (``docs/bowl.md``, "Design on the tilted track").  The returned pose
+    has the same id, features and transform; only ``com``'s x, y move (its height stays).  With zero
+    slope and tilt it is ``pose`` itself.
+    """
+    if slope_rad == 0.0 and tilt_rad == 0.0:
+        return pose
+    key = ("gravity", float(slope_rad), float(tilt_rad))
+    if key in pose._cache:
+        return pose._cache[key]
+    g = gravity_in_track(slope_rad, tilt_rad)
+    h = float(pose.com[2])
+    com = pose.com + np.array([h * g[0] / -g[2], h * g[1] / -g[2], 0.0])
+    out = TrackPose(
+        pose.id,
+        pose.floor_normal,
+        pose.transform,
+        com,
+        pose.features,
+        pose.wall_edge,
+        pose.multiplicity,
+        pose.floor_face,
+    )
+    pose._cache[key] = out
+    return out

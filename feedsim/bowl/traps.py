@@ -34,7 +34,7 @@ import numpy as np
 import shapely
 import shapely.geometry as sg
 
-from feedsim.bowl.poses import FloorFeatures, TrackPose, star_primitives
+from feedsim.bowl.poses import FloorFeatures, TrackPose, gravity_projected, star_primitives
 
 BETA_TOL_RAD = 1e-9  # bisection bracket on beta: the stated error bound of every critical beta
 BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall downstream)
@@ -365,6 +365,9 @@ class Design:
             two; -inf for poses not stable on the track).
         solutions: Sigma on the alpha grid (only alphas where it is non-empty).
         beta_range: the allowed beta interval.
+        preps: the prepared poses (C_i projected along gravity when slope/tilt are given).
+        slope_rad, tilt_rad: the track's slope and tilt the design projected C_i with (0, 0: the
+            paper's floor-normal projection).
     """
 
     alphas: np.ndarray
@@ -372,6 +375,8 @@ class Design:
     solutions: list[AlphaSolution]
     beta_range: tuple[float, float]
     preps: list[PreparedPose]
+    slope_rad: float = 0.0
+    tilt_rad: float = 0.0
 
     def fed_pose(self, alpha: float) -> int | None:
         """P^s(alpha) at the nearest sampled alpha (None where Sigma is empty there)."""
@@ -430,6 +435,8 @@ def design(
     *,
     alpha_step_rad: float = np.deg2rad(0.25),
     all_curves: bool = False,
+    slope_rad: float = 0.0,
+    tilt_rad: float = 0.0,
 ) -> Design:
     """Sample Sigma over ``alpha_range`` (spacing <= ``alpha_step_rad``).
 
@@ -438,8 +445,11 @@ def design(
         width_m: track width (floor 0 <= y <= width).
         alpha_range, beta_range: allowed trap angles, radians, 0 < a0 < a1 < pi etc.
         all_curves: compute every pose's F_i^c (for plots) instead of only the top two.
+        slope_rad, tilt_rad: the track's incline and its tilt towards the wall; each C_i is then the
+            centre of mass projected along gravity (:func:`feedsim.bowl.poses.gravity_projected`),
+            the quasi-static safety test on the real, tilted track.  Default 0, 0: the paper's test.
     """
-    preps = [prepare(p, width_m) for p in poses]
+    preps = [prepare(gravity_projected(p, slope_rad, tilt_rad), width_m) for p in poses]
     alphas = alpha_grid(alpha_range, alpha_step_rad)
     crit = np.full((len(preps), len(alphas)), np.nan)
     sols = []
@@ -447,22 +457,27 @@ def design(
         sol, crit[:, j] = solve_alpha(preps, float(a), beta_range, all_curves=all_curves)
         if sol is not None:
             sols.append(sol)
-    return Design(alphas, crit, sols, (float(beta_range[0]), float(beta_range[1])), preps)
+    return Design(
+        alphas, crit, sols, (float(beta_range[0]), float(beta_range[1])), preps, float(slope_rad), float(tilt_rad)
+    )
 
 
-def check(poses: list[TrackPose], width_m: float, alpha: float, beta: float) -> list[dict]:
+def check(
+    poses: list[TrackPose], width_m: float, alpha: float, beta: float, *, slope_rad: float = 0.0, tilt_rad: float = 0.0
+) -> list[dict]:
     """``vtrap check``: which poses pass T(alpha, beta), with the unsafe placements of the others.
 
     ``overhang_depth_m``: how far C_i gets outside its support in the worst unsafe placement
     (:func:`feedsim.bowl.hopping.overhang_depth`; None where a placement leaves no support at all, 0
     for a pose that passes): a rejection resting on a topple of a few tenths of a millimetre is not
-    reliable on the vibrating track (``docs/bowl.md``).
+    reliable on the vibrating track (``docs/bowl.md``).  ``slope_rad``, ``tilt_rad``: C_i projected
+    along gravity on the tilted track (as :func:`design`).
     """
     from feedsim.bowl.hopping import overhang_depth
 
     out = []
     for p in poses:
-        prep = prepare(p, width_m)
+        prep = prepare(gravity_projected(p, slope_rad, tilt_rad), width_m)
         iv = unsafe_intervals(prep, alpha, beta)
         min_len = 1e-12 * prep.scale
         bad = [(a, b, k) for a, b, k in iv if b - a > min_len]
