@@ -12,9 +12,13 @@ Measures, in one run on the same machine:
                        pose arrays through a pipe (feedsim.recording.backends.ProcessRecorder)
               sdk      the thread writing through foxglove-sdk's MCAP writer (Rust)
                        (feedsim.recording.backends.SdkRecorder)
-              bulk     the default Recorder (kept): no thread; poses copied into NumPy
-                       buffers, /tf encoded vectorised and everything written through
-                       foxglove-sdk at commit (feedsim.recording.writer.Recorder)
+              bulk-sdk no thread: poses and metrics copied into buffers per frame, /tf and
+                       metrics encoded in bulk at commit, then written through foxglove-sdk
+                       one message per call (feedsim.recording.backends.BulkSdkRecorder)
+              bulk     the default Recorder (kept): the same buffering and bulk encoding, and
+                       the Message records of all messages built at once with NumPy into the
+                       mcap package's writer (feedsim.recording.mcap_bulk.BulkWriter); its
+                       bytes equal the thread's
 and prints runner/bare (goal <= 1.2) and recorded/runner per candidate (goal <= 1.1), plus
 whether each candidate writes the same channels and payloads as the thread and the same
 bytes twice for the same seed.
@@ -38,7 +42,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from feedsim.recording.backends import ProcessRecorder, SdkRecorder, ThreadRecorder  # noqa: E402
+from feedsim.recording.backends import (  # noqa: E402
+    BulkSdkRecorder,
+    ProcessRecorder,
+    SdkRecorder,
+    ThreadRecorder,
+)
 from feedsim.recording.reader import read_recording  # noqa: E402
 from feedsim.recording.writer import Recorder  # noqa: E402
 from feedsim.runner import run_scenario  # noqa: E402
@@ -96,7 +105,8 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple
     return _since(t0)
 
 
-CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk": Recorder}
+CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk-sdk": BulkSdkRecorder,
+              "bulk": Recorder}  # fmt: skip
 
 
 def _same_content(a: Path, b: Path) -> bool:

@@ -157,22 +157,26 @@ def test_runner_plots_final_metrics_of_a_scenario_without_time_series(tmp_path, 
 
 def test_benchmark_candidate_writers_write_the_same_recording(tmp_path, monkeypatch):
     """The recording-cost candidates (benchmarks/bench_runner.py) write what the default Recorder
-    writes: the same channels and payloads; the SDK thread the same bytes (same writer and
-    byte-identical encoders: vectorised /tf = protobuf runtime, metrics = json.dumps); the
-    writer process the thread's bytes; each the same bytes twice for one seed."""
+    writes.  The default (bulk encoders, batched Message records into the ``mcap`` package's
+    writer) writes the thread's bytes: the thread encodes record by record with the protobuf
+    runtime and json and calls ``Writer.add_message`` per message, so byte equality checks the
+    vectorised /tf and metrics encoders and the batch writer (chunks, message indexes,
+    statistics) at once.  The writer process writes the thread's bytes too; the two
+    foxglove-sdk candidates each other's (same Rust writer, byte-identical encoders); each
+    candidate the same bytes twice for one seed."""
     import feedsim.runner as runner
-    from feedsim.recording.backends import ProcessRecorder, SdkRecorder, ThreadRecorder
+    from feedsim.recording.backends import BulkSdkRecorder, ProcessRecorder, SdkRecorder, ThreadRecorder
 
     paths = {}
     candidates = (("bulk", Recorder), ("bulk2", Recorder), ("thread", ThreadRecorder), ("process", ProcessRecorder),
-                  ("sdk", SdkRecorder))
+                  ("sdk", SdkRecorder), ("bulk_sdk", BulkSdkRecorder))  # fmt: skip
     for name, cls in candidates:
         monkeypatch.setattr(runner, "Recorder", cls)
         paths[name] = runner.run_scenario("drop-test", seed=2, out=tmp_path / f"{name}.mcap")["recording"]
     raw = {k: open(v, "rb").read() for k, v in paths.items()}
-    assert raw["bulk"] == raw["bulk2"] == raw["sdk"]
-    assert raw["process"] == raw["thread"]
-    a, b = read_recording(paths["thread"]), read_recording(paths["bulk"])
+    assert raw["bulk"] == raw["bulk2"] == raw["thread"] == raw["process"]
+    assert raw["sdk"] == raw["bulk_sdk"]
+    a, b = read_recording(paths["sdk"]), read_recording(paths["bulk"])
     assert a.tf_payloads == b.tf_payloads and a.events == b.events and a.predictions == b.predictions
     assert a.scene_payload == b.scene_payload and a.metadata == b.metadata and a.model_xml == b.model_xml
     assert {k: v[1].tolist() for k, v in a.metrics.items()} == {k: v[1].tolist() for k, v in b.metrics.items()}

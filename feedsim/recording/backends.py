@@ -10,7 +10,10 @@ write through ``foxglove-sdk`` at commit, no thread).  All write the same channe
   the file is byte-identical to the thread's.  POSIX only (``os.fork``).
 * :class:`SdkRecorder` - the thread, writing through ``foxglove-sdk``'s MCAP writer (Rust)
   instead of the ``mcap`` package's.  Its header names the SDK, so its bytes differ from the
-  thread's; they equal the default Recorder's (same writer, byte-identical encoders).
+  thread's.
+* :class:`BulkSdkRecorder` - the default Recorder's buffering and bulk encoding, writing through
+  ``foxglove-sdk``'s MCAP writer one message per call (the default before the batch writer,
+  :mod:`feedsim.recording.mcap_bulk`); its bytes equal the SDK thread's.
 """
 
 from __future__ import annotations
@@ -94,6 +97,13 @@ class ThreadRecorder(Recorder):
 
 class SdkRecorder(ThreadRecorder):
     """The writer thread, writing through ``foxglove-sdk``'s MCAP writer."""
+
+    def _new_writer(self) -> Any:
+        return SdkMcapWriter(self._fh)
+
+
+class BulkSdkRecorder(Recorder):
+    """The default Recorder writing through ``foxglove-sdk``'s MCAP writer."""
 
     def _new_writer(self) -> Any:
         return SdkMcapWriter(self._fh)

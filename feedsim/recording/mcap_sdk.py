@@ -43,6 +43,12 @@ class SdkMcapWriter:
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
         self._log[channel_id - 1](data, log_time, None)
 
+    def add_messages(self, channel_ids: Any, log_times: Any, payloads: Any) -> None:
+        """Messages in this order (the SDK takes them one per call)."""
+        logs = self._log
+        for c, t, data in zip(list(channel_ids), list(log_times), payloads, strict=True):
+            logs[c - 1](data, t, None)
+
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
         self._mcap.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
 

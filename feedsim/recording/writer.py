@@ -34,6 +34,7 @@ from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType
 from mcap_protobuf.schema import register_schema
 
 from feedsim import outputs
@@ -41,7 +42,7 @@ from feedsim.jsonable import jsonable
 from feedsim.recording import topics
 from feedsim.recording.foxglove import event_log, prediction_scene_update, scene_update, sim_time_ns, tf_template
 from feedsim.recording.geometry import GeomShape, body_names, drawable_geoms
-from feedsim.recording.mcap_sdk import SdkMcapWriter
+from feedsim.recording.mcap_bulk import BulkWriter
 from feedsim.recording.tf_encode import encode_frame_transforms
 
 # Records are handed to a writer thread (feedsim.recording.backends) in batches: one hand-over
@@ -50,11 +51,50 @@ _BATCH = 64
 BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
 MAX_BUFFERED = 65536  # records of any kind buffered before an intermediate write
 _TF = object()  # a buffered /tf frame's place among the other records
-_METRICS = object()  # tags a buffered /feedsim/metrics sample: (_METRICS, t_ns, t_s, names, values)
 
 
 def _json_bytes(obj: Any) -> bytes:
     return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _ns(t_s: np.ndarray) -> np.ndarray:
+    """:func:`~feedsim.recording.foxglove.sim_time_ns` of every element (``int(round(t * 1e9))``:
+    both round half to even), int64 ns."""
+    return np.rint(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64)
+
+
+def _metrics_json(t_s: float, names: tuple, vals: list) -> bytes:
+    """What ``json.dumps({"t_s": t_s, "values": dict(zip(names, vals))}, separators=(",", ":"))``
+    writes, non-finite values as null (floats by repr, as json does)."""
+    fields = ",".join(
+        f"{json.dumps(str(n))}:{repr(v) if math.isfinite(v) else 'null'}" for n, v in zip(names, vals, strict=True)
+    )
+    return f'{{"t_s":{t_s!r},"values":{{{fields}}}}}'.encode()
+
+
+def _metrics_payloads(rows: list[tuple[float, tuple, list[float]]]) -> list[bytes]:
+    """The ``/feedsim/metrics`` JSON of every buffered sample ``(t_s, names, values)``, byte for
+    byte :func:`_metrics_json`: samples with the same names and only finite values are formatted
+    by one ``%`` of a template repeated per sample (floats by ``%r`` = repr), one line each."""
+    out: list[bytes] = [b""] * len(rows)
+    groups: dict[tuple, list[int]] = {}
+    for i, row in enumerate(rows):
+        groups.setdefault(row[1], []).append(i)
+    for names, idx in groups.items():
+        flat: list[float] = []
+        for i in idx:
+            flat.append(rows[i][0])
+            flat.extend(rows[i][2])
+        if not math.isfinite(sum(flat)):  # a nan or inf (or a sum that overflows): one by one
+            for i in idx:
+                out[i] = _metrics_json(*rows[i])
+            continue
+        fields = ",".join(json.dumps(str(n)).replace("%", "%%") + ":%r" for n in names)
+        # json.dumps escapes newlines, so no line holds one but the separators
+        lines = ("\n".join(['{"t_s":%r,"values":{' + fields + "}}"] * len(idx)) % tuple(flat)).encode().split(b"\n")
+        for i, line in zip(idx, lines, strict=True):
+            out[i] = line
+    return out
 
 
 def _finite_scalar(what: str, value: Any) -> float:
@@ -111,14 +151,16 @@ class Recorder:
         self._error: BaseException | None = None
         self._batch: list[tuple[Any, tuple]] = []
         self._key_json: dict[str, str] = {}  # metric name -> its JSON string
-        self._metrics_tmpl: dict[tuple[str, ...], str] = {}  # metric names -> JSON template
         self._start_worker()
 
     # -- buffering and writing (feedsim.recording.backends has the other candidates) ----------
     def _new_writer(self) -> Any:
-        """The MCAP writer on ``self._fh`` (chunk and data-section CRCs on: DataEnd's
-        data_section_crc lets a reader tell a damaged file)."""
-        return SdkMcapWriter(self._fh)
+        """The MCAP writer on ``self._fh``: the ``mcap`` package's, with a batch call for many
+        messages (:class:`~feedsim.recording.mcap_bulk.BulkWriter`); zstd chunks, chunk and
+        data-section CRCs on (DataEnd's data_section_crc lets a reader tell a damaged file)."""
+        writer = BulkWriter(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer.start(profile="", library="feedsim")
+        return writer
 
     def _finish_file(self) -> None:
         """Write the MCAP summary and footer (after the last records are written)."""
@@ -134,45 +176,65 @@ class Recorder:
     def _submit(self, fn: Callable[..., None], *args: Any) -> None:
         if self._done:
             raise RuntimeError("recording already closed")
+        if not self._ops:  # nothing buffered to come first (metadata, model, predictions before the run)
+            fn(*args)
+            return
         self._ops.append((fn, args))
         if len(self._ops) >= MAX_BUFFERED:
             self._flush()
 
     def _flush(self) -> None:
-        """Encode the buffered /tf frames and write every buffered record, in order."""
-        n = self._n_tf
-        payloads: list[bytes] = []
+        """Encode the buffered /tf frames and metrics samples, each kind all at once, and write
+        every buffered record in order (messages in batches: ``BulkWriter.add_messages``)."""
+        ops, self._ops = self._ops, []
+        n, self._n_tf = self._n_tf, 0
+        tf_ns: list[int] = []
+        tf_payloads: list[bytes] = []
         if n:
+            tf_ns = _ns(self._tf_t[:n]).tolist()
             try:
-                payloads = encode_frame_transforms(
-                    self._tf_t[:n], self._tf_pos[:n], self._tf_quat[:n], topics.WORLD_FRAME, self._tf_names
+                tf_payloads = encode_frame_transforms(
+                    tf_ns, self._tf_pos[:n, 1:], self._tf_quat[:n, 1:], topics.WORLD_FRAME, self._tf_names
                 )
             except ValueError:  # a body name too long for the vectorised encoder: frame by frame
-                payloads = [self._tf_payload(k) for k in range(n)]
-        k = 0
+                tf_payloads = [self._tf_payload(k, tf_ns[k]) for k in range(n)]
+        rows = [op for op in ops if op is not _TF and len(op) == 3]  # metrics samples (t_s, names, values)
+        m_ns = _ns(np.array([r[0] for r in rows])).tolist() if rows else []
+        m_payloads = _metrics_payloads(rows)
         tf_channel = metrics_channel = None
-        write = self._write
-        for op in self._ops:
+        channels: list[int] = []
+        times: list[int] = []
+        payloads: list[bytes] = []
+
+        def write_batch() -> None:
+            if payloads:
+                self._writer.add_messages(channels, times, payloads)
+                channels.clear(), times.clear(), payloads.clear()
+
+        k = j = 0
+        for op in ops:
             if op is _TF:
                 if tf_channel is None:
+                    write_batch()  # records in call order: the channel is registered before its first message
                     tf_channel = self._proto_channel(topics.TF, FrameTransforms)
-                write(tf_channel, int(self._tf_t[k]), payloads[k])
+                channels.append(tf_channel), times.append(tf_ns[k]), payloads.append(tf_payloads[k])
                 k += 1
-            elif op[0] is _METRICS:
+            elif len(op) == 3:
                 if metrics_channel is None:
+                    write_batch()
                     metrics_channel = self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
-                _, t_ns, t_s, names, vals = op
-                write(metrics_channel, t_ns, self._metrics_json(t_s, names, vals))
+                channels.append(metrics_channel), times.append(m_ns[j]), payloads.append(m_payloads[j])
+                j += 1
             else:
+                write_batch()
                 fn, args = op
                 fn(*args)
-        self._ops = []
-        self._n_tf = 0
+        write_batch()
 
-    def _tf_payload(self, k: int) -> bytes:
+    def _tf_payload(self, k: int, t_ns: int) -> bytes:
         """Buffered frame ``k`` serialised by the protobuf runtime (the template filled in place)."""
-        sec, nsec = divmod(int(self._tf_t[k]), 1_000_000_000)
-        pos, quat = self._tf_pos[k].tolist(), self._tf_quat[k].tolist()
+        sec, nsec = divmod(t_ns, 1_000_000_000)
+        pos, quat = self._tf_pos[k, 1:].tolist(), self._tf_quat[k, 1:].tolist()
         for (stamp, tr, rot), p, q in zip(self._tf_fields, pos, quat, strict=True):
             stamp.seconds, stamp.nanos = sec, nsec
             tr.x, tr.y, tr.z = p
@@ -229,15 +291,6 @@ class Recorder:
             rot.w, rot.x, rot.y, rot.z = q
         self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
 
-    def _metrics_json(self, t_s: float, names: tuple[str, ...], vals: list) -> bytes:
-        """What json.dumps({"t_s": t_s, "values": dict(zip(names, vals))}, separators=(",", ":"))
-        writes (floats by repr, as json does; None as null), from a template per name set."""
-        tmpl = self._metrics_tmpl.get(names)
-        if tmpl is None:
-            fields = ",".join(json.dumps(n).replace("%", "%%") + ":%s" for n in names)
-            tmpl = self._metrics_tmpl[names] = '{"t_s":%s,"values":{' + fields + "}}"
-        return (tmpl % (repr(t_s), *["null" if v is None else repr(v) for v in vals])).encode()
-
     def _do_metrics(self, t_ns: int, payload: dict) -> None:
         # Values are plain floats or None already (write_metrics).  Spelled out, this is what
         # json.dumps(payload, separators=(",", ":")) writes (floats by repr, as json does).
@@ -275,10 +328,11 @@ class Recorder:
         for shape in drawable_geoms(model):
             self._body_shapes.setdefault(shape.body, []).append(shape)
         self._tf_names = body_names(model)
-        n = len(self._tf_names)
-        self._tf_t = np.empty(BULK_FRAMES, np.int64)
-        self._tf_pos = np.empty((BULK_FRAMES, n, 3))
-        self._tf_quat = np.empty((BULK_FRAMES, n, 4))
+        # Frames as MuJoCo has them (world body included: copying the whole array is cheaper than
+        # slicing it per frame); times as float s (ns computed at the write, vectorised).
+        self._tf_t = np.empty(BULK_FRAMES)
+        self._tf_pos = np.empty((BULK_FRAMES, model.nbody, 3))
+        self._tf_quat = np.empty((BULK_FRAMES, model.nbody, 4))
         self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
@@ -291,9 +345,9 @@ class Recorder:
         if i == BULK_FRAMES:
             self._flush()
             i = 0
-        self._tf_t[i] = sim_time_ns(t_s)
-        self._tf_pos[i] = data.xpos[1:]
-        self._tf_quat[i] = data.xquat[1:]
+        self._tf_t[i] = t_s
+        self._tf_pos[i] = data.xpos
+        self._tf_quat[i] = data.xquat
         self._n_tf = i + 1
         self._ops.append(_TF)
 
@@ -307,11 +361,9 @@ class Recorder:
         self.metrics_written = True
         if self._done:
             raise RuntimeError("recording already closed")
-        vals = [float(v) for v in values.values()]
-        for i, v in enumerate(vals):
-            if not math.isfinite(v):
-                vals[i] = None
-        self._ops.append((_METRICS, sim_time_ns(t_s), float(t_s), tuple(map(str, values)), vals))
+        # (t_s, names, values): the only 3-tuples among the buffered records; encoded by
+        # _metrics_payloads, non-finite values as null.
+        self._ops.append((float(t_s), tuple(values), list(map(float, values.values()))))
         if len(self._ops) >= MAX_BUFFERED:
             self._flush()
 

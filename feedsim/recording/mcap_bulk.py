@@ -1,0 +1,167 @@
+"""The ``mcap`` package's :class:`~mcap.writer.Writer` with a batch call for many messages.
+
+Why this exists: ``mcap.writer.Writer`` (and ``foxglove-sdk``'s Rust writer) take one message
+per Python call, which costs 2-5 us each (a ``Message`` record object, five ``struct.pack``
+writes, a message-index tuple; in the SDK, a streaming zstd write per message), about as much as
+the recording's whole budget per 100 Hz frame (:mod:`feedsim.recording.writer`).  Neither has a
+batch API.  :meth:`BulkWriter.add_messages` builds the Message records of a whole batch with
+NumPy (the record header is fixed: opcode, length, channel id, sequence, log and publish time)
+and their message indexes as arrays, and hands them to the library's own chunk builder; the
+library still does everything else - header, schemas and channels, attachments, metadata,
+chunk compression and CRCs, chunk indexes, statistics, the summary and the footer.
+
+The result is byte for byte what ``Writer.add_message`` called once per message in the same
+order writes (chunks are cut after the same message; indexes and statistics list channels in
+the same order); ``tests/test_recording.py`` compares the two files.
+
+The batch reaches into the writer's chunk builder and statistics, which ``mcap`` keeps private
+(``Writer.__chunk_builder``...): :class:`BulkWriter` checks for them when made and, where a
+future ``mcap`` renames them, writes the batch through ``add_message`` one by one (the same
+file, at the per-message cost).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from mcap.opcode import Opcode
+from mcap.writer import Writer
+
+# A Message record's fixed part: opcode, record length, channel id, sequence, log time, publish time.
+_HEADER = np.dtype(
+    [("opcode", "u1"), ("length", "<u8"), ("channel_id", "<u2"), ("sequence", "<u4"), ("log_time", "<u8"),
+     ("publish_time", "<u8")]
+)  # fmt: skip
+_HEADER_BYTES = _HEADER.itemsize  # 31: packed, as the MCAP spec lays it out
+_PRIVATE = ("_Writer__chunk_builder", "_Writer__statistics", "_Writer__chunk_size", "_Writer__maybe_finalize_chunk")
+
+
+class _ArrayMessageIndex:
+    """One channel's message index in the current chunk: (log time, offset) pairs kept as arrays
+    and written as one ``MessageIndex`` record (what ``mcap.records.MessageIndex.write`` writes)."""
+
+    def __init__(self, channel_id: int) -> None:
+        self.channel_id = channel_id
+        self._parts: list[np.ndarray] = []
+
+    def add(self, log_times: np.ndarray, offsets: np.ndarray) -> None:
+        self._parts.append(np.stack([log_times, offsets], axis=1).astype("<u8"))
+
+    def write(self, stream: Any) -> None:
+        body = np.concatenate(self._parts).tobytes()
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        stream.write4(len(body))
+        stream.write(body)
+        stream.finish_record()
+
+
+def _first_seen(ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct values of ``ids`` in order of first appearance, and how often each occurs."""
+    values, first, counts = np.unique(ids, return_index=True, return_counts=True)
+    order = np.argsort(first, kind="stable")
+    return values[order], counts[order]
+
+
+class BulkWriter(Writer):
+    """``mcap.writer.Writer`` plus :meth:`add_messages` (same arguments as ``Writer``)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._batched = all(hasattr(self, name) for name in _PRIVATE) and self._Writer__chunk_builder is not None
+
+    def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
+        self.add_messages([channel_id], [log_time], [data], publish_times=[publish_time], sequences=[sequence])
+
+    def add_messages(
+        self,
+        channel_ids: Sequence[int] | np.ndarray,
+        log_times: Sequence[int] | np.ndarray,
+        payloads: Sequence[bytes],
+        *,
+        publish_times: Sequence[int] | np.ndarray | None = None,
+        sequences: Sequence[int] | np.ndarray | None = None,
+    ) -> None:
+        """Add ``len(payloads)`` messages in this order, as ``add_message`` would one by one.
+
+        Args:
+            channel_ids: (M,) registered channel ids.
+            log_times: (M,) log times, integer ns.
+            payloads: the M message bodies.
+            publish_times: (M,) publish times, ns (default: the log times).
+            sequences: (M,) sequence numbers (default 0).
+        """
+        m = len(payloads)
+        if m == 0:
+            return
+        channel_ids = np.asarray(channel_ids, np.int64)
+        log_times = np.asarray(log_times, np.int64)
+        publish_times = log_times if publish_times is None else np.asarray(publish_times, np.int64)
+        sequences = np.zeros(m, np.int64) if sequences is None else np.asarray(sequences, np.int64)
+        if not self._batched:
+            for row in zip(channel_ids.tolist(), log_times.tolist(), payloads, publish_times.tolist(),
+                           sequences.tolist(), strict=True):  # fmt: skip
+                super().add_message(*row)
+            return
+        stats = self._Writer__statistics
+        lo, hi = int(log_times.min()), int(log_times.max())
+        stats.message_start_time = lo if stats.message_count == 0 else min(stats.message_start_time, lo)
+        stats.message_end_time = max(stats.message_end_time, hi)
+        for c, n in zip(*(a.tolist() for a in _first_seen(channel_ids)), strict=True):
+            stats.channel_message_counts[c] += n
+        stats.message_count += m
+
+        lengths = np.fromiter(map(len, payloads), np.int64, m)
+        data = np.frombuffer(b"".join(payloads), np.uint8)
+        data_end = np.cumsum(lengths)
+        rec_len = _HEADER_BYTES + lengths
+        cb, limit = self._Writer__chunk_builder, self._Writer__chunk_size
+        i = 0
+        while i < m:
+            # The library closes a chunk after the first message that takes it past chunk_size.
+            ends = cb.count + np.cumsum(rec_len[i:])
+            over = np.flatnonzero(ends > limit)
+            j = i + int(over[0]) + 1 if over.size else m
+            lo_b = int(data_end[i - 1]) if i else 0
+            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], sequences[i:j],
+                         data[lo_b : int(data_end[j - 1])], lengths[i:j])  # fmt: skip
+            self._Writer__maybe_finalize_chunk()
+            i = j
+
+    @staticmethod
+    def _append(
+        cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray, sequences: np.ndarray,
+        data: np.ndarray, lengths: np.ndarray,
+    ) -> None:  # fmt: skip
+        """Messages (all arrays (M,), ``data`` their bodies back to back) into chunk builder ``cb``:
+        records, message-index entries, start and end times."""
+        m = len(lengths)
+        head = np.zeros(m, _HEADER)
+        head["opcode"] = Opcode.MESSAGE
+        head["length"] = _HEADER_BYTES - 9 + lengths  # the record body: all but opcode and length
+        head["channel_id"] = channel_ids
+        head["log_time"] = log_times
+        head["sequence"] = sequences
+        head["publish_time"] = publish_times
+        rec_len = _HEADER_BYTES + lengths
+        rec_start = np.cumsum(rec_len) - rec_len
+        out = np.empty(int(rec_len.sum()), np.uint8)
+        head_at = (rec_start[:, None] + np.arange(_HEADER_BYTES)).ravel()
+        is_data = np.ones(out.size, bool)
+        is_data[head_at] = False
+        out[head_at] = head.view(np.uint8)
+        out[is_data] = data
+        offsets = cb.count + rec_start
+        for c, _ in zip(*_first_seen(channel_ids), strict=True):
+            index = cb.message_indices.get(int(c))
+            if index is None:
+                index = cb.message_indices[int(c)] = _ArrayMessageIndex(int(c))
+            mine = channel_ids == c
+            index.add(log_times[mine], offsets[mine])
+        lo, hi = int(log_times.min()), int(log_times.max())
+        cb.message_start_time = lo if cb.num_messages == 0 else min(cb.message_start_time, lo)
+        cb.message_end_time = max(cb.message_end_time, hi)
+        cb.num_messages += m
+        cb.record_writer.write(out.tobytes())
