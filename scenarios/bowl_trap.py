@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from feedsim.bowl.hopping import TIP_SAFETY
 from feedsim.errors import InputError
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -33,9 +34,7 @@ class TrapSetup:
     unsafe: list[list]
     speed_m_s: float
     overhang_m: list = ()
-
-
-SHALLOW_OVERHANG_M = 5e-4  # docs/bowl.md: every pose that crossed had < 0.5 mm; >= 2.2 mm always fell
+    dynamic: list = ()
 
 
 def _check_part(spec: str) -> str:
@@ -47,6 +46,7 @@ def _check_part(spec: str) -> str:
 
 def setup(p: Params) -> TrapSetup:
     from feedsim.bowl import conveying
+    from feedsim.bowl.hopping import dynamic_check
     from feedsim.bowl.plant import TRAP_DRIVE
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
@@ -60,6 +60,8 @@ def setup(p: Params) -> TrapSetup:
     rows = check(poses, TRACK.width_m, p.alpha, p.beta)
     d = TRAP_DRIVE
     speed = float(conveying.steady_state(d.accel_g, d.freq_hz, d.angle_rad, TRACK.slope_rad, TRACK.mu).speed_m_s)
+    drive = (d.accel_g, d.freq_hz, d.angle_rad)
+    dyn = dynamic_check(part, poses, TRACK.width_m, p.alpha, p.beta, speed_m_s=speed, drive=drive)
     return TrapSetup(
         part,
         poses,
@@ -67,6 +69,7 @@ def setup(p: Params) -> TrapSetup:
         [r["unsafe"] for r in rows],
         speed,
         [r["overhang_depth_m"] for r in rows],
+        [dyn[r["id"]] for r in rows],
     )
 
 
@@ -115,11 +118,13 @@ def run(ctx: RunContext) -> ScenarioResult:
         notes.append(
             f"pose {idx}: predicted {predicted}, simulated {res['fate']} (quasi-static design vs vibrating track)"
         )
-    depth = prep.overhang_m[idx] if len(prep.overhang_m) > idx else None
-    if predicted == "rejected" and depth is not None and depth < SHALLOW_OVERHANG_M:
+    dyn = prep.dynamic[idx] if len(prep.dynamic) > idx else {}
+    ratio = dyn.get("tip_ratio")
+    if predicted == "rejected" and ratio is not None and not dyn.get("rejection_reliable"):
         notes.append(
-            f"pose {idx}: its rejection rests on C_i getting only {depth * 1e3:.2f} mm outside its support (a shallow "
-            "topple); on the vibrating track such poses crossed in MuJoCo (docs/bowl.md)"
+            f"pose {idx}: the quasi-static design rejects it, but its dynamic tip ratio is {ratio:.2f} (< "
+            f"{TIP_SAFETY:g}: it may cross the unsafe stretch before it tips at the conveying speed, or it is "
+            "stable with C projected along gravity on the tilted track; docs/bowl.md)"
         )
     checks = [Check("fate", predicted, res["fate"], "equal", res["fate"] == predicted)]
     return ScenarioResult(
@@ -132,6 +137,8 @@ def run(ctx: RunContext) -> ScenarioResult:
             "predicted_fate_time_s": t_pred - crossing.phase_s,
             "floor_normal_turn_rad": res["tilt_rad"],
             "stable_pose_count": k,
+            "tip_ratio": ratio,
+            "rejection_reliable": dyn.get("rejection_reliable"),
         },
         checks=checks,
         notes=notes,

@@ -323,6 +323,48 @@ class TipCheck:
         return self.tip_ratio >= TIP_SAFETY
 
 
+def integrate_tilt(
+    e_over_h: np.ndarray, dwell_s: float, rate2, period_s: float, phases: int = 8
+) -> tuple[np.ndarray, np.ndarray]:
+    """Tilt of a part pivoting about a support edge while it crosses an unsafe stretch.
+
+    phi'' = r(t) (phi + e(t) / h), phi >= 0 (the support stops it tipping back), phi(0) = phi'(0) = 0,
+    where the part meets the overhang samples ``e_over_h`` ((n,), e / h, evenly over the stretch) in order
+    over ``dwell_s`` seconds and ``rate2(t)`` = g_n(t) h / (I_pivot / m) (1/s^2, vectorised over t).
+    Exact per step of constant coefficients (cosh/sinh), steps of min(period / 40, dwell / n), for
+    ``phases`` start times spread over ``period_s``.
+
+    Returns:
+        (t_tip (phases,): time to reach :data:`TIP_ANGLE_RAD`, inf where it is not reached within the
+        dwell; phi (phases,): the tilt at the end (capped at 10 rad)).
+    """
+    n = len(e_over_h)
+    dt = min(period_s / 40.0, dwell_s / n)
+    n_steps = int(np.ceil(dwell_s / dt))
+    t0 = np.arange(phases) / phases * period_s
+    phi = np.zeros(phases)
+    dphi = np.zeros(phases)
+    t_tip = np.full(phases, np.inf)
+    for k in range(n_steps):
+        t = k * dt
+        ek = float(e_over_h[min(int(t / dwell_s * n), n - 1)])  # the sample under the part now
+        w = np.sqrt(np.maximum(rate2(t0 + t + 0.5 * dt), 0.0))
+        y, dy = phi + ek, dphi
+        ch, sh = np.cosh(w * dt), np.sinh(w * dt)
+        wsafe = np.where(w > 0, w, 1.0)
+        y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
+        dphi = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
+        phi = y_new - ek
+        back = phi <= 0
+        phi = np.where(back, 0.0, phi)
+        dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
+        t_tip = np.where((phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip), t + dt, t_tip)
+        phi = np.minimum(phi, 10.0)
+        if np.isfinite(t_tip).all():
+            break
+    return t_tip, phi
+
+
 def tip_check(
     prep,
     alpha: float,
@@ -362,39 +404,19 @@ def tip_check(
         e_max = float(np.max(e))
         i_p = float(u @ gyration @ u) + h * h + max(e_max, 0.0) ** 2  # I_pivot / m
         tau = float(np.sqrt(i_p / (G_M_S2 * h)))
+        scale = h / i_p
         if drive is None:
             period = 4 * tau
-            gn = lambda t: np.full_like(t, G_M_S2 * np.cos(slope_rad))  # noqa: E731
+
+            def rate2(t, scale=scale):
+                return np.full_like(t, G_M_S2 * np.cos(slope_rad) * scale)
         else:
-            a_g, f_hz, ang = drive
-            period = 1.0 / f_hz
-            gn = lambda t, a_g=a_g, f_hz=f_hz, ang=ang: normal_accel(t, a_g, f_hz, ang, slope_rad)  # noqa: E731
-        dt = min(period / 40.0, dwell / samples)
-        n_steps = int(np.ceil(dwell / dt))
-        t0 = np.arange(phases) / phases * period
-        phi = np.zeros(phases)
-        dphi = np.zeros(phases)
-        t_tip = np.full(phases, np.inf)
-        for k in range(n_steps):
-            t = k * dt
-            s = min(int((t * v) / L * samples), samples - 1)  # sample index of the part's position
-            ek = e[s] / h
-            k2 = gn(t0 + t + 0.5 * dt) * h / i_p
-            w = np.sqrt(k2)
-            y, dy = phi + ek, dphi
-            ch, sh = np.cosh(w * dt), np.sinh(w * dt)
-            wsafe = np.where(w > 0, w, 1.0)
-            y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
-            dy_new = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
-            phi, dphi = y_new - ek, dy_new
-            back = phi <= 0
-            phi = np.where(back, 0.0, phi)
-            dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
-            newly = (phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip)
-            t_tip = np.where(newly, t + dt, t_tip)
-            phi = np.minimum(phi, 10.0)
-            if np.isfinite(t_tip).all():
-                break
+            period = 1.0 / drive[1]
+
+            def rate2(t, scale=scale):
+                return normal_accel(t, drive[0], drive[1], drive[2], slope_rad) * scale
+
+        t_tip, phi = integrate_tilt(e / h, dwell, rate2, period, phases)
         slow = float(np.max(t_tip))
         tilt_exit = float(np.min(phi)) if not np.isfinite(slow) else float(TIP_ANGLE_RAD)
         ratio = dwell / slow if np.isfinite(slow) and slow > 0 else (np.inf if slow == 0 else tilt_exit / TIP_ANGLE_RAD)
@@ -606,3 +628,53 @@ def robust_dynamic(
         reliable=bool(all(t.reliable for t in tips.values())),
         candidates=count,
     )
+
+
+def dynamic_check(
+    part,
+    poses,
+    width_m: float,
+    alpha: float,
+    beta: float,
+    *,
+    speed_m_s: float | None = None,
+    drive: tuple[float, float, float] = TRAP_DRIVE,
+    slope_rad: float | None = None,
+    tilt_rad: float | None = None,
+) -> dict[int, dict]:
+    """Per pose id, the dynamic criterion for T(alpha, beta) (the tests :func:`robust_dynamic` scores).
+
+    ``passes_tilted``: the pose also passes with C_i projected along gravity; ``tip_ratio``: for a pose
+    rejected with C_i or C_i', the smaller :class:`TipCheck` ratio (0 where one of the two passes it; inf
+    off the track); ``rejection_reliable``: tip_ratio >= :data:`TIP_SAFETY`; ``stability_margin_m``
+    (poses passed by either test): the smaller of the two :func:`stability_margin`.  Defaults: the bowl
+    track's slope, tilt and mu, the conveying theory's speed under ``drive``.
+    """
+    from feedsim.bowl import conveying
+    from feedsim.bowl.poses import gravity_projected
+    from feedsim.bowl.track import TRACK
+    from feedsim.bowl.traps import prepare, trap_safe
+
+    slope = TRACK.slope_rad if slope_rad is None else float(slope_rad)
+    tilt = TRACK.tilt_rad if tilt_rad is None else float(tilt_rad)
+    v = speed_m_s
+    if v is None:
+        v = float(conveying.steady_state(drive[0], drive[1], drive[2], slope, TRACK.mu).speed_m_s)
+    out: dict[int, dict] = {}
+    for p in poses:
+        preps = [prepare(q, width_m) for q in (p, gravity_projected(p, slope, tilt))]
+        passes = [trap_safe(q, alpha, beta) for q in preps]
+        row: dict = {"passes_tilted": bool(passes[1]), "tip_ratio": None, "rejection_reliable": None}
+        if not preps[0].on_track:
+            row.update(tip_ratio=float("inf"), rejection_reliable=True)
+        elif not all(passes):
+            g = gyration_track(part, p)
+            ratios = [
+                0.0 if ok else tip_check(q, alpha, beta, g, v, drive, slope_rad=slope).tip_ratio
+                for q, ok in zip(preps, passes, strict=True)
+            ]
+            row.update(tip_ratio=float(min(ratios)), rejection_reliable=bool(min(ratios) >= TIP_SAFETY))
+        if any(passes) and preps[0].on_track:
+            row["stability_margin_m"] = float(min(stability_margin(q, alpha, beta) for q in preps))
+        out[p.id] = row
+    return out

@@ -54,6 +54,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             action="store_true",
             help="measure every pose's d_j, d_s in MuJoCo at the trap drive and add a hop-aware robust trap",
         )
+    p.add_argument(
+        "--dynamic-alphas",
+        default="18",
+        metavar="N",
+        help="alphas of Sigma scored by the dynamic topple criterion for dynamic_trap (0: skip; default 18)",
+    )
     p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
     p.add_argument(
         "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
@@ -88,8 +94,12 @@ def _register_sim_flags(p: argparse.ArgumentParser) -> None:
 
     if importlib.util.find_spec("mujoco") is None:  # the MuJoCo side
         return
-    p.add_argument("--sim", action="store_true", help="also cross the trap in MuJoCo from every pose")
+    p.add_argument("--sim", action="store_true", help="also cross the trap in MuJoCo from every pose (feedsim sweep)")
     p.add_argument("--runs", default="3", metavar="N", help="--sim: seeded runs per pose (default 3)")
+    p.add_argument("--workers", default="1", metavar="N", help="--sim: sweep worker processes (default 1)")
+    p.add_argument(
+        "--out", default=None, type=Path, metavar="RESULTS.parquet", help="--sim: keep the sweep's results table here"
+    )
 
 
 def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
@@ -284,6 +294,16 @@ def cmd_design(args: argparse.Namespace) -> int:
             "min_unsafe_stretch_m": min(rc.longest_unsafe_m.values(), default=None),
             "unsafe_stretch_m": {str(k): v for k, v in rc.longest_unsafe_m.items()},
         }
+    from feedsim.cli.upm import _positive_int
+
+    n_dyn = (
+        0
+        if str(args.dynamic_alphas).strip() == "0"
+        else _positive_int("--dynamic-alphas", args.dynamic_alphas, maximum=200)
+    )
+    payload["dynamic_trap"] = None
+    if n_dyn:
+        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn)
     if getattr(args, "sim_hop", False):
         from feedsim.bowl import plant as bplant
 
@@ -312,6 +332,9 @@ def cmd_design(args: argparse.Namespace) -> int:
                 "min_margin_m": min((v - dj.get(k, 0.0) for k, v in hc.longest_unsafe_m.items()), default=None),
                 "unsafe_stretch_m": {str(k): v for k, v in hc.longest_unsafe_m.items()},
             }
+        if n_dyn:
+            speeds = {pid: max(m["speed_m_s"], 1e-6) for pid, m in meas.items()}
+            payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, speed=speeds, jump=dj, slide=ds)
     if jump is not None:
         jv = []
         for s in d.solutions:
@@ -372,6 +395,74 @@ def cmd_design(args: argparse.Namespace) -> int:
     return 0
 
 
+def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0) -> dict | None:
+    """``dynamic_trap``: the trap of Sigma with the largest robustness margin (``hopping.robust_dynamic``)
+    at the straight track's trap drive, on the tilted track; ``speed`` None: the conveying theory's."""
+    from feedsim.bowl import conveying, hopping
+    from feedsim.bowl.track import TRACK
+
+    a_g, f_hz, ang = hopping.TRAP_DRIVE
+    theory = float(conveying.steady_state(a_g, f_hz, ang, TRACK.slope_rad, TRACK.mu).speed_m_s)
+    v = theory if speed is None else speed
+    r = hopping.robust_dynamic(
+        d,
+        part,
+        speed_m_s=v,
+        drive=hopping.TRAP_DRIVE,
+        slope_rad=TRACK.slope_rad,
+        tilt_rad=TRACK.tilt_rad,
+        jump_m=jump,
+        slide_m=slide,
+        alphas=n_alphas,
+    )
+    if r is None:
+        return None
+    return {
+        **r.as_dict(),
+        "speed_m_s": v if speed is None else {str(k): x for k, x in sorted(v.items())},
+        "drive": {"accel_g": a_g, "freq_hz": f_hz, "angle_rad": ang},
+        "slope_rad": TRACK.slope_rad,
+        "tilt_rad": TRACK.tilt_rad,
+        "tip_angle_rad": hopping.TIP_ANGLE_RAD,
+    }
+
+
+def sim_counts(part_spec: str, n_poses: int, alpha: float, beta: float, *, runs: int, workers: int, out) -> dict:
+    """``vtrap check --sim``: ``runs`` seeded ``bowl-trap`` crossings per pose through the sweep engine.
+
+    Returns per pose id the fate counts (passed, rejected, reoriented, stuck, errors) and the sweep's
+    ``summary`` under key ``"sweep"``.
+    """
+    import tempfile
+
+    from feedsim.validation import run_sweep
+    from feedsim.validation.rows import decode
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(out) if out is not None else Path(tmp) / "vtrap-check.parquet"
+        res = run_sweep(
+            "bowl-trap",
+            range(0, runs),
+            out=path,
+            sets={"part": part_spec, "alpha": repr(alpha), "beta": repr(beta)},
+            grid={"pose": [str(i) for i in range(n_poses)]},
+            workers=workers,
+            progress=False,
+        )
+    counts: dict[Any, Any] = {}
+    for row in res.rows:
+        pid = int(row["param.pose"])
+        c = counts.setdefault(pid, {"runs": 0, "passed": 0, "rejected": 0, "reoriented": 0, "stuck": 0, "errors": 0})
+        c["runs"] += 1
+        if row.get("error") is not None:
+            c["errors"] += 1
+            continue
+        fate = decode(row.get("check.fate.simulated"))
+        c[fate] = c.get(fate, 0) + 1
+    counts["sweep"] = {k: res.summary[k] for k in ("runs", "passed", "failed", "errors", "workers", "wall_time_s")}
+    return counts
+
+
 # -- check -----------------------------------------------------------------------------------------------
 def cmd_check(args: argparse.Namespace) -> int:
     from feedsim.bowl import traps
@@ -387,16 +478,35 @@ def cmd_check(args: argparse.Namespace) -> int:
         from feedsim.cli.upm import _positive_int
 
         runs = _positive_int("--runs", args.runs, maximum=200)
+    workers = 1
+    if sim:
+        workers = _positive_int("--workers", args.workers, maximum=64)
+        if args.com is not None:
+            raise InputError("--sim: the bowl-trap scenario takes the part's own centre of mass (drop --com)")
+        if args.out is not None:
+            from feedsim.outputs import check_writable
+
+            check_writable(args.out, what="--out", suffixes=(".parquet",))
     part, poses = load_poses(args.part, args.com)
     rows = traps.check(poses, width, alpha, beta)
+    from feedsim.bowl.hopping import dynamic_check
+
+    dyn = dynamic_check(part, poses, width, alpha, beta)
+    for r in rows:
+        r.update(dyn[r["id"]])
     payload: dict[str, Any] = {"part": part.name, "alpha": alpha, "beta": beta, "width": width, "poses": rows}
     payload["fed_pose"] = (
         rows[[r["passes"] for r in rows].index(True)]["id"] if sum(r["passes"] for r in rows) == 1 else None
     )
     if sim:
         from feedsim.bowl import plant as validation
+        from feedsim.bowl.track import DEFAULT_WIDTH_M
 
-        results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
+        if abs(width - DEFAULT_WIDTH_M) > 1e-12:
+            results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
+        else:
+            results = sim_counts(args.part, len(poses), alpha, beta, runs=runs, workers=workers, out=args.out)
+            payload["sweep"] = results.pop("sweep")
         for r in rows:
             r["sim"] = results.get(r["id"])
 
@@ -405,8 +515,13 @@ def cmd_check(args: argparse.Namespace) -> int:
         for r in p["poses"]:
             s = "passes" if r["passes"] else ("rejected" if r["on_track"] else "not stable on the track")
             extra = ""
+            if r.get("tip_ratio") is not None and not r["passes"]:
+                extra += f"   tip ratio {r['tip_ratio']:.2f}" + ("" if r["rejection_reliable"] else " (unreliable)")
             if r.get("sim"):
-                extra = f"   sim: {r['sim']['passed']}/{r['sim']['runs']} passed"
+                sm = r["sim"]
+                extra += f"   sim: {sm['passed']}/{sm['runs']} passed, {sm['rejected']} rejected"
+                if sm.get("reoriented"):
+                    extra += f", {sm['reoriented']} stayed on the track reoriented"
             lines.append(f"  pose {r['id']}: {s}{extra}")
         return "\n".join(lines)
 
