@@ -24,14 +24,18 @@ Controls are precomputed and run inside ``mujoco.rollout`` (all points batched, 
 
 Contact regime (:data:`GAUGE_HOPPING`, recorded with any measurement): 0.1 ms steps (167 per cycle
 at 60 Hz), elliptic cone, Newton solver, Coulomb friction 0.3; solref (0.5 ms, 1.0) - a stiff,
-critically damped normal contact: impacts do not rebound (restitution ~0), the part leaves the
-surface only where the surface decelerates faster than g (peak acceleration ratio Gamma > 1) and
-lands inelastically.  Measured while choosing it (docs/chladni-modes.md): with an under-damped
-contact (damping ratio 0.3, restitution ~0.5) the square part's chaotic corner impacts gave a random
-drift of 0.4 mm/s on a *flat* patch at Gamma = 4.4, as large as the slope-driven drift; with the
-critically damped contact the flat-patch drift was < 0.002 mm/s.  The drift direction also depends on
-friction: at mu = 1.0 the drift on a slope reversed - reported, not tuned away.  This is the
-gauge's own regime, not the averaged plate's (:mod:`feedsim.contact.chladni`), which replaces
+critically damped normal contact.  The local slope (a few 1e-3) is far inside the friction cone, so the
+ball sticks whenever it touches: it gains horizontal speed only from the small normal rebound the soft
+contact still gives at a landing, directed along the tilted normal, i.e. down the slope the surface has
+at the landing instant.  Which way that is depends on where in the cycle the ball lands, a property
+of the bouncing ball's dynamics at the peak acceleration ratio Gamma (:mod:`feedsim.chladni.gauge_survey`,
+docs/chladni-modes.md): landings above the rest position (bouncing, Gamma ~ 2.4-3.8) drift towards the
+node as Appendix A says, landings below it (locking, Gamma ~ 1.4-2.2) drift away.  The touch sensor
+gives the landing phases (:class:`GaugePoint` diagnostics).  Measured while choosing the part and the
+contact: a square plate's corner impacts made the drift anisotropic; with an under-damped contact
+(damping ratio 0.3) the drift at a point changed sign erratically with Gamma; with the ball and this
+contact, friction 0.05 or 1.0, impratio 10 or half the ball's radius leave the drift unchanged.  This is
+the gauge's own regime, not the averaged plate's (:mod:`feedsim.contact.chladni`), which replaces
 hopping by its average.
 """
 

@@ -1,8 +1,8 @@
 """The averaged-field gauge's design and survey: where Appendix A's law holds in full contact, and how well.
 
 Physics (docs/chladni-modes.md, "The averaged-field gauge"): the ball on the gauge patch
-(:mod:`feedsim.chladni.gauge_plant`) sticks to the surface whenever it touches it (the local slope,
-< 1e-3, is far inside any friction cone), so during contact it moves with the surface and gains no
+(:mod:`feedsim.chladni.gauge_plant`) sticks to the surface whenever it touches it (the local slope, a few
+1e-3, is far inside any friction cone), so during contact it moves with the surface and gains no
 horizontal speed.  It gains it only from the normal rebound at a landing: the rebound velocity is
 along the tilted normal, so the part is kicked down the slope the surface has *at the landing
 instant*, theta(psi) = Re(grad W e^{i omega t}) with z = |W| cos psi.  Averaged over landings the

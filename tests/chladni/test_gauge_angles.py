@@ -16,6 +16,7 @@ import pytest
 
 from feedsim.chladni import gauge_survey as gs
 from feedsim.chladni.gauge_plant import GAUGE_HOPPING, GaugePlant, measure_local
+from feedsim.chladni.gauge_theory import locking_orbit
 
 CURVE_POINT = (0.24, 0.20)  # on the mirror line: grad W along x, no quadrature slope across it
 
@@ -78,6 +79,9 @@ def test_drift_reverses_in_the_locking_band(plant):
     assert _along(lock) < 0.0 and lock.landing_height < -0.5 and lock.landing_spread_rad < 0.1
     assert _along(bounce) > 0.0 and bounce.landing_height > 0.0
     assert math.degrees(lock.angle_error_rad) > 170.0 and math.degrees(bounce.angle_error_rad) < 1.0
+    # the locking orbit is the completely inelastic ball's (pure model): same landing height; 0.06 allows
+    # the soft contact's ~0.2 ms take-off delay (0.07 rad of phase)
+    assert abs(lock.landing_height - locking_orbit(1.8).landing_height) <= 0.06
 
 
 def test_flat_patch_gives_no_drift_and_the_drift_flips_with_the_phase(plant):
@@ -123,6 +127,7 @@ def test_curve_sign_follows_the_landing_height(plant):
     for g, r in zip(gam, gs.gamma_curve(CURVE_POINT, gam, plant=plant), strict=True):
         if g <= 2.2:
             assert _along(r) < 0 and r.landing_height < 0, g  # locking band: away from the node
+            assert abs(r.landing_height - locking_orbit(g).landing_height) <= 0.06, g  # the inelastic ball
         elif g >= 2.4:
             assert _along(r) > 0 and r.landing_height > 0, g  # bouncing band: towards it
 
