@@ -187,12 +187,14 @@ def test_vectorised_tf_encoder_matches_the_protobuf_runtime():
     from feedsim.recording.tf_encode import encode_frame_transforms
 
     rng = np.random.default_rng(0)
-    names = ["plate", "part", "a_longer_body_name"]
+    names = ["plate", "part", "a_longer_body_name", "x" * 200]  # the last: two-byte varint lengths
     t = np.arange(300) * 10_000_000
     t[5], t[6] = 3_000_000_000, 0  # whole seconds (nanos 0), and t = 0 (empty timestamp)
-    pos, quat = rng.normal(size=(300, 3, 3)), rng.normal(size=(300, 3, 4))
+    pos, quat = rng.normal(size=(300, 4, 3)), rng.normal(size=(300, 4, 4))
     pos[0], quat[0] = 0.0, [1.0, 0.0, 0.0, 0.0]  # zero fields are left out ...
     pos[1, 0, 1], quat[3, 2, 2] = -0.0, -0.0  # ... but -0.0 is not (its bits are not zero)
+    pos[rng.random(pos.shape) < 0.1] = 0.0  # frames of many layouts (the encoder groups them)
+    quat[rng.random(quat.shape) < 0.1] = 0.0
     msg = tf_template(names)
     expected = []
     for i in range(len(t)):
@@ -203,8 +205,8 @@ def test_vectorised_tf_encoder_matches_the_protobuf_runtime():
             tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
         expected.append(msg.SerializeToString())
     assert encode_frame_transforms(t, pos, quat, "world", names) == expected
-    with pytest.raises(ValueError):
-        encode_frame_transforms(t[:2], pos[:2, :1], quat[:2, :1], "world", ["x" * 200])
+    with pytest.raises(ValueError):  # a negative time has no varint
+        encode_frame_transforms(t[:1] - 1, pos[:1], quat[:1], "world", names)
 
 
 def test_intermediate_writes_and_long_body_names_give_the_same_payloads(tmp_path, monkeypatch):

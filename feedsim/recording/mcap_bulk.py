@@ -113,9 +113,8 @@ class BulkWriter(Writer):
             stats.channel_message_counts[c] += n
         stats.message_count += m
 
+        payloads = list(payloads)
         lengths = np.fromiter(map(len, payloads), np.int64, m)
-        data = np.frombuffer(b"".join(payloads), np.uint8)
-        data_end = np.cumsum(lengths)
         rec_len = _HEADER_BYTES + lengths
         cb, limit = self._Writer__chunk_builder, self._Writer__chunk_size
         i = 0
@@ -124,19 +123,18 @@ class BulkWriter(Writer):
             ends = cb.count + np.cumsum(rec_len[i:])
             over = np.flatnonzero(ends > limit)
             j = i + int(over[0]) + 1 if over.size else m
-            lo_b = int(data_end[i - 1]) if i else 0
-            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], sequences[i:j],
-                         data[lo_b : int(data_end[j - 1])], lengths[i:j])  # fmt: skip
+            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], sequences[i:j], payloads[i:j],
+                         lengths[i:j])  # fmt: skip
             self._Writer__maybe_finalize_chunk()
             i = j
 
     @staticmethod
     def _append(
         cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray, sequences: np.ndarray,
-        data: np.ndarray, lengths: np.ndarray,
+        payloads: list[bytes], lengths: np.ndarray,
     ) -> None:  # fmt: skip
-        """Messages (all arrays (M,), ``data`` their bodies back to back) into chunk builder ``cb``:
-        records, message-index entries, start and end times."""
+        """Messages (arrays (M,), and the M bodies) into chunk builder ``cb``: records,
+        message-index entries, start and end times."""
         m = len(lengths)
         head = np.zeros(m, _HEADER)
         head["opcode"] = Opcode.MESSAGE
@@ -145,15 +143,12 @@ class BulkWriter(Writer):
         head["log_time"] = log_times
         head["sequence"] = sequences
         head["publish_time"] = publish_times
+        heads = head.tobytes()
+        records: list[bytes] = [b""] * (2 * m)  # header, body, header, body...
+        records[0::2] = [heads[k : k + _HEADER_BYTES] for k in range(0, len(heads), _HEADER_BYTES)]
+        records[1::2] = payloads
         rec_len = _HEADER_BYTES + lengths
-        rec_start = np.cumsum(rec_len) - rec_len
-        out = np.empty(int(rec_len.sum()), np.uint8)
-        head_at = (rec_start[:, None] + np.arange(_HEADER_BYTES)).ravel()
-        is_data = np.ones(out.size, bool)
-        is_data[head_at] = False
-        out[head_at] = head.view(np.uint8)
-        out[is_data] = data
-        offsets = cb.count + rec_start
+        offsets = cb.count + np.cumsum(rec_len) - rec_len
         for c, _ in zip(*_first_seen(channel_ids), strict=True):
             index = cb.message_indices.get(int(c))
             if index is None:
@@ -164,4 +159,4 @@ class BulkWriter(Writer):
         cb.message_start_time = lo if cb.num_messages == 0 else min(cb.message_start_time, lo)
         cb.message_end_time = max(cb.message_end_time, hi)
         cb.num_messages += m
-        cb.record_writer.write(out.tobytes())
+        cb.record_writer.write(b"".join(records))

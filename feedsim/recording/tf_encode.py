@@ -3,15 +3,34 @@
 Byte for byte what the protobuf runtime (upb) writes for :func:`feedsim.recording.foxglove.
 tf_template` filled with each frame (the tests compare the two): fields in number order; the
 ``timestamp``, ``translation`` and ``rotation`` sub-messages always present; proto3 scalars
-left out when zero (a double is zero when all its bits are, so -0.0 is written).  Encoding
-T frames is a few NumPy operations instead of T x N Python attribute writes.
+left out when zero (a double is zero when all its bits are, so -0.0 is written).
+
+Only two things make one frame's bytes laid out differently from another's: how many varint
+bytes the timestamp's seconds and nanoseconds take (none when zero), and which doubles are
+zero.  Frames are grouped by that layout (a handful of groups: t = 0, whole seconds, the
+varint lengths of the nanoseconds); each group's layout is worked out once in Python, and its
+frames are filled in with one NumPy gather.  Encoding T frames costs a few NumPy operations per
+group instead of T x N Python attribute writes.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 _MAX_VARINT = 5  # seconds and nanoseconds below 2**35 (a simulated run of up to 1000 years)
+_FIELDS = 7  # doubles per transform: translation x, y, z; rotation x, y, z, w
+
+
+def _varint(n: int) -> bytes:
+    """Protobuf base-128 varint of ``n`` >= 0."""
+    out = bytearray()
+    while n > 0x7F:
+        out.append(n & 0x7F | 0x80)
+        n >>= 7
+    out.append(n)
+    return bytes(out)
 
 
 def _varint_bytes(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -21,26 +40,61 @@ def _varint_bytes(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("timestamp out of the encodable range")
     shifts = 7 * np.arange(_MAX_VARINT)
     groups = (v[..., None] >> shifts) & 0x7F
-    nbytes = np.where(v > 0, 1 + np.floor(np.log2(np.maximum(v, 1)) / 7).astype(np.int64), 0)
+    nbytes = np.zeros(v.shape, np.int64)
+    for k in range(_MAX_VARINT):
+        nbytes += v >= (1 << (7 * k))
     more = np.arange(_MAX_VARINT) < (nbytes[..., None] - 1)
     return (groups | (more << 7)).astype(np.uint8), nbytes
 
 
-def _doubles(values: np.ndarray, first_tag: int) -> tuple[np.ndarray, np.ndarray]:
-    """(..., K) doubles -> (..., K*9) bytes (tag + 8 little-endian bytes each) and a keep mask."""
-    k = values.shape[-1]
-    raw = np.ascontiguousarray(values, dtype="<f8").view(np.uint8).reshape(*values.shape, 8)
-    tags = (np.arange(first_tag, first_tag + k) << 3 | 1).astype(np.uint8)  # wire type 1: 64-bit
-    out = np.concatenate([np.broadcast_to(tags, values.shape)[..., None], raw], axis=-1)
-    present = values.view(np.uint64) != 0
-    keep = np.broadcast_to(present[..., None], (*values.shape, 9))
-    return out.reshape(*values.shape[:-1], k * 9), keep.reshape(*values.shape[:-1], k * 9)
+@functools.lru_cache(maxsize=1024)
+def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) -> tuple[bytes, np.ndarray, np.ndarray]:
+    """One layout's template, and where each variable byte goes (``dst``) and comes from (``src``).
+
+    ``key`` = (seconds varint length, nanoseconds varint length, 7N presence flags), one byte
+    each.  Sources index a frame's row ``[7N doubles as 8 bytes each | seconds varint (5) |
+    nanoseconds varint (5)]``.
+    """
+    sec_n, ns_n, present = key[0], key[1], [bool(b) for b in key[2:]]
+    n_doubles = len(present)
+    ts = bytearray()
+    ts_src: list[int] = []
+    if sec_n:
+        ts += b"\x08"
+        ts_src += [-1] + [8 * n_doubles + k for k in range(sec_n)]
+        ts += bytes(sec_n)
+    if ns_n:
+        ts += b"\x10"
+        ts_src += [-1] + [8 * n_doubles + _MAX_VARINT + k for k in range(ns_n)]
+        ts += bytes(ns_n)
+    out = bytearray()
+    dst: list[int] = []
+    src: list[int] = []
+    for j, child_field in enumerate(child_fields):
+        body = bytearray(b"\x0a" + _varint(len(ts)))
+        at = len(body)
+        body += ts
+        var = [(at + i, s) for i, s in enumerate(ts_src) if s >= 0]
+        body += parent_field + child_field
+        for tag, fields in ((0x22, range(0, 3)), (0x2A, range(3, 7))):
+            kept = [f for f in fields if present[j * _FIELDS + f]]
+            body += bytes([tag]) + _varint(9 * len(kept))
+            for f in kept:
+                body.append((f - fields.start + 1) << 3 | 1)  # field number, wire type 1 (64-bit)
+                var += [(len(body) + b, 8 * (j * _FIELDS + f) + b) for b in range(8)]
+                body += bytes(8)
+        head = b"\x0a" + _varint(len(body))
+        base = len(out) + len(head)
+        dst += [base + d for d, _ in var]
+        src += [s for _, s in var]
+        out += head + body
+    return bytes(out), np.array(dst, np.intp), np.array(src, np.intp)
 
 
-def encode_frame_transforms(
+def encode_frame_transforms_flat(
     t_ns: np.ndarray, positions: np.ndarray, quats_wxyz: np.ndarray, parent: str, children: list[str]
-) -> list[bytes]:
-    """Serialised ``FrameTransforms`` for T frames of N bodies.
+) -> tuple[bytes, np.ndarray]:
+    """Serialised ``FrameTransforms`` for T frames of N bodies, back to back.
 
     Args:
         t_ns: (T,) simulated times, integer ns (every transform's ``timestamp``).
@@ -48,44 +102,56 @@ def encode_frame_transforms(
         quats_wxyz: (T, N, 4) rotations, MuJoCo order (written as x, y, z, w).
         parent: every transform's ``parent_frame_id``; children: the N ``child_frame_id``.
 
-    Raises:
-        ValueError: a transform longer than 127 bytes (a child name over ~40 characters): the
-            caller then encodes with the protobuf runtime.
+    Returns:
+        (the T messages concatenated, (T,) their lengths in bytes).
     """
     t_ns = np.asarray(t_ns, dtype=np.int64)
     T, N = positions.shape[:2]
+    if T == 0:
+        return b"", np.zeros(0, np.int64)
     sec, nsec = np.divmod(t_ns, 1_000_000_000)
     sec_b, sec_n = _varint_bytes(sec)
     ns_b, ns_n = _varint_bytes(nsec)
-    # timestamp body: [0x08 sec...][0x10 nanos...], each left out when zero
-    ts = np.concatenate([np.full((T, 1), 0x08, np.uint8), sec_b, np.full((T, 1), 0x10, np.uint8), ns_b], axis=1)
-    ts_keep = np.concatenate(
-        [(sec_n > 0)[:, None], np.arange(_MAX_VARINT) < sec_n[:, None], (ns_n > 0)[:, None],
-         np.arange(_MAX_VARINT) < ns_n[:, None]], axis=1,
-    )  # fmt: skip
-    ts_len = ts_keep.sum(axis=1)  # (T,)
-    tr, tr_keep = _doubles(positions, 1)  # (T, N, 27)
-    q = quats_wxyz[..., [1, 2, 3, 0]]
-    rot, rot_keep = _doubles(q, 1)  # (T, N, 36)
-    tr_len, rot_len = tr_keep.sum(axis=-1), rot_keep.sum(axis=-1)  # (T, N)
-    parent_b = b"\x12" + bytes([len(parent)]) + parent.encode()
-    pieces, keeps = [], []
-    ft_len_const = 2 + len(parent_b) + 2 + 2  # timestamp, translation, rotation tags+lengths; parent
-    for j, child in enumerate(children):
-        child_b = b"\x1a" + bytes([len(child.encode())]) + child.encode()
-        ft_len = ft_len_const + len(child_b) + ts_len + tr_len[:, j] + rot_len[:, j]  # (T,)
-        if np.any(ft_len > 127) or len(parent) > 127 or len(child.encode()) > 127:
-            raise ValueError("transform too long for the vectorised encoder")
-        head = np.stack([np.full(T, 0x0A), ft_len, np.full(T, 0x0A), ts_len], axis=1).astype(np.uint8)
-        mid = np.broadcast_to(np.frombuffer(parent_b + child_b, np.uint8), (T, len(parent_b) + len(child_b)))
-        tr_head = np.stack([np.full(T, 0x22), tr_len[:, j]], axis=1).astype(np.uint8)
-        rot_head = np.stack([np.full(T, 0x2A), rot_len[:, j]], axis=1).astype(np.uint8)
-        pieces += [head, ts, mid, tr_head, tr[:, j], rot_head, rot[:, j]]
-        keeps += [np.ones((T, 4), bool), ts_keep, np.ones(mid.shape, bool), np.ones((T, 2), bool), tr_keep[:, j],
-                  np.ones((T, 2), bool), rot_keep[:, j]]
-    data = np.concatenate(pieces, axis=1)
-    keep = np.concatenate(keeps, axis=1)
-    flat = data[keep].tobytes()
-    ends = np.cumsum(keep.sum(axis=1))
-    starts = np.concatenate([[0], ends[:-1]])
-    return [flat[a:b] for a, b in zip(starts.tolist(), ends.tolist(), strict=True)]
+    vals = np.empty((T, N, _FIELDS), "<f8")
+    vals[..., :3] = positions
+    vals[..., 3:6] = quats_wxyz[..., 1:]
+    vals[..., 6] = quats_wxyz[..., 0]
+    vals = vals.reshape(T, N * _FIELDS)
+    present = vals.view(np.uint64) != 0
+    row = np.concatenate([vals.view(np.uint8), sec_b, ns_b], axis=1)  # (T, 56N + 10)
+    keys = np.concatenate([sec_n[:, None], ns_n[:, None], present], axis=1).astype(np.uint8)
+    # Frames in a row mostly share their layout: look up each run's layout once.
+    starts = np.flatnonzero(np.concatenate([[True], (keys[1:] != keys[:-1]).any(axis=1)]))
+    layout_ids: dict[bytes, int] = {}
+    run_ids = [layout_ids.setdefault(k, len(layout_ids)) for k in map(bytes, keys[starts])]
+    which = np.repeat(run_ids, np.diff(np.append(starts, T)))
+
+    def field(tag: int, s: str) -> bytes:
+        b = s.encode()
+        return bytes([tag]) + _varint(len(b)) + b
+
+    parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
+    lengths = np.empty(T, np.int64)
+    filled = []
+    for g, key in enumerate(layout_ids):
+        tmpl, dst, src = _layout(key, parent_field, child_fields)
+        rows = np.flatnonzero(which == g) if len(layout_ids) > 1 else np.arange(T)
+        block = np.empty((len(rows), len(tmpl)), np.uint8)
+        block[:] = np.frombuffer(tmpl, np.uint8)
+        block[:, dst] = row[rows][:, src]
+        lengths[rows] = len(tmpl)
+        filled.append((rows, block))
+    starts = np.cumsum(lengths) - lengths
+    flat = np.empty(int(lengths.sum()), np.uint8)
+    for rows, block in filled:
+        flat[(starts[rows][:, None] + np.arange(block.shape[1])).reshape(-1)] = block.reshape(-1)
+    return flat.tobytes(), lengths
+
+
+def encode_frame_transforms(
+    t_ns: np.ndarray, positions: np.ndarray, quats_wxyz: np.ndarray, parent: str, children: list[str]
+) -> list[bytes]:
+    """:func:`encode_frame_transforms_flat` as one ``bytes`` per frame."""
+    flat, lengths = encode_frame_transforms_flat(t_ns, positions, quats_wxyz, parent, children)
+    ends = np.cumsum(lengths).tolist()
+    return [flat[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)]

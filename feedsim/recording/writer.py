@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import operator
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -185,51 +186,67 @@ class Recorder:
 
     def _flush(self) -> None:
         """Encode the buffered /tf frames and metrics samples, each kind all at once, and write
-        every buffered record in order (messages in batches: ``BulkWriter.add_messages``)."""
+        every buffered record in order: the messages between two other records as one batch
+        (``BulkWriter.add_messages``), a channel registered just before its first message (the
+        order ``add_message`` per record gives)."""
         ops, self._ops = self._ops, []
         n, self._n_tf = self._n_tf, 0
-        tf_ns: list[int] = []
+        tf_ns = _ns(self._tf_t[:n]) if n else np.zeros(0, np.int64)
         tf_payloads: list[bytes] = []
         if n:
-            tf_ns = _ns(self._tf_t[:n]).tolist()
             try:
                 tf_payloads = encode_frame_transforms(
                     tf_ns, self._tf_pos[:n, 1:], self._tf_quat[:n, 1:], topics.WORLD_FRAME, self._tf_names
                 )
-            except ValueError:  # a body name too long for the vectorised encoder: frame by frame
-                tf_payloads = [self._tf_payload(k, tf_ns[k]) for k in range(n)]
-        rows = [op for op in ops if op is not _TF and len(op) == 3]  # metrics samples (t_s, names, values)
-        m_ns = _ns(np.array([r[0] for r in rows])).tolist() if rows else []
+            except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
+                tf_payloads = [self._tf_payload(k, int(tf_ns[k])) for k in range(n)]
+        # 0: a /tf frame, 1: a metrics sample (t_s, names, values), 2: any other record (fn, args)
+        kinds = np.fromiter((0 if op is _TF else 1 if len(op) == 3 else 2 for op in ops), np.int8, len(ops))
+        rows = [ops[i] for i in np.flatnonzero(kinds == 1).tolist()]
+        m_ns = _ns([r[0] for r in rows])
         m_payloads = _metrics_payloads(rows)
-        tf_channel = metrics_channel = None
-        channels: list[int] = []
-        times: list[int] = []
-        payloads: list[bytes] = []
-
-        def write_batch() -> None:
-            if payloads:
-                self._writer.add_messages(channels, times, payloads)
-                channels.clear(), times.clear(), payloads.clear()
-
-        k = j = 0
-        for op in ops:
-            if op is _TF:
-                if tf_channel is None:
-                    write_batch()  # records in call order: the channel is registered before its first message
-                    tf_channel = self._proto_channel(topics.TF, FrameTransforms)
-                channels.append(tf_channel), times.append(tf_ns[k]), payloads.append(tf_payloads[k])
-                k += 1
-            elif len(op) == 3:
-                if metrics_channel is None:
-                    write_batch()
-                    metrics_channel = self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
-                channels.append(metrics_channel), times.append(m_ns[j]), payloads.append(m_payloads[j])
-                j += 1
-            else:
-                write_batch()
-                fn, args = op
+        k = j = 0  # next /tf frame, next metrics sample
+        start = 0
+        for stop in [*np.flatnonzero(kinds == 2).tolist(), len(ops)]:
+            seg = kinds[start:stop]
+            while seg.size:
+                cut, register = seg.size, None
+                for kind, topic in ((0, topics.TF), (1, topics.METRICS)):
+                    if topic not in self._channels:
+                        first = np.flatnonzero(seg == kind)
+                        if first.size and first[0] < cut:
+                            cut, register = int(first[0]), kind
+                if cut:
+                    k, j = self._write_messages(seg[:cut], k, j, tf_ns, tf_payloads, m_ns, m_payloads)
+                if register == 0:
+                    self._proto_channel(topics.TF, FrameTransforms)
+                elif register == 1:
+                    self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
+                seg = seg[cut:]
+            if stop < len(ops):
+                fn, args = ops[stop]
                 fn(*args)
-        write_batch()
+            start = stop + 1
+
+    def _write_messages(
+        self, kinds: np.ndarray, k: int, j: int, tf_ns: np.ndarray, tf_payloads: list[bytes], m_ns: np.ndarray,
+        m_payloads: list[bytes],
+    ) -> tuple[int, int]:  # fmt: skip
+        """Write /tf frames ``k...`` and metrics samples ``j...`` interleaved as ``kinds`` (0, 1)
+        says, as one batch; returns the next ``k``, ``j``."""
+        is_tf = kinds == 0
+        nt = int(is_tf.sum())
+        nm = len(kinds) - nt
+        channels = np.where(is_tf, self._channels.get(topics.TF, 0), self._channels.get(topics.METRICS, 0))
+        times = np.empty(len(kinds), np.int64)
+        times[is_tf] = tf_ns[k : k + nt]
+        times[~is_tf] = m_ns[j : j + nm]
+        both = tf_payloads[k : k + nt] + m_payloads[j : j + nm]
+        if nt and nm:
+            order = np.where(is_tf, np.cumsum(is_tf) - 1, nt + np.cumsum(~is_tf) - 1).tolist()
+            both = [both[order[0]]] if len(order) == 1 else list(operator.itemgetter(*order)(both))
+        self._writer.add_messages(channels, times, both)
+        return k + nt, j + nm
 
     def _tf_payload(self, k: int, t_ns: int) -> bytes:
         """Buffered frame ``k`` serialised by the protobuf runtime (the template filled in place)."""
