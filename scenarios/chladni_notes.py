@@ -24,11 +24,11 @@ import math
 import numpy as np
 
 from feedsim.chladni.notes import (
-    TRACK_BAND_HZ,
-    TRACK_COUNT,
+    LIBRARY_BAND_HZ,
+    LIBRARY_COUNT,
     TRACK_LOOKAHEAD_M,
     TRACK_RIDGE_M_S,
-    NotePlanner,
+    NotePredictor,
     PathTracker,
     distance_to_polyline,
     note_library,
@@ -84,7 +84,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     sim = ctx.simulate(build_scene(parts, starts))
     plant = ChladniPlant(sim, parts, field_speed_m_s=p.field_speed_m_s)
     model = planner_model(plant.field_speed_m_s)
-    predictor = NotePlanner(library, list(parts.values()), model=model)
+    predictor = NotePredictor(library, list(parts.values()), model=model)
     tracker = PathTracker(library, list(parts.values()), model=model, ridge_m=p.ridge_m_s)
     kw = dict(lookahead_m=p.lookahead_m, max_notes=p.max_notes, start_poses=plant.poses())
 
@@ -166,11 +166,11 @@ SCENARIO = Scenario(
     "(closed loop on the measured poses)",
     params=(
         Param("parts", str, "square,triangle,R20", help="three built-in planar parts", check=_parts),
-        Param("library_notes", int, TRACK_COUNT, help="notes in the library (log-spaced)", minimum=8, maximum=512),
+        Param("library_notes", int, LIBRARY_COUNT, help="notes in the library (log-spaced)", minimum=8, maximum=512),
         Param(
             "band_max_hz",
             float,
-            TRACK_BAND_HZ[1],
+            LIBRARY_BAND_HZ[1],
             unit="Hz",
             help="top of the library's band",
             minimum=50.0,

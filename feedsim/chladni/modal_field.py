@@ -42,6 +42,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from feedsim.chladni.plate import DEFAULT_PLATE, Plate, check_setup
 from feedsim.chladni.plate_modes import DEFAULT_BASIS, PlateModes, plate_modes
@@ -257,6 +258,37 @@ def forced_response(
     return ForcedResponse(modes, freq_hz, drive, q, base, grid)
 
 
+def forced_responses(
+    setup: int,
+    freqs_hz: np.ndarray,
+    plate: Plate = DEFAULT_PLATE,
+    *,
+    drive: Drive | None = None,
+    basis: int = DEFAULT_BASIS,
+) -> list[ForcedResponse]:
+    """:func:`forced_response` at every frequency of ``freqs_hz`` (Hz) at once (one set of modes, the
+    modal forces F_k computed once; the same formulas, vectorised over the frequencies)."""
+    setup = check_setup(setup)
+    freqs = [check_freq(float(f)) for f in np.asarray(freqs_hz, dtype=float).ravel()]
+    drive = drive or default_drive(setup, plate)
+    modes = plate_modes(setup, plate, basis)
+    om = 2.0 * math.pi * np.asarray(freqs)
+    if drive.kind == "base":
+        fk = -drive.amplitude * modes.participation()
+        bases = (-drive.amplitude / om**2).astype(complex)
+    else:
+        px, py = drive.point
+        fx = modes.bx.evaluate(np.array([px]))[:, 0]
+        fy = modes.by.evaluate(np.array([py]))[:, 0]
+        fk = drive.amplitude * np.einsum("kij,i,j->k", modes.coef_grid(), fx, fy)
+        bases = np.zeros(len(om), dtype=complex)
+    zeta = plate.damping_ratio
+    ok = modes.omega[None, :]
+    q = fk[None, :] / (ok**2 - om[:, None] ** 2 + 2j * zeta * ok * om[:, None])  # (F, n)
+    grids = (q @ modes.coef).reshape(len(om), modes.bx.size, modes.by.size)
+    return [ForcedResponse(modes, f, drive, q[i], complex(bases[i]), grids[i]) for i, f in enumerate(freqs)]
+
+
 # ---------------------------------------------------------------------------------------------
 # the averaged field
 # ---------------------------------------------------------------------------------------------
@@ -371,6 +403,73 @@ class ModalField:
 
         res = integrate_wrench(self.force_density, p0, p1, owner, centres, rtol=self.rtol)
         return res.force, res.moment
+
+
+def prime_field_tables(
+    responses: list[ForcedResponse], table_spacing_m: float = TABLE_SPACING_M
+) -> tuple[np.ndarray, np.ndarray]:
+    """Build the field tables of ``responses`` (all of one set of modes) and cache them on each
+    response, as :class:`ModalField` would one by one (same grid, same formulas), but with real matrix
+    products (BLAS) instead of complex einsum chains: ~1 ms a response against ~25 ms.
+
+    Returns the stacked tables ``(fx, fy)``, each ``(len(responses), ny * nx)`` N/m^2 at kappa = 1;
+    every response's cached table rows are views of them (no copy).
+    """
+    if not responses:
+        raise ValueError("no responses")
+    modes = responses[0].modes
+    if any(r.modes is not modes for r in responses):
+        raise ValueError("the responses must share one set of modes")
+    p = modes.plate
+    nx = int(round(p.length_m / table_spacing_m)) + 1
+    ny = int(round(p.width_m / table_spacing_m)) + 1
+    xs, ys = np.linspace(0.0, p.length_m, nx), np.linspace(0.0, p.width_m, ny)
+    fxv, dfxv = modes.bx.evaluate_pair(xs)  # (nbx, nx)
+    fyv, dfyv = modes.by.evaluate_pair(ys)  # (nby, ny)
+    fyt, dfyt = np.ascontiguousarray(fyv.T), np.ascontiguousarray(dfyv.T)  # (ny, nby)
+    xpair = np.hstack([fxv, dfxv])  # (nbx, 2 nx): X_i(x) | X_i'(x)
+    out_x = np.empty((len(responses), ny * nx))
+    out_y = np.empty((len(responses), ny * nx))
+    sx, sy = (nx - 1) / p.length_m, (ny - 1) / p.width_m
+    with threadpool_limits(1, user_api="blas"):  # small products: BLAS threads only contend (60x slower, loaded)
+        _fill_tables(responses, fyt, dfyt, xpair, nx, out_x, out_y)
+    for k, r in enumerate(responses):
+        r.__dict__.setdefault("_field_tables", {})[table_spacing_m] = (nx, ny, sx, sy, out_x[k], out_y[k])
+    return out_x, out_y
+
+
+def _fill_tables(responses, fyt, dfyt, xpair, nx, out_x, out_y) -> None:
+    """The tables of :func:`prime_field_tables` into ``out_x``, ``out_y`` (preallocated work buffers:
+    fresh ~1 MB temporaries per response cost page faults that dominated the arithmetic)."""
+    ny = fyt.shape[0]
+    z = np.empty((fyt.shape[1], 4 * nx))
+    a = np.empty((ny, 4 * nx))
+    b = np.empty((ny, 2 * nx))
+    t1 = np.empty((ny, nx))
+    t2 = np.empty((ny, nx))
+    zy = np.empty((fyt.shape[1], 2 * nx))
+    for k, r in enumerate(responses):
+        # Z = C^T [X | X'] (nby, 4 nx): Re W, Re Wx, Im W, Im Wx (before the y functions)
+        np.matmul(r.grid.real.T, xpair, out=z[:, : 2 * nx])
+        np.matmul(r.grid.imag.T, xpair, out=z[:, 2 * nx :])
+        np.matmul(fyt, z, out=a)
+        zy[:, :nx], zy[:, nx:] = z[:, :nx], z[:, 2 * nx : 3 * nx]
+        np.matmul(dfyt, zy, out=b)  # Re Wy | Im Wy
+        wr, wxr, wi, wxi = (a[:, j * nx : (j + 1) * nx] for j in range(4))
+        if r.base != 0:
+            wr += r.base.real
+            wi += r.base.imag
+        s_ = -2.0 * r.freq_hz
+        ox = out_x[k].reshape(ny, nx)
+        oy = out_y[k].reshape(ny, nx)
+        np.multiply(wr, wxr, out=t1)
+        np.multiply(wi, wxi, out=t2)
+        np.add(t1, t2, out=t1)
+        np.multiply(t1, s_, out=ox)
+        np.multiply(wr, b[:, :nx], out=t1)
+        np.multiply(wi, b[:, nx:], out=t2)
+        np.add(t1, t2, out=t1)
+        np.multiply(t1, s_, out=oy)
 
 
 def modal_field(

@@ -1,44 +1,30 @@
 """Multi-part note control on one plate (after Zhou, Sariola, Latifi & Liimatainen, Nat. Commun. 7, 12764, 2016).
 
 Several parts are moved independently with a single actuator by choosing, note after note, the
-drive frequency whose averaged field best moves every part toward its own target.
+drive frequency whose averaged field best moves every part along its own path.
 
 Library (:func:`note_library`): the averaged fields f_k = -kappa_k nu_k grad|W_k|^2 of set-up 2
 (the plate hinged about y = b/2, driven by the rod at :data:`LIBRARY_ROD_POINT`, off both of the
-plate's mirror lines; :mod:`feedsim.chladni.modal_field`)
-at ``count`` frequencies log-spaced over a band (default 64 notes, 8 .. 400 Hz).  Set-up 2 is used
-because its drive point is off the plate's mirror line: set-up 1's base drive excites only modes
-symmetric about y = b/2, so its fields move mirror-image parts mirror-symmetrically and cannot
-steer them apart.  Each note is played at the drive level that makes its peak force density the
-same (kappa_k chosen so that max |f_k| = 1 in the unit of the plant's unit fields), so the notes
-differ in shape, not strength.  Fields are tabulated at 2 mm (bilinear; ~1e-3 of the peak).
+plate's mirror lines; :mod:`feedsim.chladni.modal_field`) at ``count`` frequencies log-spaced over a
+band (default :data:`LIBRARY_COUNT` = 256 notes over :data:`LIBRARY_BAND_HZ` = 8..800 Hz: the finer
+fields of the notes above 400 Hz make more wanted moves reachable).  Set-up 2 is used because its
+drive point is off the plate's mirror line: set-up 1's base drive excites only modes symmetric about
+y = b/2, so its fields move mirror-image parts mirror-symmetrically and cannot steer them apart.
+Each note is played at the drive level that makes its peak force density the same (kappa_k chosen
+so that max |f_k| = 1 in the unit of the plant's unit fields), so the notes differ in shape, not
+strength.  Fields are tabulated at 2 mm (bilinear; ~1e-3 of the peak), all notes' tables built at
+once (:func:`feedsim.chladni.modal_field.prime_field_tables`, ~1 s for 256 notes).
 Positions are in the ``models/chladni`` frame (origin at the plate centre) unless stated.
 
-Motion model: the first-order simulator (:mod:`feedsim.chladni.firstorder`) with the plant's speed
-``FIELD_SPEED_M_S`` (:mod:`feedsim.contact.chladni`): velocity = speed * F_k / A, spin = speed *
-M_k / J.
+Motion model (:class:`NotePredictor`): the first-order simulator (:mod:`feedsim.chladni.firstorder`)
+with the plant's speed ``FIELD_SPEED_M_S`` (:mod:`feedsim.contact.chladni`): velocity = speed * F_k / A,
+spin = speed * M_k / J, F_k and M_k by the adaptive quadrature of each note's field.
 
-Greedy planner (:func:`plan_notes`), cost C(P) = sum_i |p_i - t_i|^2 (m^2) over the parts' centres p_i
-and targets t_i.  At each step:
-
-1. for every note k, the velocities v_ik of all parts at their current (predicted) poses;
-2. linearised look-ahead: C(tau) = sum_i |d_i + tau v_ik|^2 with d_i = p_i - t_i is quadratic in
-   the duration tau; its minimiser tau_k = -sum d.v / sum |v|^2, clipped to [tau_min, tau_max], gives
-   the predicted decrease Delta_k = C(0) - C(tau_k);
-3. the notes are tried in order of Delta_k (best first, at most ``tries``): each is simulated with
-   the first-order model for tau_k; the first whose simulated cost is lower than C(0) is played
-   (appended to the plan, poses advanced);
-4. when no single note lowers the cost (every field also pulls the parts to its own node lines), a
-   two-note look-ahead: for the ``pairs`` best first notes, simulated, the best second note by the
-   same linearisation; the pair is played if its simulated cost is below C(0) (the intermediate
-   cost may rise);
-5. stop when neither exists, when C <= ``tol_m``^2 * N, or after ``max_notes`` notes.
-
-The plan's notes (frequency, duration) and the predicted poses after every note are returned (the
-``feedsim chladni notes`` command).
-
-Path tracker (:class:`PathTracker`, :func:`track_paths`; the ``chladni-notes`` scenario), closed loop
-on the measured poses as Zhou et al. re-plan from their camera after every note:
+Planner: the path tracker (:class:`PathTracker`, :func:`track_paths`), closed loop on the measured
+poses as Zhou et al. re-plan from their camera after every note.  It is the one planner: the
+``chladni-notes`` scenario runs it on MuJoCo (the poses measured after every note), ``feedsim chladni
+notes`` on the first-order model (each part's path the straight segment from its start to its target;
+the poses "measured" are the model's predictions, i.e. the planner's own forecast of the loop).
 
 1. carrots (:class:`PathState`): each part's progress is its projection on its path; every part's
    target is at the same fraction of its path, the least fraction reached plus ``lookahead_m`` over
@@ -51,9 +37,6 @@ on the measured poses as Zhou et al. re-plan from their camera after every note:
    notes, each at most ``tau_max_s``; where the fit covers under ``min_reach`` of D the ridge is cut
    (x0.1, then 0);
 4. the group is played note by note (each note's poses predicted from the measured ones), then 1.
-
-A library of ``TRACK_COUNT`` notes over ``TRACK_BAND_HZ`` (to 800 Hz: the finer fields of the higher
-notes make more wanted moves reachable) is the tracker's default.
 """
 
 from __future__ import annotations
@@ -67,19 +50,26 @@ import numpy as np
 
 from feedsim.chladni.firstorder import FirstOrderModel, FirstOrderSimulator
 from feedsim.chladni.interaction import footprints_of
-from feedsim.chladni.modal_field import DEFAULT_ROD_FORCE_N, Drive, ModalField, forced_response
+from feedsim.chladni.modal_field import (
+    DEFAULT_ROD_FORCE_N,
+    Drive,
+    ModalField,
+    forced_responses,
+    prime_field_tables,
+)
 from feedsim.chladni.plate import DEFAULT_PLATE, Plate
 from feedsim.contact.chladni import FIELD_SPEED_M_S
 from feedsim.planar import PlanarPart
 
 LIBRARY_SETUP = 2
-LIBRARY_BAND_HZ = (8.0, 400.0)
-LIBRARY_COUNT = 64
+LIBRARY_BAND_HZ = (8.0, 800.0)
+LIBRARY_COUNT = 256
 LIBRARY_SPACING_M = 2e-3
 #: The rod's point for the library (plate frame, m): off both mirror lines of the plate.  With the rod
 #: at (L/2, b/4) (the figures' default) every field is symmetric about x = L/2, so a part on that
-#: line gets no force across it; measured on the CLI example below, the greedy planner then stalls
-#: with the parts 18, 32 and 14 mm from their targets, against 14, 11 and 18 mm with this point.
+#: line gets no force across it (measured with the greedy planner this module had before the path
+#: tracker: the parts stalled 18, 32 and 14 mm from their targets, against 14, 11 and 18 mm with
+#: this point).
 LIBRARY_ROD_POINT = (0.18, 0.07)
 
 
@@ -93,12 +83,18 @@ class Note:
 
 @dataclass(frozen=True)
 class NoteLibrary:
-    """Unit-peak averaged fields, one per frequency, in the ``models/chladni`` frame."""
+    """Unit-peak averaged fields, one per frequency, in the ``models/chladni`` frame.
+
+    ``tables``: the fields' force-density tables stacked, ``(fx, fy)`` each ``(K, ny * nx)`` N/m^2 at
+    kappa = 1 (:func:`feedsim.chladni.modal_field.prime_field_tables`; every field's own table is a
+    view of a row), or None.
+    """
 
     freqs_hz: np.ndarray
     fields: tuple[ModalField, ...]
     setup: int
     plate: Plate
+    tables: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False, compare=False)
 
     def __len__(self) -> int:
         return len(self.fields)
@@ -116,86 +112,55 @@ def note_library(
     rod_point: tuple[float, float] = LIBRARY_ROD_POINT,
 ) -> NoteLibrary:
     """``count`` notes log-spaced over ``band_hz`` (Hz) of ``setup``, each scaled to unit peak density
-    (set-up 2: the rod at ``rod_point``, plate frame, m)."""
+    (set-up 2: the rod at ``rod_point``, plate frame, m).
+
+    Built in one pass: the forced responses at every frequency from one set of modes
+    (:func:`forced_responses`) and every field table at once (:func:`prime_field_tables`); the fields are
+    those of ``ModalField(forced_response(...), 1, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)``
+    scaled to unit peak and centred (tested to rounding)."""
     freqs = np.geomspace(band_hz[0], band_hz[1], count)
-    fields = []
-    for f in freqs:
-        resp = forced_response(setup, float(f), plate, drive=_library_drive(setup, rod_point))
-        base = ModalField(resp, 1.0, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)
-        fields.append(base.scaled(1.0 / base.peak_density()).centred())
-    fields = [ModalField(**{**fl.__dict__, "name": f"note {f:.2f} Hz"}) for fl, f in zip(fields, freqs, strict=True)]
-    return NoteLibrary(freqs, tuple(fields), setup, plate)
+    responses = forced_responses(setup, freqs, plate, drive=_library_drive(setup, rod_point))
+    tx, ty = prime_field_tables(responses, LIBRARY_SPACING_M)
+    peaks = np.array([math.sqrt(float(np.max(a * a + b * b))) for a, b in zip(tx, ty, strict=True)])
+    centre = (0.5 * plate.length_m, 0.5 * plate.width_m)
+    fields = tuple(
+        ModalField(r, 1.0 / pk, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M, origin_m=centre, name=f"note {f:.2f} Hz")
+        for r, pk, f in zip(responses, peaks, freqs, strict=True)
+    )
+    return NoteLibrary(freqs, fields, setup, plate, (tx, ty))
 
 
-@lru_cache(maxsize=2)
+@lru_cache(maxsize=1)
 def default_library() -> NoteLibrary:
-    """The default 64-note library of set-up 2 (cached)."""
+    """The default library (:data:`LIBRARY_COUNT` notes of set-up 2 over :data:`LIBRARY_BAND_HZ`), built
+    once per process."""
     return note_library()
-
-
-@dataclass(frozen=True)
-class NotePlan:
-    """A greedy plan: ``notes``, ``note_index`` into the library, predicted ``poses`` ``(k + 1, n, 3)``
-    (start, then after each note; centres m in the plant frame, yaw rad), costs (m^2) per step."""
-
-    notes: tuple[Note, ...]
-    note_index: tuple[int, ...]
-    poses: np.ndarray
-    costs: np.ndarray
-    stop_reason: str = ""
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def final_positions(self) -> np.ndarray:
-        return self.poses[-1, :, :2]
-
-    @property
-    def cost_initial(self) -> float:
-        return float(self.costs[0])
-
-    @property
-    def cost_final(self) -> float:
-        return float(self.costs[-1])
-
-
-def cost(positions: np.ndarray, targets: np.ndarray) -> float:
-    """C = sum_i |p_i - t_i|^2 (m^2)."""
-    d = np.asarray(positions, float)[:, :2] - np.asarray(targets, float)
-    return float(np.sum(d * d))
 
 
 def planner_model(speed_m_s: float = FIELD_SPEED_M_S) -> FirstOrderModel:
     """The planner's first-order model at ``speed_m_s`` (m/s in a unit-peak field).
 
     Heun steps of up to 25 % of a part's radius (3.5-6 mm for the built-ins): the library's fields
-    vary over >= 40 mm (a quarter wavelength at 400 Hz), so the step error stays well below a
+    vary over >= 28 mm (a quarter wavelength at 800 Hz), so the step error stays well below a
     millimetre over a note (the scenario checks the predictions against MuJoCo).
     """
     return FirstOrderModel(speed_m_s=speed_m_s, max_move_frac=0.25, max_turn_rad=0.1)
 
 
-class NotePlanner:
-    """Greedy note selection for the parts ``parts`` (see the module docstring)."""
+class NotePredictor:
+    """The first-order motion of ``parts`` under one note at a time (the planner's forecast).
+
+    :meth:`rates` by each note's adaptive quadrature (the reference for the tracker's fixed-cell rates);
+    :meth:`predict` integrates a note's motion.
+    """
 
     def __init__(
-        self,
-        library: NoteLibrary,
-        parts: Sequence[PlanarPart],
-        *,
-        model: FirstOrderModel | None = None,
-        tau_min_s: float = 0.02,
-        tau_max_s: float = 2.0,
-        tries: int = 6,
-        pairs: int = 8,
+        self, library: NoteLibrary, parts: Sequence[PlanarPart], *, model: FirstOrderModel | None = None
     ) -> None:
         self.library = library
         self.parts = list(parts)
         self.model = model or planner_model()
         self.sim = FirstOrderSimulator(footprints_of(self.parts), self.model)
-        self.tau_min_s = float(tau_min_s)
-        self.tau_max_s = float(tau_max_s)
-        self.tries = int(tries)
-        self.pairs = int(pairs)
 
     def rates(self, poses: np.ndarray) -> np.ndarray:
         """``(K, n, 3)`` pose rates of every part under every note at ``poses`` ``(n, 3)``."""
@@ -226,92 +191,6 @@ class NotePlanner:
             t += dt
         return q
 
-    def _candidates(self, poses: np.ndarray, targets: np.ndarray):
-        """Per note: linearised best duration ``tau`` (K,) and predicted cost (K,) at ``poses``."""
-        c0 = cost(poses, targets)
-        d = poses[:, :2] - targets
-        v = self.rates(poses)[:, :, :2]  # (K, n, 2)
-        dv = np.einsum("knc,nc->k", v, d)
-        vv = np.einsum("knc,knc->k", v, v)
-        tau = np.clip(-dv / np.maximum(vv, 1e-300), self.tau_min_s, self.tau_max_s)
-        return tau, c0 + 2 * tau * dv + tau * tau * vv
-
-    def step(self, poses: np.ndarray, targets: np.ndarray) -> list[tuple[int, float, np.ndarray]] | None:
-        """The next move: one note ``[(k, tau, predicted poses)]`` that lowers the cost or, when no single
-        note does, a pair of notes that does (two-note look-ahead, :attr:`pairs` first notes tried);
-        None when neither exists."""
-        c0 = cost(poses, targets)
-        tau, predicted = self._candidates(poses, targets)
-        order = np.argsort(predicted)
-        for k in order[: self.tries]:
-            if predicted[k] >= c0:
-                break
-            q = self.predict(int(k), poses, float(tau[k]))
-            if cost(q, targets) < c0:
-                return [(int(k), float(tau[k]), q)]
-        best = None
-        for k in order[: self.pairs]:
-            q1 = self.predict(int(k), poses, float(tau[k]))
-            tau2, pred2 = self._candidates(q1, targets)
-            k2 = int(np.argmin(pred2))
-            if pred2[k2] < c0 and (best is None or pred2[k2] < best[0]):
-                best = (float(pred2[k2]), int(k), float(tau[k]), q1, k2, float(tau2[k2]))
-        if best is not None:
-            _, k, t1, q1, k2, t2 = best
-            q2 = self.predict(k2, q1, t2)
-            if cost(q2, targets) < c0:
-                return [(k, t1, q1), (k2, t2, q2)]
-        return None
-
-
-def plan_notes(
-    library: NoteLibrary,
-    parts: Sequence[PlanarPart],
-    starts: Sequence[Sequence[float]],
-    targets: Sequence[Sequence[float]],
-    *,
-    max_notes: int = 60,
-    tol_m: float = 1e-3,
-    frame: str = "plate",
-    planner: NotePlanner | None = None,
-) -> NotePlan:
-    """Greedy plan moving ``parts`` from ``starts`` to ``targets`` (``(n, 2)`` m; ``frame`` "plate":
-    plate frame, origin at a corner - the CLI's; "plant": the ``models/chladni`` frame).  The returned
-    poses are in the same frame as the inputs."""
-    offset = np.zeros(2)
-    if frame == "plate":
-        offset = np.array([0.5 * library.plate.length_m, 0.5 * library.plate.width_m])
-    elif frame != "plant":
-        raise ValueError(f"frame must be 'plate' or 'plant', got {frame!r}")
-    p = planner or NotePlanner(library, parts)
-    q = np.column_stack([np.asarray(starts, float) - offset, np.zeros(len(starts))])
-    t = np.asarray(targets, float) - offset
-    poses = [q.copy()]
-    costs = [cost(q, t)]
-    notes: list[Note] = []
-    index: list[int] = []
-    reason = "max_notes"
-    while True:
-        if costs[-1] <= tol_m * tol_m * len(parts):
-            reason = "converged"
-            break
-        if len(notes) >= max_notes:
-            break
-        nxt = p.step(q, t)
-        if nxt is None:
-            reason = "no note or pair of notes lowers the cost"
-            break
-        if len(notes) + len(nxt) > max_notes:  # a pair with one note left: its first note alone may not help
-            break
-        for k, tau, q in nxt:
-            notes.append(Note(float(library.freqs_hz[k]), round(tau, 6)))
-            index.append(k)
-            poses.append(q.copy())
-            costs.append(cost(q, t))
-    arr = np.stack(poses)
-    arr[:, :, :2] += offset
-    return NotePlan(tuple(notes), tuple(index), arr, np.array(costs), reason)
-
 
 def path_points(path: np.ndarray, spacing_m: float) -> np.ndarray:
     """Points every ``spacing_m`` along a polyline ``(k, 2)`` (first and last included)."""
@@ -338,8 +217,6 @@ def distance_to_polyline(points: np.ndarray, path: np.ndarray) -> np.ndarray:
 
 
 #: Defaults of the path tracker (measured on the ``chladni-notes`` paths, docs/chladni-modes.md).
-TRACK_BAND_HZ = (8.0, 800.0)
-TRACK_COUNT = 256
 TRACK_LOOKAHEAD_M = 4e-3
 TRACK_RIDGE_M_S = 3e-3
 TRACK_END_TOL_M = 5e-4
@@ -349,12 +226,14 @@ TRACK_END_TOL_M = 5e-4
 class FieldStack:
     """The library's force-density tables stacked, for evaluating every note at once.
 
-    ``fx``, ``fy``: ``(K, nx * ny)`` N/m^2 (kappa folded in) on the shared grid of spacing
-    ``1 / sx``, ``1 / sy`` (m) over the plate; ``origin_m``: plate-frame coordinates of the query frame.
+    ``fx``, ``fy``: ``(K, ny * nx)`` N/m^2 at kappa = 1 on the shared grid of spacing ``1 / sx``,
+    ``1 / sy`` (m) over the plate; ``kappa`` ``(K,)`` each note's factor (N s/m^3); ``origin_m``:
+    plate-frame coordinates of the query frame.
     """
 
     fx: np.ndarray
     fy: np.ndarray
+    kappa: np.ndarray
     nx: int
     ny: int
     sx: float
@@ -363,14 +242,17 @@ class FieldStack:
 
     @classmethod
     def of(cls, library: NoteLibrary) -> FieldStack:
+        """The stack of ``library`` (its stacked tables where it has them, else the fields' own stacked)."""
         tabs = [f._table() for f in library.fields]
         nx, ny, sx, sy = tabs[0][:4]
         if any(t[:4] != (nx, ny, sx, sy) for t in tabs) or len({f.origin_m for f in library.fields}) != 1:
             raise ValueError("the library's fields must share one table grid and frame")
-        kappa = np.array([f.kappa for f in library.fields])[:, None]
-        fx = kappa * np.stack([t[4] for t in tabs])
-        fy = kappa * np.stack([t[5] for t in tabs])
-        return cls(fx, fy, nx, ny, sx, sy, library.fields[0].origin_m)
+        kappa = np.array([f.kappa for f in library.fields])
+        if library.tables is not None and library.tables[0].shape == (len(tabs), nx * ny):
+            fx, fy = library.tables  # the fields' tables are views of these rows: no copy
+        else:
+            fx, fy = np.stack([t[4] for t in tabs]), np.stack([t[5] for t in tabs])
+        return cls(fx, fy, kappa, nx, ny, sx, sy, library.fields[0].origin_m)
 
     def density(self, points: np.ndarray) -> np.ndarray:
         """f of every note at points ``(P, 2)`` m (query frame) -> ``(K, P, 2)`` N/m^2 (bilinear, as
@@ -386,6 +268,7 @@ class FieldStack:
             a = g[:, k] + tx * (g[:, k + 1] - g[:, k])
             b = g[:, k + self.nx] + tx * (g[:, k + self.nx + 1] - g[:, k + self.nx])
             out[:, :, c] = a + ty * (b - a)
+        out *= self.kappa[:, None, None]
         return out
 
 
@@ -482,7 +365,8 @@ class PathState:
             self.s_m[i] = self.project(i, xy[i], 4 * lookahead_m)
         lengths = self.lengths()
         if sync:
-            frac = float(np.min(self.s_m / lengths)) + lookahead_m / float(lengths.max())
+            done = np.divide(self.s_m, lengths, out=np.ones_like(lengths), where=lengths > 0)  # a point: done
+            frac = float(np.min(done)) + lookahead_m / max(float(lengths.max()), 1e-300)
             ahead = frac * lengths
         else:
             ahead = self.s_m + lookahead_m
@@ -606,7 +490,7 @@ class TrackPlan:
 
 def track_paths(
     tracker: PathTracker,
-    predictor: NotePlanner,
+    predictor: NotePredictor,
     paths: Sequence[np.ndarray],
     *,
     start_poses: np.ndarray | None = None,
@@ -620,7 +504,7 @@ def track_paths(
 
     ``measure(k, tau, poses) -> poses``: plays note ``k`` for ``tau`` s from ``poses`` and returns the
     measured poses (a MuJoCo plant in the scenario); default: the first-order prediction
-    (:meth:`NotePlanner.predict`), i.e. the planner's own forecast of the closed loop.
+    (:meth:`NotePredictor.predict`), i.e. the planner's own forecast of the closed loop.
     Stops when every part is within ``end_tol_m`` of its path's end, after ``max_notes`` notes, or when
     no note is wanted ("stalled").
     """

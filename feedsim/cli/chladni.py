@@ -97,15 +97,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _register_notes(sub) -> None:
     p = sub.add_parser(
         "notes",
-        help="greedy note sequence that moves N parts to N targets (64-note library of set-up 2)",
-        description="Plan a sequence of notes (drive frequency, duration) from a library of 64 averaged fields of "
-        "set-up 2 (8..400 Hz) that moves every part's centre from its start towards its target "
-        "(first-order motion model; positions in the plate frame, m).",
+        help="note sequence that moves N parts to N targets (path tracker, 256-note library of set-up 2)",
+        description="Plan a sequence of notes (drive frequency, duration) from a library of 256 averaged fields of "
+        "set-up 2 (8..800 Hz, each at unit peak force density) that moves every part's centre along the straight "
+        "line from its start to its target: the closed-loop path tracker of the chladni-notes scenario, run on the "
+        "first-order motion model (positions in the plate frame, m).",
     )
     p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
     p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
     p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
-    p.add_argument("--max-notes", type=int, default=60, metavar="N", help="most notes to play (1..500, default 60)")
+    p.add_argument("--max-notes", type=int, default=400, metavar="N", help="most notes to play (1..2000, default 400)")
     add_json_flag(p)
     p.set_defaults(func=cmd_notes)
 
@@ -210,6 +211,8 @@ def _points(text: str, what: str) -> list[tuple[float, float]]:
 
 
 def cmd_notes(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from feedsim.chladni import notes as notes_mod
     from feedsim.chladni.plate import DEFAULT_PLATE
     from feedsim.planar import load_part
@@ -223,8 +226,8 @@ def cmd_notes(args: argparse.Namespace) -> int:
         raise InputError(
             f"--parts, --starts, --targets: expected the same count, got {len(names)}, {len(starts)}, {len(targets)}"
         )
-    if not 1 <= args.max_notes <= 500:
-        raise InputError(f"--max-notes: expected 1..500, got {args.max_notes}")
+    if not 1 <= args.max_notes <= 2000:
+        raise InputError(f"--max-notes: expected 1..2000, got {args.max_notes}")
     parts = [load_part(n) for n in names]
     plate = DEFAULT_PLATE
     for what, pts in (("--starts", starts), ("--targets", targets)):
@@ -235,16 +238,31 @@ def cmd_notes(args: argparse.Namespace) -> int:
                     f"[0, {plate.length_m}] x [0, {plate.width_m}] m"
                 )
     library = notes_mod.default_library()
-    plan = notes_mod.plan_notes(library, parts, starts, targets, max_notes=args.max_notes)
+    # the tracker works in the models/chladni frame (origin at the plate centre)
+    offset = np.array([0.5 * plate.length_m, 0.5 * plate.width_m])
+    paths = [np.array([s_, t_]) - offset for s_, t_ in zip(starts, targets, strict=True)]
+    tracker = notes_mod.PathTracker(library, parts)
+    predictor = notes_mod.NotePredictor(library, parts, model=tracker.model)
+    plan = notes_mod.track_paths(tracker, predictor, paths, max_notes=args.max_notes)
+    final = plan.poses[-1, :, :2] + offset
+    ends = np.hypot(*(plan.poses[-1, :, :2] - np.array([p[-1] for p in paths])).T)
     payload = {
         "notes": [{"freq_hz": n.freq_hz, "duration_s": n.duration_s} for n in plan.notes],
-        "predicted_final": [[round(float(x), 6), round(float(y), 6)] for x, y in plan.final_positions],
-        "cost_initial": plan.cost_initial,
-        "cost_final": plan.cost_final,
+        "predicted_final": [[round(float(x), 6), round(float(y), 6)] for x, y in final],
+        "stop_reason": plan.stop_reason,
+        "predicted_distance_to_target_m": [round(float(d), 9) for d in ends],
+        "predicted_tracking_error_rms_m": round(plan.rms_m, 9),
+        "predicted_tracking_error_max_m": round(plan.max_m, 9),
+        "library_notes": len(library),
     }
 
     def text(p: dict[str, Any]) -> str:
-        out = [f"{len(p['notes'])} note(s); cost {p['cost_initial']:.4g} -> {p['cost_final']:.4g} m^2"]
+        out = [
+            f"{len(p['notes'])} note(s) ({p['stop_reason']}); predicted distance to the targets "
+            + ", ".join(f"{d * 1e3:.2f}" for d in p["predicted_distance_to_target_m"])
+            + f" mm; off the straight paths RMS {p['predicted_tracking_error_rms_m'] * 1e3:.2f} mm, "
+            f"max {p['predicted_tracking_error_max_m'] * 1e3:.2f} mm"
+        ]
         for n in p["notes"]:
             out.append(f"  {n['freq_hz']:8.2f} Hz for {n['duration_s']:.3f} s")
         out.append("predicted final: " + "; ".join(f"({x:.4f}, {y:.4f})" for x, y in p["predicted_final"]))

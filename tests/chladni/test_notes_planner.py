@@ -1,4 +1,4 @@
-"""Note library and greedy multi-part note planner (first-order model); ``feedsim chladni notes``."""
+"""Note library, the closed-loop path tracker (first-order model) and ``feedsim chladni notes``."""
 
 from __future__ import annotations
 
@@ -8,21 +8,17 @@ import numpy as np
 import pytest
 
 from feedsim.chladni.notes import (
-    NotePlanner,
+    NotePredictor,
     PathState,
     PathTracker,
-    cost,
+    default_library,
     distance_to_polyline,
     note_library,
     path_points,
-    plan_notes,
     track_paths,
 )
 from feedsim.cli import main
 from feedsim.planar import builtin_part
-
-STARTS = [(0.12, 0.08), (0.25, 0.30), (0.40, 0.12)]
-TARGETS = [(0.16, 0.12), (0.22, 0.26), (0.37, 0.16)]
 
 
 @pytest.fixture(scope="module")
@@ -45,65 +41,85 @@ def test_library_notes_have_unit_peak_and_distinct_shapes(small_library):
     assert np.allclose(f.force_density(np.array([[0.0, 0.0]])), plate_frame.force_density(np.array([[0.25, 0.2]])))
 
 
-def test_greedy_plan_lowers_the_cost_every_note(small_library, parts):
-    plan = plan_notes(small_library, parts, STARTS, TARGETS, max_notes=6)
-    assert len(plan.notes) >= 1
-    assert np.all(np.diff(plan.costs) < 0)  # each accepted note was verified to lower the cost
-    assert plan.cost_final < 0.8 * plan.cost_initial
-    assert all(small_library.freqs_hz.min() <= n.freq_hz <= small_library.freqs_hz.max() for n in plan.notes)
-    # the predicted poses are the first-order model's: replay note by note
-    planner = NotePlanner(small_library, parts)
-    q = plan.poses[0].copy()
-    q[:, :2] -= (0.25, 0.2)
-    for k, note in zip(plan.note_index, plan.notes, strict=True):
-        q = planner.predict(k, q, note.duration_s)
-    assert np.allclose(q[:, :2] + (0.25, 0.2), plan.final_positions, atol=1e-6)
+def test_library_built_at_once_equals_the_fields_built_one_by_one(small_library):
+    # the vectorised build (all responses and tables at once) vs the per-note construction it replaced
+    from feedsim.chladni.modal_field import ModalField, forced_response
+    from feedsim.chladni.notes import LIBRARY_SPACING_M, _library_drive
+
+    pts = np.random.default_rng(1).uniform([-0.24, -0.19], [0.24, 0.19], (500, 2))
+    for k in (0, 7, 15):
+        f = small_library.fields[k]
+        resp = forced_response(2, float(small_library.freqs_hz[k]), drive=_library_drive(2))
+        base = ModalField(resp, 1.0, rtol=1e-3, table_spacing_m=LIBRARY_SPACING_M)
+        ref = base.scaled(1.0 / base.peak_density()).centred()
+        assert f.kappa == pytest.approx(ref.kappa, rel=1e-12)
+        # the same arithmetic up to summation order: rounding only (1e-12 of the peak)
+        assert np.abs(f.force_density(pts) - ref.force_density(pts)).max() <= 1e-12
+        assert f.name == f"note {small_library.freqs_hz[k]:.2f} Hz"
 
 
-def test_cost_and_paths():
-    assert cost(np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0.0, 1.0], [1.0, 1.0]])) == pytest.approx(1.0)
+def test_paths_and_distances():
     pts = path_points(np.array([[0.0, 0.0], [0.03, 0.0], [0.03, 0.04]]), 0.01)
     assert len(pts) == 8 and np.allclose(pts[-1], [0.03, 0.04])
     d = distance_to_polyline(np.array([[0.01, 0.005], [0.05, 0.02]]), np.array([[0.0, 0.0], [0.03, 0.0], [0.03, 0.04]]))
     assert d == pytest.approx([0.005, 0.02])
 
 
-def test_notes_cli_follows_the_contract(capsys):
-    rc = main(
-        [
-            "chladni",
-            "notes",
-            "--parts",
-            "square,triangle",
-            "--starts",
-            "0.12,0.08;0.25,0.30",
-            "--targets",
-            "0.16,0.12;0.22,0.26",
-            "--max-notes",
-            "2",
-            "--json",
-        ]
-    )
+def _notes_cli(capsys, *args):
+    rc = main(["chladni", "notes", *args, "--json"])
     out, err = capsys.readouterr()
     assert rc == 0 and err == ""
-    data = json.loads(out)
+    return json.loads(out)
+
+
+def test_notes_cli_follows_the_contract_with_the_path_tracker(capsys):
+    # 4 mm moves (the CLI's straight paths from start to target): the tracker finishes them
+    data = _notes_cli(
+        capsys, "--parts", "square,triangle", "--starts", "0.12,0.08;0.25,0.30", "--targets", "0.12,0.084;0.247,0.30"
+    )
     assert {"notes", "predicted_final"} <= set(data)
-    assert 1 <= len(data["notes"]) <= 2
     assert all(set(n) == {"freq_hz", "duration_s"} and n["duration_s"] > 0 for n in data["notes"])
-    assert np.array(data["predicted_final"]).shape == (2, 2)
-    assert data["cost_final"] < data["cost_initial"]
+    assert data["library_notes"] == 256
+    assert all(8.0 - 1e-9 <= n["freq_hz"] <= 800.0 + 1e-9 for n in data["notes"])
+    final = np.array(data["predicted_final"])
+    assert final.shape == (2, 2)
+    assert data["stop_reason"] == "all paths done"
+    # the tracker's stop criterion: every part within 0.5 mm of its target (the reported distances are those)
+    d = np.hypot(*(final - np.array([[0.12, 0.084], [0.247, 0.30]])).T)
+    assert d.max() <= 5e-4 + 1e-6
+    assert d == pytest.approx(data["predicted_distance_to_target_m"], abs=2e-6)  # 1e-6 m rounding of the output
 
 
-def test_two_note_look_ahead_returns_a_verified_pair(small_library, parts):
-    # with single notes disabled (tries=0) the planner must fall back to a pair whose simulated cost is lower
-    planner = NotePlanner(small_library, parts, tries=0, pairs=4)
-    q = np.column_stack([np.array(STARTS) - (0.25, 0.2), np.zeros(3)])
-    t = np.array(TARGETS) - (0.25, 0.2)
-    move = planner.step(q, t)
-    assert move is not None and len(move) == 2
-    (k1, t1, q1), (k2, t2, q2) = move
-    assert np.allclose(planner.predict(k1, q, t1), q1) and np.allclose(planner.predict(k2, q1, t2), q2)
-    assert cost(q2, t) < cost(q, t)
+def test_notes_cli_replays_in_the_first_order_model(capsys):
+    # the CLI's notes, replayed with the library's first-order predictor from the starts, give its predicted_final
+    data = _notes_cli(
+        capsys,
+        "--parts",
+        "square,R20",
+        "--starts",
+        "0.12,0.08;0.40,0.12",
+        "--targets",
+        "0.123,0.08;0.40,0.123",
+        "--max-notes",
+        "12",
+    )
+    lib = default_library()
+    pred = NotePredictor(lib, [builtin_part("square"), builtin_part("R20")])
+    q = np.array([[0.12 - 0.25, 0.08 - 0.2, 0.0], [0.40 - 0.25, 0.12 - 0.2, 0.0]])
+    index = {round(float(f), 9): k for k, f in enumerate(lib.freqs_hz)}
+    assert 1 <= len(data["notes"]) <= 12
+    for n in data["notes"]:
+        q = pred.predict(index[round(n["freq_hz"], 9)], q, n["duration_s"])
+    assert np.allclose(q[:, :2] + (0.25, 0.2), data["predicted_final"], atol=2e-6)  # 1e-6 m output rounding
+
+
+def test_a_part_already_at_its_target_is_done(capsys):
+    # a zero-length path (start == target) next to a real one: no division by zero, the other part still moves
+    data = _notes_cli(
+        capsys, "--parts", "square,triangle", "--starts", "0.12,0.08;0.25,0.30", "--targets", "0.12,0.08;0.25,0.303"
+    )
+    assert data["stop_reason"] == "all paths done"
+    assert max(data["predicted_distance_to_target_m"]) <= 5e-4 + 1e-6
 
 
 # -- closed-loop path tracking ----------------------------------------------------------------------
@@ -123,7 +139,7 @@ def track_library():
 
 def test_stacked_rates_match_the_adaptive_quadrature(track_library, parts):
     # all notes at once (fixed 1.5 mm cells, stacked tables) vs the planner's adaptive quadrature per note
-    tracker, ref = PathTracker(track_library, parts), NotePlanner(track_library, parts)
+    tracker, ref = PathTracker(track_library, parts), NotePredictor(track_library, parts)
     q = np.array([[-0.1, -0.1, 0.3], [0.0, 0.08, -1.0], [0.14, -0.05, 2.0]])
     fast, slow = tracker.rates(q), ref.rates(q)
     assert fast.shape == slow.shape == (64, 3, 3)
@@ -152,7 +168,7 @@ def test_carrots_advance_together():
 
 
 def test_closed_loop_tracks_three_paths_in_the_first_order_model(track_library, parts):
-    tracker, predictor = PathTracker(track_library, parts), NotePlanner(track_library, parts)
+    tracker, predictor = PathTracker(track_library, parts), NotePredictor(track_library, parts)
     run = track_paths(tracker, predictor, SHORT_PATHS, max_notes=200)
     ends = np.array([p[-1] for p in SHORT_PATHS])
     assert run.stop_reason == "all paths done"  # measured: 74 notes
