@@ -250,3 +250,42 @@ def test_many_records_without_frames_are_written_in_order(tmp_path, monkeypatch)
     r = read_recording(path)
     assert r.metrics["x_m"][1].tolist() == [float(i) for i in range(10)]
     assert [e["message"] for e in r.events] == [str(i) for i in range(10)]
+
+
+@pytest.mark.parametrize("chunk_size", [1 << 20, 5000, 0])  # one chunk, many chunks, a chunk per message
+def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size):
+    """BulkWriter.add_messages (NumPy-built Message records and indexes) gives the very bytes of
+    the mcap package's Writer.add_message called once per message: records, chunk cuts, message
+    indexes, statistics, CRCs; batches and single messages mixed."""
+    import io
+
+    from mcap.writer import Writer
+
+    from feedsim.recording.mcap_bulk import BulkWriter
+
+    rng = np.random.default_rng(5)
+    n = 2000
+    chans = rng.integers(1, 4, n).tolist()
+    times = rng.integers(0, 10**12, n).tolist()  # not sorted: start/end times are min/max
+    datas = [rng.integers(0, 256, int(rng.integers(0, 300)), dtype=np.uint8).tobytes() for _ in range(n)]
+    files = []
+    for cls in (Writer, BulkWriter):
+        fh = io.BytesIO()
+        w = cls(fh, chunk_size=chunk_size, enable_data_crcs=True)
+        w.start(library="test")
+        schema = w.register_schema("s", "jsonschema", b"{}")
+        for topic in ("/c", "/a", "/b"):
+            w.register_channel(topic, "json", schema)
+        w.add_attachment(0, 0, "a", "text/plain", b"123")
+        if cls is Writer:
+            for c, t, d in zip(chans, times, datas, strict=True):
+                w.add_message(c, t, d, t)
+        else:
+            w.add_messages(chans[:900], times[:900], datas[:900])
+            for c, t, d in zip(chans[900:905], times[900:905], datas[900:905], strict=True):
+                w.add_message(c, t, d, t)
+            w.add_messages(chans[905:908], times[905:908], datas[905:908])  # a small batch
+            w.add_messages(chans[908:], times[908:], datas[908:])
+        w.finish()
+        files.append(fh.getvalue())
+    assert files[0] == files[1]

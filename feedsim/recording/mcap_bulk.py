@@ -22,6 +22,7 @@ file, at the per-message cost).
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -35,6 +36,8 @@ _HEADER = np.dtype(
      ("publish_time", "<u8")]
 )  # fmt: skip
 _HEADER_BYTES = _HEADER.itemsize  # 31: packed, as the MCAP spec lays it out
+_HEADER_STRUCT = struct.Struct("<BQHIQQ")  # the same, for one message
+_SMALL = 8  # batches up to this many messages are added one by one (NumPy's overhead is not worth it)
 _PRIVATE = ("_Writer__chunk_builder", "_Writer__statistics", "_Writer__chunk_size", "_Writer__maybe_finalize_chunk")
 
 
@@ -45,11 +48,22 @@ class _ArrayMessageIndex:
     def __init__(self, channel_id: int) -> None:
         self.channel_id = channel_id
         self._parts: list[np.ndarray] = []
+        self._pending: list[tuple[int, int]] = []  # single entries (BulkWriter's small batches)
 
     def add(self, log_times: np.ndarray, offsets: np.ndarray) -> None:
+        self._gather()
         self._parts.append(np.stack([log_times, offsets], axis=1).astype("<u8"))
 
+    def add_one(self, log_time: int, offset: int) -> None:
+        self._pending.append((log_time, offset))
+
+    def _gather(self) -> None:
+        if self._pending:
+            self._parts.append(np.array(self._pending, "<u8").reshape(-1, 2))
+            self._pending = []
+
     def write(self, stream: Any) -> None:
+        self._gather()
         body = np.concatenate(self._parts).tobytes()
         stream.start_record(Opcode.MESSAGE_INDEX)
         stream.write2(self.channel_id)
@@ -96,6 +110,12 @@ class BulkWriter(Writer):
         m = len(payloads)
         if m == 0:
             return
+        if m <= _SMALL and self._batched:
+            publish_times = log_times if publish_times is None else publish_times
+            sequences = [0] * m if sequences is None else sequences
+            for row in zip(channel_ids, log_times, payloads, publish_times, sequences, strict=True):
+                self._add_one(*(int(x) for x in row[:2]), row[2], *(int(x) for x in row[3:]))
+            return
         channel_ids = np.asarray(channel_ids, np.int64)
         log_times = np.asarray(log_times, np.int64)
         publish_times = log_times if publish_times is None else np.asarray(publish_times, np.int64)
@@ -127,6 +147,26 @@ class BulkWriter(Writer):
                          lengths[i:j])  # fmt: skip
             self._Writer__maybe_finalize_chunk()
             i = j
+
+    def _add_one(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int) -> None:
+        """One message, as ``Writer.add_message`` adds it (into this class's message indexes)."""
+        stats, cb = self._Writer__statistics, self._Writer__chunk_builder
+        stats.message_start_time = log_time if stats.message_count == 0 else min(stats.message_start_time, log_time)
+        stats.message_end_time = max(stats.message_end_time, log_time)
+        stats.channel_message_counts[channel_id] += 1
+        stats.message_count += 1
+        index = cb.message_indices.get(channel_id)
+        if index is None:
+            index = cb.message_indices[channel_id] = _ArrayMessageIndex(channel_id)
+        index.add_one(log_time, cb.count)
+        cb.message_start_time = log_time if cb.num_messages == 0 else min(cb.message_start_time, log_time)
+        cb.message_end_time = max(cb.message_end_time, log_time)
+        cb.num_messages += 1
+        head = _HEADER_STRUCT.pack(Opcode.MESSAGE, _HEADER_BYTES - 9 + len(data), channel_id, sequence, log_time,
+                                   publish_time)  # fmt: skip
+        cb.record_writer.write(head)
+        cb.record_writer.write(data)
+        self._Writer__maybe_finalize_chunk()
 
     @staticmethod
     def _append(
