@@ -15,12 +15,19 @@ functions, all 144 modes in the damped sum) at N random points of the plate (fix
 All timings are the best of ``--repeats``; the accuracy of each fast path against the closed form
 is printed beside its rate.  Also times building the modes (basis 12 and 16, both set-ups).
 
-Usage: .venv/bin/python benchmarks/bench_chladni_modes.py [--points 1000000] [--repeats 3]
+Averaged-field gauge (``feedsim.chladni.gauge_survey``): the 15 gauge points of set-up 1 at 60 Hz,
+3 s of vibration each at 0.1 ms steps, run as one batched ``mujoco.rollout`` call (threads) against
+the baseline of one rollout call per point; prints the measured survey figures (largest angle error
+against -grad W^2, magnitude exponent) beside the timing.  ``--skip-gauge`` leaves it out.
+
+Usage: .venv/bin/python benchmarks/bench_chladni_modes.py [--points 1000000] [--repeats 3] [--skip-gauge]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import time
 
 import numpy as np
@@ -36,7 +43,9 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--baseline-points", type=int, default=2000)
+    ap.add_argument("--skip-gauge", action="store_true")
     args = ap.parse_args()
+    print(f"load average {os.getloadavg()}")
 
     for setup in (1, 2):
         for n in (12, 16):
@@ -89,6 +98,34 @@ def main() -> None:
     fresh = modal_field(1, 100.0)
     fresh.force_density(pts[:1])
     print(f"building one field (response + 501 x 401 table): {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    if not args.skip_gauge:
+        bench_gauge(min(args.repeats, 2))
+
+
+def bench_gauge(repeats: int) -> None:
+    """The gauge survey batched against one rollout per point (the same 15 points, the same plant)."""
+    from feedsim.chladni import gauge_survey as gs
+    from feedsim.chladni.gauge_plant import GaugePlant
+
+    plant = GaugePlant.build()
+    goal = [c for c in gs.candidates() if c.in_window and c.standing]
+    steps = len(goal) * round(3.0 / plant.model.opt.timestep)
+    t_batch, rows = best_of(lambda: gs.survey(goal, plant=plant), repeats)
+    t_seq, rows_seq = best_of(lambda: [gs.survey([c], plant=plant)[0] for c in goal], 1)
+    same = all(np.array_equal(a.result.measured, b.result.measured) for a, b in zip(rows, rows_seq, strict=True))
+    errs = [math.degrees(r.result.angle_error_rad) for r in rows]
+    fit = gs.magnitude_fit([r.result for r in rows])
+    print(f"\naveraged-field gauge: {len(goal)} points x 3 s at 0.1 ms ({steps} steps), load {os.getloadavg()[0]:.1f}")
+    print(
+        f"{'batched (one mujoco.rollout)':28s} {t_batch:8.2f} s {steps / t_batch:12.3e} steps/s {t_seq / t_batch:6.2f}x"
+    )
+    print(f"{'baseline: one call per point':28s} {t_seq:8.2f} s {steps / t_seq:12.3e} steps/s {1.0:6.2f}x")
+    print(f"batched and per-point results identical: {same}")
+    print(
+        f"survey: angle error vs -grad W^2 max {max(errs):.1f} deg, median {np.median(errs):.1f} deg "
+        f"(goal <= {gs.ANGLE_GOAL_DEG:.0f}); |drift| ~ |grad W^2|^{fit.exponent:.2f}, "
+        f"speed / |grad W^2| {fit.ratio_min:.1f} .. {fit.ratio_max:.1f} 1/s"
+    )
 
 
 if __name__ == "__main__":
