@@ -152,3 +152,37 @@ def test_gain_scales_each_body():
     f, m = app.wrench()
     np.testing.assert_allclose(data.xfrc_applied[app.body_ids, :2], f * np.array([[2.0], [3.0]]), rtol=1e-15)
     np.testing.assert_allclose(data.xfrc_applied[app.body_ids, 5], m * np.array([2.0, 3.0]), rtol=1e-15)
+
+
+class ListsField(LinearField):
+    """The same field offering the scalar path (``wrench_lists``): the applier's small-body branch."""
+
+    def __init__(self, *a):
+        super().__init__(*a)
+        self.calls = 0
+
+    def wrench_lists(self, fp, poses):
+        self.calls += 1
+        q = np.asarray(poses, dtype=float)
+        p0, p1 = fp.placed(q[:, :2], q[:, 2])
+        f, m = self.wrench(p0, p1, fp.owner, q[:, :2])
+        return [(a, b, c) for (a, b), c in zip(f.tolist(), m.tolist(), strict=True)]
+
+
+def test_scalar_path_writes_what_the_array_path_does_and_follows_the_bodies_and_gain():
+    model, data, fp = _model()
+    data.qpos[:3] += [0.01, -0.02, 0.0]  # move the holed part off its built pose, then compute its frame
+    mujoco.mj_forward(model, data)
+    args = ([0.3, -0.2], 5.0, [0.02, -0.03])
+    fast = FieldApplier(model, data, fp, ListsField(*args), gain=[2.0, 3.0])
+    fast.apply()
+    assert fast.field.calls == 1  # the scalar branch ran
+    got = data.xfrc_applied[fast.body_ids].copy()
+    data.xfrc_applied[:] = 0.0
+    ref = FieldApplier(model, data, fp, LinearField(*args), gain=[2.0, 3.0])
+    ref.apply()
+    # the same wrench at the current (moved) poses: rounding only
+    np.testing.assert_allclose(got, data.xfrc_applied[ref.body_ids], rtol=1e-12, atol=1e-18)
+    fast.gain[1] = 0.0  # an in-place change of the gain takes effect at the next application
+    fast.apply()
+    assert np.all(data.xfrc_applied[fast.body_ids[1]] == 0) and np.any(data.xfrc_applied[fast.body_ids[0]] != 0)

@@ -207,9 +207,9 @@ class FieldApplier:
         self._data = data
         self.body_ids = np.array([model.body(n).id for n in footprints.names], dtype=np.intp)
         self._ids = [int(i) for i in self.body_ids]
-        self._gain_list: list[float] | None = None
-        self._gain_arr: np.ndarray | None = None
-        self._gain_src: np.ndarray | None = None
+        # per-body row views of MjData's arrays (their buffers live as long as ``data``): the scalar path
+        # reads and writes them without fancy indexing or numpy scalars (``row.tolist()``: one call a row)
+        self._rows = [(data.xipos[i], data.xquat[i], data.xfrc_applied[i]) for i in self._ids]
         ipos = np.asarray(model.body_ipos[self.body_ids])[:, :2]
         # inertial frame offset only matters in the plane; the body frame itself is the footprint frame
         off = np.abs(ipos - footprints.centre).max() if len(ipos) else 0.0
@@ -273,20 +273,22 @@ class FieldApplier:
         self.applications += 1
 
     def _apply_small(self, lists) -> None:
-        """A few bodies and a field with a scalar kernel: no numpy between MjData and MjData."""
-        d = self._data
-        xi, xq, xf = d.xipos, d.xquat, d.xfrc_applied
+        """A few bodies and a field with a scalar kernel: no numpy between MjData and MjData.
+
+        Poses are read as Python floats from cached row views (``tolist``), the gain is read afresh
+        (``gain.tolist()``, so in-place changes of :attr:`gain` take effect at once) and the wrench is
+        written into the rows of ``xfrc_applied``; measured 39 -> 27 us per application for one R20 in
+        a field of two squeeze lines (``benchmarks/bench_chladni_rollout.py``), most of the rest being the
+        field's own kernel.
+        """
+        atan2 = math.atan2
         poses = []
-        for i in self._ids:
-            w, x, y, z = xq[i]
-            poses.append((xi[i, 0], xi[i, 1], math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
-        gain = self._gain_list if self._gain_list is not None and len(self._gain_list) == len(self._ids) else None
-        if gain is None or self._gain_src is not self.gain or not np.array_equal(self._gain_arr, self.gain):
-            self._gain_list = [float(g) for g in self.gain]
-            self._gain_arr = self.gain.copy()
-            self._gain_src = self.gain
-        for i, g, (fx, fy, m) in zip(self._ids, self._gain_list, lists(self.footprints, poses), strict=True):
-            row = xf[i]
+        for xi, xq, _ in self._rows:
+            x0, y0, _z = xi.tolist()
+            w, x, y, z = xq.tolist()
+            poses.append((x0, y0, atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
+        wrenches = lists(self.footprints, poses)
+        for (_, _, row), g, (fx, fy, m) in zip(self._rows, self.gain.tolist(), wrenches, strict=True):
             row[0] = g * fx
             row[1] = g * fy
             row[5] = g * m
