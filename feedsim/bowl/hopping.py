@@ -387,13 +387,16 @@ def tip_check(
     ((accel_g, freq_hz, angle_rad); None: steady g), phi >= 0 (the support stops it tipping back).
     Integrated exactly per step of constant coefficients (1/40 of a period), for ``phases`` drive
     phases; the slowest phase counts.  Every finite unsafe interval is tried; the one that tips it
-    fastest is reported.  A pose with no finite interval (off the track) is rejected for sure (tip_ratio inf).
+    fastest is reported.  A pose off the track is rejected for sure (tip_ratio inf); one the trap passes
+    has tip_ratio 0.
     """
     pid = int(prep.pose.id)
     h = float(prep.pose.com[2])
-    prof = overhang_profile(prep, alpha, beta, samples)
-    if not prof:
+    if not prep.on_track:
         return TipCheck(pid, np.inf, np.inf, np.inf, 0.0, np.inf, np.inf, 0.0, "off_track")
+    prof = overhang_profile(prep, alpha, beta, samples)
+    if not prof:  # the trap passes the pose: nothing to tip over
+        return TipCheck(pid, 0.0, 0.0, 0.0, np.inf, 0.0, 0.0, 0.0, "safe")
     v = max(float(speed_m_s), 1e-6)
     best: TipCheck | None = None
     for iv in prof:
@@ -454,17 +457,19 @@ class DynamicTrap:
 
     Attributes:
         alpha, beta: the trap (radians); pose: the fed pose.
-        beta_margin_rad: distance of beta to the nearer of its cell's bounds in beta (the runner-up's
-            critical beta below, the fed pose's perturbation-capped critical beta above).
+        beta_margin_rad: distance of beta to the nearer of its bounds in beta (below: the runner-up's
+            critical beta with C_i and with C_i'; above: the fed pose's, and its perturbation cap).
         alpha_margin_rad: distance of alpha to the nearest sampled alpha where Sigma feeds another pose or
             none (the cell boundary in alpha; sampled, so exact to the alpha step).
-        beta_cap: the fed pose's critical beta off the wall by ``wall_gap_m`` and turned +-``yaw_rad``.
+        beta_cap: the fed pose's critical beta off the wall by ``wall_gap_m`` and turned +-``yaw_rad``
+            (with C_i and with C_i', the smaller).
         fed_stability_m: how far inside its support the fed pose's C_i stays at worst (quasi-static margin).
         tips: per rejected pose id, its :class:`TipCheck`.
         min_tip_ratio: the smallest tip ratio (>= :data:`TIP_SAFETY`: every rejection reliable).
         min_overhang_m: the smallest largest-overhang over the rejected poses.
         min_jump_margin_m: min_i (longest unsafe stretch_i - d_j,i).
         reliable: every rejection meets the dynamic criterion.
+        unreliable: ids of the rejected poses that do not.
         candidates: how many (alpha, beta) were scored.
     """
 
@@ -481,6 +486,7 @@ class DynamicTrap:
     min_jump_margin_m: float
     reliable: bool
     candidates: int
+    unreliable: tuple = ()
 
     def as_dict(self) -> dict:
         """JSON form (``vtrap design --json`` field ``dynamic_trap``)."""
@@ -489,6 +495,7 @@ class DynamicTrap:
             "alpha": self.alpha,
             "beta": self.beta,
             "reliable": self.reliable,
+            "unreliable_poses": list(self.unreliable),
             "min_tip_ratio": self.min_tip_ratio,
             "required_tip_ratio": TIP_SAFETY,
             "min_overhang_m": self.min_overhang_m,
@@ -528,6 +535,20 @@ def _alpha_margins(design: Design) -> dict[float, float]:
     return out
 
 
+def _intersect(design: Design, other: Design) -> list[AlphaSolution]:
+    """Per sampled alpha, Sigma of ``design`` intersected with Sigma of ``other`` (same fed pose)."""
+    by_alpha = {s.alpha: s for s in other.solutions}
+    out = []
+    for s in design.solutions:
+        o = by_alpha.get(s.alpha)
+        if o is None or o.pose != s.pose:
+            continue
+        lo, hi = max(s.beta_min, o.beta_min), min(s.beta_max, o.beta_max)
+        if hi > lo:
+            out.append(AlphaSolution(s.alpha, s.pose, lo, hi))
+    return out
+
+
 def robust_dynamic(
     design: Design,
     part,
@@ -545,42 +566,62 @@ def robust_dynamic(
 ) -> DynamicTrap | None:
     """Among Sigma's traps, the one with the largest robustness margin on the vibrating track.
 
-    Candidates: up to ``alphas`` solutions spread evenly over Sigma's sampled alphas, each at the betas
-    ``fractions`` of the way from the runner-up's critical beta to the fed pose's perturbation cap
-    (:func:`fed_pose_margin_beta`, ``wall_gap_m``, ``yaw_rad``).  Feasible: the fed pose still passes
-    perturbed, and the trap is jump-valid for ``jump_m``/``slide_m`` (section 4).  Score, in order:
-    the smallest tip ratio over the rejected poses (:func:`tip_check` at ``speed_m_s``, one value or per
-    pose id, under ``drive``), counted only up to :data:`TIP_SAFETY` (beyond it a rejection is reliable
-    and more margin buys nothing); then the beta margin to the cell's bounds; then the alpha margin.
-    ``part``: the Part3D (its inertia).  None when no candidate is feasible.
+    Tilted track (``slope_rad``, ``tilt_rad``; ``design`` made with the paper's C_i): where the track's
+    tilt load goes (into the wall contact or into the floor support) decides whether C_i or its gravity
+    projection C_i' (:func:`feedsim.bowl.poses.gravity_projected`) must lie in the support, and MuJoCo
+    shows both (``docs/bowl.md``: poses rejected with C_i but passed with C_i' crossed in 0-60 % of
+    runs).  So the candidates come from Sigma intersected with Sigma' (the same design with C_i') at each
+    sampled alpha, and every test is made for both projections, the worse counting.
 
-    Tilted track (``slope_rad``, ``tilt_rad``): where the track's tilt load goes (into the wall contact,
-    or into the floor support) decides whether C_i or its gravity projection C_i'
-    (:func:`feedsim.bowl.poses.gravity_projected`) is the point that must lie in the support, and
-    MuJoCo shows both (``docs/bowl.md``).  So every test is made for both and the worse counts: the fed
-    pose must pass with C_i' too (its critical beta caps beta), a rejected pose's tip ratio is the
-    smaller of the two, the fed pose's stability margin the smaller of the two.
+    Candidates: up to ``alphas`` of Sigma's solutions and up to ``alphas`` of the intersection's, each
+    spread evenly, each at the betas ``fractions`` of the way from its beta_min to the smaller of its
+    beta_max and the fed pose's perturbation cap (its critical beta ``wall_gap_m`` off the wall and
+    turned by 0, +-``yaw_rad``, both projections: :func:`fed_pose_margin_beta`).  Feasible: jump-valid
+    for ``jump_m``/``slide_m`` (section 4).  Score, in order: fewest rejected poses whose tip ratio
+    (:func:`tip_check` at ``speed_m_s``, one value or per pose id, under ``drive``; 0 for a pose that
+    passes with C_i') is below :data:`TIP_SAFETY`; the smallest tip ratio, counted up to
+    :data:`TIP_SAFETY` (beyond, a rejection is reliable and more buys nothing); for poses that pass with
+    C_i', how near C_i' comes to leaving the support (the largest smallest signed overhang); the beta
+    margin to the bounds; the alpha margin.  ``part``: the Part3D (its inertia).  None when no candidate is feasible.
     """
     from feedsim.bowl.poses import gravity_projected
-    from feedsim.bowl.traps import critical_beta, prepare
+    from feedsim.bowl.traps import design as make_design
+    from feedsim.bowl.traps import prepare
 
     tilted = not (slope_rad == 0.0 and tilt_rad == 0.0)
-
-    def projected(prep):
-        return prepare(gravity_projected(prep.pose, slope_rad, tilt_rad), prep.width_m) if tilted else prep
-
     sols = design.solutions
-    if len(sols) > alphas:
-        sols = [sols[int(round(k))] for k in np.linspace(0, len(sols) - 1, alphas)]
+    other = None
+    if tilted and len(design.alphas) > 1:
+        other = make_design(
+            [p.pose for p in design.preps],
+            design.preps[0].width_m,
+            (float(design.alphas[0]), float(design.alphas[-1])),
+            design.beta_range,
+            alpha_step_rad=float(design.alphas[1] - design.alphas[0]) * (1 + 1e-12),
+            slope_rad=slope_rad,
+            tilt_rad=tilt_rad,
+        )
+        if len(other.alphas) != len(design.alphas):
+            other = None
+
+    def spread(ss: list[AlphaSolution]) -> list[AlphaSolution]:
+        return ss if len(ss) <= alphas else [ss[int(round(k))] for k in np.linspace(0, len(ss) - 1, alphas)]
+
+    sols = spread(sols)
+    if other is not None:  # Sigma's own alphas (beyond it every trap feeds the fed pose only with C_i) first
+        sols = sols + spread(_intersect(design, other))
     a_margin = _alpha_margins(design)
     gyr = {p.pose.id: gyration_track(part, p.pose) for p in design.preps}
+    variants = {
+        p.pose.id: [p] + ([prepare(gravity_projected(p.pose, slope_rad, tilt_rad), p.width_m)] if tilted else [])
+        for p in design.preps
+    }
     best = None
     count = 0
     for s in sols:
         cap = fed_pose_margin_beta(design, s, wall_gap_m=wall_gap_m, yaw_rad=yaw_rad)
-        if tilted:
-            fed = next(p for p in design.preps if p.pose.id == s.pose)
-            cap = min(cap, critical_beta(projected(fed), s.alpha, design.beta_range[1]))
+        if other is not None:
+            cap = min(cap, fed_pose_margin_beta(other, s, wall_gap_m=wall_gap_m, yaw_rad=yaw_rad))
         hi = min(s.beta_max, cap)
         if hi <= s.beta_min:
             continue
@@ -591,26 +632,30 @@ def robust_dynamic(
                 continue
             count += 1
             tips = {}
-            for prep in design.preps:
-                pid = prep.pose.id
+            for pid, qs in variants.items():
                 if pid == s.pose:
                     continue
                 v = _per_pose(speed_m_s, pid)
-                tc = [
-                    tip_check(q, s.alpha, b, gyr[pid], v, drive, slope_rad=slope_rad)
-                    for q in ((prep, projected(prep)) if tilted else (prep,))
-                ]
+                tc = [tip_check(q, s.alpha, b, gyr[pid], v, drive, slope_rad=slope_rad) for q in qs]
                 tips[pid] = min(tc, key=lambda t: t.tip_ratio)
             ratio = min((t.tip_ratio for t in tips.values()), default=np.inf)
             bm = float(min(b - s.beta_min, hi - b))
-            score = (round(min(ratio, TIP_SAFETY), 3), bm, a_margin.get(s.alpha, 0.0))
+            unreliable = sum(not t.reliable for t in tips.values())
+            # poses that pass with C_i': how close C_i' comes to leaving its support (<= 0; larger is better)
+            near = min(
+                (
+                    -stability_margin(variants[pid][-1], s.alpha, b, samples=15)
+                    for pid, t in tips.items()
+                    if t.kind == "safe"
+                ),
+                default=0.0,
+            )
+            score = (-unreliable, round(min(ratio, TIP_SAFETY), 3), round(near, 6), bm, a_margin.get(s.alpha, 0.0))
             if best is None or score > best[0]:
                 best = (score, s, b, cap, tips, jc, bm)
     if best is None:
         return None
     score, s, b, cap, tips, jc, bm = best
-    fed_prep = next(p for p in design.preps if p.pose.id == s.pose)
-    finite = [t.overhang_m for t in tips.values()]
     return DynamicTrap(
         alpha=float(s.alpha),
         beta=float(b),
@@ -618,15 +663,16 @@ def robust_dynamic(
         beta_margin_rad=bm,
         alpha_margin_rad=float(a_margin.get(s.alpha, 0.0)),
         beta_cap=float(cap),
-        fed_stability_m=min(stability_margin(q, s.alpha, b) for q in (fed_prep, projected(fed_prep))),
+        fed_stability_m=min(stability_margin(q, s.alpha, b) for q in variants[s.pose]),
         tips=tips,
         min_tip_ratio=float(min((t.tip_ratio for t in tips.values()), default=np.inf)),
-        min_overhang_m=float(min(finite, default=np.inf)),
+        min_overhang_m=float(min((t.overhang_m for t in tips.values()), default=np.inf)),
         min_jump_margin_m=float(
             min((L - _per_pose(jump_m, pid) for pid, L in jc.longest_unsafe_m.items()), default=np.inf)
         ),
         reliable=bool(all(t.reliable for t in tips.values())),
         candidates=count,
+        unreliable=tuple(sorted(pid for pid, t in tips.items() if not t.reliable)),
     )
 
 
