@@ -171,7 +171,8 @@ class Recorder:
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
         self._ops: list[Any] = []  # records in order: (fn, args) or _TF
-        self._n_tf = 0
+        self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
+        self._tf_data: Any = None  # the MjData of the last frame, and its xpos, xquat views
         self._aborting = False
 
     def _submit(self, fn: Callable[..., None], *args: Any) -> None:
@@ -190,8 +191,9 @@ class Recorder:
         (``BulkWriter.add_messages``), a channel registered just before its first message (the
         order ``add_message`` per record gives)."""
         ops, self._ops = self._ops, []
-        n, self._n_tf = self._n_tf, 0
-        tf_ns = _ns(self._tf_t[:n]) if n else np.zeros(0, np.int64)
+        times, self._tf_times = self._tf_times, []
+        n = len(times)
+        tf_ns = _ns(times)
         tf_payloads: list[bytes] = []
         if n:
             try:
@@ -346,8 +348,7 @@ class Recorder:
             self._body_shapes.setdefault(shape.body, []).append(shape)
         self._tf_names = body_names(model)
         # Frames as MuJoCo has them (world body included: copying the whole array is cheaper than
-        # slicing it per frame); times as float s (ns computed at the write, vectorised).
-        self._tf_t = np.empty(BULK_FRAMES)
+        # slicing it per frame); times in a list, as float s (ns computed at the write, vectorised).
         self._tf_pos = np.empty((BULK_FRAMES, model.nbody, 3))
         self._tf_quat = np.empty((BULK_FRAMES, model.nbody, 4))
         self._submit(self._do_model, model, xml, dict(assets))
@@ -358,14 +359,16 @@ class Recorder:
             raise RuntimeError("attach_model() must be called before write_tf()")
         if self._done:
             raise RuntimeError("recording already closed")
-        i = self._n_tf
+        i = len(self._tf_times)
         if i == BULK_FRAMES:
             self._flush()
             i = 0
-        self._tf_t[i] = t_s
-        self._tf_pos[i] = data.xpos
-        self._tf_quat[i] = data.xquat
-        self._n_tf = i + 1
+        if data is not self._tf_data:  # MjData's arrays are views of fixed memory: made once, reused
+            self._tf_data, self._tf_views = data, (data.xpos, data.xquat)
+        xpos, xquat = self._tf_views
+        self._tf_pos[i] = xpos
+        self._tf_quat[i] = xquat
+        self._tf_times.append(float(t_s))
         self._ops.append(_TF)
 
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
