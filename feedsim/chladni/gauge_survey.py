@@ -195,6 +195,7 @@ def main() -> None:  # pragma: no cover - the docs table
 
     ap = argparse.ArgumentParser(description="averaged-field gauge survey (set-up 1, 60 Hz)")
     ap.add_argument("--curve", action="store_true", help="also the drift-vs-Gamma curve at (0.24, 0.20)")
+    ap.add_argument("--plot", metavar="PNG", help="write the curve and the survey map to this PNG (implies --curve)")
     args = ap.parse_args()
     response = gauge_response()
     scale = DRIVE_SCALE
@@ -214,11 +215,20 @@ def main() -> None:  # pragma: no cover - the docs table
         f"|drift| ~ |grad W^2|^{fit.exponent:.2f}; ratio {fit.ratio_min:.1f} .. {fit.ratio_max:.1f} "
         f"(geometric mean {fit.ratio_geomean:.1f} 1/s)"
     )
-    if args.curve:
+    if args.curve or args.plot:
         gam = np.round(np.arange(0.5, 4.01, 0.1), 2)
+        curve = gamma_curve((0.24, 0.20), gam)
+        if args.plot:
+            from feedsim.chladni.gauge_plots import plot_gauge
+            from feedsim.chladni.modal_field import response_node_lines
+
+            lines = response_node_lines(response)
+            node = np.vstack(lines) if lines else None
+            plot_gauge(gam, curve, rows, args.plot, window=GAMMA_WINDOW, node=node)
+            print(f"wrote {args.plot}")
         print("| Γ | drift along −∇W² (µm/s) | flight | landings/cycle | ⟨cos ψ⟩ | phase spread (rad) |")
         print("| --- | --- | --- | --- | --- | --- |")
-        for g, r in zip(gam, gamma_curve((0.24, 0.20), gam), strict=True):
+        for g, r in zip(gam, curve, strict=True):
             along = float(np.dot(r.measured, r.predicted) / np.linalg.norm(r.predicted))
             print(
                 f"| {g:.1f} | {along * 1e6:+.3f} | {r.flight_fraction:.2f} | {r.landings_per_cycle:.2f} "
