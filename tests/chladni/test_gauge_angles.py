@@ -84,6 +84,17 @@ def test_drift_reverses_in_the_locking_band(plant):
     assert abs(lock.landing_height - locking_orbit(1.8).landing_height) <= 0.06
 
 
+def test_inelastic_ball_flies_one_cycle_at_sqrt_1_plus_pi_squared():
+    # closed form: thrown at cos psi = 1/Gamma with speed a omega sqrt(1 - 1/Gamma^2), the ball is back at
+    # the same surface height after one period when sqrt(Gamma^2 - 1) = pi
+    o = locking_orbit(math.sqrt(1.0 + math.pi**2))
+    assert o.flight_cycles == pytest.approx(1.0, abs=1e-9)
+    assert o.landing_phase - 2 * math.pi == pytest.approx(o.takeoff_phase, abs=1e-8)
+    assert locking_orbit(1.0001).flight_cycles < 0.02  # just above Gamma = 1 the hops are tiny
+    with pytest.raises(ValueError):
+        locking_orbit(0.9)
+
+
 def test_flat_patch_gives_no_drift_and_the_drift_flips_with_the_phase(plant):
     # no slope: nothing to drift along; W -> -W reverses -W grad W and so must the drift
     a, s = 0.2e-3, 2e-3
