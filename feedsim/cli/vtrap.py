@@ -261,8 +261,12 @@ def cmd_design(args: argparse.Namespace) -> int:
     slide = 0.0 if args.slide is None else validate.non_negative("--slide", args.slide)
     if args.slide is not None and jump is None:
         raise InputError("--slide: needs --jump (the hopping model uses both)")
+    from feedsim.cli.upm import _positive_int
     from feedsim.outputs import check_writable
 
+    n_dyn = 0
+    if str(args.dynamic_alphas).strip() != "0":
+        n_dyn = _positive_int("--dynamic-alphas", args.dynamic_alphas, maximum=200)
     for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
         if out is not None:
             check_writable(out, what=flag, suffixes=(".png",))
@@ -294,13 +298,6 @@ def cmd_design(args: argparse.Namespace) -> int:
             "min_unsafe_stretch_m": min(rc.longest_unsafe_m.values(), default=None),
             "unsafe_stretch_m": {str(k): v for k, v in rc.longest_unsafe_m.items()},
         }
-    from feedsim.cli.upm import _positive_int
-
-    n_dyn = (
-        0
-        if str(args.dynamic_alphas).strip() == "0"
-        else _positive_int("--dynamic-alphas", args.dynamic_alphas, maximum=200)
-    )
     payload["dynamic_trap"] = None
     if n_dyn:
         payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn)

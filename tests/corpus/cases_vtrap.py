@@ -61,6 +61,19 @@ CASES: list[tuple[str, list[str], str]] = [
     ),
     ("run-bowl-trap-pose-out-of-range", ["run", "bowl-trap", "--no-record", "--set", "pose=50"], "out of range"),
     ("run-bowl-trap-unknown-part", ["run", "bowl-trap", "--no-record", "--set", "part=nope"], "unknown part"),
+    ("design-dynamic-alphas-negative", [*DESIGN, "box", "--dynamic-alphas", "-3"], "--dynamic-alphas"),
+    ("design-dynamic-alphas-text", [*DESIGN, "box", "--dynamic-alphas", "many"], "--dynamic-alphas"),
+    (
+        "check-sim-workers-zero",
+        [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--sim", "--workers", "0"],
+        "--workers",
+    ),
+    (
+        "check-sim-out-not-parquet",
+        [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--sim", "--out", "{tmp}/r.csv"],
+        "--out",
+    ),
+    ("check-sim-with-com", [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--sim", "--com", "0,0,0"], "--com"),
     ("run-bowl-convey-mu-nan", ["run", "bowl-convey", "--no-record", "--set", "mu=nan"], "mu"),
     ("run-bowl-feed-no-parts", ["run", "bowl-feed", "--no-record", "--set", "n_parts=0"], "n_parts"),
 ]

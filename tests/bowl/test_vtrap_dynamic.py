@@ -1,0 +1,139 @@
+"""The dynamic topple criterion and the robust (dynamic) trap choice: pure parts, a small seeded
+MuJoCo sample through the sweep engine, and (slow) the 20-runs-per-pose validation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from feedsim.bowl import hopping, traps
+from feedsim.bowl.poses import gravity_in_track, gravity_projected, track_poses
+from feedsim.bowl.track import TRACK
+from feedsim.parts3d.library import load_part3d
+
+W = 0.045
+V = 0.035  # m/s, the conveying theory's speed at the trap drive (2.5 g, 20 Hz, 20 deg, mu 0.4)
+
+
+def test_gravity_projection_matches_the_frame_rotation():
+    s, t = 0.05, 0.08
+    g = gravity_in_track(s, t)
+    assert np.linalg.norm(g) == pytest.approx(1.0, abs=1e-12)
+    # R = R_y(-s) R_x(t): g_track = (-sin s, -cos s sin t, -cos s cos t), derived by hand
+    assert g == pytest.approx([-math.sin(s), -math.cos(s) * math.sin(t), -math.cos(s) * math.cos(t)], abs=1e-12)
+    pose = track_poses(load_part3d("box"))[0]
+    moved = gravity_projected(pose, s, t)
+    h = pose.com[2]
+    shift = moved.com - pose.com
+    assert shift == pytest.approx([-h * math.tan(s) / math.cos(t), -h * math.tan(t), 0.0], abs=1e-12)
+    assert moved.features is pose.features and moved.id == pose.id
+    assert gravity_projected(pose, 0.0, 0.0) is pose
+
+
+def test_integrate_tilt_constant_overhang_is_the_inverted_pendulum():
+    """Constant e, constant g: phi = (e/h)(cosh(t/tau) - 1), so t_tip = tau acosh(1 + phi_c h / e)."""
+    tau = 0.045
+    for eps in (0.001, 0.01, 0.1):
+        t_tip, _ = hopping.integrate_tilt(np.full(50, eps), 2.0, lambda t: np.full_like(t, 1 / tau**2), 4 * tau, 4)
+        expect = tau * math.acosh(1 + hopping.TIP_ANGLE_RAD / eps)
+        dt = min(4 * tau / 40, 2.0 / 50)
+        assert np.all(np.abs(t_tip - expect) <= dt)  # reported at the end of the step that crosses phi_c
+    # C inside the support (e < 0): the support holds it, it never tips
+    t_tip, phi = hopping.integrate_tilt(np.full(20, -0.01), 1.0, lambda t: np.full_like(t, 1 / tau**2), 4 * tau, 4)
+    assert np.all(np.isinf(t_tip)) and np.all(phi == 0.0)
+
+
+def test_tip_ratio_separates_shallow_from_deep_topples():
+    """Wedge at its quasi-static robust trap: pose 3 (0.08 mm overhang, crossed 19/20 in MuJoCo) is not a
+    reliable rejection, pose 2 (9 mm, always rejected) is; slower conveying helps the shallow one."""
+    part = load_part3d("wedge")
+    poses = track_poses(part)
+    a, b = 0.9076, 2.8453
+    shallow, deep = (traps.prepare(poses[i], W) for i in (3, 2))
+    g3, g2 = hopping.gyration_track(part, poses[3]), hopping.gyration_track(part, poses[2])
+    t3 = hopping.tip_check(shallow, a, b, g3, V, hopping.TRAP_DRIVE)
+    t2 = hopping.tip_check(deep, a, b, g2, V, hopping.TRAP_DRIVE)
+    assert t3.overhang_m < 2e-4 and not t3.reliable
+    assert t2.reliable and t2.tip_ratio > 5 * hopping.TIP_SAFETY
+    slow = hopping.tip_check(shallow, a, b, g3, V / 2, hopping.TRAP_DRIVE)
+    assert slow.tip_ratio > t3.tip_ratio  # twice the dwell over the same tipping time
+    # tau: a rigid body of these proportions pivoting about a floor edge tips with tau ~ 40-50 ms
+    assert 0.03 < t3.tau_s < 0.06
+    # the pose passes the trap with C projected along gravity on the tilted track
+    tilted = traps.prepare(gravity_projected(poses[3], TRACK.slope_rad, TRACK.tilt_rad), W)
+    assert traps.trap_safe(tilted, a, b)
+    assert hopping.tip_check(tilted, a, b, g3, V, hopping.TRAP_DRIVE).tip_ratio == 0.0
+
+
+def test_dynamic_trap_lies_in_sigma_and_reports_consistent_margins():
+    part = load_part3d("l-block")
+    poses = track_poses(part)
+    d = traps.design(poses, W, (0.6, 1.2), (np.deg2rad(20), np.deg2rad(175)), alpha_step_rad=np.deg2rad(0.5))
+    r = hopping.robust_dynamic(
+        d, part, speed_m_s=V, drive=hopping.TRAP_DRIVE, slope_rad=TRACK.slope_rad, tilt_rad=TRACK.tilt_rad, alphas=4
+    )
+    assert r is not None and r.candidates > 0
+    rows = traps.check(poses, W, r.alpha, r.beta)
+    assert [x["id"] for x in rows if x["passes"]] == [r.pose]  # in Sigma: exactly the fed pose passes
+    assert r.beta <= r.beta_cap + 1e-12 and r.beta_margin_rad >= 0
+    assert r.min_tip_ratio == min(t.tip_ratio for t in r.tips.values())
+    assert r.reliable == (not r.unreliable)
+    assert set(r.unreliable) == {pid for pid, t in r.tips.items() if t.tip_ratio < hopping.TIP_SAFETY}
+    assert r.fed_stability_m > 0  # the fed pose's C stays inside its support (both projections)
+    out = json.loads(json.dumps(r.as_dict(), allow_nan=True))
+    assert {"min_tip_ratio", "beta_margin_rad", "alpha_margin_rad", "rejections", "unreliable_poses"} <= set(out)
+
+
+def test_trap_drive_matches_the_plant():
+    plant = pytest.importorskip("feedsim.bowl.plant")
+    d = plant.TRAP_DRIVE
+    assert hopping.TRAP_DRIVE == pytest.approx((d.accel_g, d.freq_hz, d.angle_rad), abs=1e-15)
+
+
+def _check_sim(capsys, part, runs, tmp_path):
+    from feedsim.cli import main
+
+    rc = main(["vtrap", "design", part, "--json"])
+    t = json.loads(capsys.readouterr().out)["dynamic_trap"]
+    assert rc == 0 and t is not None
+    argv = ["vtrap", "check", part, "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), "--sim"]
+    rc = main([*argv, "--runs", str(runs), "--out", str(tmp_path / "s.parquet"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    return t, out
+
+
+def test_check_sim_sample_through_the_sweep(capsys, tmp_path):
+    """CI sample: one seeded crossing per pose of the box's dynamic trap, run by the sweep engine."""
+    pytest.importorskip("mujoco")
+    t, out = _check_sim(capsys, "box", 1, tmp_path)
+    assert out["sweep"]["runs"] == len(out["poses"]) and out["sweep"]["errors"] == 0
+    for r in out["poses"]:
+        s = r["sim"]
+        assert s["runs"] == 1
+        if r["id"] == t["pose"]:
+            assert s["passed"] == 1
+        elif r["rejection_reliable"]:
+            assert s["rejected"] == 1  # a reliable rejection never crossed in any validation run
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("part", ["box", "l-block", "wedge", "tetrahedron"])
+def test_dynamic_trap_20_runs_per_pose(capsys, tmp_path, part):
+    """The issue's validation: 20 seeded crossings per stable pose of the designed (dynamic) trap.
+
+    Asserted: the fed pose passes >= 19/20 (the goal's 95 %) and every rejection the dynamic criterion
+    calls reliable is rejected 20/20.  The unreliable ones (C passes its support when projected along
+    gravity on the tilted track, or tips too slowly) are only reported (docs/bowl.md).
+    """
+    pytest.importorskip("mujoco")
+    t, out = _check_sim(capsys, part, 20, tmp_path)
+    for r in out["poses"]:
+        s = r["sim"]
+        if r["id"] == t["pose"]:
+            assert s["passed"] >= 19, r
+        elif r["rejection_reliable"]:
+            assert s["rejected"] == 20, r
