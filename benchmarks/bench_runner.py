@@ -85,11 +85,16 @@ def bare(scene: CompiledScene, nstep: int) -> tuple[float, float]:
     return _since(t0)
 
 
-def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple[float, float]:
+def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple[float, float, float, float]:
+    """(wall s, CPU s) of the run and its commit, then (wall s, CPU s) of the setup before it
+    (MjData and the first mj_forward; with a recorder also its metadata, the model attachment,
+    /scene and the first frame, which a recorder may write at once)."""
+    t_setup = _clock()
     if recorder is not None:
         recorder.write_metadata({"scenario": "bench", "seed": 7, "parameters": {}})
     sim = Simulation(scene, recorder=recorder)
     body = sim.data.body("part")
+    setup = _since(t_setup)
 
     def at_rest(s: Simulation) -> bool:  # the drop-test's per-frame work
         v = float(np.linalg.norm(body.cvel[3:]))
@@ -102,7 +107,7 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple
     sim.event("done")
     if recorder is not None:
         recorder.commit()  # a writer process is reaped here: its CPU time counts
-    return _since(t0)
+    return (*_since(t0), *setup)
 
 
 CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk-sdk": BulkSdkRecorder,
@@ -132,8 +137,11 @@ def main() -> None:
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
             for name, cls in CANDIDATES.items():
-                with cls(tmp / f"{name}{i}.mcap") as rec:
-                    t_rec[name].append(runner(scene, nstep, rec))
+                t_open = _clock()
+                with cls(tmp / f"{name}{i}.mcap") as rec:  # the file, its header (a process: the fork)
+                    opened = _since(t_open)
+                    run = runner(scene, nstep, rec)
+                    t_rec[name].append((run[0], run[1], run[2] + opened[0], run[3] + opened[1]))
         same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in CANDIDATES}
         identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in CANDIDATES}
         as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in CANDIDATES}
@@ -155,7 +163,7 @@ def main() -> None:
               f"CPU best {best(rows, 1) * 1e3:7.1f} ms median {median(rows, 1) * 1e3:7.1f} ms")
     print(f"  runner overhead  runner / bare = wall {best(t_run, 0) / best(t_bare, 0):.3f}, "
           f"CPU {best(t_run, 1) / best(t_bare, 1):.3f}  (goal <= 1.2)")
-    print("  recording, recorded / runner per candidate (goal <= 1.1); CPU includes a writer process's:")
+    print("  recording, recorded / runner per candidate (goal <= 1.1), run + commit; CPU includes a writer process's:")
     for n in CANDIDATES:
         rows = t_rec[n]
         print(f"    {n:8s} wall best {best(rows, 0) / best(t_run, 0):.3f} "
@@ -164,6 +172,13 @@ def main() -> None:
               f" | {(best(rows, 1) - best(t_run, 1)) / frames * 1e6:6.1f} us CPU/frame | {sizes[n] / 1024:.0f} KiB"
               f" | same channels+payloads as thread: {same[n]}, same bytes per seed: {identical[n]},"
               f" bytes == thread's: {as_thread[n]}")
+    print("  the same with each run's setup counted (metadata, model attachment, /scene: once per file; a recorder")
+    print("  that writes them at once pays for them here, a thread or process partly overlaps them with the run):")
+    for n in CANDIDATES:
+        rows = t_rec[n]
+        setup_cpu = min(x[3] for x in rows) - min(x[3] for x in t_run)
+        ratio = min(x[1] + x[3] for x in rows) / min(x[1] + x[3] for x in t_run)
+        print(f"    {n:8s} CPU best (setup + run + commit) {ratio:.3f} | recorder setup {setup_cpu * 1e3:5.2f} ms CPU")
     print(f"  (physics per 100 Hz frame: {best(t_bare, 1) / frames * 1e6:.1f} us CPU; the ratios fall as models get "
           "heavier or steps smaller)")
 

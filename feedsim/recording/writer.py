@@ -6,17 +6,19 @@ the ``with`` block without committing) deletes it, so an interrupted or failed
 run never leaves a half-written file at the target path and never clobbers an
 earlier recording there.
 
-While the simulation runs, the recorder only copies each frame's poses into NumPy
-buffers and keeps the other records in order; at :meth:`Recorder.commit` (and every
-:data:`BULK_FRAMES` frames) it encodes all buffered ``/tf`` frames at once
-(:func:`~feedsim.recording.tf_encode.encode_frame_transforms`, byte-identical to the
-protobuf runtime's) and writes everything in order through ``foxglove-sdk``'s MCAP writer
-(Rust; :mod:`feedsim.recording.mcap_sdk`).  No thread competes with the simulation for the
-GIL; the cost is about 10-20 us of CPU per frame (buffering, then encoding and writing), the
-MCAP summary and the final fsync.  ``benchmarks/bench_runner.py`` measures it against a writer
-thread, a writer process and the SDK on a thread (:mod:`feedsim.recording.backends`).  All log times are
-simulated time (ns), never wall-clock time, and nothing depends on timing, so the same
-scenario and seed give a byte-identical file.
+While the simulation runs, the recorder only copies each frame's poses into NumPy buffers
+and keeps each metrics sample as a tuple, with the other records in order (a record made while
+nothing is buffered - the metadata, the model, predictions before the run - is written at once).  At
+:meth:`Recorder.commit` (and every :data:`BULK_FRAMES` frames, or :data:`MAX_BUFFERED` records)
+it encodes all buffered ``/tf`` frames at once (:func:`~feedsim.recording.tf_encode.
+encode_frame_transforms`, byte-identical to the protobuf runtime's), all metrics samples with one
+template per name set (byte-identical to ``json.dumps``), and writes the messages in batches of
+NumPy-built records through the ``mcap`` package's writer (:mod:`feedsim.recording.mcap_bulk`).
+No thread competes with the simulation for the GIL.  The file is byte for byte what the same
+records written one by one give (the thread candidate in :mod:`feedsim.recording.backends`);
+``benchmarks/bench_runner.py`` measures the cost against a writer thread, a writer process and
+``foxglove-sdk`` (Rust).  All log times are simulated time (ns), never wall-clock time, and
+nothing depends on timing, so the same scenario and seed give a byte-identical file.
 """
 
 from __future__ import annotations
