@@ -178,3 +178,36 @@ def test_closed_loop_tracks_three_paths_in_the_first_order_model(track_library, 
     # every note's poses are the first-order model's from the previous ones
     k, note = run.note_index[0], run.notes[0]
     assert np.allclose(predictor.predict(k, run.poses[0], note.duration_s), run.poses[1])
+
+
+def test_notes_cli_plan_played_open_loop_in_mujoco_lands_where_predicted(capsys):
+    # the CLI's notes played in MuJoCo (no re-planning) end where the CLI predicts: measured 0.14 mm after
+    # 27 notes; 1 mm (MuJoCo's per-note lag behind the first-order model is <= 0.35 mm, docs) flags a disagreement
+    from feedsim.chladni.plant import ChladniPlant, build_scene
+    from feedsim.sim.simulation import Simulation
+
+    starts, targets = [(0.12, 0.08), (0.40, 0.12)], [(0.13, 0.09), (0.39, 0.13)]
+    data = _notes_cli(
+        capsys,
+        "--parts",
+        "square,R20",
+        "--starts",
+        ";".join(f"{x},{y}" for x, y in starts),
+        "--targets",
+        ";".join(f"{x},{y}" for x, y in targets),
+        "--max-notes",
+        "30",
+    )
+    assert data["stop_reason"] == "all paths done"
+    lib = default_library()
+    index = {round(float(f), 9): k for k, f in enumerate(lib.freqs_hz)}
+    parts = {"a": builtin_part("square"), "b": builtin_part("R20")}
+    plant = ChladniPlant(
+        Simulation(build_scene(parts, {n: (x - 0.25, y - 0.2, 0.0) for n, (x, y) in zip(parts, starts, strict=True)})),
+        parts,
+    )
+    for n in data["notes"]:
+        plant.run_field(lib.fields[index[round(n["freq_hz"], 9)]], max_time_s=n["duration_s"], settle=False)
+    final = plant.poses()[:, :2] + (0.25, 0.2)
+    assert np.hypot(*(final - np.array(data["predicted_final"])).T).max() <= 1e-3
+    assert np.hypot(*(final - np.array(targets)).T).max() <= 1.5e-3  # and so near the targets (0.5 mm + 1 mm)
