@@ -50,5 +50,10 @@ CASES: list[tuple[str, list[str], str]] = [
         "unknown part",
     ),
     ("notes-zero-max-notes", [*NOTES, "--starts", "0.1,0.1;0.2,0.2", *GOOD_TARGETS, "--max-notes", "0"], "--max-notes"),
+    (
+        "notes-too-many-max-notes",
+        [*NOTES, "--starts", "0.1,0.1;0.2,0.2", *GOOD_TARGETS, "--max-notes", "2001"],
+        "--max-notes",
+    ),
     ("notes-missing-targets", [*NOTES, "--starts", "0.1,0.1;0.2,0.2"], "--targets"),
 ]
