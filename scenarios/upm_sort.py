@@ -8,7 +8,9 @@ previous jet ran),
 * a chip outside the safe box ``|x|, |y| <= safe_half_m`` (cross-talk or a collision pushed it
   there) gets a jet back into the box, sorted or not;
 * an unsorted chip gets a jet towards ``(side * goal_x_m, y)`` with ``y`` clipped to
-  ``+-goal_y_m``; light chips go to x > 0, dark chips to x < 0;
+  ``+-goal_y_m``; light chips go to x > 0, dark chips to x < 0; where a chip of the other shade
+  is in the way, the jet aims first at a waypoint beside it (``pass_clearance_m`` rim to rim;
+  :mod:`feedsim.upm.sort_planner`: oncoming chips in one lane otherwise push each other back);
 * sorted chips inside the box are left alone.
 
 No jet aims a chip outside the safe box (the controller stops pushing at that margin from the
@@ -28,6 +30,7 @@ from feedsim.contact.upm import MU_PART
 from feedsim.errors import InputError
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 from feedsim.upm import parts, runs
+from feedsim.upm import sort_planner as planner
 from feedsim.upm.discs import CHIP_LIGHT
 
 GOAL_TIME_S = 30.0  # the issue's goal (the paper sorts in about 30 s)
@@ -36,16 +39,6 @@ START_GAP_M = 0.01  # chips start at least 1 cm apart (rim to rim)
 EDGE_INSET_M = 0.01  # a chip outside the safe box is sent back to 1 cm inside it
 MIN_JET_DISTANCE_M = 1e-4  # a chip closer than this to its goal gets no jet
 REFRESH_S = 0.01  # with a stale pipelined frame and nothing to do, rest this long and re-track
-
-
-def chip_goal(xy: np.ndarray, side: float, p, safe_half_m: float) -> np.ndarray | None:
-    """Goal ``(2,)`` for one chip at ``xy``, or None when it needs no jet (sorted and safe)."""
-    inset = safe_half_m - EDGE_INSET_M
-    if np.any(np.abs(xy) > safe_half_m):
-        return np.clip(xy, -inset, inset)
-    if side * xy[0] >= p.done_x_m:
-        return None
-    return np.array([side * p.goal_x_m, float(np.clip(xy[1], -p.goal_y_m, p.goal_y_m))])
 
 
 def run(ctx) -> ScenarioResult:
@@ -65,23 +58,31 @@ def run(ctx) -> ScenarioResult:
     settings = runs.jet_settings(p, safe_half_m=p.safe_half_m)
     run_ = runs.prepare_run(ctx, add, settings=settings, coil_spread=p.coil_spread, tracking_noise_m=p.tracking_noise_m)
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
+    goals = planner.SortGoals(
+        done_x_m=p.done_x_m,
+        goal_x_m=p.goal_x_m,
+        goal_y_m=p.goal_y_m,
+        safe_half_m=p.safe_half_m,
+        edge_inset_m=EDGE_INSET_M,
+        chip_radius_m=CHIP_R,
+        clearance_m=p.pass_clearance_m,
+    )
     t0 = sim.time_s
     fell = np.zeros(n, bool)
     edge_jets = 0
     sorted_at = None
 
     def all_sorted() -> bool:
-        xy = plant.part_xy()
-        safe = np.all(np.abs(xy) <= p.safe_half_m, axis=1)
-        return bool(np.all(((side * xy[:, 0] >= p.done_x_m) & safe) | fell))
+        return bool(np.all(planner.is_sorted(plant.part_xy(), side, goals) | fell))
 
     while sim.time_s - t0 < p.max_time_s and sorted_at is None:
         progressed = False
         for i in range(n):
             if fell[i] or sim.time_s - t0 >= p.max_time_s:
                 continue
-            xy = man.frame()[i]
-            goal = chip_goal(xy, side[i], p, p.safe_half_m)
+            frame = man.frame()
+            xy = frame[i]
+            goal = planner.chip_goal(frame, side, i, goals)
             if goal is None:
                 continue
             err = goal - xy
@@ -178,6 +179,15 @@ SCENARIO = Scenario(
         ),
         Param("goal_x_m", float, 0.1, unit="m", help="jets aim at x = +-this", minimum=0.0, maximum=0.15),
         Param("goal_y_m", float, 0.12, unit="m", help="jets keep |y| <= this", minimum=0.0, maximum=0.15),
+        Param(
+            "pass_clearance_m",
+            float,
+            planner.PASS_CLEARANCE_M,
+            unit="m",
+            help="rim-to-rim clearance of a detour past an oncoming chip of the other shade (0: none)",
+            minimum=0.0,
+            maximum=0.1,  # a 10 cm detour is wider than the 16 cm focus circle's half
+        ),
         Param(
             "safe_half_m",
             float,

@@ -5,7 +5,8 @@ Coulomb force of two sinusoids, Reznik & Canny §5), :mod:`~feedsim.upm.jets` (t
 field, eq. 4, and its averaged force map, eq. 2), :mod:`~feedsim.upm.rotations` (the earlier
 rotations method), :mod:`~feedsim.upm.plate` and :mod:`~feedsim.upm.discs` (plate and part
 values), :mod:`~feedsim.upm.trajectory` and :mod:`~feedsim.upm.feedforward` (the plate
-controller), :mod:`~feedsim.upm.predictions` (Coulomb predictions of applied jets).
+controller), :mod:`~feedsim.upm.predictions` (Coulomb predictions of applied jets),
+:mod:`~feedsim.upm.sort_planner` (the sort's goals, with detours around oncoming chips).
 
 MuJoCo side: :mod:`~feedsim.upm.plant` (:class:`~feedsim.upm.plant.UpmPlant`, a
 :class:`feedsim.sim.plant.Plant`), :mod:`~feedsim.upm.parts` (scene and parts),
