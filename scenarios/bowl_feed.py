@@ -1,23 +1,37 @@
 """bowl-feed: parts dropped into the vibrating helical bowl climb the track through a V-trap.
 
-Prediction (pure, ``feedsim.bowl.traps``): when a part arrives at the trap on the track, its pose is
-identified (the stable track pose whose placed vertex set is nearest the simulated one) and its fate
-predicted: the trap passes it iff it is the fed pose.  Simulation: MuJoCo's bowl (``models/bowl``:
-one-turn helical track with the trap, driven by an in-phase twist and lift) with ``n_parts`` parts
-dropped at seeded random positions and orientations.  A part that falls into the trap's pit is put
-back into the middle of the bowl (the pit stands for the trap's return chute); a part reaching the
-top of the track is delivered (counted, with its pose) and put back (recirculated).
+Prediction (pure, ``feedsim.bowl.traps``): when a part on the track comes within 6 degrees of the
+trap's zone, its pose is identified (the stable track pose whose placed vertex set is nearest the
+simulated one) and its fate predicted: the trap passes it iff it is the fed pose.  The conveying
+theory (``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing
+speed.  Simulation: MuJoCo's bowl (``models/bowl``: one-turn helical track with the trap, driven by
+an in-phase twist and lift) with ``n_parts`` parts dropped at seeded random positions and
+orientations.  A part falling through the trap lands on the bowl's bottom under the track and
+recirculates along the wall to the track's foot (``return_chute=1`` instead puts it back at a seeded
+random spot of the bottom cone, seeded random orientation); a part reaching the top of the track is
+delivered (counted with its pose) and put back that way (the bowl stays full).
 
-Checks: each trap passage's simulated fate equals the predicted one; every delivered part is in the
-fed pose.  Metric: oriented parts delivered per minute.
+Every 0.25 s each part's zone is logged (:func:`feedsim.bowl.helix.zone_of`: centre, wall_bottom,
+helix, trap, past_trap, pit), so the summary says where every part is at the end, which parts are
+stuck (on the track, moved < 3 mm in the last 5 s), how many fell off the track's inner edge, and
+the measured climbing speed on the helix beside the theory's.
+
+Checks: each resolved trap passage's simulated fate equals the predicted one; every delivered part
+is in the fed pose.  Metric: oriented parts delivered per minute.
 """
 
 from __future__ import annotations
+
+from collections import Counter
 
 import numpy as np
 
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
+
+STUCK_WINDOW_S = 5.0  # a part on the track that moved less than STUCK_MOVE_M in this long is stuck
+STUCK_MOVE_M = 0.003
+SAMPLE_S = 0.25  # bookkeeping interval (simulated time)
 
 
 def _check_part(spec: str) -> str:
@@ -40,11 +54,20 @@ def _pose_of(part, poses, R_rel: np.ndarray) -> tuple[int, float]:
     return best
 
 
+def _helix_speed_theory(p, track) -> float:
+    """Point-mass conveying speed (m/s) on the helix at the wall: the bowl's drive there is
+    ``accel_g`` along a line ``angle_rad`` above the track, whose slope is the helix angle."""
+    from feedsim.bowl.conveying import steady_state
+
+    res = steady_state(p.accel_g, p.freq_hz, p.angle_rad, track.slope_rad, track.mu)
+    return float(np.asarray(res.speed_m_s))
+
+
 def run(ctx: RunContext) -> ScenarioResult:
     import mujoco
 
     from feedsim.bowl import helix
-    from feedsim.bowl.plant import Drive, HelixBowlPlant, build_bowl
+    from feedsim.bowl.plant import BOTTOM_CONE_RAD, Drive, HelixBowlPlant, build_bowl
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
     from feedsim.bowl.traps import check
@@ -53,6 +76,10 @@ def run(ctx: RunContext) -> ScenarioResult:
     from feedsim.sim.scene import add_part, compile_scene
 
     p = ctx.params
+    if not p.alpha < p.beta:
+        from feedsim.errors import InputError
+
+        raise InputError(f"alpha ({p.alpha:g}) must be smaller than beta ({p.beta:g})")
     part = load_part3d(p.part)
     poses = track_poses(part)
     rows = check(poses, TRACK.width_m, p.alpha, p.beta)
@@ -62,31 +89,38 @@ def run(ctx: RunContext) -> ScenarioResult:
     root = build_bowl(trap=trap, regime=BOWL_TRACK)
     rng = ctx.rng
     names = [f"part{i}" for i in range(p.n_parts)]
+    R = TRACK.radius_m
 
-    def drop_pose(k: int) -> tuple[np.ndarray, np.ndarray]:
-        r = rng.uniform(0.02, 0.11)
-        a = rng.uniform(0, 2 * np.pi)
+    def random_quat() -> np.ndarray:
         q = rng.normal(size=4)
-        return np.array([r * np.cos(a), r * np.sin(a), 0.05 + 0.03 * k]), q / np.linalg.norm(q)
+        return q / np.linalg.norm(q)
 
     for i, n in enumerate(names):
-        pos, q = drop_pose(i)
-        add_part(root, part, name=n, pos=pos, quat_wxyz=q)
+        r, a = rng.uniform(0.02, 0.11), rng.uniform(0, 2 * np.pi)
+        add_part(root, part, name=n, pos=[r * np.cos(a), r * np.sin(a), 0.05 + 0.03 * i], quat_wxyz=random_quat())
     sim = ctx.simulate(compile_scene(root))
     drive = Drive(p.accel_g, p.freq_hz, p.angle_rad)
     plant = HelixBowlPlant(sim, drive=drive, track=TRACK)
     plant.start_drive()
+    v_theory = _helix_speed_theory(p, TRACK)
 
-    R, W = TRACK.radius_m, TRACK.width_m
-    up = W / np.tan(p.alpha) / R  # the trap's extent upstream / downstream of its apex, radians of theta
-    down = max(0.0, -W / np.tan(p.beta) / R)
-    th_enter, th_leave = p.trap_theta - up - np.deg2rad(4), p.trap_theta + down + np.deg2rad(6)
+    def return_pose() -> np.ndarray:
+        """Bowl-frame drop point of the return chute: 30 mm over a seeded spot of the outer cone."""
+        r, a = rng.uniform(0.06, 0.14), rng.uniform(0, 2 * np.pi)
+        return np.array([r * np.cos(a), r * np.sin(a), (R - r) * np.tan(BOTTOM_CONE_RAD) + 0.03])
+
+    lo, hi = helix.trap_span(TRACK, trap)
     th_top = helix.ramp_end(TRACK) - np.deg2rad(4)
-    pending: dict[str, tuple[int, str]] = {}
-    events: list[dict] = []
-    delivered: list[int] = []
+    pending: dict[str, tuple[int, str, float]] = {}
+    passages: list[dict] = []
+    delivered: list[dict] = []
+    returned: Counter = Counter()
+    fell_off: list[float] = []  # theta (rad) where a part left the track sideways (not into the pit)
+    climbs: list[tuple[float, float]] = []  # (advance along the wall m, time s) of on-helix samples
+    history: dict[str, list[tuple[float, np.ndarray]]] = {n: [] for n in names}
+    last: dict[str, tuple[str, np.ndarray]] = {}
     dt = plant.model.opt.timestep
-    chunk = int(round(0.25 / dt))
+    chunk = int(round(SAMPLE_S / dt))
     steps = int(round(p.duration_s / dt))
     done = 0
     while done < steps:
@@ -96,73 +130,124 @@ def run(ctx: RunContext) -> ScenarioResult:
         t = plant.data.time
         bowl_R = plant.data.body("bowl").xmat.reshape(3, 3)
         bowl_o = plant.data.body("bowl").xpos
-        for k, name in enumerate(names):
-            xw = plant.data.body(name).xipos.copy()
-            x = bowl_R.T @ (xw - bowl_o)
+        for name in names:
+            x = bowl_R.T @ (plant.data.body(name).xipos - bowl_o)
             r, th = float(np.hypot(x[0], x[1])), float(np.arctan2(x[1], x[0]) % (2 * np.pi))
-            on_track = (
-                r > R - W - 0.005 and x[2] > float(helix.surface_z(TRACK, np.array(min(r, R)), np.array(th))) - 0.002
-            )
-            if on_track and th_enter - np.deg2rad(6) < th < th_enter and name not in pending:
+            zone = helix.zone_of(TRACK, trap, r, th, float(x[2]))
+            prev_zone, prev_x = last.get(name, ("drop", x))
+            if zone == "helix" and prev_zone == "helix":
+                dth = (th - float(np.arctan2(prev_x[1], prev_x[0]))) % (2 * np.pi)
+                if dth < 1.0:
+                    climbs.append((R * dth, n * dt))
+            if prev_zone in ("helix", "trap", "past_trap") and zone in ("centre", "wall_bottom"):
+                fell_off.append(th)
+            history[name].append((t, x.copy()))
+            last[name] = (zone, x.copy())
+            if zone == "helix" and lo - np.deg2rad(6) < th and name not in pending:
                 _, Rf = helix.track_frame(TRACK, th)
-                Rp = plant.data.body(name).xmat.reshape(3, 3)
-                pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ Rp)
+                pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
                 fate = "passed" if passes.get(pid, False) else "rejected"
-                pending[name] = (pid, fate)
-                o, Rf2 = helix.track_frame(TRACK, p.trap_theta)
+                pending[name] = (pid, fate, t)
+                o, _ = helix.track_frame(TRACK, p.trap_theta)
                 ctx.predict_fate(
                     name,
-                    t + (p.trap_theta - th) * R / 0.05,
+                    t + (p.trap_theta - th) * R / max(v_theory, 1e-3),
                     fate,
                     pos_m=bowl_o + bowl_R @ o,
                     label=f"pose {pid}: {fate}",
                 )
-            in_pit = (
-                p.trap_theta - up - 0.02 < th < p.trap_theta + down + 0.02
-                and r > R - W - 0.01
-                and x[2] < float(helix.surface_z(TRACK, np.array(min(r, R)), np.array(th))) - 0.008
-            )
-            if name in pending and (in_pit or (on_track and th_leave < th < th_leave + np.deg2rad(10))):
-                pid, fate = pending.pop(name)
-                events.append(
-                    {
-                        "part": name,
-                        "pose": pid,
-                        "predicted": fate,
-                        "simulated": "rejected" if in_pit else "passed",
-                        "t_s": t,
-                    }
+            resolved = None
+            if name in pending:
+                if zone == "pit":
+                    resolved = "rejected"
+                elif zone == "past_trap":
+                    resolved = "passed"
+                elif zone in ("centre", "wall_bottom"):
+                    resolved = "fell_off"
+            if resolved is not None:
+                pid, fate, t_in = pending.pop(name)
+                passages.append(
+                    {"part": name, "pose": pid, "predicted": fate, "simulated": resolved, "t_s": t, "dt_s": t - t_in}
                 )
-                sim.event("trap", f"{name} pose {pid}: predicted {fate}, simulated {events[-1]['simulated']}")
-            if in_pit or (on_track and th > th_top):
-                if not in_pit:
-                    _, Rf = helix.track_frame(TRACK, th)
-                    pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
-                    delivered.append(pid)
-                    sim.event("delivered", f"{name} delivered in pose {pid}")
+                sim.event("trap", f"{name} pose {pid}: predicted {fate}, simulated {resolved}")
+            put_back = None
+            if zone == "pit" and p.return_chute:
+                put_back = "pit"
+            elif zone == "past_trap" and th > th_top:
+                _, Rf = helix.track_frame(TRACK, th)
+                pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
+                delivered.append({"part": name, "pose": pid, "t_s": t})
+                sim.event("delivered", f"{name} delivered in pose {pid}")
+                put_back = "top"
+            if put_back is not None:
+                returned[put_back] += 1
                 pending.pop(name, None)
-                pos, q = drop_pose(k % 4)
-                plant.place(name, bowl_o + bowl_R @ pos, q)
+                plant.place(name, bowl_o + bowl_R @ return_pose(), random_quat())
+                last[name] = ("drop", np.zeros(3))
+                history[name].clear()
         mujoco.mj_forward(plant.model, plant.data)
 
-    oriented = sum(1 for d in delivered if d in fed)
+    # where every part is at the end, and which are stuck on the track
+    t_end = plant.data.time
+    final = Counter()
+    stuck: list[str] = []
+    for name in names:
+        zone, x = last[name]
+        final[zone] += 1
+        recent = [xx for tt, xx in history[name] if tt >= t_end - STUCK_WINDOW_S - 1e-9]
+        if zone in ("helix", "trap", "past_trap") and history[name] and history[name][0][0] <= t_end - STUCK_WINDOW_S:
+            if max(np.linalg.norm(xx - x) for xx in recent) < STUCK_MOVE_M:
+                th = float(np.rad2deg(np.arctan2(x[1], x[0]) % (2 * np.pi)))
+                stuck.append(f"{name} ({zone}, {th:.0f} deg)")
+    oriented = sum(1 for d in delivered if d["pose"] in fed)
+    resolved = [e for e in passages if e["simulated"] in ("passed", "rejected")]
+    v_sim = sum(a for a, _ in climbs) / max(sum(b for _, b in climbs), 1e-9)
     checks = []
-    notes = []
-    if events:
+    notes = [
+        f"fed pose(s) {fed}; trap T({p.alpha:.4f}, {p.beta:.4f}) at {np.rad2deg(p.trap_theta):.0f} deg",
+        "parts at the end: " + ", ".join(f"{k} {final[k]}" for k in (*helix.ZONES, "drop") if final[k]),
+        f"stuck on the track (moved < {STUCK_MOVE_M * 1e3:g} mm in {STUCK_WINDOW_S:g} s): "
+        + (", ".join(stuck) or "none"),
+        f"climbing speed on the helix: {v_sim * 1e3:.1f} mm/s measured, {v_theory * 1e3:.1f} mm/s point-mass theory",
+        "trap passages by pose (simulated fate): "
+        + (
+            ", ".join(
+                f"pose {k}: {dict(Counter(e['simulated'] for e in passages if e['pose'] == k))}"
+                for k in sorted({e["pose"] for e in passages})
+            )
+            or "none"
+        ),
+    ]
+    if fell_off:
+        notes.append(
+            f"{len(fell_off)} parts fell off the track's inner edge (not into the pit) at "
+            + ", ".join(f"{np.rad2deg(a):.0f}" for a in sorted(fell_off))
+            + " deg"
+        )
+    if resolved:
         checks.append(
             Check(
                 "trap_fates",
-                [e["predicted"] for e in events],
-                [e["simulated"] for e in events],
-                "equal for every passage",
-                all(e["predicted"] == e["simulated"] for e in events),
+                [e["predicted"] for e in resolved],
+                [e["simulated"] for e in resolved],
+                "equal for every passage that reached the pit or left the trap on the track",
+                all(e["predicted"] == e["simulated"] for e in resolved),
             )
         )
     else:
-        notes.append(f"no part reached the trap within {p.duration_s:g} s")
+        notes.append(f"no part crossed the trap within {p.duration_s:g} s")
+    for e in passages:
+        if e["simulated"] in ("passed", "rejected") and e["predicted"] != e["simulated"]:
+            notes.append(f"disagreement: {e['part']} pose {e['pose']} predicted {e['predicted']}, {e['simulated']}")
     if delivered:
         checks.append(
-            Check("delivered_in_fed_pose", fed, delivered, "every delivered pose is fed", oriented == len(delivered))
+            Check(
+                "delivered_in_fed_pose",
+                fed,
+                [d["pose"] for d in delivered],
+                "every delivered pose is fed",
+                oriented == len(delivered),
+            )
         )
     else:
         notes.append(f"no part reached the top of the track within {p.duration_s:g} s")
@@ -170,10 +255,19 @@ def run(ctx: RunContext) -> ScenarioResult:
         metrics={
             "delivered": len(delivered),
             "delivered_oriented": oriented,
+            "delivered_wrong_pose": len(delivered) - oriented,
             "oriented_per_min": oriented * 60.0 / p.duration_s,
-            "trap_passages": len(events),
-            "trap_rejections": sum(e["simulated"] == "rejected" for e in events),
-            "trap_disagreements": sum(e["predicted"] != e["simulated"] for e in events),
+            "first_delivery_s": min((d["t_s"] for d in delivered), default=float("nan")),
+            "trap_passages": len(passages),
+            "trap_passed": sum(e["simulated"] == "passed" for e in passages),
+            "trap_rejections": sum(e["simulated"] == "rejected" for e in passages),
+            "trap_fell_off": sum(e["simulated"] == "fell_off" for e in passages),
+            "trap_disagreements": sum(e["predicted"] != e["simulated"] for e in resolved),
+            "fell_off_track": len(fell_off),
+            "stuck_on_track": len(stuck),
+            **{f"final_{k}": final[k] for k in helix.ZONES},
+            "helix_speed_m_s": v_sim,
+            "helix_speed_theory_m_s": v_theory,
         },
         checks=checks,
         notes=notes,
@@ -187,15 +281,23 @@ SCENARIO = Scenario(
     params=(
         Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=_check_part),
         Param("n_parts", int, 20, help="parts dropped into the bowl", minimum=1, maximum=40),
-        Param("duration_s", float, 30.0, unit="s", help="simulated drive time", minimum=0.5, maximum=600.0),
+        Param(
+            "return_chute",
+            int,
+            0,
+            help="1: parts rejected by the trap are put back on the bottom cone",
+            minimum=0,
+            maximum=1,
+        ),
+        Param("duration_s", float, 60.0, unit="s", help="simulated drive time", minimum=0.5, maximum=600.0),
         Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
         Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param(
             "trap_theta",
             float,
-            float(np.deg2rad(200.0)),
+            float(np.deg2rad(300.0)),
             unit="rad",
-            help="trap apex angle along the helix",
+            help="trap apex angle along the helix (300 deg: where the track is a shelf, rejects drop clear)",
             minimum=1.0,
             maximum=5.5,
         ),

@@ -37,13 +37,50 @@ def ramp_end(track: BowlTrack) -> float:
     return 2 * np.pi * track.turns - EXIT_GAP_RAD
 
 
+TRAP_WALL_HALF_M = 0.055  # the straight wall at the trap reaches this far along it either side of the apex
+
+
 @dataclass(frozen=True)
 class HelixTrap:
-    """A V-trap on the helix: apex on the wall at angle ``theta_rad``; alpha, beta as in the track frame."""
+    """A V-trap on the helix: apex at angle ``theta_rad`` on a straight stretch of wall; alpha, beta as in
+    the track frame.
+
+    The designs (``feedsim.bowl.traps``) assume a straight wall.  Against the bowl's round wall a part's
+    straight wall edge of length L touches at its ends and stands L^2 / (8 R) off the wall in between
+    (1.0 mm for the l-block's 40 mm edge at R = 0.2 m), and the l-block's designed trap T(0.6283,
+    2.7705) stops feeding its fed pose beyond ~0.7 mm off the wall (critical beta 2.63 rad at 1 mm:
+    ``hopping.fed_pose_margin_beta``; in MuJoCo the fed pose fell into the trap on the round wall).
+    So at the trap the wall is a chord of the circle, ``wall_half_m`` either side of the apex (a
+    straight wall insert), and the V is cut relative to it: the trap frame has x along the chord,
+    y inwards from it, the apex at its middle.  ``wall_half_m = 0``: the apex on the round wall.
+    """
 
     theta_rad: float
     alpha: float
     beta: float
+    wall_half_m: float = TRAP_WALL_HALF_M
+
+
+def trap_frame_xy(track: BowlTrack, trap: HelixTrap) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(origin (2,), x axis (2,), y axis (2,)) of the trap frame in the bowl's plan: the apex at the
+    chord's middle, x along the chord (the climbing direction), y inwards (towards the axis)."""
+    d = np.arcsin(trap.wall_half_m / track.radius_m)
+    u = np.array([np.cos(trap.theta_rad), np.sin(trap.theta_rad)])
+    return track.radius_m * np.cos(d) * u, np.array([-u[1], u[0]]), -u
+
+
+def trap_to_plan(track: BowlTrack, trap: HelixTrap, xy: np.ndarray) -> np.ndarray:
+    """Trap-frame (x, y) (..., 2) -> bowl-plan (X, Y) (..., 2), m."""
+    o, ex, ey = trap_frame_xy(track, trap)
+    xy = np.asarray(xy, float)
+    return o + xy[..., :1] * ex + xy[..., 1:2] * ey
+
+
+def plan_to_trap(track: BowlTrack, trap: HelixTrap, XY: np.ndarray) -> np.ndarray:
+    """Bowl-plan (X, Y) (..., 2) -> trap-frame (x, y) (..., 2), m."""
+    o, ex, ey = trap_frame_xy(track, trap)
+    d = np.asarray(XY, float) - o
+    return np.stack([d @ ex, d @ ey], axis=-1)
 
 
 TILT_IN_RAD = float(np.deg2rad(20.0))  # the tilt grows from 0 at the foot of the ramp (flush with the bottom)
@@ -84,17 +121,17 @@ def track_frame(track: BowlTrack, theta: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def _segment_polys(track: BowlTrack, t0: float, t1: float, trap: HelixTrap | None) -> list[np.ndarray]:
-    """The segment [t0, t1] of the ramp's plan as polygons in the trap's developed coordinates
-    (or in plain (x, y) of theta = t0 without a trap), each convex."""
+    """The segment [t0, t1] of the ramp's plan as convex polygons in the bowl's plan (X, Y): the quad
+    of its four corners, clipped by the trap's half-planes (trap frame) within 90 degrees of the trap."""
     R, W = track.radius_m, track.width_m
-    th0 = trap.theta_rad if trap is not None else t0
-    quad = sg.Polygon([(R * (t0 - th0), 0.0), (R * (t1 - th0), 0.0), (R * (t1 - th0), W), (R * (t0 - th0), W)])
-    if trap is None:
+    corners = polar_to_world(np.array([R - W, R, R, R - W]), np.array([t0, t0, t1, t1]), np.zeros(4))[:, :2]
+    quad = sg.Polygon(corners)
+    if trap is None or abs(0.5 * (t0 + t1) - trap.theta_rad) > np.pi / 2:
         return [np.asarray(quad.exterior.coords)[:-1]]
     # {psi <= alpha} = {x <= -y cot(alpha)} and {psi >= beta} = {x >= -y cot(beta)} (apex at the origin)
-    ca, cb, B = 1.0 / np.tan(trap.alpha), 1.0 / np.tan(trap.beta), 10.0
-    left = sg.Polygon([(-B, -1.0), (ca, -1.0), (-ca, 1.0), (-B, 1.0)])
-    right = sg.Polygon([(cb, -1.0), (B, -1.0), (B, 1.0), (-cb, 1.0)])
+    ca, cb, B, Y = 1.0 / np.tan(trap.alpha), 1.0 / np.tan(trap.beta), 2.0, 0.5  # B, Y: beyond the bowl (m)
+    left = sg.Polygon(trap_to_plan(track, trap, np.array([(-B, -Y), (Y * ca, -Y), (-Y * ca, Y), (-B, Y)])))
+    right = sg.Polygon(trap_to_plan(track, trap, np.array([(Y * cb, -Y), (B, -Y), (B, Y), (-Y * cb, Y)])))
     out = []
     for half in (left, right):
         g = quad.intersection(half)
@@ -116,10 +153,11 @@ def ramp_pieces(
     if edges[-1] < end - 1e-9:
         edges = np.append(edges, end)
     pieces = []
-    th0 = trap.theta_rad if trap is not None else None
     for t0, t1 in zip(edges[:-1], edges[1:], strict=True):
         for poly in _segment_polys(track, t0, t1, trap):
-            r, th = developed_to_polar(track, poly, th0 if th0 is not None else t0)
+            r = np.hypot(poly[:, 0], poly[:, 1])
+            tm = 0.5 * (t0 + t1)
+            th = tm + (np.arctan2(poly[:, 1], poly[:, 0]) - tm + np.pi) % (2 * np.pi) - np.pi
             # densify along theta is unnecessary within one segment; top follows the surface
             zs = surface_z(track, r, th)
             zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
@@ -129,8 +167,11 @@ def ramp_pieces(
     return pieces
 
 
-def wall_pieces(track: BowlTrack, *, seg_rad: float = np.deg2rad(6.0), thickness_m: float = 0.006) -> list[np.ndarray]:
-    """Convex pieces of the bowl's cylindrical wall (inner face at R) up to the track's top plus its wall height."""
+def wall_pieces(
+    track: BowlTrack, trap: HelixTrap | None = None, *, seg_rad: float = np.deg2rad(6.0), thickness_m: float = 0.006
+) -> list[np.ndarray]:
+    """Convex pieces of the bowl's cylindrical wall (inner face at R) up to the track's top plus its wall
+    height, and with a trap its straight insert (:func:`trap_wall_piece`)."""
     R = track.radius_m
     top = track.pitch_m * track.turns + track.wall_height_m
     edges = np.arange(0.0, 2 * np.pi + 1e-12, seg_rad)
@@ -139,7 +180,22 @@ def wall_pieces(track: BowlTrack, *, seg_rad: float = np.deg2rad(6.0), thickness
         th = np.array([t0, t1, t1, t0])
         r = np.array([R, R, R + thickness_m, R + thickness_m])
         out.append(np.vstack([polar_to_world(r, th, np.zeros(4)), polar_to_world(r, th, np.full(4, top))]))
+    if trap is not None and trap.wall_half_m > 0:
+        out.append(trap_wall_piece(track, trap))
     return out
+
+
+def trap_wall_piece(track: BowlTrack, trap: HelixTrap, n_arc: int = 12) -> np.ndarray:
+    """The straight wall insert at the trap: the circular segment between the chord and the round wall
+    (convex), from the track's underside (the bottom where the ramp is solid) to the wall's top; (k, 3)."""
+    R = track.radius_m
+    d = float(np.arcsin(trap.wall_half_m / R))
+    th = np.linspace(trap.theta_rad - d, trap.theta_rad + d, n_arc)
+    zs = surface_z(track, np.full(n_arc, R), th)
+    zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
+    top = track.pitch_m * track.turns + track.wall_height_m
+    plan = polar_to_world(np.full(n_arc, R + 1e-4), th, np.zeros(n_arc))[:, :2]
+    return np.vstack([np.c_[plan, np.full(n_arc, zb)], np.c_[plan, np.full(n_arc, top)]])
 
 
 def ramp_visual(track: BowlTrack, trap: HelixTrap | None = None, *, n_theta: int = 240) -> trimesh.Trimesh:
@@ -182,10 +238,10 @@ def ramp_visual(track: BowlTrack, trap: HelixTrap | None = None, *, n_theta: int
     r_end = reach / np.sin(trap.beta) * np.array([-np.cos(trap.beta), np.sin(trap.beta)])
     outline = np.vstack([ts[:, None] * l_end, l_end + ts[1:, None] * (r_end - l_end), (1 - ts[1:-1, None]) * r_end])
     outline[:, 1] -= 0.002  # reach just past the wall face
-    rr, tt = developed_to_polar(track, outline, trap.theta_rad)
+    XY = trap_to_plan(track, trap, outline)
     zmax = float(surface_z(track, np.array(R - W), np.array(trap.theta_rad + big / R))) + 0.02
-    lo = polar_to_world(rr, tt, np.full_like(rr, -0.01))
-    hi = polar_to_world(rr, tt, np.full_like(rr, zmax))
+    lo = np.c_[XY, np.full(len(XY), -0.01)]
+    hi = np.c_[XY, np.full(len(XY), zmax)]
     n = len(outline)
     pv = np.vstack([lo, hi])
     pf = []
@@ -208,3 +264,61 @@ def ramp_visual(track: BowlTrack, trap: HelixTrap | None = None, *, n_theta: int
 
     res = (to_m(mesh) - to_m(prism)).to_mesh()
     return trimesh.Trimesh(np.asarray(res.vert_properties)[:, :3], np.asarray(res.tri_verts), process=True)
+
+
+ZONES = ("centre", "wall_bottom", "helix", "trap", "past_trap", "pit")
+
+
+def zone_of(track: BowlTrack, trap: HelixTrap, r: float, theta: float, z: float) -> str:
+    """Where a part's centre of mass at bowl-frame (r, theta, z) is (m, rad): one of :data:`ZONES`.
+
+    ``centre``: on the bowl bottom inside the track's inner edge (3 mm margin); ``wall_bottom``: within
+    the track's radii but below its surface (under the shelf, in the outfeed gap, beside the foot);
+    ``helix`` / ``trap`` / ``past_trap``: on the track (C no more than 3 mm under the surface) upstream
+    of, within or downstream of the trap's span (the V's extent along the inner edge, 4 degrees before
+    and 6 after); ``pit``: within the trap's span, 8 mm or more under the surface (fallen through the
+    trap, or, where the track is a shelf, passing under it).
+    """
+    R, W = track.radius_m, track.width_m
+    lo, hi = trap_span(track, trap)
+    th = float(theta) % (2 * np.pi)
+    zs = float(surface_z(track, np.array(min(r, R)), np.array(th)))
+    if r <= R - W - 0.003:
+        return "centre"
+    if lo < th < hi and z < zs - 0.008:
+        return "pit"
+    if z > zs - 0.003 and th <= ramp_end(track):
+        if th < lo:
+            return "helix"
+        return "trap" if th < hi else "past_trap"
+    return "wall_bottom"
+
+
+def trap_span(track: BowlTrack, trap: HelixTrap) -> tuple[float, float]:
+    """(first, last) angle of the trap's zone (rad): the V's extent along the track's inner edge,
+    widened by 4 degrees upstream and 6 downstream."""
+    R, W = track.radius_m, track.width_m
+    up = W / np.tan(trap.alpha) / R
+    down = max(0.0, -W / np.tan(trap.beta) / R)
+    return trap.theta_rad - up - np.deg2rad(4.0), trap.theta_rad + down + np.deg2rad(6.0)
+
+
+def pose_on_helix(
+    track: BowlTrack, transform: np.ndarray, extent_x_m: float, theta: float, *, gap_m: float = 5e-4
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bowl-frame placement of a part resting on the track in a track pose, its C at angle ``theta``.
+
+    Args:
+        transform: (4, 4) part frame -> track frame of the pose (``TrackPose.transform``: floor z = 0,
+            wall y = 0, C at x = 0).
+        extent_x_m: the pose's length along the track; the curved wall (radius R) bows into a straight
+            wall edge of that length by its sagitta L^2 / (8 R), so the part is set that much (plus
+            ``gap_m``) off the wall, and ``gap_m`` above the floor.
+
+    Returns:
+        (position (3,) of the part frame's origin, rotation (3, 3) part frame -> bowl frame).
+    """
+    o, Rf = track_frame(track, theta)
+    T = np.asarray(transform, float)
+    off = np.array([0.0, extent_x_m**2 / (8 * track.radius_m) + gap_m, gap_m])
+    return o + Rf @ (T[:3, 3] + off), Rf @ T[:3, :3]

@@ -628,6 +628,12 @@ def cross_trap_all(
 
 # --- the helical bowl ------------------------------------------------------------------------------------
 BOTTOM_CONE_RAD = float(np.deg2rad(6.0))  # the bowl bottom's cone (raised centre): parts drift out to the wall
+# The middle of the bottom barely vibrates sideways (the twist's tangential acceleration falls as r / R) and a
+# vertical vibration scales weight and friction alike, so on the 6-degree cone parts near the axis never move
+# (measured: 3 of 20 l-blocks circled the axis for 40 s).  A steeper centre cone, beyond the friction angle
+# atan(mu) = 21.8 degrees, sheds them by gravity alone.
+CENTRE_CONE_RAD = float(np.deg2rad(30.0))
+CENTRE_CONE_RADIUS_M = 0.05
 
 
 def helix_drive_amplitudes(track: BowlTrack, drive: Drive) -> tuple[float, float]:
@@ -659,10 +665,18 @@ def build_bowl(*, track: BowlTrack = TRACK, trap=None, regime=None) -> mjcf.Root
             [[0.0, 0.0, rc * np.tan(BOTTOM_CONE_RAD)]],
         ]
     )
+    # the centre cone: its rim 1 mm under the outer cone's surface (no ledge), its apex CENTRE_CONE_RAD above
+    ri = CENTRE_CONE_RADIUS_M
+    z_rim = (rc - ri) * np.tan(BOTTOM_CONE_RAD) - 0.001
+    centre = np.vstack(
+        [np.c_[ri * ring / rc, np.full(len(ring), z_rim)], [[0.0, 0.0, z_rim + ri * np.tan(CENTRE_CONE_RAD)]]]
+    )
     for kind, cls in (("collision", col), ("visual", vis)):
         m = root.asset.add("mesh", name=f"cone_{kind}", vertex=cone.ravel())
         body.add("geom", name=f"cone_{kind}", type="mesh", mesh=m, dclass=cls)
-    for kind, pieces in (("ramp", helix.ramp_pieces(track, trap)), ("wall", helix.wall_pieces(track))):
+        m = root.asset.add("mesh", name=f"centre_cone_{kind}", vertex=centre.ravel())
+        body.add("geom", name=f"centre_cone_{kind}", type="mesh", mesh=m, dclass=cls)
+    for kind, pieces in (("ramp", helix.ramp_pieces(track, trap)), ("wall", helix.wall_pieces(track, trap))):
         for i, v in enumerate(pieces):
             name = f"{kind}{i}_collision"
             mesh = root.asset.add("mesh", name=name, vertex=np.asarray(v, float).ravel())
@@ -670,7 +684,7 @@ def build_bowl(*, track: BowlTrack = TRACK, trap=None, regime=None) -> mjcf.Root
     ramp = helix.ramp_visual(track, trap)
     mesh = root.asset.add("mesh", name="ramp_visual", vertex=ramp.vertices.ravel(), face=ramp.faces.ravel())
     body.add("geom", name="ramp_visual", type="mesh", mesh=mesh, dclass=vis)
-    for i, v in enumerate(helix.wall_pieces(track, seg_rad=np.deg2rad(12.0))):
+    for i, v in enumerate(helix.wall_pieces(track, trap, seg_rad=np.deg2rad(12.0))):
         m = root.asset.add("mesh", name=f"wall{i}_visual", vertex=np.asarray(v, float).ravel())
         body.add("geom", name=f"wall{i}_visual", type="mesh", mesh=m, dclass=vis, rgba=[0.62, 0.64, 0.68, 0.35])
     if regime is not None:

@@ -26,21 +26,58 @@ def test_visual_ramp_is_watertight_and_the_pit_is_cut():
 
 
 def test_collision_pieces_leave_the_trap_open():
-    pieces = helix.ramp_pieces(TRACK, TRAP)
-    # the floor point just inside the gap (track frame at the trap: x = -1 mm, y = 10 mm) is in no piece's plan
-    r, th = helix.developed_to_polar(TRACK, np.array([-0.001, 0.010]), TRAP.theta_rad)
-    x, y = r * np.cos(th), r * np.sin(th)
     import shapely.geometry as sg
 
-    inside = [sg.MultiPoint(p[:, :2]).convex_hull.contains(sg.Point(x, y)) for p in pieces]
-    psi = np.arctan2(0.010, 0.0 + 0.001)
-    assert TRAP.alpha < psi < TRAP.beta  # the probe point is over the trap
-    assert not any(inside)
+    pieces = helix.ramp_pieces(TRACK, TRAP)
+    hulls = [sg.MultiPoint(p[:, :2]).convex_hull for p in pieces]
+    # floor points just inside the gap (trap frame: x = -1 mm, y = 10 mm; x = +20 mm, y = 20 mm) are in no
+    # piece's plan, points just outside either edge are
+    for x, y, over in ((-0.001, 0.010, True), (0.020, 0.020, True), (-0.030, 0.010, False), (0.060, 0.010, False)):
+        psi = np.arctan2(y, -x)
+        assert (TRAP.alpha < psi < TRAP.beta) == over
+        X, Y = helix.trap_to_plan(TRACK, TRAP, np.array([x, y]))
+        assert any(h.contains(sg.Point(X, Y)) for h in hulls) != over, (x, y)
     # and a floor point well upstream is covered
     r2, th2 = helix.developed_to_polar(TRACK, np.array([-0.15, 0.010]), TRAP.theta_rad)
-    assert any(
-        sg.MultiPoint(p[:, :2]).convex_hull.contains(sg.Point(r2 * np.cos(th2), r2 * np.sin(th2))) for p in pieces
-    )
+    assert any(h.contains(sg.Point(r2 * np.cos(th2), r2 * np.sin(th2))) for h in hulls)
+
+
+def test_trap_wall_is_a_chord_and_the_apex_lies_on_it():
+    """The straight wall insert: its inner face is the chord wall_half_m either side of the apex, and the
+    trap frame's x axis runs along it (the designs' straight wall)."""
+    piece = helix.trap_wall_piece(TRACK, TRAP)
+    xy = helix.plan_to_trap(TRACK, TRAP, piece[:, :2])
+    # every vertex lies behind the chord (y <= 0, to 0.1 mm: the arc is sampled 0.1 mm outside R) ...
+    assert xy[:, 1].max() < 1e-4 + 1e-9
+    # ... and the chord's ends are vertices, wall_half_m from the apex
+    ends = xy[np.abs(xy[:, 1]) < 2e-4, 0]
+    assert ends.min() == pytest.approx(-TRAP.wall_half_m, abs=1e-4)
+    assert ends.max() == pytest.approx(TRAP.wall_half_m, abs=1e-4)
+    # the chord stands its sagitta R (1 - cos d) inside the round wall at the apex (9 mm < the track's 45 mm)
+    o, _, _ = helix.trap_frame_xy(TRACK, TRAP)
+    sag = TRACK.radius_m - np.hypot(*o)
+    d = np.arcsin(TRAP.wall_half_m / TRACK.radius_m)
+    assert sag == pytest.approx(TRACK.radius_m * (1 - np.cos(d)), rel=1e-9)
+
+
+def test_zones():
+    """zone_of on hand-placed points: the axis, under the shelf at the wall, on the helix, on the trap,
+    past it, and 20 mm under the track over the trap."""
+    R, W = TRACK.radius_m, TRACK.width_m
+    lo, hi = helix.trap_span(TRACK, TRAP)
+    r = R - 0.01
+
+    def z_on(th: float, dz: float = 0.008) -> float:
+        return float(helix.surface_z(TRACK, np.array(r), np.array(th))) + dz
+
+    assert helix.zone_of(TRACK, TRAP, 0.0, 0.0, 0.03) == "centre"
+    assert helix.zone_of(TRACK, TRAP, R - W - 0.004, 1.0, 0.01) == "centre"
+    assert helix.zone_of(TRACK, TRAP, r, lo - 0.1, z_on(lo - 0.1)) == "helix"
+    assert helix.zone_of(TRACK, TRAP, r, TRAP.theta_rad, z_on(TRAP.theta_rad)) == "trap"
+    assert helix.zone_of(TRACK, TRAP, r, hi + 0.05, z_on(hi + 0.05)) == "past_trap"
+    assert helix.zone_of(TRACK, TRAP, r, TRAP.theta_rad, z_on(TRAP.theta_rad, -0.02)) == "pit"
+    th_shelf = np.deg2rad(260.0)  # the shelf part of the track (surface above 25 mm), trap at 200 deg
+    assert helix.zone_of(TRACK, TRAP, r, th_shelf, 0.008) == "wall_bottom"
 
 
 def test_helical_drive_realises_the_vibration_line():

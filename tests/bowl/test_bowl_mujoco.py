@@ -95,13 +95,86 @@ def test_peg_hop_distances_predict_the_escape():
     assert any(f["simulated"] == "passed" for f in fates), fates
 
 
+# --- the helical bowl (bowl-feed) -------------------------------------------------------------------------
+BOWL_DRIVE = bp.Drive(2.5, 20.0, np.deg2rad(20.0))  # bowl-feed's default drive (the trap tests' drive)
+
+
+def _bowl_with_part(pose_id: int, *, wall_half_m: float | None = None, theta_deg: float = 300.0, before_deg=2.0):
+    """The bowl (l-block trap T(0.6283, 2.7705) at ``theta_deg``) with one l-block in track pose ``pose_id``
+    resting on the helix ``before_deg`` upstream of the trap's zone."""
+    from feedsim.bowl import bowl_plant, helix
+    from feedsim.bowl.poses import track_poses
+    from feedsim.bowl.track import TRACK
+    from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.parts3d import load_part3d
+
+    kw = {} if wall_half_m is None else {"wall_half_m": wall_half_m}
+    trap = helix.HelixTrap(np.deg2rad(theta_deg), 0.6283, 2.7705, **kw)
+    part = load_part3d("l-block")
+    pose = track_poses(part)[pose_id]
+    root = bp.build_bowl(trap=trap, regime=BOWL_TRACK)
+    lo, _ = helix.trap_span(TRACK, trap)
+    bowl_plant.add_part_on_helix(root, part, pose, "part0", track=TRACK, theta=lo - np.deg2rad(before_deg))
+    plant = bp.HelixBowlPlant.from_root(root, drive=BOWL_DRIVE, track=TRACK)
+    plant.start_drive()
+    return plant, trap
+
+
+def _zone_after(plant, trap, seconds: float, stop=("pit", "past_trap", "centre")) -> tuple[str, float]:
+    from feedsim.bowl import bowl_plant
+    from feedsim.bowl.track import TRACK
+
+    dt = plant.model.opt.timestep
+    zone = "?"
+    for _ in range(int(round(seconds / 0.25))):
+        plant.rollout(plant.controls(int(round(0.25 / dt))))
+        zone = bowl_plant.part_zone(plant.data, "part0", TRACK, trap)
+        if zone in stop:
+            break
+    return zone, float(plant.data.time)
+
+
+def test_round_wall_drops_the_fed_pose():
+    """Why the trap needs its straight wall: on the round wall (R = 0.2 m) the fed pose's 40 mm wall edge
+    stands 1 mm off the wall mid-length, beyond the ~0.7 mm its trap tolerates, and it falls through
+    (measured: in the pit 2.25 s after the start; 3.5 s allowed)."""
+    plant, trap = _bowl_with_part(3, wall_half_m=0.0)
+    zone, _ = _zone_after(plant, trap, 3.5)
+    assert zone == "pit"
+
+
+def test_rejected_pose_drops_through_the_bowl_trap():
+    """A flat l-block (pose 0, overhang 8.5 mm over the trap) falls into the pit (measured at 3.0 s; 4 s
+    allowed) and not off the track's inner edge."""
+    plant, trap = _bowl_with_part(0)
+    zone, _ = _zone_after(plant, trap, 4.0)
+    assert zone == "pit"
+
+
+def test_centre_cone_sheds_a_part():
+    """A part near the axis slides off the 30-degree centre cone (steeper than atan(mu) = 21.8 degrees)
+    within 1.5 s: on the 6-degree cone alone parts there circled the axis for 40 s (measured)."""
+    from feedsim.bowl import bowl_plant
+    from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.parts3d import load_part3d
+    from feedsim.sim.scene import add_part
+
+    root = bp.build_bowl(regime=BOWL_TRACK)
+    add_part(root, load_part3d("l-block"), name="part0", pos=[0.01, 0.0, 0.06])
+    plant = bp.HelixBowlPlant.from_root(root, drive=BOWL_DRIVE)
+    plant.start_drive()
+    plant.rollout(plant.controls(int(round(1.5 / plant.model.opt.timestep))))
+    r, _, _ = bowl_plant.part_polar(plant.data, "part0")
+    assert r > bp.CENTRE_CONE_RADIUS_M
+
+
 @pytest.mark.slow
-def test_bowl_feed_trap_fates_agree():
-    """The helical bowl: 6 l-blocks over 25 s; every trap passage meets its predicted fate (seed 0:
-    one passage, rejected as predicted; no delivery yet in 25 s)."""
-    s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "6", "duration_s": "25"}, record=False)
-    assert s["metrics"]["trap_passages"] >= 1
-    assert all(c["passed"] for c in s["checks"]), s["checks"]
+def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
+    """The fed pose (3) crosses the trap on the straight wall insert and stays on the track (measured:
+    past the trap at 9.5 s, slowed ~3 s where it meets the insert's 16-degree kink; 14 s allowed)."""
+    plant, trap = _bowl_with_part(3)
+    zone, _ = _zone_after(plant, trap, 14.0)
+    assert zone == "past_trap"
 
 
 @pytest.mark.slow

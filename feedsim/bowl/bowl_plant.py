@@ -1,0 +1,47 @@
+"""The helical bowl's MuJoCo helpers beyond :mod:`feedsim.bowl.plant` (which builds and drives the bowl):
+a part placed resting on the helix in a track pose, and where a part is (its zone) in the bowl frame.
+
+Frames: the bowl body's frame (origin at the centre of the bottom surface, z the bowl axis); track
+poses as :mod:`feedsim.bowl.poses` (floor z = 0, wall y = 0, C at x = 0).  Metres, radians, wxyz.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from feedsim.bowl import helix
+from feedsim.bowl.poses import TrackPose
+from feedsim.bowl.track import BowlTrack
+from feedsim.parts3d.part import Part3D
+from feedsim.sim.scene import add_part
+
+
+def pose_extent_x(part: Part3D, pose: TrackPose) -> float:
+    """The pose's length along the track (m)."""
+    v = (np.asarray(part.mesh.vertices) - part.com) @ pose.transform[:3, :3].T
+    return float(np.ptp(v[:, 0]))
+
+
+def add_part_on_helix(
+    root: mjcf.RootElement, part: Part3D, pose: TrackPose, name: str, *, track: BowlTrack, theta: float
+) -> None:
+    """Add ``part`` resting on the helix in ``pose`` with C at angle ``theta`` (bowl at rest, phase 0)."""
+    pos, R = helix.pose_on_helix(track, pose.transform, pose_extent_x(part, pose), theta)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).ravel())
+    add_part(root, part, name=name, pos=pos, quat_wxyz=q)
+
+
+def part_polar(data: mujoco.MjData, name: str) -> tuple[float, float, np.ndarray]:
+    """(r m, theta rad in [0, 2 pi), bowl-frame position (3,)) of body ``name``'s centre of mass."""
+    R = data.body("bowl").xmat.reshape(3, 3)
+    x = R.T @ (data.body(name).xipos - data.body("bowl").xpos)
+    return float(np.hypot(x[0], x[1])), float(np.arctan2(x[1], x[0]) % (2 * np.pi)), x
+
+
+def part_zone(data: mujoco.MjData, name: str, track: BowlTrack, trap: helix.HelixTrap) -> str:
+    """:func:`feedsim.bowl.helix.zone_of` of body ``name`` now."""
+    r, th, x = part_polar(data, name)
+    return helix.zone_of(track, trap, r, th, float(x[2]))
