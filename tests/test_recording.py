@@ -252,11 +252,15 @@ def test_many_records_without_frames_are_written_in_order(tmp_path, monkeypatch)
     assert [e["message"] for e in r.events] == [str(i) for i in range(10)]
 
 
-@pytest.mark.parametrize("chunk_size", [1 << 20, 5000, 0])  # one chunk, many chunks, a chunk per message
-def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size):
+@pytest.mark.parametrize(
+    ("chunk_size", "batched"),
+    [(1 << 20, True), (5000, True), (0, True), (5000, False)],  # one chunk, many, one per message; fallback
+)
+def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size, batched):
     """BulkWriter.add_messages (NumPy-built Message records and indexes) gives the very bytes of
     the mcap package's Writer.add_message called once per message: records, chunk cuts, message
-    indexes, statistics, CRCs; batches and single messages mixed."""
+    indexes, statistics, CRCs; batches and single messages mixed.  Without the writer's private
+    chunk builder (``batched`` False: a future mcap) it falls back to add_message, same bytes."""
     import io
 
     from mcap.writer import Writer
@@ -264,7 +268,7 @@ def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size):
     from feedsim.recording.mcap_bulk import BulkWriter
 
     rng = np.random.default_rng(5)
-    n = 2000
+    n = 2000 if chunk_size else 950  # a chunk per message is slow in the library (a zstd call each)
     chans = rng.integers(1, 4, n).tolist()
     times = rng.integers(0, 10**12, n).tolist()  # not sorted: start/end times are min/max
     datas = [rng.integers(0, 256, int(rng.integers(0, 300)), dtype=np.uint8).tobytes() for _ in range(n)]
@@ -272,6 +276,9 @@ def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size):
     for cls in (Writer, BulkWriter):
         fh = io.BytesIO()
         w = cls(fh, chunk_size=chunk_size, enable_data_crcs=True)
+        if cls is BulkWriter:
+            assert w._batched
+            w._batched = batched
         w.start(library="test")
         schema = w.register_schema("s", "jsonschema", b"{}")
         for topic in ("/c", "/a", "/b"):
