@@ -279,7 +279,7 @@ def run_scenario(
     if not (np.isfinite(tf_rate_hz) and tf_rate_hz > 0):
         raise InputError(f"--tf-rate must be > 0 Hz, got {tf_rate_hz}")
     params = scenario.resolve(overrides or {})
-    path = Path(out) if out is not None else default_recording_path(name, seed)
+    path = None if not record else Path(out) if out is not None else default_recording_path(name, seed)
     if record and path.suffix != ".mcap":
         raise InputError(f"--out {path}: recordings are .mcap files")
     recorder = Recorder(path, tf_rate_hz=tf_rate_hz) if record else None

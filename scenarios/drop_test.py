@@ -106,6 +106,7 @@ class DropSetup:
             run sets its own release pose as the model's ``qpos0``.
         qpos0: (nq,) the compiled model's own ``qpos0`` (each run starts from a copy of it).
         qpos_adr: index of the part's free joint in ``qpos`` (position (3,), quaternion wxyz (4,)).
+        body_id: the part body's index (rows of ``cvel``, ``xpos``...).
         radius_m: largest distance of a mesh vertex from the centre of mass, m.
     """
 
@@ -114,6 +115,7 @@ class DropSetup:
     scene: CompiledScene
     qpos0: np.ndarray
     qpos_adr: int
+    body_id: int
     radius_m: float
 
 
@@ -136,7 +138,8 @@ def setup(p: Params) -> DropSetup:
     radius = float(np.max(np.linalg.norm(part.mesh.vertices - part.com, axis=1)))
     qpos0 = scene.model.qpos0.copy()
     qpos0.flags.writeable = False
-    return DropSetup(part=part, poses=poses, scene=scene, qpos0=qpos0, qpos_adr=adr, radius_m=radius)
+    body_id = int(scene.model.body("part").id)
+    return DropSetup(part=part, poses=poses, scene=scene, qpos0=qpos0, qpos_adr=adr, body_id=body_id, radius_m=radius)
 
 
 def run(ctx: RunContext) -> ScenarioResult:
@@ -157,12 +160,13 @@ def run(ctx: RunContext) -> ScenarioResult:
     qpos0[prep.qpos_adr : prep.qpos_adr + 3] = origin
     qpos0[prep.qpos_adr + 3 : prep.qpos_adr + 7] = quat
     sim = ctx.simulate(prep.scene, qpos0=qpos0)
-    sim.event("released", f"{part.name} released", quat_wxyz=quat.tolist(), com_height_m=float(com_world[2]))
+    recording = sim.recorder is not None  # events and per-frame metrics only go to a recording
+    if recording:
+        sim.event("released", f"{part.name} released", quat_wxyz=quat.tolist(), com_height_m=float(com_world[2]))
 
-    cvel = sim.data.cvel[sim.model.body("part").id]  # view, updated in place: (angular (3,), linear (3,))
+    cvel = sim.data.cvel[prep.body_id]  # view, updated in place: (angular (3,), linear (3,))
     window = max(1, int(round(p.settle_window_s * ctx.tf_rate_hz)))
     max_v, max_w = p.settle_speed_m_s, p.settle_angular_speed_rad_s
-    recording = sim.recorder is not None
     calm = 0
 
     def at_rest(s) -> bool:
@@ -185,14 +189,14 @@ def run(ctx: RunContext) -> ScenarioResult:
     com_height = float((R @ part.com + pos)[2])  # plate top is z = 0
     idx, angle = match_rest_pose(poses, down_in_part)
     match = poses[idx]
-    if ctx.recorder is not None:  # the ghost is for the viewer: skip its maths when nothing is recorded
+    if recording:  # the ghost is for the viewer: skip its maths when nothing is recorded
         ctx.predict_pose("part", sim.time_s, *predicted_rest_pose(match, part.com, R, pos), label="rest_pose")
-    sim.event(
-        "settled" if settled else "not_settled",
-        f"rest pose {idx} (angle {angle:.4f} rad to its facet normal)",
-        pose_index=idx,
-        probability=match.probability,
-    )
+        sim.event(
+            "settled" if settled else "not_settled",
+            f"rest pose {idx} (angle {angle:.4f} rad to its facet normal)",
+            pose_index=idx,
+            probability=match.probability,
+        )
 
     off_plate = abs(pos[0]) > 0.25 or abs(pos[1]) > 0.25 or com_height < -0.05
     checks = [

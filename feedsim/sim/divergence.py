@@ -71,15 +71,18 @@ class DivergenceMonitor:
         self, model: mujoco.MjModel, limits: DivergenceLimits = DEFAULT_LIMITS, data: mujoco.MjData | None = None
     ) -> None:
         self.limits = limits
-        total_mass = float(np.sum(model.body_mass))
+        total_mass = float(model.body_mass.sum())
         self.max_kinetic_j = 0.5 * max(total_mass, 1e-9) * limits.max_speed_m_s**2
         self._twice_max_kinetic_j = 2.0 * self.max_kinetic_j
         # The last counters seen, in MuJoCo's own dtype once a data was seen (compared as raw bytes).
         self._seen = np.zeros(int(mujoco.mjtWarning.mjNWARNING), dtype=int)
-        if data is not None:
-            self._seen = np.array(data.warning.number)
+        self._data = data
+        if data is not None:  # live views of its counters and state (fixed buffers of the MjData)
+            self._counts, self._qpos, self._qvel = data.warning.number, data.qpos, data.qvel
+            self._seen = self._counts.copy()
         self._seen_bytes = self._seen.tobytes()
         self._mv = np.zeros(model.nv)
+        self._nv = model.nv
 
     def clean(self, model: mujoco.MjModel, data: mujoco.MjData) -> bool:
         """The scalar pre-filter: True when ``data`` certainly shows no sign of divergence.
@@ -87,13 +90,15 @@ class DivergenceMonitor:
         No warning counter changed since the last check, ``qpos . qpos`` finite, and the
         kinetic energy finite and within the bound (NaN fails every comparison).
         """
-        if data.warning.number.tobytes() != self._seen_bytes:
+        if data is self._data:
+            counts, qpos, qvel = self._counts, self._qpos, self._qvel
+        else:
+            counts, qpos, qvel = data.warning.number, data.qpos, data.qvel
+        if counts.tobytes() != self._seen_bytes:
             return False
-        qpos = data.qpos
         if not qpos.dot(qpos) < math.inf:
             return False
-        if model.nv:
-            qvel = data.qvel
+        if self._nv:
             mujoco.mj_mulM(model, data, self._mv, qvel)
             if not self._mv.dot(qvel) <= self._twice_max_kinetic_j:
                 return False

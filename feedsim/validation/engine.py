@@ -80,8 +80,9 @@ def run_sweep(
         address: Ray cluster to join (``--executor ray`` only).
         record: ``none``, ``failures`` (keep the MCAPs of runs whose checks failed) or ``all``.
         progress: draw a progress bar on stderr (default: when stderr is a terminal).
-        batch: runs handed to a worker at once (default: 1 for the local pool; for Ray about 8
-            batches per worker, at most 8 runs each).
+        batch: runs handed to a worker at once (default: for the local pool about 20 ms of work,
+            from the runs' measured wall times, at most 8 runs; for Ray about 8 batches per
+            worker, at most 8 runs each).
         on_row: called with each new row as it is stored (tests, custom progress).
 
     Raises:
@@ -125,8 +126,12 @@ def run_sweep(
             )
             for s in todo
         )
-        # Local: one run per hand-over (a stop loses least); Ray: batches amortise its ~1 ms per task.
-        ex.batch = int(batch) if batch is not None else (1 if executor == "local" else batch_size(len(todo), workers))
+        # Local: hand-overs sized to ~20 ms of work from the runs' wall times (AdaptiveBatch);
+        # Ray: batches of up to 8 amortise its ~1 ms per task.
+        if batch is not None:
+            ex.batch = int(batch)
+        else:
+            ex.batch = None if executor == "local" else batch_size(len(todo), workers)
         if todo:
             if progress is None:
                 progress = sys.stderr.isatty()

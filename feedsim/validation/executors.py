@@ -12,7 +12,9 @@ import contextlib
 import itertools
 import multiprocessing
 import os
+import statistics
 import sys
+from collections import deque
 from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -22,6 +24,11 @@ from feedsim.validation import worker
 
 IN_FLIGHT_PER_WORKER = 2  # batches queued per worker: keeps workers busy, bounds what a stop loses
 MAX_BATCH = 8  # most runs handed to a worker at once (fewer hand-overs; a stop loses up to this many per slot)
+# The local pool sizes its hand-overs to about this much work, from the runs' measured wall times:
+# short runs (a 3 ms drop) go 8 at a time, which amortises the ~0.1-1 ms a hand-over costs (more
+# on a loaded machine, where the parent must be scheduled to refill the queue); runs of 20 ms and
+# more go one at a time, so a stop never loses more than ~2 such batches per worker.
+TARGET_BATCH_S = 0.02
 
 
 def batch_size(runs: int, workers: int) -> int:
@@ -34,6 +41,34 @@ def batches(tasks: Iterable[worker.Task], size: int) -> Iterator[list[worker.Tas
     it = iter(tasks)
     while chunk := list(itertools.islice(it, size)):
         yield chunk
+
+
+class AdaptiveBatch:
+    """Batch sizes for the local pool: :data:`TARGET_BATCH_S` of work per hand-over.
+
+    Starts at one run per hand-over; once rows come back, the size is TARGET_BATCH_S over the
+    median wall time of the last 16 runs, between 1 and :data:`MAX_BATCH`.  ``fixed`` (the
+    ``batch`` argument of :func:`feedsim.validation.run_sweep`) overrides it.
+    """
+
+    def __init__(self, fixed: int | None = None) -> None:
+        self.fixed = fixed
+        self._recent: deque[float] = deque(maxlen=16)
+
+    def observe(self, row: dict[str, Any]) -> None:
+        """Remember a finished run's ``wall_time_s``."""
+        wall = row.get("wall_time_s")
+        if isinstance(wall, float) and wall >= 0.0:
+            self._recent.append(wall)
+
+    def size(self) -> int:
+        """Runs for the next hand-over."""
+        if self.fixed is not None:
+            return self.fixed
+        if not self._recent:
+            return 1
+        per_run = statistics.median(self._recent)
+        return max(1, min(MAX_BATCH, int(TARGET_BATCH_S / max(per_run, 1e-6))))
 
 
 def default_workers() -> int:
@@ -69,7 +104,7 @@ class LocalExecutor:
 
     def __init__(self, workers: int) -> None:
         self.workers = int(workers)
-        self.batch = 1
+        self.batch: int | None = None  # None: sized from the runs' wall times (AdaptiveBatch)
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalExecutor:
@@ -98,20 +133,23 @@ class LocalExecutor:
     def map_unordered(self, tasks: Iterable[worker.Task]) -> Iterator[dict[str, Any]]:
         """Run every task; yield each row as its run finishes."""
         assert self._pool is not None, "use LocalExecutor as a context manager"
-        todo = batches(tasks, self.batch)
+        todo = iter(tasks)
+        sizer = AdaptiveBatch(self.batch)
         pending: set = set()
         limit = self.workers * IN_FLIGHT_PER_WORKER
         while True:
             while len(pending) < limit:
-                chunk = next(todo, None)
-                if chunk is None:
+                chunk = list(itertools.islice(todo, sizer.size()))
+                if not chunk:
                     break
                 pending.add(self._pool.submit(worker.run_batch, chunk))
             if not pending:
                 return
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                yield from fut.result()
+                for row in fut.result():
+                    sizer.observe(row)
+                    yield row
 
 
 class RayExecutor:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -35,20 +36,39 @@ def _is_number(v: Any) -> bool:
 
 def json_text(v: Any) -> str:
     """``v`` as compact JSON (non-finite numbers become null, as in ``--json``)."""
+    t = type(v)
+    if t is bool:  # the common cells of a row, without json.dumps (same text)
+        return "true" if v else "false"
+    if t is str:
+        return _json_str(v)
+    if t is list and not v:
+        return "[]"
     return json.dumps(jsonable(v), separators=(",", ":"), allow_nan=False)
+
+
+@lru_cache(maxsize=1024)
+def _json_str(v: str) -> str:
+    # A check's tolerance text is the same in every run of a sweep.
+    return json.dumps(v, allow_nan=False)
 
 
 def check_cell(v: Any) -> float | str | None:
     """A check's predicted/simulated/tolerance value: a float if numeric, else JSON text (None stays None)."""
     if v is None:
         return None
-    if _is_number(v):
+    t = type(v)
+    if t is float:
+        return v
+    if t is not bool and _is_number(v):
         return float(v)
     return json_text(v)
 
 
 def metric_cell(v: Any) -> bool | int | float | str | None:
     """A metric value: bool, int, float and None as they are, anything else JSON text."""
+    t = type(v)
+    if t is float or t is int:
+        return v
     if v is None or isinstance(v, (bool, np.bool_)):
         return None if v is None else bool(v)
     if isinstance(v, (int, np.integer)):
@@ -59,6 +79,9 @@ def metric_cell(v: Any) -> bool | int | float | str | None:
 
 
 def param_cell(v: Any) -> bool | int | float | str:
+    t = type(v)
+    if t is float or t is int or t is str or t is bool:
+        return v
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (int, np.integer)):
