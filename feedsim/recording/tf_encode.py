@@ -91,10 +91,10 @@ def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) ->
     return bytes(out), np.array(dst, np.intp), np.array(src, np.intp)
 
 
-def encode_frame_transforms_flat(
+def encode_frame_transforms(
     t_ns: np.ndarray, positions: np.ndarray, quats_wxyz: np.ndarray, parent: str, children: list[str]
-) -> tuple[bytes, np.ndarray]:
-    """Serialised ``FrameTransforms`` for T frames of N bodies, back to back.
+) -> list[bytes]:
+    """Serialised ``FrameTransforms`` for T frames of N bodies, one ``bytes`` per frame.
 
     Args:
         t_ns: (T,) simulated times, integer ns (every transform's ``timestamp``).
@@ -102,13 +102,13 @@ def encode_frame_transforms_flat(
         quats_wxyz: (T, N, 4) rotations, MuJoCo order (written as x, y, z, w).
         parent: every transform's ``parent_frame_id``; children: the N ``child_frame_id``.
 
-    Returns:
-        (the T messages concatenated, (T,) their lengths in bytes).
+    Raises:
+        ValueError: a negative time (or one past 2**35 s).
     """
     t_ns = np.asarray(t_ns, dtype=np.int64)
     T, N = positions.shape[:2]
     if T == 0:
-        return b"", np.zeros(0, np.int64)
+        return []
     sec, nsec = np.divmod(t_ns, 1_000_000_000)
     sec_b, sec_n = _varint_bytes(sec)
     ns_b, ns_n = _varint_bytes(nsec)
@@ -131,27 +131,14 @@ def encode_frame_transforms_flat(
         return bytes([tag]) + _varint(len(b)) + b
 
     parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
-    lengths = np.empty(T, np.int64)
-    filled = []
+    out: list[bytes] = [b""] * T
     for g, key in enumerate(layout_ids):
         tmpl, dst, src = _layout(key, parent_field, child_fields)
         rows = np.flatnonzero(which == g) if len(layout_ids) > 1 else np.arange(T)
         block = np.empty((len(rows), len(tmpl)), np.uint8)
         block[:] = np.frombuffer(tmpl, np.uint8)
-        block[:, dst] = row[rows][:, src]
-        lengths[rows] = len(tmpl)
-        filled.append((rows, block))
-    starts = np.cumsum(lengths) - lengths
-    flat = np.empty(int(lengths.sum()), np.uint8)
-    for rows, block in filled:
-        flat[(starts[rows][:, None] + np.arange(block.shape[1])).reshape(-1)] = block.reshape(-1)
-    return flat.tobytes(), lengths
-
-
-def encode_frame_transforms(
-    t_ns: np.ndarray, positions: np.ndarray, quats_wxyz: np.ndarray, parent: str, children: list[str]
-) -> list[bytes]:
-    """:func:`encode_frame_transforms_flat` as one ``bytes`` per frame."""
-    flat, lengths = encode_frame_transforms_flat(t_ns, positions, quats_wxyz, parent, children)
-    ends = np.cumsum(lengths).tolist()
-    return [flat[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+        block[:, dst] = row[rows[:, None], src]
+        size, data = len(tmpl), block.tobytes()
+        for k, r in enumerate(rows.tolist()):
+            out[r] = data[k * size : (k + 1) * size]
+    return out
