@@ -69,6 +69,18 @@ def test_chladni_modes_setup2_parts_rest_on_the_hinge():
     assert m["max_creep_speed_along_node_m_s"] == pytest.approx(m["predicted_max_creep_speed_along_node_m_s"], rel=0.1)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(3))
+def test_chladni_modes_setup1_parts_rest_on_the_node_line(seed):
+    # set-up 1 at 60 Hz, triangle and trapezoid: measured (seeds 0-2) on the line after 14-18 s, 0.13-0.18 mm
+    # from it, MuJoCo within 0.11 mm and 6e-4 rad of the first-order model after the same time
+    s = _run("chladni-modes", seed=seed)
+    assert s["passed"], s["checks"]
+    m = s["metrics"]
+    assert m["max_node_distance_m"] < 2e-3
+    assert m["max_creep_speed_along_node_m_s"] == pytest.approx(m["predicted_max_creep_speed_along_node_m_s"], rel=0.1)
+
+
 def test_chladni_modes_check_fails_when_the_rollout_disagrees(monkeypatch):
     # MuJoCo runs a weaker field for a short time: the part is left far from the predicted rest pose
     original = plant_mod.ChladniPlant.run_field
