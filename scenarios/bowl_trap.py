@@ -14,7 +14,7 @@ notes say so.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -61,7 +61,7 @@ def setup(p: Params) -> TrapSetup:
     d = TRAP_DRIVE
     speed = float(conveying.steady_state(d.accel_g, d.freq_hz, d.angle_rad, TRACK.slope_rad, TRACK.mu).speed_m_s)
     drive = (d.accel_g, d.freq_hz, d.angle_rad)
-    dyn = dynamic_check(part, poses, TRACK.width_m, p.alpha, p.beta, speed_m_s=speed, drive=drive)
+    dyn = dynamic_check(part, poses, TRACK.width_m, p.alpha, p.beta, speed_m_s=speed, drive=drive, tilt_rad=p.tilt_rad)
     return TrapSetup(
         part,
         poses,
@@ -86,11 +86,12 @@ def run(ctx: RunContext) -> ScenarioResult:
     idx = ctx.seed % k if p.pose < 0 else p.pose
     pose = prep.poses[idx]
     trap = Trap(p.alpha, p.beta, 0.0)
-    crossing = trap_scene(prep.part, pose, trap, seed=int(ctx.rng.integers(2**31)))
+    track = replace(TRACK, tilt_rad=p.tilt_rad)
+    crossing = trap_scene(prep.part, pose, trap, seed=int(ctx.rng.integers(2**31)), track=track)
     sim = ctx.simulate(compile_scene(crossing.root))
     plant = BowlPlant(sim, drive=crossing.drive)
 
-    R_f = frame_rotation(TRACK.slope_rad, TRACK.tilt_rad)
+    R_f = frame_rotation(TRACK.slope_rad, p.tilt_rad)
     predicted = "passed" if prep.passes[idx] else "rejected"
     if predicted == "passed":
         x_pred = crossing.x_finish_m
@@ -155,11 +156,22 @@ SCENARIO = Scenario(
         Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
         Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param("pose", int, -1, help="track pose index (-1: seed mod number of poses)", minimum=-1, maximum=10000),
+        # the bowl model's 3 degrees (models/bowl/README.md); docs/bowl.md: at 0-1 degree the wedge's shallow
+        # poses fall, at 3 degrees the tilt holds them on
+        Param(
+            "tilt_rad",
+            float,
+            0.05235987755982989,
+            unit="rad",
+            help="track tilt towards the wall",
+            minimum=0.0,
+            maximum=0.2,
+        ),
         Param(
             "max_time_s", float, 12.0, unit="s", help="give up after this much drive time", minimum=1.0, maximum=120.0
         ),
     ),
     run=run,
     setup=setup,
-    setup_params=("part", "alpha", "beta"),
+    setup_params=("part", "alpha", "beta", "tilt_rad"),
 )

@@ -87,6 +87,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--width", default=None, metavar="W", help="track width, m (default: the bowl model's)")
     p.add_argument("--com", default=None, metavar="X,Y,Z", help="centre of mass in the part frame, m")
+    p.add_argument(
+        "--tilt", default=None, metavar="RAD", help="track tilt towards the wall, rad (default: the bowl model's 3 deg)"
+    )
 
 
 def _register_sim_flags(p: argparse.ArgumentParser) -> None:
@@ -223,6 +226,18 @@ def parse_com(text: str | None) -> np.ndarray | None:
     return np.array([validate.finite("--com", x) for x in parts])
 
 
+def parse_tilt(text: str | None) -> float:
+    """``--tilt``: 0 <= tilt <= 0.2 rad (default the bowl track's)."""
+    from feedsim.bowl.track import TRACK
+
+    if text is None:
+        return TRACK.tilt_rad
+    t = validate.non_negative("--tilt", text)
+    if t > 0.2:
+        raise InputError(f"--tilt: expected 0 <= tilt <= 0.2 rad, got {t:g}")
+    return t
+
+
 def parse_width(text: str | None) -> float:
     from feedsim.bowl.track import DEFAULT_WIDTH_M
 
@@ -250,6 +265,7 @@ def cmd_design(args: argparse.Namespace) -> int:
     from feedsim.bowl import hopping, traps
 
     width = parse_width(args.width)
+    tilt = parse_tilt(args.tilt)
     ar = parse_pair("--alpha-range", args.alpha_range, DEFAULT_ALPHA_RANGE)
     br = parse_pair("--beta-range", args.beta_range, DEFAULT_BETA_RANGE)
     step = math.radians(0.25) if args.alpha_step is None else validate.positive("--alpha-step", args.alpha_step)
@@ -300,7 +316,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         }
     payload["dynamic_trap"] = None
     if n_dyn:
-        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn)
+        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, tilt=tilt)
     if getattr(args, "sim_hop", False):
         from feedsim.bowl import plant as bplant
 
@@ -331,7 +347,9 @@ def cmd_design(args: argparse.Namespace) -> int:
             }
         if n_dyn:
             speeds = {pid: max(m["speed_m_s"], 1e-6) for pid, m in meas.items()}
-            payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, speed=speeds, jump=dj, slide=ds)
+            payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(
+                d, part, n_dyn, speed=speeds, jump=dj, slide=ds, tilt=tilt
+            )
     if jump is not None:
         jv = []
         for s in d.solutions:
@@ -392,7 +410,7 @@ def cmd_design(args: argparse.Namespace) -> int:
     return 0
 
 
-def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0) -> dict | None:
+def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0, tilt: float) -> dict | None:
     """``dynamic_trap``: the trap of Sigma with the largest robustness margin (``hopping.robust_dynamic``)
     at the straight track's trap drive, on the tilted track; ``speed`` None: the conveying theory's."""
     from feedsim.bowl import conveying, hopping
@@ -407,7 +425,7 @@ def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0) ->
         speed_m_s=v,
         drive=hopping.TRAP_DRIVE,
         slope_rad=TRACK.slope_rad,
-        tilt_rad=TRACK.tilt_rad,
+        tilt_rad=tilt,
         jump_m=jump,
         slide_m=slide,
         alphas=n_alphas,
@@ -419,12 +437,14 @@ def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0) ->
         "speed_m_s": v if speed is None else {str(k): x for k, x in sorted(v.items())},
         "drive": {"accel_g": a_g, "freq_hz": f_hz, "angle_rad": ang},
         "slope_rad": TRACK.slope_rad,
-        "tilt_rad": TRACK.tilt_rad,
+        "tilt_rad": tilt,
         "tip_angle_rad": hopping.TIP_ANGLE_RAD,
     }
 
 
-def sim_counts(part_spec: str, n_poses: int, alpha: float, beta: float, *, runs: int, workers: int, out) -> dict:
+def sim_counts(
+    part_spec: str, n_poses: int, alpha: float, beta: float, *, runs: int, workers: int, out, tilt: float | None = None
+) -> dict:
     """``vtrap check --sim``: ``runs`` seeded ``bowl-trap`` crossings per pose through the sweep engine.
 
     Returns per pose id the fate counts (passed, rejected, reoriented, stuck, errors) and the sweep's
@@ -441,7 +461,8 @@ def sim_counts(part_spec: str, n_poses: int, alpha: float, beta: float, *, runs:
             "bowl-trap",
             range(0, runs),
             out=path,
-            sets={"part": part_spec, "alpha": repr(alpha), "beta": repr(beta)},
+            sets={"part": part_spec, "alpha": repr(alpha), "beta": repr(beta)}
+            | ({} if tilt is None else {"tilt_rad": repr(tilt)}),
             grid={"pose": [str(i) for i in range(n_poses)]},
             workers=workers,
             progress=False,
@@ -467,6 +488,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     width = parse_width(args.width)
     alpha = validate.finite("--alpha", args.alpha)
     beta = validate.finite("--beta", args.beta)
+    tilt = parse_tilt(args.tilt)
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
     sim = bool(getattr(args, "sim", False))
@@ -488,10 +510,17 @@ def cmd_check(args: argparse.Namespace) -> int:
     rows = traps.check(poses, width, alpha, beta)
     from feedsim.bowl.hopping import dynamic_check
 
-    dyn = dynamic_check(part, poses, width, alpha, beta)
+    dyn = dynamic_check(part, poses, width, alpha, beta, tilt_rad=tilt)
     for r in rows:
         r.update(dyn[r["id"]])
-    payload: dict[str, Any] = {"part": part.name, "alpha": alpha, "beta": beta, "width": width, "poses": rows}
+    payload: dict[str, Any] = {
+        "part": part.name,
+        "alpha": alpha,
+        "beta": beta,
+        "width": width,
+        "tilt_rad": tilt,
+        "poses": rows,
+    }
     payload["fed_pose"] = (
         rows[[r["passes"] for r in rows].index(True)]["id"] if sum(r["passes"] for r in rows) == 1 else None
     )
@@ -502,7 +531,9 @@ def cmd_check(args: argparse.Namespace) -> int:
         if abs(width - DEFAULT_WIDTH_M) > 1e-12:
             results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
         else:
-            results = sim_counts(args.part, len(poses), alpha, beta, runs=runs, workers=workers, out=args.out)
+            results = sim_counts(
+                args.part, len(poses), alpha, beta, runs=runs, workers=workers, out=args.out, tilt=tilt
+            )
             payload["sweep"] = results.pop("sweep")
         for r in rows:
             r["sim"] = results.get(r["id"])
