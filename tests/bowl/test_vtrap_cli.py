@@ -19,10 +19,15 @@ def _run(capsys, argv):
 
 
 def test_design_contract_fields(capsys):
-    rc, out, err = _run(capsys, ["vtrap", "design", "l-block", "--alpha-range", "0.6,1.2", "--json"])
+    rc, out, err = _run(
+        capsys, ["vtrap", "design", "l-block", "--alpha-range", "0.6,1.2", "--dynamic-alphas", "2", "--json"]
+    )
     assert rc == 0, err
     d = json.loads(out)
-    assert {"part", "width", "poses", "solutions"} <= set(d)
+    assert {"part", "width", "poses", "solutions", "dynamic_trap"} <= set(d)
+    t = d["dynamic_trap"]
+    assert {"pose", "alpha", "beta", "reliable", "min_tip_ratio", "beta_margin_rad", "rejections"} <= set(t)
+    assert t["pose"] in d["fed_poses"] and t["tilt_rad"] == pytest.approx(math.radians(3.0))
     assert d["width"] == pytest.approx(0.045)
     assert all({"id", "floor_features", "com"} <= set(p) for p in d["poses"])
     assert all({"pose", "alpha", "beta_min", "beta_max"} <= set(s) for s in d["solutions"])
@@ -37,10 +42,16 @@ def test_design_contract_fields(capsys):
     assert rc == 0, err
     c = json.loads(out)
     assert [p["id"] for p in c["poses"] if p["passes"]] == [s["pose"]]
+    # every rejected pose carries the dynamic criterion, the fed pose its stability margin
+    for p in c["poses"]:
+        if p["passes"]:
+            assert p["stability_margin_m"] is not None
+        elif p["on_track"]:
+            assert p["tip_ratio"] is not None and p["rejection_reliable"] == (p["tip_ratio"] >= 2.0)
 
 
 def test_design_with_hopping_is_a_subset(capsys):
-    argv = ["vtrap", "design", "box", "--alpha-range", "0.6,0.8", "--json"]
+    argv = ["vtrap", "design", "box", "--alpha-range", "0.6,0.8", "--dynamic-alphas", "0", "--json"]
     rc, out, _ = _run(capsys, argv)
     quasi = json.loads(out)["solutions"]
     rc, out, err = _run(capsys, [*argv, "--jump", "0.004", "--slide", "0.001"])
