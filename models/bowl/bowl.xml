@@ -1,6 +1,7 @@
 <!--
-  Vibratory bowl: a bowl (bottom disc, cylindrical wall, one-turn helical track along the wall as a
-  solid ramp with a V-trap pit) on a torsional hinge and a vertical slide, driven by two motors in
+  Vibratory bowl: a bowl (bottom disc with a 6-degree cone and a 30-degree centre cone, cylindrical wall,
+  one-turn helical track along the wall as a solid ramp, then a shelf, with a V-trap cut against a
+  straight wall insert) on a torsional hinge and a vertical slide, driven by two motors in
   phase: an asymmetric helical vibration (Boothroyd, Automatic Assembly, ch. 3).  Every parameter and
   its source: README.md.  feedsim/bowl/plant.py adds the ramp's and wall's convex collision pieces and
   the visual ramp (feedsim/bowl/helix.py: trimesh, the trap cut by manifold3d) from feedsim/bowl/track.py.
