@@ -230,6 +230,8 @@ def test_intermediate_writes_and_long_body_names_give_the_same_payloads(tmp_path
     chunked = record(tmp_path / "chunked.mcap", Recorder, XML)
     assert chunked.tf_payloads == ref.tf_payloads
     assert chunked.metrics["height_m"][1].tolist() == ref.metrics["height_m"][1].tolist()
+    # written in several batches, the file is still the record-by-record writer's, byte for byte
+    assert (tmp_path / "chunked.mcap").read_bytes() == (tmp_path / "ref.mcap").read_bytes()
     # a transform over 127 bytes: the protobuf runtime encodes it, frame by frame
     long_ref = record(tmp_path / "long_ref.mcap", ThreadRecorder, long_xml)
     long_new = record(tmp_path / "long.mcap", Recorder, long_xml)

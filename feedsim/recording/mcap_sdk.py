@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import IO, Any
 
+import numpy as np
+
 
 class SdkMcapWriter:
     """An MCAP file being written by ``foxglove-sdk`` on the open binary file ``fh``."""
@@ -46,7 +48,7 @@ class SdkMcapWriter:
     def add_messages(self, channel_ids: Any, log_times: Any, payloads: Any) -> None:
         """Messages in this order (the SDK takes them one per call)."""
         logs = self._log
-        for c, t, data in zip(list(channel_ids), list(log_times), payloads, strict=True):
+        for c, t, data in zip(np.asarray(channel_ids).tolist(), np.asarray(log_times).tolist(), payloads, strict=True):
             logs[c - 1](data, t, None)
 
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
