@@ -93,13 +93,14 @@ def test_trap_drive_matches_the_plant():
     assert hopping.TRAP_DRIVE == pytest.approx((d.accel_g, d.freq_hz, d.angle_rad), abs=1e-15)
 
 
-def _check_sim(capsys, part, runs, tmp_path):
+def _check_sim(capsys, part, runs, tmp_path, tilt=None):
     from feedsim.cli import main
 
-    rc = main(["vtrap", "design", part, "--json"])
+    tilt_args = [] if tilt is None else ["--tilt", repr(tilt)]
+    rc = main(["vtrap", "design", part, *tilt_args, "--json"])
     t = json.loads(capsys.readouterr().out)["dynamic_trap"]
     assert rc == 0 and t is not None
-    argv = ["vtrap", "check", part, "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), "--sim"]
+    argv = ["vtrap", "check", part, "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), *tilt_args, "--sim"]
     rc = main([*argv, "--runs", str(runs), "--out", str(tmp_path / "s.parquet"), "--json"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 0
@@ -137,3 +138,16 @@ def test_dynamic_trap_20_runs_per_pose(capsys, tmp_path, part):
             assert s["passed"] >= 19, r
         elif r["rejection_reliable"]:
             assert s["rejected"] == 20, r
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("part", ["wedge", "tetrahedron"])
+def test_goal_met_on_a_one_degree_track(capsys, tmp_path, part):
+    """On a track tilted 1 degree towards the wall (instead of the model's 3) the designed traps of the
+    two parts whose shallow poses crossed at 3 degrees meet the issue's goal: every wrong pose rejected
+    in 20/20 runs, the fed pose >= 19/20 (measured: 340/340 and 220/220, fed 20/20; docs/bowl.md)."""
+    pytest.importorskip("mujoco")
+    t, out = _check_sim(capsys, part, 20, tmp_path, tilt=math.radians(1.0))
+    for r in out["poses"]:
+        s = r["sim"]
+        assert s["passed"] >= 19 if r["id"] == t["pose"] else s["rejected"] == 20, r
