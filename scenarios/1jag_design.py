@@ -1,10 +1,13 @@
-"""1jag-design: §6's throw design for a wanted final edge, checked on the MuJoCo arm.
+"""1jag-design: §6's throw design for a wanted final edge, run on the MuJoCo arm.
 
-Prediction (pure): :func:`feedsim.throw.design.design_throw` searches (theta_dot, h) in the stated
-actuator bounds for a limit set on the wanted edge alone.  Simulation: the MuJoCo arm throws the
-seed's initial state with the design (or, when none exists in the bounds, with the closest setting).
-Checks: the part ends on the edge (design found), or the predicted share of throws ending on the edge
-matches the simulated share within 0.1 (no design).
+Prediction (pure): :func:`feedsim.throw.design.design_throw` searches fixed (theta_dot, h) in the
+stated actuator bounds for a limit set on the wanted edge alone; where none exists (the built-ins:
+every limit set visits other edges, and then no fixed setting can end every state on the edge at any
+known throw count), :func:`feedsim.throw.design.design_schedule` searches a release-rate schedule
+(one rate per throw, no sensing) that does.  Simulation: the MuJoCo arm throws the seed's random
+initial state through the whole design, every throw's predicted landing pose recorded beside the
+part.  Checks: the part ends on the edge, >= 95 % same landing edge, median |dR1| <= 3 mm (or, with
+no design in the bounds, the predicted against the simulated share of throws on the edge).
 """
 
 from __future__ import annotations

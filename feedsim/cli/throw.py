@@ -136,7 +136,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "design",
         help="search (theta_dot, h) so every initial state ends on a chosen edge",
         description="Search release rate and offset within bounds for a limit set that brings "
-        "every initial state of a grid to rest on edge I after a known number of throws.",
+        "every initial state of a grid to rest on edge I after a known number of throws; where no "
+        "fixed setting can, search a release-rate schedule (one rate per throw, no sensing) that does.",
     )
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
     p.add_argument("--edge", type=int, required=True, metavar="I", help="wanted final (stable) edge")
@@ -163,6 +164,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=50,
         metavar="N",
         help="random initial states for the MuJoCo confirmation (default 50)",
+    )
+    p.add_argument("--sim-seed", type=int, default=0, metavar="S", help="seed of the random initial states (default 0)")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="write the design map over (theta_dot, h) and R against throw number for the design",
     )
     add_json_flag(p)
     p.set_defaults(func=cmd_design)
@@ -339,7 +348,9 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def cmd_design(args: argparse.Namespace) -> int:
-    from feedsim.throw.design import DEFAULT_H_RANGE_M, DEFAULT_THETA_DOT_RANGE, design_throw
+    import numpy as np
+
+    from feedsim.throw.design import DEFAULT_H_RANGE_M, DEFAULT_THETA_DOT_RANGE, design_schedule, design_throw
     from feedsim.throw.throwmap import DEFAULT_MU, PAPER_G, ThrowSettings
 
     g = PAPER_G if args.g is None else args.g
@@ -350,30 +361,106 @@ def cmd_design(args: argparse.Namespace) -> int:
     if td_range[0] <= 0:
         raise InputError(f"--theta-dot-range: rates must be > 0 rad/s, got {td_range[0]}")
     _count("--sim-states", args.sim_states, 1, 1000)
+    _count("--sim-seed", args.sim_seed, 0, 2**31 - 1)
+    plot = _check_plot(args.plot)
     part = _part(args.part)
     part.check_edge(args.edge)
     result = design_throw(part, args.edge, theta_dot_range=td_range, h_range=h_range, g=g, mu=mu)
     payload = result.as_payload()
+    sched = None
+    if result.theta_dot is not None:
+        payload["kind"] = "fixed"
+        h, rates = result.h, np.full(int(result.throws), result.theta_dot)
+    else:
+        sched = design_schedule(part, args.edge, theta_dot_range=td_range, h_range=h_range, g=g, mu=mu)
+        if sched is None:
+            payload["kind"] = "none"
+            payload["reason"] += (
+                "; no gather-ramp-funnel rate schedule in the bounds brings every state of the grid "
+                f"to edge {args.edge} either"
+            )
+            h, rates = None, None
+        else:
+            payload["kind"] = "rate_schedule"
+            payload["reason"] += (
+                f"; a release-rate schedule does: every initial state rests on edge {args.edge} "
+                f"after {sched.throws} throws (see schedule)"
+            )
+            payload["h"] = sched.schedule.h
+            payload["throws"] = sched.throws
+            payload["converged_fraction"] = sched.converged_fraction
+            payload["schedule"] = sched.as_payload()
+            h, rates = sched.schedule.h, sched.schedule.rates()
     payload["sim_success_rate"] = None
-    if args.sim and result.theta_dot is not None:
+    payload["sim"] = None
+    sim_arrays = None
+    if args.sim and rates is not None:
         from feedsim.throw.plant import confirm_design
 
-        sim = confirm_design(part, result, n_states=args.sim_states)
-        sim.pop("_arrays", None)
+        sim = confirm_design(part, args.edge, h, rates, n_states=args.sim_states, seed=args.sim_seed, mu=mu, g=g)
+        sim_arrays = sim.pop("_arrays")
         payload["sim"] = sim
-        payload["sim_success_rate"] = payload["sim"]["success_rate"]
+        payload["sim_success_rate"] = sim["success_rate"]
+    if plot is not None:
+        from feedsim.throw.plots import plot_design
+
+        plot_design(part, args.edge, result, h, rates, plot, g=g, mu=mu, sim=sim_arrays)
+        payload["plot"] = str(plot)
 
     def text(p: dict[str, Any]) -> str:
-        if p["theta_dot"] is None:
-            return f"part {p['part']}, edge {p['edge']}: no setting found ({p['reason']})"
-        line = (
-            f"part {p['part']}, edge {p['edge']}: theta_dot {p['theta_dot']:.4f} rad/s, h {p['h']:.5f} m: every "
-            f"initial state rests on edge {p['edge']} after {p['throws']} throws "
-            f"({100 * p['converged_fraction']:.0f} % of the grid)"
-        )
-        if p["sim_success_rate"] is not None:
-            line += f"; MuJoCo {100 * p['sim_success_rate']:.0f} %"
-        return line
+        head = f"part {p['part']}, edge {p['edge']}: "
+        if p["kind"] == "none":
+            lines = [head + f"no design in the bounds ({p['reason']})"]
+        elif p["kind"] == "fixed":
+            lines = [
+                head + f"fixed setting theta_dot {p['theta_dot']:.4f} rad/s, h {p['h']:.5f} m: every initial "
+                f"state rests on edge {p['edge']} after {p['throws']} throws "
+                f"({100 * p['converged_fraction']:.0f} % of the grid)"
+            ]
+        else:
+            sc = p["schedule"]
+            lines = [
+                head + "no fixed (theta_dot, h) works (every limit set also visits other edges); "
+                f"a release-rate schedule at h {sc['h']:.4f} m ends every initial state on edge {p['edge']} "
+                f"after {sc['throws']} throws ({100 * sc['converged_fraction']:.0f} % of the verification grid, "
+                f"{100 * sc['robust_fraction']:.0f} % with +-{1000 * sc['noise_m']:.1f} mm landing errors; "
+                f"funnel rates may be off by {100 * sc['rate_margin']:.2f} %):"
+            ]
+            for ph in sc["phases"]:
+                if ph["throws"] == 1:
+                    w = ph["window"]
+                    lines.append(
+                        f"  {ph['purpose']}: 1 throw at {ph['theta_dot_start']:.4f} rad/s "
+                        f"(works from {w[0]:.4f} to {w[1]:.4f})"
+                    )
+                elif ph["theta_dot_start"] == ph["theta_dot_end"]:
+                    lines.append(f"  {ph['purpose']}: {ph['throws']} throws at {ph['theta_dot_start']:.4f} rad/s")
+                else:
+                    lines.append(
+                        f"  {ph['purpose']}: {ph['throws']} throws, rate falling linearly from "
+                        f"{ph['theta_dot_start']:.4f} to {ph['theta_dot_end']:.4f} rad/s"
+                    )
+        if p["sim"] is not None:
+            s = p["sim"]
+            lines.append(
+                f"MuJoCo: {round(s['success_rate'] * s['states'])}/{s['states']} random initial states rest on "
+                f"edge {p['edge']} after {s['throws']} throws (map: {round(s['predicted_success_rate'] * s['states'])}"
+                f"/{s['states']}); ended on {s['ended_on']}; same landing edge in "
+                f"{100 * s['same_edge_fraction']:.2f} % of the throws"
+            )
+            for d in s["disagreements"]:
+                f = d["first_disagreeing_throw"]
+                where = (
+                    "no throw disagreed with the map"
+                    if f is None
+                    else f"first disagreement at throw {f['throw']} from ({f['edge']}, {f['r']:.4f} m) at "
+                    f"{f['theta_dot']:.4f} rad/s: MuJoCo {f['sim']}, map {f['pred']}"
+                )
+                lines.append(
+                    f"  state {d['state']} ({d['edge0']}, {d['r0']:.4f} m) ended on {d['sim_final_edge']} "
+                    f"(map: {d['pred_final_edge']}): {where}"
+                )
+        return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)
     return 0

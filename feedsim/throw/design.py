@@ -44,8 +44,11 @@ class Design:
         throws: throws after which every initial state of the grid rests on ``edge`` (and stays).
         converged_fraction: fraction of the verification grid that does so.
         reason: why no setting works (None on success).
-        closest: the best failing setting ``{"theta_dot", "h", "edge_share"}`` (share of the last
-            throws that end on ``edge``), for the record.
+        closest: the best failing setting ``{"theta_dot", "h", "edge_share", "finite_horizon_share",
+            "finite_horizon_throws"}``: share of the last throws that end on ``edge``, and the largest
+            share of the grid on ``edge`` at any one throw n of the tail (with that n), for the record.
+        scan: every setting tried, ``{"theta_dot", "h", "edge_share", "finite_horizon_share"}``
+            (edge_share -1 where the map is undefined there).
         tried: number of settings evaluated.
         g, mu: the gravity and friction used.
     """
@@ -61,6 +64,7 @@ class Design:
     tried: int
     g: float
     mu: float
+    scan: tuple[dict[str, float], ...] = ()
 
     def as_payload(self) -> dict[str, Any]:
         """The CLI contract's fields plus the extras."""
@@ -96,12 +100,14 @@ def _evaluate(part: ThrowPart, edge: int, s: ThrowSettings, n_r: int, n_throws: 
     recurring = tr.flip[-tail:].sum(axis=0) >= 2
     stays = np.all(on[-tail:], axis=0) & recurring & ~tr.escaped
     ok = bool(stays.all())
+    per_n = np.mean(on[-tail:], axis=1)  # share of the grid on the edge after each throw of the tail
+    fh = (float(per_n.max()), int(n_throws - tail + 1 + int(np.argmax(per_n))))
     throws = None
     if ok:
         off = ~on
         last_off = np.array([np.flatnonzero(off[:, k]).max() + 1 if off[:, k].any() else 0 for k in range(len(r0))])
         throws = int(last_off.max())
-    return ok, share, throws, float(np.mean(stays))
+    return ok, share, throws, float(np.mean(stays)), fh
 
 
 def design_throw(
@@ -120,9 +126,10 @@ def design_throw(
 ) -> Design:
     """Search the (theta_dot, h) grid for a limit set on ``edge`` alone (see the module docstring)."""
     part.check_edge(edge)
-    best: tuple[float, float, float] | None = None
+    best: tuple | None = None
     wins = []
     tried = 0
+    scan = []
     for td in np.linspace(*theta_dot_range, n_theta_dot):
         for h in np.linspace(*h_range, n_h):
             if h + part.d_min <= 0:
@@ -131,23 +138,457 @@ def design_throw(
             res = _evaluate(part, edge, s, n_r, n_throws, tail)
             tried += 1
             if res is None:
+                scan.append({"theta_dot": float(td), "h": float(h), "edge_share": -1.0, "finite_horizon_share": -1.0})
                 continue
-            ok, share, throws, _ = res
+            ok, share, throws, _, fh = res
+            scan.append({"theta_dot": float(td), "h": float(h), "edge_share": share, "finite_horizon_share": fh[0]})
             if ok:
                 wins.append((throws, float(td), float(h)))
             if best is None or share > best[0]:
-                best = (share, float(td), float(h))
+                best = (share, float(td), float(h), fh)
     if wins:
         throws, td, h = min(wins)
         s = ThrowSettings(h=h, theta_dot=td, g=g, mu=mu)
         ver = _evaluate(part, edge, s, 3 * n_r, 2 * n_throws, tail)
         conv = ver[3] if ver is not None else 0.0
         n = ver[2] if ver is not None and ver[2] is not None else throws
-        return Design(part.name, edge, td, h, n, conv, None, None, tried, g, mu)
-    closest = None if best is None else {"theta_dot": best[1], "h": best[2], "edge_share": best[0]}
+        return Design(part.name, edge, td, h, n, conv, None, None, tried, g, mu, tuple(scan))
+    closest = (
+        None
+        if best is None
+        else {
+            "theta_dot": best[1],
+            "h": best[2],
+            "edge_share": best[0],
+            "finite_horizon_share": best[3][0],
+            "finite_horizon_throws": best[3][1],
+        }
+    )
     reason = (
         f"no (theta_dot, h) in theta_dot {theta_dot_range[0]:.4g}..{theta_dot_range[1]:.4g} rad/s, "
         f"h {h_range[0]:.4g}..{h_range[1]:.4g} m gives a limit set on edge {edge} alone "
         f"({tried} settings tried); every limit set found also visits other edges"
     )
-    return Design(part.name, edge, None, None, None, 0.0, reason, closest, tried, g, mu)
+    return Design(part.name, edge, None, None, None, 0.0, reason, closest, tried, g, mu, tuple(scan))
+
+
+# ---------------------------------------------------------------------------------------------
+# Finite-horizon design with a release-rate schedule (no sensing)
+#
+# Why a fixed setting cannot do it (docs/throw.md): with (theta_dot, h) fixed, the throw map f maps
+# the domain Z of initial states into itself and every limit set A in Z is invariant, f(A) = A.
+# Then f^n(Z) contains A for every n, so "f^n(s) on edge i for every s in Z" holds for some n only
+# if every limit set lies on edge i alone: a finite horizon is no way around the limit-set
+# condition, and the phases of a cycle never synchronise under one map (f permutes them).  A
+# *schedule* of release rates, one per throw, fixed in advance and the same for every part, is not
+# one map, and it can.  The schedule searched here has four phases:
+#   gather: the fastest rate until every state has flipped >= GATHER_FLIPS times (jog steps grow
+#           with theta_dot^2, so the slow small-R transients end quickly);
+#   ramp:   the rate falls linearly to a slow rate; the cycle follows it outward (R ~ 1/theta_dot^2)
+#           and gets relatively thinner (a flip moves R inward by about 2 theta_dot^2 (d + h) / |g|);
+#   hold:   throws at the slow rate, every state on the slow rate's cycle;
+#   funnel: single throws, each at the centre of the widest window of rates that brings the whole
+#           ensemble closer to edge i along the cycle's flip order (states that must still flip
+#           flip, states already there jog); first to the edge holding most states, then along
+#           the flip order to edge i.
+# Every rate is checked on an ensemble: a dense grid of initial states (every stable edge, R from
+# R_min + 5 mm to the arm's reach) thrown with the exact map and, in further copies, with a random
+# landing error of up to +-noise_m after every throw; a design is accepted only when every member
+# of the ensemble ends on edge i.
+# ---------------------------------------------------------------------------------------------
+
+ARM_REACH_M = 0.80  # m: largest centre-of-mass radius on the 0.9 m arm of models/1jag (a cm part stays on it)
+ROBUST_NOISE_M = 0.002  # m: landing error per throw in the robust ensemble (MuJoCo's p95 |dR1| 0.1-2.8 mm)
+GATHER_FLIPS = 3  # flips every state has made before the ramp
+GATHER_MAX = 400  # throws at most in the gather phase
+RAMP_THROWS = 40  # throws of the linear ramp
+HOLD_THROWS = 30  # throws at the slow rate
+FUNNEL_MAX = 8  # single funnel throws at most
+RATE_STEP = math.radians(0.5)  # rad/s: resolution of the funnel's rate scan
+SLOW_RATES = tuple(math.radians(x) for x in (70.0, 80.0, 90.0, 100.0))  # candidate slow rates, rad/s
+
+
+@dataclass(frozen=True)
+class Phase:
+    """``throws`` throws whose rate goes linearly from ``theta_dot_start`` to ``theta_dot_end`` (rad/s).
+
+    ``window``: for a funnel throw, the interval of rates (rad/s) that would do the same job.
+    """
+
+    purpose: str
+    theta_dot_start: float
+    theta_dot_end: float
+    throws: int
+    window: tuple[float, float] | None = None
+
+    def rates(self) -> np.ndarray:
+        """``(throws,)`` the rate of each throw, rad/s."""
+        if self.throws == 1:
+            return np.array([self.theta_dot_start])
+        return np.linspace(self.theta_dot_start, self.theta_dot_end, self.throws)
+
+    def as_payload(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "purpose": self.purpose,
+            "theta_dot_start": self.theta_dot_start,
+            "theta_dot_end": self.theta_dot_end,
+            "throws": self.throws,
+        }
+        if self.window is not None:
+            out["window"] = list(self.window)
+        return out
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A release-rate schedule at a fixed offset ``h`` (m): its phases in order."""
+
+    h: float
+    phases: tuple[Phase, ...]
+
+    def rates(self) -> np.ndarray:
+        """``(n,)`` rate of every throw, rad/s."""
+        return np.concatenate([p.rates() for p in self.phases])
+
+    @property
+    def throws(self) -> int:
+        return int(sum(p.throws for p in self.phases))
+
+
+def domain_grid(
+    part: ThrowPart, h: float, mu: float, n_r: int, r_top: float = ARM_REACH_M
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(edge0, r0)`` ``(N,)``: every stable edge x ``n_r`` radii from R_min + 5 mm to ``r_top`` (m)."""
+    from feedsim.throw.throwmap import GRID_MARGIN_M, r_min_all
+
+    rmin = r_min_all(part, ThrowSettings(h=h, mu=mu))
+    es, rs = [], []
+    for i in part.stable_edges:
+        es.append(np.full(n_r, i))
+        rs.append(np.linspace(rmin[i] + GRID_MARGIN_M, r_top, n_r))
+    return np.concatenate(es), np.concatenate(rs)
+
+
+def random_states(
+    part: ThrowPart, h: float, mu: float, n: int, seed: int, r_top: float = ARM_REACH_M
+) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` random initial states: a uniform stable edge and R uniform in [R_min + 5 mm, ``r_top``] (m)."""
+    from feedsim.throw.throwmap import GRID_MARGIN_M, r_min_all
+
+    rng = np.random.default_rng(seed)
+    rmin = r_min_all(part, ThrowSettings(h=h, mu=mu))
+    e = rng.choice(np.array(part.stable_edges), size=n)
+    r = rng.uniform(rmin[e] + GRID_MARGIN_M, r_top)
+    return e.astype(int), r
+
+
+def _throw_once(part, e, r, h, td, g, mu, noise, seed, t, r_top, rmin):
+    """One throw of every live state at rate ``td``: new (edge, R) with -1 / nan where it failed.
+
+    ``noise``: scalar or ``(N,)`` landing-error amplitudes (m); the error of throw ``t`` is drawn from
+    ``default_rng([seed, t])``, so trials of different rates at the same throw see the same error.
+    """
+    from feedsim.throw.throwmap import GRID_MARGIN_M, throw_map
+
+    out_e = np.full_like(e, -1)
+    out_r = np.full_like(r, np.nan)
+    live = np.flatnonzero(e >= 0)
+    if live.size == 0:
+        return out_e, out_r
+    res = throw_map(part, e[live], r[live], ThrowSettings(h=h, theta_dot=float(td), g=g, mu=mu), r_min=rmin)
+    ok = res.valid & (res.r1_m <= r_top)  # beyond the arm's reach the part falls off its end
+    r1 = res.r1_m
+    amp = np.broadcast_to(np.asarray(noise, dtype=float), e.shape)[live]
+    if np.any(amp > 0):
+        err = amp * np.random.default_rng([seed, t]).uniform(-1.0, 1.0, len(e))[live]
+        e1 = np.where(ok, res.edge1, part.stable_edges[0])
+        # the perturbed landing stays in the domain: the error models the map's error, not a new fate
+        r1 = np.where(amp > 0, np.clip(r1 + err, rmin[e1] + GRID_MARGIN_M, r_top), r1)
+    out_e[live] = np.where(ok, res.edge1, -1)
+    out_r[live] = np.where(ok, r1, np.nan)
+    return out_e, out_r
+
+
+def run_schedule(
+    part: ThrowPart,
+    edge0: np.ndarray,
+    r0: np.ndarray,
+    h: float,
+    rates: np.ndarray,
+    *,
+    g: float = -2.2,
+    mu: float = 1.0,
+    noise_m: float = 0.0,
+    seed: int = 1,
+    r_top: float = ARM_REACH_M,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Throw every state once per entry of ``rates`` (rad/s) at offset ``h`` (m).
+
+    ``noise_m``: a uniform random landing error in [-noise_m, noise_m] after every throw.
+    Returns edges and radii ``(n+1, N)`` (-1 / nan once a state failed: undefined throw or off the arm).
+    """
+    from feedsim.throw.throwmap import r_min_all
+
+    rmin = r_min_all(part, ThrowSettings(h=h, mu=mu))
+    e = np.asarray(edge0, dtype=int).copy()
+    r = np.asarray(r0, dtype=float).copy()
+    edges = np.full((len(rates) + 1, len(r)), -1)
+    radii = np.full((len(rates) + 1, len(r)), np.nan)
+    edges[0], radii[0] = e, r
+    for t, td in enumerate(rates):
+        e, r = _throw_once(part, e, r, h, td, g, mu, noise_m, seed, t, r_top, rmin)
+        edges[t + 1], radii[t + 1] = e, r
+    return edges, radii
+
+
+class _Ensemble:
+    """``copies + 1`` copies of the domain grid in one array: copy 0 exact, the others with landing
+    errors of up to ``noise`` (m) per throw."""
+
+    def __init__(self, part, e0, r0, h, g, mu, noise, copies, r_top):
+        from feedsim.throw.throwmap import r_min_all
+
+        self.part, self.h, self.g, self.mu, self.r_top = part, h, g, mu, r_top
+        n = len(r0)
+        self.n = n
+        self.e = np.tile(np.asarray(e0, dtype=int), copies + 1)
+        self.r = np.tile(np.asarray(r0, dtype=float), copies + 1)
+        self.amp = np.repeat(np.array([0.0] + [noise] * copies), n)
+        self.flips = np.zeros(len(self.r), dtype=int)
+        self.rmin = r_min_all(part, ThrowSettings(h=h, mu=mu))
+        self.t = 0
+
+    def trial(self, td: float) -> tuple[np.ndarray, np.ndarray]:
+        return _throw_once(
+            self.part, self.e, self.r, self.h, td, self.g, self.mu, self.amp, 0, self.t, self.r_top, self.rmin
+        )
+
+    def step(self, td: float) -> None:
+        e, r = self.trial(td)
+        self.flips += e != self.e
+        self.e, self.r = e, r
+        self.t += 1
+
+    @property
+    def failed(self) -> bool:
+        return bool(np.any(self.e < 0))
+
+
+def _flip_order(part: ThrowPart, edges: np.ndarray, radii: np.ndarray, h, td, g, mu) -> dict[int, int]:
+    """The next edge after a flip from each edge, at rate ``td``: the most common flip destination
+    over ``len(edges)`` states on the cycle, iterated a few throws."""
+    from collections import Counter
+
+    from feedsim.throw.throwmap import iterate
+
+    tr = iterate(part, edges, radii, ThrowSettings(h=h, theta_dot=td, g=g, mu=mu), 60)
+    seen: dict[int, Counter] = {}
+    for t in range(60):
+        a, b, fl = tr.edges[t], tr.edges[t + 1], tr.flip[t]
+        for x, y in zip(a[fl & (b >= 0)], b[fl & (b >= 0)], strict=True):
+            if x != y:
+                seen.setdefault(int(x), Counter())[int(y)] += 1
+    return {x: c.most_common(1)[0][0] for x, c in seen.items()}
+
+
+def _distance(nxt: dict[int, int], target: int, edges: np.ndarray) -> np.ndarray:
+    """Flips from each state's edge to ``target`` along ``nxt`` (99: never reaches it; -1 edges: 99)."""
+    dist = {}
+    for e0 in nxt:
+        k, x = 0, e0
+        while x != target and k < 20:
+            x = nxt.get(x, -1)
+            k += 1
+        dist[e0] = k if x == target else 99
+    dist.setdefault(target, 0)
+    return np.array([dist.get(int(e), 99) for e in edges])
+
+
+def _funnel_step(ens: _Ensemble, nxt, target: int, rates: np.ndarray):
+    """The best single throw towards ``target``: (score, centre rate, window) or None if none improves."""
+    d0 = _distance(nxt, target, ens.e)
+    base = (int(d0.max()), int(d0.sum()))
+    scores = []
+    for td in rates:
+        e, _ = ens.trial(td)
+        if np.any(e < 0):
+            scores.append(None)
+            continue
+        d = _distance(nxt, target, e)
+        scores.append((int(d.max()), int(d.sum())))
+    valid = [s for s in scores if s is not None and s < base]
+    if not valid:
+        return None
+    best = min(valid)
+    # the widest run of consecutive rates reaching the best score; its centre is the most robust
+    runs, cur = [], []
+    for k, s in enumerate(scores):
+        if s == best:
+            cur.append(k)
+        elif cur:
+            runs.append(cur)
+            cur = []
+    if cur:
+        runs.append(cur)
+    run = max(runs, key=len)
+    lo, hi = float(rates[run[0]]), float(rates[run[-1]])
+    centre = float(rates[run[len(run) // 2]])
+    return best, centre, (lo, hi)
+
+
+@dataclass(frozen=True)
+class ScheduleDesign:
+    """A found rate schedule.
+
+    Attributes:
+        schedule: the phases (h and rates).
+        throws: n, the schedule's length: every initial state rests on the edge after n throws.
+        converged_fraction: fraction of a denser verification grid (exact map) on the edge after n.
+        robust_fraction: the same with +-``noise_m`` landing errors per throw (two seeds).
+        rate_margin: smallest relative half-width of a funnel throw's rate window (how far every
+            funnel rate may be off and still do its job, on the search ensemble).
+        rate_error_fraction: ``{scale: fraction}`` on the verification grid with every rate scaled
+            (MuJoCo's actuated release is 0.3-2.6 % slow).
+        noise_m: the landing error of the robust ensemble, m.
+    """
+
+    schedule: Schedule
+    throws: int
+    converged_fraction: float
+    robust_fraction: float
+    rate_margin: float
+    rate_error_fraction: dict[float, float]
+    noise_m: float
+
+    def as_payload(self) -> dict[str, Any]:
+        return {
+            "h": self.schedule.h,
+            "throws": self.throws,
+            "phases": [p.as_payload() for p in self.schedule.phases],
+            "theta_dot_per_throw": [float(x) for x in self.schedule.rates()],
+            "converged_fraction": self.converged_fraction,
+            "robust_fraction": self.robust_fraction,
+            "noise_m": self.noise_m,
+            "rate_margin": self.rate_margin,
+            "rate_error_fraction": {f"{k:.3f}": v for k, v in self.rate_error_fraction.items()},
+        }
+
+
+def _try_schedule(part, edge, h, td_hi, td_slow, td_range, g, mu, n_r, noise, copies, r_top):
+    e0, r0 = domain_grid(part, h, mu, n_r, r_top)
+    ens = _Ensemble(part, e0, r0, h, g, mu, noise, copies, r_top)
+    phases = []
+    n_g = 0
+    while n_g < GATHER_MAX:
+        ens.step(td_hi)
+        n_g += 1
+        if ens.failed:
+            return None
+        if np.all(ens.flips >= GATHER_FLIPS):
+            break
+    else:
+        return None
+    phases.append(Phase("gather", td_hi, td_hi, n_g))
+    for td in np.linspace(td_hi, td_slow, RAMP_THROWS):
+        ens.step(td)
+    phases.append(Phase("ramp", td_hi, td_slow, RAMP_THROWS))
+    for _ in range(HOLD_THROWS):
+        ens.step(td_slow)
+    if ens.failed:
+        return None
+    phases.append(Phase("hold", td_slow, td_slow, HOLD_THROWS))
+    nxt = _flip_order(part, ens.e[: ens.n], ens.r[: ens.n], h, td_slow, g, mu)
+    if edge not in set(nxt) | set(nxt.values()):
+        return None
+    # funnel rates near the slow rate (flip thresholds scale as 1/theta_dot^2: +-30 % spans them)
+    rates = np.arange(max(td_range[0], 0.7 * td_slow), min(td_range[1], 1.3 * td_slow) + 1e-12, RATE_STEP)
+    counts = np.bincount(ens.e, minlength=part.n_edges)
+    hub = int(np.argmax(counts))
+    for goal in [hub, edge] if hub != edge else [edge]:
+        for _ in range(FUNNEL_MAX):
+            d = _distance(nxt, goal, ens.e)
+            if d.max() == 0:
+                break
+            step = _funnel_step(ens, nxt, goal, rates)
+            if step is None:
+                return None
+            _, td, win = step
+            ens.step(td)
+            phases.append(Phase(f"funnel to edge {goal}", td, td, 1, win))
+        if _distance(nxt, goal, ens.e).max() != 0:
+            return None
+    return Schedule(h, tuple(phases))
+
+
+def design_schedule(
+    part: ThrowPart,
+    edge: int,
+    *,
+    theta_dot_range: tuple[float, float] = DEFAULT_THETA_DOT_RANGE,
+    h_range: tuple[float, float] = DEFAULT_H_RANGE_M,
+    g: float = -2.2,
+    mu: float = 1.0,
+    n_r: int = 40,
+    noise_m: float = ROBUST_NOISE_M,
+    copies: int = 2,
+    verify_r: int = 100,
+    r_top: float = ARM_REACH_M,
+    slow_rates: tuple[float, ...] = SLOW_RATES,
+) -> ScheduleDesign | None:
+    """Search a rate schedule (see the comment above) that ends every initial state on ``edge``.
+
+    Offsets tried: -5 mm and -2.5 mm (clipped into ``h_range`` and above -d_min: Prop. 4.3 wants
+    0 > h > -d_min); slow rates: ``slow_rates`` inside ``theta_dot_range`` whose R_max stays on the
+    arm.  The shortest schedule that works is verified on a ``verify_r``-radii grid.
+    Returns None where none works in the bounds.
+    """
+    part.check_edge(edge)
+    hs = sorted({float(np.clip(x, h_range[0], min(h_range[1], -1e-4))) for x in (-0.005, -0.0025)})
+    hs = [h for h in hs if h + part.d_min > 0.5e-3 and h < 0]
+    td_hi = float(theta_dot_range[1])
+    best: Schedule | None = None
+    for h in hs:
+        for td_slow in slow_rates:
+            if not theta_dot_range[0] <= td_slow < td_hi:
+                continue
+            try:
+                ranges = edge_ranges(part, ThrowSettings(h=h, theta_dot=td_slow, g=g, mu=mu), n=100)
+            except ValueError:
+                continue
+            r_max = max((er.r_max for er in ranges.values() if math.isfinite(er.r_max)), default=math.inf)
+            if not r_max < r_top:  # the slow cycle would run off the arm
+                continue
+            best = _try_schedule(part, edge, h, td_hi, td_slow, theta_dot_range, g, mu, n_r, noise_m, copies, r_top)
+            if best is not None:  # the first that works: the largest |h| (fastest gather), slowest rate
+                break
+        if best is not None:
+            break
+    if best is None:
+        return None
+    e0, r0 = domain_grid(part, best.h, mu, verify_r, r_top)
+    rates = best.rates()
+    nominal = run_schedule(part, e0, r0, best.h, rates, g=g, mu=mu, r_top=r_top)[0][-1]
+    robust = np.concatenate(
+        [
+            run_schedule(part, e0, r0, best.h, rates, g=g, mu=mu, noise_m=noise_m, seed=100 + k, r_top=r_top)[0][-1]
+            for k in range(2)
+        ]
+    )
+    scale_frac = {
+        sc: float(np.mean(run_schedule(part, e0, r0, best.h, sc * rates, g=g, mu=mu, r_top=r_top)[0][-1] == edge))
+        for sc in (0.99, 0.974)
+    }
+    margins = [
+        min(p.theta_dot_start - p.window[0], p.window[1] - p.theta_dot_start) / p.theta_dot_start
+        for p in best.phases
+        if p.window is not None
+    ]
+    return ScheduleDesign(
+        best,
+        best.throws,
+        float(np.mean(nominal == edge)),
+        float(np.mean(robust == edge)),
+        float(min(margins)) if margins else math.inf,
+        scale_frac,
+        noise_m,
+    )

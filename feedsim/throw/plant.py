@@ -17,7 +17,7 @@ real part, not of its hull).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -77,10 +77,15 @@ def build_scene(
     h: float,
     regime: Regime = STICKING_CATCH,
     sphere_radius: float = SPHERE_RADIUS_M,
+    start: tuple[float, float, float] | None = None,
 ) -> mjcf.RootElement:
     """``models/1jag/scene.xml`` with the catch surface at offset ``h`` (m) and ``part`` added.
 
-    The part body ``part`` starts at the origin; place it with :meth:`ThrowPlant.place`.
+    The part body ``part`` starts at the origin, or, with ``start`` = (x m, z m, psi rad), in that
+    pose (a recording's first frame then shows the real start, e.g. :meth:`ThrowPlant.rest_state`).
+    Either way the joints read the absolute pose: the body is placed at ``start`` and each joint's
+    ``ref`` is the start value (MuJoCo measures slide and hinge joints from ``qpos0`` = ``ref``), and
+    the slide axes are given in the rotated body frame so that they stay world x and z.
     """
     from feedsim.sim.scene import load_scene
 
@@ -91,10 +96,12 @@ def build_scene(
     beam = root.find("geom", "arm_beam_visual")
     beam.pos = [beam.pos[0], beam.pos[1], h - 2 * half - float(beam.size[2])]
     root.find("site", "arm_surface").pos = [0.0, 0.0, h]
-    body = root.worldbody.add("body", name="part", childclass="part")
-    body.add("joint", name="part_x", type="slide", axis=[1, 0, 0])
-    body.add("joint", name="part_z", type="slide", axis=[0, 0, 1])
-    body.add("joint", name="part_rot", type="hinge", axis=[0, -1, 0])
+    x0, z0, psi0 = (0.0, 0.0, 0.0) if start is None else (float(v) for v in start)
+    body = root.worldbody.add("body", name="part", childclass="part", pos=[x0, 0, z0], quat=part_quat_wxyz(psi0))
+    c, s = math.cos(psi0), math.sin(psi0)  # world x and z in the body frame rotated by psi0 about -y
+    body.add("joint", name="part_x", type="slide", axis=[c, 0, -s], ref=x0)
+    body.add("joint", name="part_z", type="slide", axis=[s, 0, c], ref=z0)
+    body.add("joint", name="part_rot", type="hinge", axis=[0, -1, 0], ref=psi0)
     area = abs(
         0.5
         * float(
@@ -362,9 +369,12 @@ class ThrowPlant(Plant):
         return res
 
     def chain(
-        self, edge0: np.ndarray, r0: np.ndarray, theta_dot: float, n_throws: int, *, threads: int = 2
+        self, edge0: np.ndarray, r0: np.ndarray, theta_dot, n_throws: int, *, threads: int = 2
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[SimThrows]]:
         """``n_throws`` successive throws from every initial state, each from the last simulated rest state.
+
+        ``theta_dot``: the release rate (rad/s), one for all throws or ``(n_throws,)`` one per throw
+        (a design's rate schedule).
 
         Each throw starts from the measured ``(edge1, R1)`` with the part placed exactly at rest there
         (the sub-millimetre settling residuals of height and angle are not carried over).
@@ -381,12 +391,13 @@ class ThrowPlant(Plant):
         flips = np.zeros((n_throws, n), dtype=bool)
         edges[0], radii[0] = e, r
         alive = np.ones(n, dtype=bool)
+        rates = np.broadcast_to(np.asarray(theta_dot, dtype=float), (n_throws,))
         log = []
         for t in range(n_throws):
             idx = np.flatnonzero(alive)
             if idx.size == 0:
                 break
-            res = self.throw_batch(e[idx], r[idx], theta_dot, threads=threads)
+            res = self.throw_batch(e[idx], r[idx], float(rates[t]), threads=threads)
             log.append(res)
             ok = res.settled & self.part.stable[np.maximum(res.edge1, 0)]
             alive[idx[~ok]] = False
@@ -602,23 +613,92 @@ def compare_cycle(part: ThrowPart, s, ls, *, n_states: int = 4, n_throws: int = 
     }
 
 
-def confirm_design(part: ThrowPart, design, *, n_states: int = 50, seed: int = 0, threads: int = 2) -> dict:
-    """Throw ``n_states`` random initial states ``design.throws`` times on the MuJoCo arm.
+def confirm_design(
+    part: ThrowPart,
+    edge: int,
+    h: float,
+    rates: np.ndarray,
+    *,
+    n_states: int = 50,
+    seed: int = 0,
+    mu: float = 1.0,
+    g: float = -2.2,
+    threads: int = 2,
+) -> dict:
+    """Throw ``n_states`` random initial states through a design on the MuJoCo arm (impulsive throws).
 
-    ``success_rate``: the fraction resting on ``design.edge`` after those throws.
+    ``rates``: ``(n,)`` the design's release rate per throw (rad/s; constant for a fixed setting);
+    initial states: :func:`feedsim.throw.design.random_states` (a uniform stable edge, R uniform from
+    R_min + 5 mm to the arm's reach) with ``seed``.  Every simulated throw is also predicted by the
+    map from the simulated state before it, so a state that ends elsewhere is traced to its first
+    throw that disagrees.
+
+    Returns ``success_rate`` (fraction resting on ``edge`` after the n throws), the analytic
+    ``predicted_success_rate`` for the same initial states (exact map), ``ended_on`` (edge ->
+    count), ``same_edge_fraction`` / ``median_abs_dr1_m`` over every throw, ``disagreements`` (one
+    entry per state that did not end on ``edge``) and ``_arrays`` (edges and radii ``(n+1, N)``).
     """
-    from feedsim.throw.throwmap import ThrowSettings, initial_grid
+    from feedsim.throw.design import random_states, run_schedule
+    from feedsim.throw.throwmap import ThrowSettings, throw_map
 
-    s = ThrowSettings(h=design.h, theta_dot=design.theta_dot, g=design.g, mu=design.mu)
-    e_all, r_all = initial_grid(part, s, 50)
-    rng = np.random.default_rng(seed)
-    pick = rng.choice(len(r_all), size=n_states, replace=n_states > len(r_all))
-    plant = ThrowPlant.for_part(part, h=s.h)
-    edges, _, _, _ = plant.chain(e_all[pick], r_all[pick], s.theta_dot, int(design.throws), threads=threads)
+    rates = np.asarray(rates, dtype=float)
+    n = len(rates)
+    e0, r0 = random_states(part, h, mu, n_states, seed)
+    plant = ThrowPlant.for_part(part, h=h)
+    edges, radii, flips, _ = plant.chain(e0, r0, rates, n, threads=threads)
+    pred_end = run_schedule(part, e0, r0, h, rates, g=g, mu=mu)[0][-1]
+    # every throw predicted from the simulated state before it
+    same = np.zeros((n, n_states), dtype=bool)
+    dr = np.full((n, n_states), np.nan)
+    pe = np.full((n, n_states), -1)
+    pr = np.full((n, n_states), np.nan)
+    for t in range(n):
+        ok = edges[t] >= 0
+        if not ok.any():
+            break
+        res = throw_map(part, edges[t, ok], radii[t, ok], ThrowSettings(h=h, theta_dot=float(rates[t]), g=g, mu=mu))
+        pe[t, ok], pr[t, ok] = res.edge1, res.r1_m
+        done = ok & (edges[t + 1] >= 0)
+        same[t] = done & (pe[t] == edges[t + 1])
+        dr[t, same[t]] = np.abs(pr[t, same[t]] - radii[t + 1, same[t]])
+    thrown = edges[:-1] >= 0
+    end = edges[-1]
+    disagreements = []
+    for k in np.flatnonzero(end != edge):
+        bad = np.flatnonzero(thrown[:, k] & ~same[:, k])
+        first = None
+        if bad.size:
+            t = int(bad[0])
+            first = {
+                "throw": t,
+                "edge": int(edges[t, k]),
+                "r": float(radii[t, k]),
+                "theta_dot": float(rates[t]),
+                "sim": [int(edges[t + 1, k]), None if edges[t + 1, k] < 0 else float(radii[t + 1, k])],
+                "pred": [int(pe[t, k]), None if pe[t, k] < 0 else float(pr[t, k])],
+            }
+        disagreements.append(
+            {
+                "state": int(k),
+                "edge0": int(e0[k]),
+                "r0": float(r0[k]),
+                "sim_final_edge": int(end[k]),
+                "pred_final_edge": int(pred_end[k]),
+                "first_disagreeing_throw": first,
+            }
+        )
+    ended = {str(int(x)): int(np.sum(end == x)) for x in np.unique(end)}
     return {
         "states": int(n_states),
-        "throws": int(design.throws),
-        "success_rate": float(np.mean(edges[-1] == design.edge)),
+        "throws": int(n),
+        "seed": int(seed),
+        "success_rate": float(np.mean(end == edge)),
+        "predicted_success_rate": float(np.mean(pred_end == edge)),
+        "ended_on": ended,
+        "same_edge_fraction": float(same.sum() / max(1, thrown.sum())),
+        "median_abs_dr1_m": _nanmedian(dr),
+        "disagreements": disagreements,
+        "_arrays": {"edges": edges, "radii": radii, "rates": rates, "edge0": e0, "r0": r0},
     }
 
 
@@ -627,8 +707,13 @@ def part_quat_wxyz(psi: float) -> np.ndarray:
     return np.array([math.cos(psi / 2), 0.0, -math.sin(psi / 2), 0.0])
 
 
-def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_throws: int) -> dict:
+def recorded_chain(
+    plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_throws: int, *, rates: np.ndarray | None = None
+) -> dict:
     """``n_throws`` throws through :meth:`Plant.rollout` (recorded), each predicted by the analytic map.
+
+    ``rates``: optional ``(n_throws,)`` release rate per throw (rad/s; a design's schedule), else
+    ``s.theta_dot`` for every throw.
 
     ``predict_pose(name, t_s, pos_m, quat_wxyz, label)``: the scenario context's prediction writer;
     every throw's predicted landing pose is written at the simulated settling time.
@@ -641,9 +726,12 @@ def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_
     chunk = int(round(0.25 / dt))  # 0.25 s rollouts: short jogs settle within one or two
     e, r = int(edge0), float(r0)
     out: dict[str, list] = {
-        k: [] for k in ("edge", "r", "edge1", "r1", "jog", "edge1_pred", "r1_pred", "jog_pred", "slip", "bounce")
+        k: []
+        for k in ("edge", "r", "theta_dot", "edge1", "r1", "jog", "edge1_pred", "r1_pred", "jog_pred", "slip", "bounce")
     }
-    for _ in range(n_throws):
+    for q in range(n_throws):
+        if rates is not None:
+            s = replace(s, theta_dot=float(rates[q]))
         pred = throw_map(plant.part, np.array([e]), np.array([r]), s)
         plant.place(e, r, rates=plant.release_rates(e, r, s.theta_dot))
         s0 = plant.state()[None]
@@ -664,6 +752,7 @@ def recorded_chain(plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_
         for k, v in (
             ("edge", e),
             ("r", r),
+            ("theta_dot", float(s.theta_dot)),
             ("edge1", int(res.edge1[0])),
             ("r1", float(res.r1_m[0])),
             ("jog", bool(res.jog[0])),
@@ -697,7 +786,7 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         e_all, r_all = initial_grid(tp, s, 50)
         k = int(ctx.rng.integers(len(r_all)))
         e0, r0 = int(e_all[k]), float(r_all[k])
-        root = build_scene(tp, h=s.h)
+        root = build_scene(tp, h=s.h, start=(r0, s.h + float(tp.d[e0]), float(tp.psi_rest[e0])))
         sim = ctx.simulate(root)
         plant = ThrowPlant(sim, part=tp, h=s.h)
         ls = limit_set(tp, s, edge0=np.array([e0]), r0=np.array([r0]))
@@ -784,66 +873,88 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
 
 
 def make_design_scenario():
-    """``1jag-design``: the §6 throw design for (part, edge), checked on the MuJoCo arm.
+    """``1jag-design``: the §6 throw design for (part, edge), run on the MuJoCo arm.
 
-    The pure search (:func:`feedsim.throw.design.design_throw`) looks for (theta_dot, h) with a limit
-    set on the wanted edge alone.  Found: the arm throws the seed's initial state ``throws`` times and
-    must end on the edge.  None in the bounds: the arm runs the closest setting instead and the
-    predicted share of throws ending on the edge (analytic map, same initial state) is compared with
-    the simulated share.
+    The pure search (:func:`feedsim.throw.design.design_throw`, then
+    :func:`~feedsim.throw.design.design_schedule` where no fixed setting works) gives the design:
+    offset h and a release rate per throw.  The arm throws the seed's random initial state (a uniform
+    stable edge, R uniform from R_min + 5 mm to the arm's reach) through all n throws; every throw's
+    predicted landing pose (the map from the simulated state before it) is recorded beside the part.
+    Checks: the part ends on the edge, >= 95 % of the throws land on the predicted edge, median
+    |dR1| <= 3 mm.  Where no design exists in the bounds, the arm runs the closest fixed setting and
+    the predicted share of throws ending on the edge (same initial state) is compared with the
+    simulated share.
     """
     from feedsim.scenario import Check, Param, Scenario, ScenarioResult
-    from feedsim.throw.design import design_throw
+    from feedsim.throw.design import design_schedule, design_throw, random_states
     from feedsim.throw.part import load_throw_part
-    from feedsim.throw.throwmap import ThrowSettings, initial_grid, iterate
+    from feedsim.throw.throwmap import ThrowSettings, iterate
 
     def run(ctx) -> ScenarioResult:
         p = ctx.params
         tp = load_throw_part(p["part"])
         edge = tp.check_edge(int(p["edge"]))
         d = design_throw(tp, edge, n_theta_dot=int(p["search_rates"]), n_h=int(p["search_offsets"]))
-        found = d.theta_dot is not None
-        td = d.theta_dot if found else d.closest["theta_dot"]
-        h = d.h if found else d.closest["h"]
-        s = ThrowSettings(h=h, theta_dot=td)
-        e_all, r_all = initial_grid(tp, s, 50)
-        k = int(ctx.rng.integers(len(r_all)))
-        e0, r0 = int(e_all[k]), float(r_all[k])
-        n_throws = int(d.throws) if found else int(p["throws"])
-        sim = ctx.simulate(build_scene(tp, h=s.h))
+        kind, rates = "fixed", None
+        if d.theta_dot is not None:
+            h, rates = d.h, np.full(int(d.throws), d.theta_dot)
+        else:
+            sch = design_schedule(tp, edge)
+            if sch is not None:
+                kind, h, rates = "rate_schedule", sch.schedule.h, sch.schedule.rates()
+            else:
+                kind, h = "none", d.closest["h"]
+        seed = int(ctx.rng.integers(2**31))
+        e_s, r_s = random_states(tp, h, 1.0, 1, seed)
+        e0, r0 = int(e_s[0]), float(r_s[0])
+        s = ThrowSettings(h=h, theta_dot=float(rates[0]) if rates is not None else d.closest["theta_dot"])
+        n_throws = len(rates) if rates is not None else int(p["throws"])
+        sim = ctx.simulate(build_scene(tp, h=s.h, start=(r0, s.h + float(tp.d[e0]), float(tp.psi_rest[e0]))))
         plant = ThrowPlant(sim, part=tp, h=s.h)
-        ctx.event("design", "found" if found else d.reason, theta_dot=td, h=h, throws=n_throws)
-        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws)
+        ctx.event(
+            "design",
+            kind if kind != "none" else d.reason,
+            kind=kind,
+            h=h,
+            throws=n_throws,
+            theta_dot_per_throw=[] if rates is None else [float(x) for x in rates],
+        )
+        ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m", edge=e0, r_m=r0)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws, rates=rates)
         sim_edges = np.array(out["edge1"])
-        an = iterate(tp, np.array([e0]), np.array([r0]), s, n_throws).edges[1:, 0]
-        tail = max(1, n_throws // 2)
+        e1, ep = sim_edges, np.array(out["edge1_pred"])
+        dr = np.abs(np.array(out["r1"]) - np.array(out["r1_pred"]))
+        same = e1 == ep
+        frac = float(np.mean(same)) if len(same) else 0.0
+        med = float(np.nanmedian(np.where(same, dr, np.nan))) if same.any() else float("nan")
         metrics = {
-            "design_found": found,
-            "theta_dot": td,
+            "design_kind": kind,
             "h_m": h,
             "throws": len(sim_edges),
             "initial_edge": e0,
             "initial_r_m": r0,
+            "final_edge": int(sim_edges[-1]) if len(sim_edges) else -1,
+            "same_edge_fraction": frac,
+            "median_abs_dr1_m": med,
         }
-        notes = (
-            []
-            if found
-            else [
-                f"no design: {d.reason}; ran the closest setting (share of throws on edge "
-                f"{edge}: {d.closest['edge_share']:.2f} over the search grid)"
-            ]
-        )
-        if found:
+        notes = []
+        for q in np.flatnonzero(~same | (dr > 0.003)):
+            notes.append(
+                f"throw {q} at {out['theta_dot'][q]:.4f} rad/s: from ({out['edge'][q]}, {out['r'][q]:.4f} m) "
+                f"MuJoCo landed on ({out['edge1'][q]}, {out['r1'][q]:.4f} m), the map predicted "
+                f"({out['edge1_pred'][q]}, {out['r1_pred'][q]:.4f} m)"
+            )
+        if kind != "none":
+            final = int(sim_edges[-1]) if len(sim_edges) == n_throws else -1
             checks = [
-                Check(
-                    "ends_on_edge",
-                    edge,
-                    int(sim_edges[-1]) if len(sim_edges) else -1,
-                    "equal",
-                    bool(len(sim_edges) and sim_edges[-1] == edge),
-                )
+                Check("ends_on_edge", edge, final, "equal", final == edge),
+                Check("landing_edge_agreement", 1.0, frac, ">= 0.95 of the throws", frac >= 0.95),
+                Check.close("median_abs_dr1_m", 0.0, med, 0.003),
             ]
         else:
+            notes.insert(0, f"no design: {d.reason}; ran the closest fixed setting")
+            an = iterate(tp, np.array([e0]), np.array([r0]), s, n_throws).edges[1:, 0]
+            tail = max(1, n_throws // 2)
             pred_share = float(np.mean(an[-tail:] == edge))
             sim_share = float(np.mean(sim_edges[-tail:] == edge)) if len(sim_edges) >= tail else float("nan")
             metrics.update(predicted_edge_share=pred_share, simulated_edge_share=sim_share)
@@ -854,15 +965,16 @@ def make_design_scenario():
         name="1jag-design",
         device="1jag",
         run=run,
-        description="§6 throw design: (theta_dot, h) for a wanted final edge, checked on the MuJoCo arm",
+        description="§6 throw design: a release-rate schedule (or fixed setting) for a wanted final edge, "
+        "run on the MuJoCo arm",
         params=(
             Param("part", str, "1jag-triangle", help="built-in planar part or JSON part file"),
             Param("edge", int, 1, help="wanted final (stable) edge", minimum=0, maximum=64),
             Param(
                 "throws", int, 60, help="throws at the closest setting when no design exists", minimum=2, maximum=2000
             ),
-            Param("search_rates", int, 4, help="release rates searched", minimum=2, maximum=20),
-            Param("search_offsets", int, 3, help="offsets searched", minimum=2, maximum=20),
+            Param("search_rates", int, 4, help="fixed release rates searched", minimum=2, maximum=20),
+            Param("search_offsets", int, 3, help="fixed offsets searched", minimum=2, maximum=20),
         ),
     )
 

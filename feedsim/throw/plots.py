@@ -144,3 +144,100 @@ def plot_sim_basin(part: ThrowPart, rows: list[dict], path: Path, *, analytic_cy
     out = _save(fig, path)
     plt.close(fig)
     return out
+
+
+def plot_design(
+    part: ThrowPart,
+    edge: int,
+    design,
+    h: float | None,
+    rates: np.ndarray | None,
+    path: Path,
+    *,
+    g: float = -2.2,
+    mu: float = 1.0,
+    sim: dict | None = None,
+    n_states: int = 24,
+) -> Path:
+    """The throw design: the map over fixed (theta_dot, h) and R against throw number for the design.
+
+    Left: every fixed setting of the search coloured by the share of the last throws that end on
+    ``edge`` (1 would be a limit set on the edge alone; -1, grey: map undefined).  Right: R (cm)
+    against throw number from ``n_states`` random initial states through the design (``rates``
+    rad/s per throw at offset ``h`` m; the closest fixed setting when there is none), each throw
+    coloured by its edge, with the release rate on the right axis; ``sim``: MuJoCo runs
+    (``{"edges", "radii"}`` ``(n+1, N)``) overlaid as crosses.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from feedsim.throw.design import random_states, run_schedule
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw={"width_ratios": [1, 1.6]})
+    sc = design.scan
+    if sc:
+        td = np.degrees([q["theta_dot"] for q in sc])
+        hh = 1000 * np.array([q["h"] for q in sc])
+        share = np.array([q["edge_share"] for q in sc])
+        ok = share >= 0
+        im = a1.scatter(td[ok], hh[ok], c=share[ok], cmap="viridis", vmin=0, vmax=1, s=260, marker="s")
+        a1.scatter(td[~ok], hh[~ok], c="0.8", s=260, marker="s", label="no flip on the arm (map undefined)")
+        for x, y, s_ in zip(td[ok], hh[ok], share[ok], strict=True):
+            a1.annotate(f"{s_:.2f}", (x, y), ha="center", va="center", fontsize=7, color="w" if s_ < 0.6 else "k")
+        fig.colorbar(im, ax=a1, label=f"share of the last throws on edge {edge}")
+        if (~ok).any():
+            a1.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13))
+    a1.set_xlabel("fixed release rate theta_dot (deg/s)")
+    a1.set_ylabel("offset h (mm)")
+    a1.set_title(f"fixed settings: limit set on edge {edge} alone needs 1.00", fontsize=10)
+    fixed = rates is None
+    if fixed:
+        if design.closest is None:
+            a2.text(0.5, 0.5, "no setting to show", ha="center", transform=a2.transAxes)
+            fig.tight_layout()
+            out = _save(fig, path)
+            plt.close(fig)
+            return out
+        h = design.closest["h"]
+        rates = np.full(250, design.closest["theta_dot"])
+        title = "closest fixed setting (no design)"
+    else:
+        title = "the design"
+    e0, r0 = random_states(part, h, mu, n_states, seed=0)
+    edges, radii = run_schedule(part, e0, r0, h, rates, g=g, mu=mu)
+    n = np.arange(edges.shape[0])
+    for i in part.stable_edges:
+        m = edges == i
+        a2.plot(
+            np.broadcast_to(n[:, None], edges.shape)[m],
+            100 * radii[m],
+            ".",
+            ms=2,
+            color=_COLORS[i % 8],
+            label=f"edge {i}",
+        )
+    if sim is not None:
+        se, sr = np.asarray(sim["edges"]), np.asarray(sim["radii"])
+        ns = np.broadcast_to(np.arange(se.shape[0])[:, None], se.shape)
+        for i in part.stable_edges:
+            m = se == i
+            a2.plot(ns[m], 100 * sr[m], "x", ms=2.5, color=_COLORS[i % 8], alpha=0.5)
+        a2.plot([], [], "kx", label=f"MuJoCo ({se.shape[1]} states)")
+    a2.set_xlabel("throw number")
+    a2.set_ylabel("R (cm)")
+    on = float(np.mean(edges[-1] == edge))
+    a2.set_title(
+        f"{part.name}, {title}: h {1000 * h:.1f} mm, {len(rates)} throws; "
+        f"{100 * on:.0f} % of {n_states} random states end on edge {edge}",
+        fontsize=10,
+    )
+    a3 = a2.twinx()
+    a3.plot(np.arange(1, len(rates) + 1), np.degrees(rates), "k-", lw=0.8)
+    a3.set_ylabel("release rate of the throw (deg/s), black line")
+    a2.legend(fontsize=8, loc="upper right", markerscale=4)
+    fig.tight_layout()
+    out = _save(fig, path)
+    plt.close(fig)
+    return out

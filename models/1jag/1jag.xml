@@ -44,9 +44,9 @@
         <joint name="arm_hinge" type="hinge" axis="0 -1 0" range="-0.6 0.6"/>
         <inertial pos="0.45 0 -0.0125" mass="0.3" diaginertia="0.0002 0.02 0.02"/>
         <!-- top surface of the catch foam at z = h = -0.0025 m when the arm is horizontal -->
-        <geom name="arm_beam_visual" class="visual" type="box" size="0.45 0.03 0.01" pos="0.45 0 -0.0135"
+        <geom name="arm_beam_visual" class="visual" type="box" size="0.45 0.03 0.01" pos="0.45 0 -0.035"
           rgba="0.55 0.6 0.65 1"/>
-        <geom name="catch_surface" class="catch" type="box" size="0.45 0.03 0.00175" pos="0.45 0 -0.00425"
+        <geom name="catch_surface" class="catch" type="box" size="0.45 0.03 0.0125" pos="0.45 0 -0.015"
           rgba="0.25 0.25 0.3 1"/>
         <site name="arm_surface" pos="0 0 -0.0025" size="0.002" group="4"/>
       </body>

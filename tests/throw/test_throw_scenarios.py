@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 import feedsim.throw.throwmap as throwmap
 from feedsim.cli import main
@@ -72,3 +73,28 @@ def test_same_seed_same_recording(tmp_path):
     b = run_scenario("1jag-triangle", seed=5, overrides={"throws": "2"}, out=tmp_path / "b.mcap")
     assert a["metrics"] == b["metrics"]
     assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
+
+
+def test_first_frame_shows_the_part_resting_at_its_start(tmp_path):
+    # frame 0 (t = 0, before any throw) shows the part on the arm at the initial state, not at the pivot
+    from feedsim.throw.part import load_throw_part
+
+    run_scenario("1jag-triangle", seed=4, overrides={"throws": "1"}, out=tmp_path / "f.mcap")
+    rec = read_recording(tmp_path / "f.mcap")
+    start = next(e for e in rec.events if e.get("kind") == "initial_state")
+    data = start.get("data", start)
+    e0, r0 = int(data["edge"]), float(data["r_m"])
+    part = load_throw_part("1jag-triangle")
+    k = rec.frame_names.index("part")
+    assert rec.tf_times_s[0] == 0.0
+    want = np.array([r0, 0.0, throwmap.PAPER_H_M + float(part.d[e0])])
+    assert np.allclose(rec.positions[0, k], want, atol=1e-9)  # placed exactly (no simulation yet)
+
+
+@pytest.mark.slow
+def test_design_scenario_runs_the_schedule_and_ends_on_the_edge(tmp_path):
+    s = run_scenario("1jag-design", seed=0, out=tmp_path / "d.mcap")
+    assert s["metrics"]["design_kind"] == "rate_schedule"
+    assert _checks(s) == {"ends_on_edge": True, "landing_edge_agreement": True, "median_abs_dr1_m": True}
+    rec = read_recording(tmp_path / "d.mcap")
+    assert len(rec.predictions) == s["metrics"]["throws"]  # one predicted landing pose per throw
