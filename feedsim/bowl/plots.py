@@ -31,8 +31,13 @@ def _colors(n: int):
     return [cmap(i % 20) for i in range(n)]
 
 
-def plot_trap_space(design: Design, path: Path, title: str) -> None:
-    """Fig. 6: every pose's critical curve F_i^c and Sigma's cells coloured by the fed pose."""
+def plot_trap_space(
+    design: Design, path: Path, title: str, marks: dict[str, tuple[float, float]] | None = None
+) -> None:
+    """Fig. 6: every pose's critical curve F_i^c and Sigma's cells coloured by the fed pose.
+
+    ``marks``: label -> (alpha, beta) radians, traps drawn as markers (the designed ``dynamic_trap``).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,6 +81,8 @@ def plot_trap_space(design: Design, path: Path, title: str) -> None:
         else:
             ax.fill_between(xs, lo, hi, color=cols[pose], alpha=0.45, lw=0, label=lab)
     ax.plot(a_deg, a_deg, "k:", lw=0.8, label="beta = alpha")
+    for (label, (ma, mb)), sym in zip((marks or {}).items(), ("k*", "kD", "kP"), strict=False):
+        ax.plot(np.rad2deg(ma), np.rad2deg(mb), sym, ms=12, mfc="gold", label=label)
     b0, b1 = np.rad2deg(design.beta_range)
     ax.set_ylim(max(b0, a_deg.min()) - 2, min(b1, 180) + 2)
     ax.set_xlim(a_deg.min(), a_deg.max())

@@ -379,7 +379,10 @@ def cmd_design(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from feedsim.bowl.plots import plot_trap_space
 
-        plot_trap_space(d, args.plot, f"{part.name}: critical trap functions and Sigma (width {width * 1e3:.0f} mm)")
+        dt = payload.get("dynamic_trap")
+        marks = {} if not dt else {f"dynamic_trap (reliable: {dt['reliable']})": (dt["alpha"], dt["beta"])}
+        title = f"{part.name}: critical trap functions and Sigma (width {width * 1e3:.0f} mm)"
+        plot_trap_space(d, args.plot, title, marks)
         payload["plot"] = str(args.plot)
     if args.poses_plot is not None:
         from feedsim.bowl.plots import plot_poses_over_traps

@@ -151,3 +151,15 @@ def test_goal_met_on_a_one_degree_track(capsys, tmp_path, part):
     for r in out["poses"]:
         s = r["sim"]
         assert s["passed"] >= 19 if r["id"] == t["pose"] else s["rejected"] == 20, r
+
+
+def test_trap_space_plot_marks_the_designed_trap(tmp_path):
+    pytest.importorskip("matplotlib")
+    from feedsim.bowl.plots import plot_trap_space
+
+    poses = track_poses(load_part3d("box"))
+    d = traps.design(poses, W, (0.6, 0.9), (np.deg2rad(20), np.deg2rad(175)), alpha_step_rad=0.05, all_curves=True)
+    s = d.solutions[len(d.solutions) // 2]
+    out = tmp_path / "ts.png"
+    plot_trap_space(d, out, "box", {"dynamic_trap": (s.alpha, 0.5 * (s.beta_min + s.beta_max))})
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
