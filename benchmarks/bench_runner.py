@@ -25,7 +25,7 @@ bytes twice for the same seed.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
-Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 5]
+Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15]
 """
 
 from __future__ import annotations
@@ -124,7 +124,7 @@ def _same_content(a: Path, b: Path) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per rollout")
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--part", default="l-block")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmpdir:
@@ -133,15 +133,19 @@ def main() -> None:
         nstep = int(round(args.duration / scene.model.opt.timestep))
         t_bare, t_run = [], []  # (wall s, CPU s) per repeat
         t_rec: dict[str, list[tuple[float, float]]] = {k: [] for k in CANDIDATES}
+        paired: dict[str, list[float]] = {k: [] for k in CANDIDATES}  # CPU: candidate / the runner just before it
         for i in range(args.repeats):
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
             for name, cls in CANDIDATES.items():
+                before = runner(scene, nstep, None)
+                t_run.append(before)
                 t_open = _clock()
                 with cls(tmp / f"{name}{i}.mcap") as rec:  # the file, its header (a process: the fork)
                     opened = _since(t_open)
                     run = runner(scene, nstep, rec)
                     t_rec[name].append((run[0], run[1], run[2] + opened[0], run[3] + opened[1]))
+                paired[name].append(run[1] / before[1])
         same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in CANDIDATES}
         identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in CANDIDATES}
         as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in CANDIDATES}
@@ -163,12 +167,14 @@ def main() -> None:
               f"CPU best {best(rows, 1) * 1e3:7.1f} ms median {median(rows, 1) * 1e3:7.1f} ms")
     print(f"  runner overhead  runner / bare = wall {best(t_run, 0) / best(t_bare, 0):.3f}, "
           f"CPU {best(t_run, 1) / best(t_bare, 1):.3f}  (goal <= 1.2)")
-    print("  recording, recorded / runner per candidate (goal <= 1.1), run + commit; CPU includes a writer process's:")
+    print("  recording, recorded / runner per candidate (goal <= 1.1), run + commit; CPU includes a writer process's;")
+    print("  paired: median over repeats of (candidate / the runner measured just before it):")
     for n in CANDIDATES:
         rows = t_rec[n]
         print(f"    {n:8s} wall best {best(rows, 0) / best(t_run, 0):.3f} "
               f"median {median(rows, 0) / median(t_run, 0):.3f}"
               f" | CPU best {best(rows, 1) / best(t_run, 1):.3f} median {median(rows, 1) / median(t_run, 1):.3f}"
+              f" paired median {float(np.median(paired[n])):.3f}"
               f" | {(best(rows, 1) - best(t_run, 1)) / frames * 1e6:6.1f} us CPU/frame | {sizes[n] / 1024:.0f} KiB"
               f" | same channels+payloads as thread: {same[n]}, same bytes per seed: {identical[n]},"
               f" bytes == thread's: {as_thread[n]}")

@@ -48,8 +48,11 @@ def _varint_bytes(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @functools.lru_cache(maxsize=1024)
-def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) -> tuple[bytes, np.ndarray, np.ndarray]:
-    """One layout's template, and where each variable byte goes (``dst``) and comes from (``src``).
+def _layout(
+    key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]
+) -> tuple[bytes, list[tuple[int, int, int]]]:
+    """One layout's template, and its variable bytes as runs ``(dst, src, length)``: template
+    bytes ``dst...`` are a frame's row bytes ``src...``.
 
     ``key`` = (seconds varint length, nanoseconds varint length, 7N presence flags), one byte
     each.  Sources index a frame's row ``[7N doubles as 8 bytes each | seconds varint (5) |
@@ -88,7 +91,13 @@ def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) ->
         dst += [base + d for d, _ in var]
         src += [s for _, s in var]
         out += head + body
-    return bytes(out), np.array(dst, np.intp), np.array(src, np.intp)
+    runs: list[list[int]] = []
+    for d, s in zip(dst, src, strict=True):
+        if runs and runs[-1][0] + runs[-1][2] == d and runs[-1][1] + runs[-1][2] == s:
+            runs[-1][2] += 1
+        else:
+            runs.append([d, s, 1])
+    return bytes(out), [(d, s, n) for d, s, n in runs]
 
 
 def encode_frame_transforms(
@@ -133,11 +142,13 @@ def encode_frame_transforms(
     parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
     out: list[bytes] = [b""] * T
     for g, key in enumerate(layout_ids):
-        tmpl, dst, src = _layout(key, parent_field, child_fields)
+        tmpl, runs = _layout(key, parent_field, child_fields)
         rows = np.flatnonzero(which == g) if len(layout_ids) > 1 else np.arange(T)
+        mine = row[rows] if len(layout_ids) > 1 else row
         block = np.empty((len(rows), len(tmpl)), np.uint8)
         block[:] = np.frombuffer(tmpl, np.uint8)
-        block[:, dst] = row[rows[:, None], src]
+        for d, s, n in runs:  # a few slices per body (a double, a varint), whatever the frame count
+            block[:, d : d + n] = mine[:, s : s + n]
         size, data = len(tmpl), block.tobytes()
         for k, r in enumerate(rows.tolist()):
             out[r] = data[k * size : (k + 1) * size]
