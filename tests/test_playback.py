@@ -127,7 +127,29 @@ def test_blueprint_framing_is_device_driven(recording):
     generic = blueprints.framing_for(rec, shapes)
     track = rec.positions[:, rec.frame_names.index("part")]
     assert np.all(generic.target_m >= track.min(axis=0) - 0.05) and np.all(generic.target_m <= track.max(axis=0) + 0.05)
-    assert blueprints.make_blueprint(rec, shapes) is not None
+    from feedsim.playback import summary as text
+
+    views = list(_views(blueprints.make_blueprint(rec, shapes).root_container))
+    kinds = [(type(v).__name__, v.name, v.origin) for v in views]
+    assert kinds[0][0] == "Spatial3DView" and kinds[0][2] == "world"
+    # one time-series view per metric group, each plotting exactly that group's metrics
+    groups = text.metric_groups(rec.metrics)
+    series = {v.name: v for v in views if type(v).__name__ == "TimeSeriesView"}
+    assert set(series) == set(groups) and all(v.origin == "metrics" for v in series.values())
+    for name, names in groups.items():
+        assert [str(c) for c in series[name].contents] == [f"$origin/{n}" for n in names]
+    assert ("TextDocumentView", "checks", "checks") in kinds and ("TextLogView", "events", "events") in kinds
+
+
+def _views(node):
+    """The views of a blueprint container tree, depth first."""
+    from rerun.blueprint.api import Container
+
+    if not isinstance(node, Container):
+        yield node
+        return
+    for child in node.contents:
+        yield from _views(child)
 
 
 def _panels(node):
