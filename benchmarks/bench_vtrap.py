@@ -12,18 +12,22 @@ cost is exactly proportional to the number of units; the output says so):
   the trap, 1000 placements per trap) on a 0.5-degree beta grid for every pose (a far coarser beta
   resolution than ours).
 
-Crossings: seeded MuJoCo crossings of the designed box trap from every pose, on a 2-process pool
-(both cores); crossings per second of wall time, and the fraction that met the predicted fate.
+Dynamic trap choice (``hopping.robust_dynamic``): its time on built-in parts.  Crossings: seeded
+``bowl-trap`` crossings (``vtrap check --sim``, the sweep engine) of a trap from every pose with 1 and
+with 2 worker processes (both cores): crossings per second of wall time, their ratio, and how many met
+the quasi-static prediction.  ``--validate PART ...``: the full validation, 20 crossings per pose of the
+part's dynamic trap on 2 workers, per-pose fate counts (several minutes per part).
 
-Usage: .venv/bin/python benchmarks/bench_vtrap.py [--sizes 8 16 32 64 100 200] [--crossings 12]
+Usage: .venv/bin/python benchmarks/bench_vtrap.py [--sizes 8 16 32 64 100 200] [--crossings 2]
+[--dynamic box wedge] [--validate wedge tetrahedron]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
-from multiprocessing import Pool
 from pathlib import Path
 
 import numpy as np
@@ -106,38 +110,55 @@ def bench_design(n: int, kind: str = "random") -> dict:
     }
 
 
-def _crossing(args):
-    from feedsim.bowl import plant as bp
+def bench_dynamic(part_name: str) -> dict:
+    """Time of the dynamic trap choice (:func:`feedsim.bowl.hopping.robust_dynamic`) on a built-in part."""
+    from feedsim.bowl import conveying, hopping
+    from feedsim.bowl.track import TRACK
     from feedsim.parts3d.library import load_part3d
 
-    pose_id, seed, alpha, beta = args
-    part = load_part3d("box")
+    part = load_part3d(part_name)
     poses = track_poses(part)
-    r = bp.cross_trap(part, poses[pose_id], bp.Trap(alpha, beta, 0.0), seed=seed)
-    return pose_id, r["fate"], r["steps"]
+    d = traps.design(poses, W, A_RANGE, B_RANGE, alpha_step_rad=STEP)
+    a_g, f_hz, ang = hopping.TRAP_DRIVE
+    v = float(conveying.steady_state(a_g, f_hz, ang, TRACK.slope_rad, TRACK.mu).speed_m_s)
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = hopping.robust_dynamic(
+        d, part, speed_m_s=v, drive=hopping.TRAP_DRIVE, slope_rad=TRACK.slope_rad, tilt_rad=TRACK.tilt_rad
+    )
+    return {
+        "part": part_name,
+        "poses": len(poses),
+        "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - c0,
+        "trap": None if r is None else (r.alpha, r.beta, r.pose, r.candidates, r.reliable, r.unreliable),
+    }
 
 
-def bench_crossings(n: int) -> dict:
+def bench_crossings(runs_per_pose: int, workers: int, part: str, alpha: float, beta: float, out: Path) -> dict:
+    """``vtrap check --sim`` (the bowl-trap scenario through the sweep engine) with ``workers`` processes."""
+    from feedsim.cli.vtrap import sim_counts
     from feedsim.parts3d.library import load_part3d
 
-    poses = track_poses(load_part3d("box"))
-    alpha, beta = 1.0, 2.62
+    poses = track_poses(load_part3d(part))
     pred = {r["id"]: ("passed" if r["passes"] else "rejected") for r in traps.check(poses, W, alpha, beta)}
-    jobs = [(i % len(poses), i, alpha, beta) for i in range(n)]
     t0 = time.perf_counter()
-    with Pool(2) as pool:
-        out = pool.map(_crossing, jobs)
+    counts = sim_counts(part, len(poses), alpha, beta, runs=runs_per_pose, workers=workers, out=out)
     wall = time.perf_counter() - t0
-    agree = sum(fate == pred[pid] for pid, fate, _ in out)
-    steps = sum(s for _, _, s in out)
-    return {"crossings": n, "wall_s": wall, "crossings_per_s": n / wall, "agree": agree, "steps_per_s": steps / wall}
+    sweep = counts.pop("sweep")
+    n = sweep["runs"]
+    agree = sum(c[pred[pid]] for pid, c in counts.items())
+    return {"crossings": n, "wall_s": wall, "crossings_per_s": n / wall, "agree": agree, "counts": counts}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="*", default=[8, 16, 32, 64, 100, 200])
     ap.add_argument("--prisms", type=int, nargs="*", default=[16, 50, 100, 200])
-    ap.add_argument("--crossings", type=int, default=12)
+    ap.add_argument("--crossings", type=int, default=2, help="runs per pose of the crossing throughput (0: skip)")
+    ap.add_argument("--cross-part", default="box")
+    ap.add_argument("--cross-trap", type=float, nargs=2, default=[0.6283, 2.5827], metavar=("ALPHA", "BETA"))
+    ap.add_argument("--dynamic", nargs="*", default=["box", "wedge"], help="parts to time the dynamic choice on")
+    ap.add_argument("--validate", nargs="*", default=[], help="parts: 20 crossings per pose of the dynamic trap")
     args = ap.parse_args()
     print("V-trap design (Sigma every 0.5 deg of alpha, critical betas to 1e-9 rad)")
     print(
@@ -158,13 +179,45 @@ def main() -> None:
     print("* extrapolated from timed samples (cost proportional to the number of trap tests)")
     print("  grid: same exact test on a 2e-9 rad beta grid (equal accuracy)")
     print("  brute: shapely hull test, 1000 placements per trap, 0.5 deg beta grid")
-    if args.crossings:
-        c = bench_crossings(args.crossings)
+    print("dynamic trap choice (robust_dynamic: 18 + 18 alphas x 4 betas, both C projections)")
+    for name in args.dynamic:
+        r = bench_dynamic(name)
         print(
-            f"trap validation (box, T(1.0, 2.62), 2 processes): {c['crossings']} crossings in {c['wall_s']:.1f} s = "
-            f"{c['crossings_per_s']:.2f} crossings/s ({c['steps_per_s']:.0f} MuJoCo steps/s); "
-            f"{c['agree']}/{c['crossings']} met the predicted fate"
+            f"  {name:12s} {r['poses']:3d} poses  {r['wall_s']:6.1f} s wall  {r['cpu_s']:6.1f} s CPU  trap {r['trap']}"
         )
+    if args.crossings:
+        import tempfile
+
+        part, (alpha, beta) = args.cross_part, args.cross_trap
+        res = {}
+        for workers in (1, 2):
+            with tempfile.TemporaryDirectory() as tmp:
+                res[workers] = bench_crossings(args.crossings, workers, part, alpha, beta, Path(tmp) / "s.parquet")
+            c = res[workers]
+            print(
+                f"trap validation ({part}, T({alpha:g}, {beta:g}), sweep engine, {workers} worker(s)): "
+                f"{c['crossings']} crossings in {c['wall_s']:.1f} s = {c['crossings_per_s']:.2f} crossings/s; "
+                f"{c['agree']}/{c['crossings']} met the quasi-static prediction"
+            )
+        print(f"  2 workers / 1 worker: {res[2]['crossings_per_s'] / res[1]['crossings_per_s']:.2f}x")
+    if args.validate:
+        import tempfile
+
+        from feedsim.cli.vtrap import sim_counts
+
+        for name in args.validate:
+            r = bench_dynamic(name)
+            alpha, beta, fed = r["trap"][:3]
+            n = r["poses"]
+            t0 = time.perf_counter()
+            with tempfile.TemporaryDirectory() as tmp:
+                counts = sim_counts(name, n, alpha, beta, runs=20, workers=2, out=Path(tmp) / "v.parquet")
+            wall = time.perf_counter() - t0
+            counts.pop("sweep")
+            print(f"validation {name} T({alpha:.4f}, {beta:.4f}) fed pose {fed}: {20 * n} crossings in {wall:.0f} s")
+            for pid in sorted(counts):
+                print(f"  pose {pid}: {counts[pid]}")
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
 
 
 if __name__ == "__main__":
