@@ -67,19 +67,61 @@ def steady_s_per_run(stamps: list[float]) -> float:
     return (stamps[-1] - stamps[j]) / (len(stamps) - 1 - j)
 
 
+def descendants_cpu_s() -> float | None:
+    """CPU seconds (user + system, all threads) used so far by this process's descendants.
+
+    Read from ``/proc/<pid>/stat`` (Linux; clock ticks, so 10 ms resolution at 100 Hz): the
+    local pool's workers and its fork server.  None where ``/proc`` is not there.
+    """
+    try:
+        tick = os.sysconf("SC_CLK_TCK")
+        parent, cpu = {}, {}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parent[int(entry)] = int(fields[1])
+            cpu[int(entry)] = (int(fields[11]) + int(fields[12])) / tick
+    except (OSError, ValueError, IndexError):
+        return None
+    me, total = os.getpid(), 0.0
+    for pid in cpu:
+        p = parent.get(pid)
+        while p is not None and p not in (0, 1, me):
+            p = parent.get(p)
+        if p == me:
+            total += cpu[pid]
+    return total
+
+
 def timed_sweep(out: Path, runs: int, **kwargs) -> dict:
-    """Run a sweep; wall time, time to the first row and steady-state seconds per run."""
+    """Run a sweep; wall time, time to the first row, steady-state seconds per run and, for the
+    local pool, the workers' CPU seconds per run over the same window."""
     stamps: list[float] = []
+    cpu: list[float | None] = []
+
+    def on_row(_row) -> None:
+        stamps.append(time.perf_counter())
+        if len(stamps) == 1 or len(stamps) == runs:  # the window's ends (see steady_s_per_run)
+            cpu.append(descendants_cpu_s())
+
     t0 = time.perf_counter()
-    res = run_sweep(
-        SCENARIO, range(runs), out=out, progress=False, on_row=lambda r: stamps.append(time.perf_counter()), **kwargs
-    )
+    res = run_sweep(SCENARIO, range(runs), out=out, progress=False, on_row=on_row, **kwargs)
     wall = time.perf_counter() - t0
     assert res.summary["runs"] == runs and res.summary["skipped"] == 0 and res.summary["errors"] == 0
+    j = 0
+    while j + 1 < len(stamps) and stamps[j + 1] - stamps[j] < 1e-3:
+        j += 1
+    worker_cpu = None if None in cpu else (cpu[1] - cpu[0]) / (runs - 1 - j)
     return {
         "wall_s": wall,
         "first_row_s": stamps[0] - t0,
         "steady_s_per_run": steady_s_per_run(stamps),
+        "worker_cpu_s_per_run": worker_cpu,
         "summary": res.summary,
         "rows": res.rows,
     }
@@ -219,6 +261,13 @@ def main() -> None:
             f"per-run overhead beyond physics, sweep with compile-once (1 worker): {100 * overhead:.0f} % "
             f"(worker wall {1e3 * one['steady_s_per_run']:.3f} ms/run vs physics {1e3 * per_phys:.3f}; goal <= 20 %)"
         )
+        cpu_ones = [r["worker_cpu_s_per_run"] for r in ones if r["worker_cpu_s_per_run"] is not None]
+        if cpu_ones:
+            wc = min(cpu_ones)
+            print(
+                f"the same in CPU time (steadier under load): 1 worker's CPU {1e3 * wc:.3f} ms/run "
+                f"(/proc, 10 ms ticks) vs physics CPU {1e3 * phys_cpu:.3f}: {100 * (wc / phys_cpu - 1):.0f} % overhead"
+            )
         print(
             f"in-process worker loop (no pool): {1e3 * ip_wall:.3f} ms/run wall "
             f"(+{100 * (ip_wall / phys_wall - 1):.0f} % over the physics), {1e3 * ip_cpu:.3f} ms/run CPU "

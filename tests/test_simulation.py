@@ -199,43 +199,49 @@ def test_reused_data_must_belong_to_the_model():
 
 
 @pytest.mark.filterwarnings("ignore:overflow encountered")  # 1e200 squared: the point of the sample
-def test_divergence_prefilter_is_clean_on_a_calm_state_and_never_misses():
-    """The scalar pre-filter passes a calm state (else it saves nothing) and fails wherever the
-    full check raises: over random states with NaN, inf, huge and absurd-energy entries."""
+def test_divergence_prefilter_is_clean_on_a_calm_state_and_never_misses_a_stepped_one():
+    """The scalar pre-filter passes a calm state (else it saves nothing), and on 300 states MuJoCo
+    stepped to from random bad inputs (NaN, +-inf, huge and absurd values in positions,
+    velocities, controls, applied forces) it trips wherever the full diagnosis raises."""
     from feedsim.sim.divergence import DivergenceMonitor
 
     sim = Simulation(_scene())
     sim.run(0.05)
-    mon = DivergenceMonitor(sim.model, data=sim.data)
-    assert mon.clean(sim.model, sim.data)
+    assert DivergenceMonitor(sim.model, data=sim.data).clean(sim.model, sim.data)
     rng = np.random.default_rng(3)
-    m, d = sim.model, sim.data
-    q_ok, v_ok = d.qpos.copy(), d.qvel.copy()
     bad = (np.nan, np.inf, -np.inf, 1e200, 1e5, 0.0)
     raised = 0
-    for _ in range(400):
-        d.qpos[:], d.qvel[:] = q_ok, v_ok
-        for arr in (d.qpos, d.qvel):
-            if rng.random() < 0.5:
-                arr[rng.integers(len(arr))] = bad[rng.integers(len(bad))]
+    for _ in range(300):
+        sim = Simulation(_scene())
+        m, d = sim.model, sim.data
         mon = DivergenceMonitor(m, data=d)
+        mujoco.mj_step(m, d, nstep=int(rng.integers(1, 20)))
+        target = (d.qpos, d.qvel, d.ctrl, d.xfrc_applied.reshape(-1))[rng.integers(4)]
+        target[rng.integers(len(target))] = bad[rng.integers(len(bad))]
+        mujoco.mj_step(m, d, nstep=int(rng.integers(1, 11)))  # up to one frame's chunk
         clean = mon.clean(m, d)
         try:
-            mon.check(m, d)
+            mon.diagnose(m, d)
         except SimulationError:
             raised += 1
             assert not clean, (d.qpos, d.qvel)
-    assert raised > 100  # the sample does exercise the failing side
+    assert raised > 80  # the sample does exercise the failing side
 
 
 @pytest.mark.parametrize("field", ["qpos", "qvel"])
-def test_non_finite_state_at_a_frame_is_reported(field):
-    """A NaN written after the chunk's last step (MuJoCo has not seen it yet) is caught at the frame."""
+def test_non_finite_state_is_reported(field):
+    """A NaN written by hand: the full diagnosis names it; stepping on, the frame check raises
+    (a NaN velocity makes the energy NaN; a NaN position MuJoCo flags at the next step)."""
     sim = Simulation(_scene())
     sim.step(3)
     getattr(sim.data, field)[0] = np.nan
     with pytest.raises(SimulationError, match="non-finite state"):
-        sim._monitor.check(sim.model, sim.data)
+        sim._monitor.diagnose(sim.model, sim.data)
+    if field == "qvel":
+        with pytest.raises(SimulationError, match="non-finite state"):
+            sim._monitor.check(sim.model, sim.data)
+    with pytest.raises(SimulationError, match="non-finite|mjWARN_BADQ"):
+        sim.run(0.1)
 
 
 def test_harmless_warning_does_not_disable_the_prefilter():

@@ -10,18 +10,22 @@ per chunk of MuJoCo steps, never per step in Python:
   itself flags them: ``mj_step`` checks qpos/qvel before integrating, warns and resets).
 - Kinetic energy ``0.5 qvel^T M qvel`` at the chunk's end beyond a physical bound.
 
-:meth:`DivergenceMonitor.check` first runs a scalar pre-filter (the warning counters compared
-as raw bytes with the last ones seen, ``qpos . qpos`` and the kinetic energy, a handful of
-microseconds); only when the pre-filter is not clean does it run the full per-warning,
-per-element diagnosis, which decides what is reported.  The pre-filter is conservative:
-every state the full check rejects also fails the pre-filter (a non-finite entry makes
-``qpos . qpos`` or the energy non-finite, as M is positive definite), so the pre-filter
-changes the cost, never the outcome.
+:meth:`DivergenceMonitor.check` first runs a scalar pre-filter: the warning counters
+compared as raw bytes with the last ones seen, and the kinetic energy (``mj_mulM`` and one dot
+product) finite and within the bound; a few microseconds.  Only when it trips does the full
+per-warning, per-element diagnosis run, which decides what is reported.
+
+The pre-filter misses no state that MuJoCo stepped to (``mj_step``, ``mujoco.rollout``):
+non-finite velocities make the energy non-finite (M is positive definite), and a non-finite
+position at a chunk's end needs a non-finite or huge velocity in its last integration (energy)
+or an already bad position at that step's start, which ``mj_step`` flags itself (counter).  So
+it changes the cost, never the outcome, for every stepped state; a position written by hand
+(``data.qpos[0] = nan`` right before :meth:`check`) is found by the full diagnosis
+(:meth:`diagnose`), or by MuJoCo at the next step.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import mujoco
@@ -78,25 +82,24 @@ class DivergenceMonitor:
         self._seen = np.zeros(int(mujoco.mjtWarning.mjNWARNING), dtype=int)
         self._data = data
         if data is not None:  # live views of its counters and state (fixed buffers of the MjData)
-            self._counts, self._qpos, self._qvel = data.warning.number, data.qpos, data.qvel
+            self._counts, self._qvel = data.warning.number, data.qvel
             self._seen = self._counts.copy()
         self._seen_bytes = self._seen.tobytes()
         self._mv = np.zeros(model.nv)
         self._nv = model.nv
 
     def clean(self, model: mujoco.MjModel, data: mujoco.MjData) -> bool:
-        """The scalar pre-filter: True when ``data`` certainly shows no sign of divergence.
+        """The scalar pre-filter: True when a stepped ``data`` shows no sign of divergence.
 
-        No warning counter changed since the last check, ``qpos . qpos`` finite, and the
-        kinetic energy finite and within the bound (NaN fails every comparison).
+        No warning counter changed since the last check, and the kinetic energy finite and
+        within the bound (NaN fails every comparison).  See the module docstring for why this
+        covers non-finite positions of a stepped state.
         """
         if data is self._data:
-            counts, qpos, qvel = self._counts, self._qpos, self._qvel
+            counts, qvel = self._counts, self._qvel
         else:
-            counts, qpos, qvel = data.warning.number, data.qpos, data.qvel
+            counts, qvel = data.warning.number, data.qvel
         if counts.tobytes() != self._seen_bytes:
-            return False
-        if not qpos.dot(qpos) < math.inf:
             return False
         if self._nv:
             mujoco.mj_mulM(model, data, self._mv, qvel)
@@ -108,10 +111,10 @@ class DivergenceMonitor:
         """Raise :class:`SimulationError` if ``data`` shows divergence."""
         if self.clean(model, data):
             return
-        self._diagnose(model, data)
+        self.diagnose(model, data)
 
-    def _diagnose(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """The full check: which warning, non-finite state, or energy beyond the bound."""
+    def diagnose(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """The full check, for any state: which warning, non-finite state, or energy beyond the bound."""
         counts = data.warning.number
         if np.any(counts[_FATAL_INDEX] > self._seen[_FATAL_INDEX]):
             for w, (name, what) in _FATAL_WARNINGS.items():
