@@ -26,6 +26,7 @@ from feedsim.recording.writer import Recorder
 from feedsim.registry import get_scenario
 from feedsim.scenario import Params, Scenario, ScenarioResult
 from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits
+from feedsim.sim.frame_metrics import BodySpeeds
 from feedsim.sim.scene import CompiledScene, compile_scene, load_scene
 from feedsim.sim.simulation import DEFAULT_TF_RATE_HZ, Simulation
 
@@ -73,6 +74,7 @@ class RunContext:
         self.prepared = prepared  # Scenario.setup's result (shared between a sweep worker's runs)
         self._data_source = data_source  # a sweep worker's reusable MjData per shared model
         self.simulation: Simulation | None = None
+        self._body_speeds: BodySpeeds | None = None
 
     def load_scene(self, device: str | None = None):
         """The device's MJCF tree (``models/<device>/scene.xml``) to compose parts into."""
@@ -112,7 +114,17 @@ class RunContext:
         self.simulation = Simulation(
             compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits, data=data
         )
+        if self.scenario.body_speeds and self.recorder is not None:  # every moving body's speed over time
+            self._body_speeds = BodySpeeds(compiled.model, self.simulation.data)
+            self.simulation.add_frame_metrics(self._body_speeds)
         return self.simulation
+
+    def own_time_series(self) -> set[str]:
+        """The metric names this run's scenario recorded over time itself (not the body speeds)."""
+        if self.simulation is None:
+            return set()
+        auto = set(self._body_speeds.names) if self._body_speeds is not None else set()
+        return self.simulation.metric_names - auto
 
     def event(self, kind: str, message: str = "", **data: Any) -> None:
         """An event at the current simulated time (t = 0 before ``simulate``)."""
@@ -313,7 +325,7 @@ def run_scenario(
         sim_time = ctx.simulation.time_s if ctx.simulation is not None else 0.0
         checks = [c.as_dict() for c in result.checks]
         if recorder is not None:
-            if not recorder.metrics_written:  # a scenario without time series: plot its final metrics
+            if not ctx.own_time_series():  # a scenario without time series: plot its final metrics
                 recorder.write_metrics(sim_time, {k: v for k, v in result.metrics.items() if _is_number(v)})
             recorder.write_event(sim_time, "summary", "", metrics=result.metrics, checks=checks, notes=result.notes)
             recorder.commit()

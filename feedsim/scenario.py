@@ -203,6 +203,9 @@ class Scenario:
         setup: optional ``setup(params) -> prepared``: the part of a run that depends only on
             ``setup_params`` (built once per sweep worker, read-only for ``run``).
         setup_params: the parameter names ``setup`` depends on; it receives only these.
+        body_speeds: record ``<body>_speed_m_s`` of every moving body at every frame
+            (:class:`feedsim.sim.frame_metrics.BodySpeeds`); False where the scenario logs its
+            own speeds.
     """
 
     name: str
@@ -213,6 +216,7 @@ class Scenario:
     source: Path | None = None
     setup: Callable[[Params], Any] | None = None
     setup_params: tuple[str, ...] = ()
+    body_speeds: bool = True
 
     def __post_init__(self) -> None:
         names = {p.name for p in self.params}

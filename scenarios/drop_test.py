@@ -268,4 +268,5 @@ SCENARIO = Scenario(
     run=run,
     setup=setup,
     setup_params=("part", "com", "friction", "timestep_s"),
+    body_speeds=False,  # logs part_speed_m_s and part_angular_speed_rad_s itself, every frame
 )

@@ -149,8 +149,10 @@ def test_runner_plots_final_metrics_of_a_scenario_without_time_series(tmp_path, 
     monkeypatch.setattr(runner, "get_scenario", lambda name: quiet)
     summary = runner.run_scenario("quiet", out=tmp_path / "q.mcap")
     rec = read_recording(summary["recording"])
-    # one sample at the end of the run, numbers only (strings and booleans are not plotted)
-    assert set(rec.metrics) == {"height_m"}
+    # one sample at the end of the run, numbers only (strings and booleans are not plotted); the
+    # falling body's speed is recorded at every frame (BodySpeeds)
+    assert set(rec.metrics) == {"height_m", "tumbler_speed_m_s"}
+    assert len(rec.metrics["tumbler_speed_m_s"][0]) == 5  # 0.05 s at 100 Hz
     t, v = rec.metrics["height_m"]
     assert t.tolist() == [summary["sim_time_s"]] and v[0] == summary["metrics"]["height_m"]
 

@@ -23,6 +23,7 @@ from feedsim.sim.scene import CompiledScene
 DEFAULT_TF_RATE_HZ = 100.0  # recording frame rate in simulated time; divergence is checked at every frame
 
 Hook = Callable[[mujoco.MjModel, mujoco.MjData], None]
+FrameMetrics = Callable[[mujoco.MjModel, mujoco.MjData], dict[str, float]]
 
 
 class Simulation:
@@ -60,6 +61,8 @@ class Simulation:
         dt = self.model.opt.timestep
         self.record_every = max(1, int(round(1.0 / (tf_rate_hz * dt))))
         self._hooks: list[tuple[Hook, int]] = []
+        self._frame_metrics: list[FrameMetrics] = []
+        self.metric_names: set[str] = set()  # every metric name recorded as a time series so far
         self._monitor = DivergenceMonitor(self.model, limits, data=self.data)
         self._steps = 0
         mujoco.mj_forward(self.model, self.data)
@@ -108,6 +111,11 @@ class Simulation:
             raise ValueError("period_steps must be >= 1")
         self._hooks.append((fn, int(period_steps)))
 
+    def add_frame_metrics(self, fn: FrameMetrics) -> None:
+        """Record ``fn(model, data)`` (scalars by name) at every recorded frame; nothing without a recorder."""
+        if self.recorder is not None:
+            self._frame_metrics.append(fn)
+
     def event(self, kind: str, message: str = "", **data) -> None:
         """Record an event at the current simulated time."""
         if self.recorder is not None:
@@ -117,17 +125,24 @@ class Simulation:
         """Record a scalar sample at the current simulated time."""
         if self.recorder is not None:
             self.recorder.write_metrics(self.time_s, {name: value})
+            self.metric_names.add(name)
 
     def metrics(self, **values: float) -> None:
         """Record several scalars sampled at the current simulated time (one message)."""
         if self.recorder is not None:
             self.recorder.write_metrics(self.time_s, values)
+            self.metric_names.update(values)
 
     # -- stepping -----------------------------------------------------------------
     def _frame(self) -> None:
         self._monitor.check(self.model, self.data)
         if self.recorder is not None:
             self.recorder.write_tf(self.time_s, self.data)
+            for fn in self._frame_metrics:
+                values = fn(self.model, self.data)
+                if values:
+                    self.recorder.write_metrics(self.time_s, values)
+                    self.metric_names.update(values)
 
     def _advance(self, n: int) -> None:
         """Step ``n`` times (n <= steps to the next frame), hooks first each step."""
