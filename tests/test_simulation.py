@@ -189,6 +189,7 @@ def test_reused_data_gives_the_fresh_trajectory_bit_for_bit():
     again.run(0.3)
     for field in ("qpos", "qvel", "qacc", "qacc_warmstart", "act", "sensordata", "xpos", "cvel"):
         np.testing.assert_array_equal(getattr(again.data, field), getattr(fresh.data, field), err_msg=field)
+    np.testing.assert_array_equal(again.data.warning.number, fresh.data.warning.number)  # counters reset too
     assert again.time_s == fresh.time_s
 
 
