@@ -7,6 +7,7 @@ out until settled.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -40,6 +41,26 @@ def main() -> None:
         f"timestep {plant.model.opt.timestep * 1e3:.2f} ms)"
     )
     print(f"ratio analytic / MuJoCo: {an_rate / sim_rate:,.0f}")
+    # the batched rollout: ThrowPlant.rollout_states (mujoco.rollout, cached MjData per thread) against
+    # Plant.rollout's batched mode (the same call, new MjData each call); best of 3, 40 throws x 1 s
+    s0 = plant.initial_states(e[pick], r[pick], s.theta_dot)
+    nstep = int(round(1.0 / plant.model.opt.timestep))
+    ctrl = np.zeros((len(s0), nstep, plant.model.nu))
+
+    def best(f) -> float:
+        out = []
+        for _ in range(3):
+            t = time.perf_counter()
+            f()
+            out.append(time.perf_counter() - t)
+        return min(out)
+
+    t_own = best(lambda: plant.rollout_states(s0, nstep, threads=2))
+    t_plant = best(lambda: plant.rollout(ctrl, initial_states=s0, return_states=True, nthread=2))
+    print(
+        f"batched 1 s rollouts of {len(s0)} throws: ThrowPlant.rollout_states {t_own:.3f} s, "
+        f"Plant.rollout batched {t_plant:.3f} s (ratio {t_plant / t_own:.2f}); load {os.getloadavg()}"
+    )
     # the noslip post-pass: its cost per throw and the resting creep it removes
     for label, regime in (
         ("noslip 20 (used)", STICKING_CATCH),

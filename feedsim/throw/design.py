@@ -45,8 +45,10 @@ class Design:
         converged_fraction: fraction of the verification grid that does so.
         reason: why no setting works (None on success).
         closest: the best failing setting ``{"theta_dot", "h", "edge_share", "finite_horizon_share",
-            "finite_horizon_throws"}``: share of the last throws that end on ``edge``, and the largest
-            share of the grid on ``edge`` at any one throw n of the tail (with that n), for the record.
+            "finite_horizon_throws", "finite_horizon_share_scan_grid"}``: share of the last throws that
+            end on ``edge`` (scan grid), and the largest share of a dense grid (40 radii per stable edge
+            up to the arm's reach) on ``edge`` at any one throw n of the tail (with that n; the same
+            on the scan's 3-radii grid), for the record.
         scan: every setting tried, ``{"theta_dot", "h", "edge_share", "finite_horizon_share"}``
             (edge_share -1 where the map is undefined there).
         tried: number of settings evaluated.
@@ -153,17 +155,21 @@ def design_throw(
         conv = ver[3] if ver is not None else 0.0
         n = ver[2] if ver is not None and ver[2] is not None else throws
         return Design(part.name, edge, td, h, n, conv, None, None, tried, g, mu, tuple(scan))
-    closest = (
-        None
-        if best is None
-        else {
+    closest = None
+    if best is not None:
+        # the finite horizon on a dense grid (40 radii per stable edge up to the arm's reach): on the
+        # scan's 3-radii grid a lucky throw n can have every state on the edge, on a dense one it cannot
+        e0, r0 = domain_grid(part, best[2], mu, 40)
+        tr = iterate(part, e0, r0, ThrowSettings(h=best[2], theta_dot=best[1], g=g, mu=mu), n_throws)
+        per_n = np.mean(tr.edges[n_throws - tail + 1 :] == edge, axis=1)
+        closest = {
             "theta_dot": best[1],
             "h": best[2],
             "edge_share": best[0],
-            "finite_horizon_share": best[3][0],
-            "finite_horizon_throws": best[3][1],
+            "finite_horizon_share": float(per_n.max()),
+            "finite_horizon_throws": int(n_throws - tail + 1 + int(np.argmax(per_n))),
+            "finite_horizon_share_scan_grid": best[3][0],
         }
-    )
     reason = (
         f"no (theta_dot, h) in theta_dot {theta_dot_range[0]:.4g}..{theta_dot_range[1]:.4g} rad/s, "
         f"h {h_range[0]:.4g}..{h_range[1]:.4g} m gives a limit set on edge {edge} alone "

@@ -30,6 +30,9 @@ def test_no_single_edge_limit_set_for_the_triangle_in_a_small_grid():
     assert d.reason and "edge 1" in d.reason
     assert 0.0 < d.closest["edge_share"] < 1.0  # the cycle visits edge 1, but not only edge 1
     assert len(d.scan) == 4
+    # the finite horizon: on a dense grid no throw n has every state on edge 1 (docs/throw.md: the
+    # invariance argument); this is a measured property of the map, not built into the check
+    assert d.closest["finite_horizon_share"] < 1.0
 
 
 def test_evaluation_share_matches_the_iterated_map():
