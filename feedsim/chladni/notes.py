@@ -220,6 +220,13 @@ def distance_to_polyline(points: np.ndarray, path: np.ndarray) -> np.ndarray:
 TRACK_LOOKAHEAD_M = 4e-3
 TRACK_RIDGE_M_S = 3e-3
 TRACK_END_TOL_M = 5e-4
+#: Stall window: the run stops ("stalled") when the summed distance of the parts to their path ends has
+#: not shrunk by :data:`TRACK_STALL_M` over the last :data:`TRACK_STALL_NOTES` notes.  Ordinary runs gain
+#: ~0.25 mm per note per part (the documented CLI example: 5-6 cm in 211 notes), so 50 notes without
+#: 0.5 mm of gain is far outside them; a part held on a line it cannot leave (set-up 2's hinge, which is a
+#: node of every note, see :func:`track_paths`) is caught after 50 notes instead of ``max_notes``.
+TRACK_STALL_NOTES = 50
+TRACK_STALL_M = 5e-4
 
 
 @dataclass(frozen=True)
@@ -497,6 +504,8 @@ def track_paths(
     lookahead_m: float = TRACK_LOOKAHEAD_M,
     max_notes: int = 400,
     end_tol_m: float = TRACK_END_TOL_M,
+    stall_notes: int = TRACK_STALL_NOTES,
+    stall_m: float = TRACK_STALL_M,
     measure=None,
 ) -> TrackPlan:
     """Closed-loop tracking of ``paths`` (each ``(k_i, 2)`` m, plant frame) from ``start_poses``
@@ -505,8 +514,15 @@ def track_paths(
     ``measure(k, tau, poses) -> poses``: plays note ``k`` for ``tau`` s from ``poses`` and returns the
     measured poses (a MuJoCo plant in the scenario); default: the first-order prediction
     (:meth:`NotePredictor.predict`), i.e. the planner's own forecast of the closed loop.
-    Stops when every part is within ``end_tol_m`` of its path's end, after ``max_notes`` notes, or when
-    no note is wanted ("stalled").
+    Stops (``stop_reason``) when every part is within ``end_tol_m`` of its path's end ("all paths
+    done"), after ``max_notes`` notes ("max_notes"), or "stalled": no note is wanted, or the summed
+    distance of the parts to their path ends (m) has not shrunk by ``stall_m`` below its best value
+    over the last ``stall_notes`` notes (no progress along the paths).
+
+    Set-up 2's hinge line (y = b/2, y = 0 in this frame) is a node of every note of its library: W = 0
+    there for every mode of the hinged plate, so every averaged field f = -kappa grad|W|^2 = -2 kappa
+    Re(conj(W) grad W) vanishes on it, and beside it points towards it (W ~ (y - b/2) g(x)).  A part
+    reaches the hinge but no note takes it across: a path that crosses the hinge ends "stalled".
     """
     paths = [np.asarray(p, float) for p in paths]
     q = (
@@ -519,7 +535,8 @@ def track_paths(
     ends = np.array([p[-1] for p in paths])
     poses, notes, index, err = [q.copy()], [], [], []
     reason = "max_notes"
-    while len(notes) < max_notes:
+    best_m, best_at = float(np.sum(np.hypot(*(q[:, :2] - ends).T))), 0  # stall detection: summed distance to the ends
+    while len(notes) < max_notes and reason == "max_notes":
         if np.all(np.hypot(*(q[:, :2] - ends).T) <= end_tol_m):
             reason = "all paths done"
             break
@@ -533,4 +550,10 @@ def track_paths(
             index.append(k)
             poses.append(q.copy())
             err.append([float(distance_to_polyline(q[i : i + 1, :2], p)[0]) for i, p in enumerate(paths)])
+            left_m = float(np.sum(np.hypot(*(q[:, :2] - ends).T)))
+            if left_m <= best_m - stall_m:
+                best_m, best_at = left_m, len(notes)
+            elif len(notes) - best_at >= stall_notes:
+                reason = "stalled"
+                break
     return TrackPlan(tuple(notes), tuple(index), np.stack(poses), np.array(err).reshape(-1, len(paths)), reason)

@@ -101,7 +101,10 @@ def _register_notes(sub) -> None:
         description="Plan a sequence of notes (drive frequency, duration) from a library of 256 averaged fields of "
         "set-up 2 (8..800 Hz, each at unit peak force density) that moves every part's centre along the straight "
         "line from its start to its target: the closed-loop path tracker of the chladni-notes scenario, run on the "
-        "first-order motion model (positions in the plate frame, m).",
+        "first-order motion model (positions in the plate frame, m).  Set-up 2's hinge line y = width/2 is a node "
+        "of every note (each field vanishes on it and pulls towards it), so a part reaches the hinge but is never "
+        "taken across: a path that crosses it ends with stop_reason 'stalled' (the summed distance to the targets "
+        "has not shrunk by 0.5 mm over 50 notes), not after --max-notes.",
     )
     p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
     p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")

@@ -14,11 +14,11 @@ from feedsim.sim.scene import compile_scene, load_scene
 from feedsim.sim.simulation import Simulation
 
 
-def _plant(parts):
+def _plant(parts, **kw):
     root = load_scene("chladni")
     builds = [add_part(root, p, name=n) for n, p in parts.items()]
     CHLADNI_AVERAGED.apply(root)
-    return ChladniPlant(Simulation(compile_scene(root)), parts), builds
+    return ChladniPlant(Simulation(compile_scene(root)), parts, **kw), builds
 
 
 def test_convex_partition_is_exact_for_holed_nonconvex_part():
@@ -94,3 +94,31 @@ def test_as_built_pose_and_set_poses_agree():
     origin, quat = plant.body_pose_for("p", [-0.1, 0.05, -1.0])
     np.testing.assert_allclose(plant.data.body("p").xpos, origin, atol=1e-12)
     np.testing.assert_allclose(np.abs(plant.data.body("p").xquat @ quat), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("name", "q0", "seq"), [("R20", [0.1, -0.05, 0.7], "AB"), ("T", [0.05, 0.05, 1.0], "ABCD")])
+def test_field_hold_of_40_steps_ends_where_every_step_evaluation_does(name, q0, seq):
+    """feedsim.contact.chladni.HOLD_STEPS: the field wrench held 40 steps (40 ms) gives the final poses of
+    re-evaluating it every step.  Each field runs a fixed 20 s (no settle test, so both runs stop at the
+    same time).  Measured: on the way the 40 ms zero-order hold lags by up to 0.7 mm and 0.015 rad (R20
+    0.5 s into A); after each 20 s field R20 differs by 2e-16 m and 7e-7 rad (it still turns slowly towards
+    its equilibrium, rate 0.5 /s), T by 3e-16 m and 2e-14 rad."""
+    from feedsim.contact.chladni import HOLD_STEPS
+
+    assert HOLD_STEPS == 40
+    v = paper_vocabulary()
+    part = builtin_part(name)
+    finals = {}
+    for hold in (HOLD_STEPS, 1):
+        plant, _ = _plant({"p": part}, hold_steps=hold)
+        plant.set_poses(np.array([q0]))
+        out = []
+        for f in seq:
+            plant.run_field(v[f], max_time_s=20.0, settle=False)
+            out.append(plant.poses()[0].copy())
+        finals[hold] = np.array(out)
+    d = finals[HOLD_STEPS] - finals[1]
+    # tolerances: the claim in feedsim/contact/chladni.py (1e-7 m, 1e-5 rad), far above what the hold leaves
+    # after 20 s (the hold's lag decays with the equilibrium's own convergence) and far below issue 10's 1 mm / 1 deg
+    assert np.hypot(d[:, 0], d[:, 1]).max() <= 1e-7
+    assert np.abs(np.angle(np.exp(1j * d[:, 2]))).max() <= 1e-5

@@ -58,3 +58,25 @@ def test_grammar_fig21_with_f_and_g_poses_the_holed_part(seed):
     m, checks, _ = _run("chladni-grammar", seed, part="fig21", vocabulary="ABCDFG", samples=21)
     assert m["plan_length_operators"] >= 1 and m["predicted_final_equilibria"] == 1
     assert all(c["passed"] for c in checks.values()), checks
+
+
+def test_rectangles_table2_check_fails_against_wrong_equilibria(monkeypatch):
+    """Every predicted equilibrium moved 3 mm along x (> the 1 mm tolerance): the Table 2 check reports it."""
+    import dataclasses
+
+    import numpy as np
+
+    from feedsim.chladni.grammar import GrammarPlanner
+
+    original = GrammarPlanner.plan
+
+    def shifted(self, **kw):
+        res = original(self, **kw)
+        res.equilibria = [dataclasses.replace(e, pose=e.pose + np.array([3e-3, 0.0, 0.0])) for e in res.equilibria]
+        return res
+
+    monkeypatch.setattr(GrammarPlanner, "plan", shifted)
+    m, checks, _ = _run("chladni-rectangles", 0, part="R10", samples=11)
+    assert not checks["table2_max_position_error_m"]["passed"]
+    assert abs(m["table2_max_position_error_m"] - 3e-3) < 1e-4  # the shift, less the run's ~1e-8 m residual
+    assert checks["max_step_position_error_vs_first_order_m"]["passed"]

@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 
 from feedsim.chladni.notes import (
+    TRACK_STALL_M,
+    TRACK_STALL_NOTES,
+    FieldStack,
     NotePredictor,
     PathState,
     PathTracker,
@@ -211,3 +214,38 @@ def test_notes_cli_plan_played_open_loop_in_mujoco_lands_where_predicted(capsys)
     final = plant.poses()[:, :2] + (0.25, 0.2)
     assert np.hypot(*(final - np.array(data["predicted_final"])).T).max() <= 1e-3
     assert np.hypot(*(final - np.array(targets)).T).max() <= 1.5e-3  # and so near the targets (0.5 mm + 1 mm)
+
+
+# -- set-up 2's hinge and stall detection ----------------------------------------------------------
+
+
+def test_hinge_is_a_node_of_every_library_note(track_library):
+    # set-up 2 is hinged about y = b/2 (y = 0 in the library's frame): W = 0 there for every mode, so every
+    # averaged field -grad|W|^2 vanishes on the line (measured 1e-16 of the unit peak: rounding) and beside it
+    # pulls towards it (W ~ (y - b/2) g(x)); measured: toward the hinge at >= 98 % of points 1-10 mm off it
+    stack = FieldStack.of(track_library)
+    xs = np.linspace(-0.24, 0.24, 97)
+    on = stack.density(np.column_stack([xs, np.zeros_like(xs)]))
+    assert np.abs(on).max() <= 1e-12  # unit-peak fields: 1e-12 of the peak is rounding
+    for d in (1e-3, 5e-3, 1e-2):
+        up = stack.density(np.column_stack([xs, np.full_like(xs, d)]))[:, :, 1]
+        down = stack.density(np.column_stack([xs, np.full_like(xs, -d)]))[:, :, 1]
+        # the exceptions are where the slope g(x) across the hinge vanishes and the next order wins
+        assert np.mean(up <= 0.0) >= 0.95 and np.mean(down >= 0.0) >= 0.95, d
+
+
+def test_a_path_across_the_hinge_stalls_instead_of_playing_every_note(track_library):
+    # R20 from 50 mm below the hinge to 50 mm above it: it reaches the hinge and stays (no note pushes it
+    # across), and the stall window stops the run long before max_notes (before the window: all 400 played)
+    part = [builtin_part("R20")]
+    tracker, predictor = PathTracker(track_library, part), NotePredictor(track_library, part)
+    path = [np.array([[0.05, -0.05], [0.05, 0.05]])]
+    run = track_paths(tracker, predictor, path, max_notes=400)
+    assert run.stop_reason == "stalled"
+    assert len(run.notes) < 400
+    y = run.poses[:, 0, 1]
+    assert y.max() < 0.01  # never beyond half the part's side (10 mm) above the hinge: it never crossed
+    assert abs(y[-1]) < 0.01 and np.hypot(*(run.poses[-1, 0, :2] - path[0][-1])) > 0.04
+    # the window: the last 50 notes gained less than 0.5 mm towards the end
+    left = np.hypot(*(run.poses[:, 0, :2] - path[0][-1]).T)
+    assert left[-51] - left[-1] < TRACK_STALL_M + 1e-12 and TRACK_STALL_NOTES == 50
