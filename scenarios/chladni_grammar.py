@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from feedsim.chladni.fields import paper_vocabulary
-from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
 from feedsim.chladni.plant import FIELD_SPEED_PARAM
+from feedsim.chladni.scenario_support import random_pose
 from feedsim.errors import InputError
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
 from feedsim.runner import RunContext
@@ -67,13 +67,8 @@ def setup(p: Params) -> GrammarSetup:
     return GrammarSetup(part, res, tuple(names), ops)
 
 
-def random_pose(rng: np.random.Generator, half_x: float, half_y: float) -> np.ndarray:
-    """A uniformly random planar pose (x, y in m, theta in rad) in ``[-half_x, half_x] x [-half_y, half_y]``."""
-    return np.array([rng.uniform(-half_x, half_x), rng.uniform(-half_y, half_y), rng.uniform(0.0, 2 * math.pi)])
-
-
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error
+    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error, run_vs_first_order
 
     p = ctx.params
     prep: GrammarSetup = ctx.prepared
@@ -85,8 +80,6 @@ def run(ctx: RunContext) -> ScenarioResult:
     sim.event("start", f"{part.name} at ({q0[0]:.4f}, {q0[1]:.4f}) m, {q0[2]:.4f} rad", pose=q0.tolist())
 
     fields = [vocab[f] for f in prep.fields]
-    fo = FirstOrderSimulator.for_part(part, 1, plant.first_order_model())
-    predicted_steps = [r.poses[0] for r in fo.run_sequence(fields, q0[None, :])]
 
     # predicted final set: the plan's unique equilibrium, or the state the operators lead to
     state = None
@@ -101,24 +94,28 @@ def run(ctx: RunContext) -> ScenarioResult:
             label="unique_pose" if len(state) == 1 else f"equilibrium_{e}",
         )
 
-    checks: list[Check] = []
-    notes: list[str] = []
-    step_pos, step_th = [], []
-    for k, (f, pred) in enumerate(zip(fields, predicted_steps, strict=True)):
-        run_k = plant.run_field(f, max_time_s=p.max_field_time_s)
-        ctx.predict_pose("part", run_k.t_end_s, *plant.body_pose_for("part", pred), label=f"after_{k + 1}_{f.name}")
-        dp, dt = pose_error(run_k.poses, pred, res.period)
-        step_pos.append(float(dp[0]))
-        step_th.append(float(dt[0]))
-        sim.event(
+    steps = run_vs_first_order(
+        plant,
+        fields,
+        q0[None, :],
+        period=res.period,
+        max_time_s=p.max_field_time_s,
+        predict_pose=ctx.predict_pose,
+        label=lambda k, f: f"after_{k + 1}_{f.name}",
+        after=lambda k, f, r: sim.event(
             "field_done",
-            f"field {f.name}: {run_k.duration_s:.2f} s, settled {run_k.settled}",
+            f"field {f.name}: {r.duration_s:.2f} s, settled {r.settled}",
             field=f.name,
-            settled=run_k.settled,
-            pose=run_k.poses[0].tolist(),
-        )
-        if not run_k.settled:
-            notes.append(f"field {f.name} (step {k + 1}) did not settle within {p.max_field_time_s} s")
+            settled=r.settled,
+            pose=r.poses[0].tolist(),
+        ),
+    )
+    checks: list[Check] = []
+    notes = [
+        f"field {f.name} (step {k + 1}) did not settle within {p.max_field_time_s} s"
+        for k, (f, r) in enumerate(zip(fields, steps.runs, strict=True))
+        if not r.settled
+    ]
     final = plant.poses()[0]
     dp, dt = pose_error(np.repeat(final[None, :], len(targets), axis=0), targets, res.period)
     best = int(np.argmin(dp / POS_TOL_M + dt / THETA_TOL_RAD))
@@ -127,9 +124,9 @@ def run(ctx: RunContext) -> ScenarioResult:
         Check(
             "all_fields_settled",
             True,
-            not any("did not settle" in n for n in notes),
+            steps.settled,
             f"speeds below the settle test within {p.max_field_time_s} s per field",
-            not any("did not settle" in n for n in notes),
+            steps.settled,
         )
     )
     checks.append(Check("on_plate", True, on_plate, "final footprint inside the 0.5 x 0.4 m plate", on_plate))
@@ -138,8 +135,14 @@ def run(ctx: RunContext) -> ScenarioResult:
     checks.append(
         Check.close(label.replace("position", "orientation").replace("_m", "_rad"), 0.0, float(dt[best]), THETA_TOL_RAD)
     )
-    checks.append(Check.close("max_step_position_error_vs_first_order_m", 0.0, max(step_pos), STEP_POS_TOL_M))
-    checks.append(Check.close("max_step_orientation_error_vs_first_order_rad", 0.0, max(step_th), STEP_THETA_TOL_RAD))
+    checks.append(
+        Check.close("max_step_position_error_vs_first_order_m", 0.0, steps.max_position_error_m, STEP_POS_TOL_M)
+    )
+    checks.append(
+        Check.close(
+            "max_step_orientation_error_vs_first_order_rad", 0.0, steps.max_orientation_error_rad, STEP_THETA_TOL_RAD
+        )
+    )
     if res.plan is None:
         notes.append(
             f"no plan exists for {part.name} with {p.vocabulary} (all {len(res.states) - 1} reachable "
@@ -156,8 +159,8 @@ def run(ctx: RunContext) -> ScenarioResult:
             "fields_run": len(fields),
             "final_position_error_m": float(dp[best]),
             "final_orientation_error_rad": float(dt[best]),
-            "max_step_position_error_m": max(step_pos),
-            "max_step_orientation_error_rad": max(step_th),
+            "max_step_position_error_m": steps.max_position_error_m,
+            "max_step_orientation_error_rad": steps.max_orientation_error_rad,
             "predicted_final_equilibria": len(state),
             "sim_time_s": sim.time_s,
         },

@@ -35,8 +35,6 @@ import math
 
 import numpy as np
 
-from feedsim.chladni.firstorder import FirstOrderSimulator
-from feedsim.chladni.interaction import footprints_of
 from feedsim.chladni.modal_field import modal_field, response_node_lines, scaled_to_peak
 from feedsim.chladni.notes import distance_to_polyline
 from feedsim.planar import builtin_names, builtin_part
@@ -118,7 +116,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     q0 = _starts(ctx.rng, p.setup, len(names), radius)
     sim = ctx.simulate(build_scene(parts, {n: q0[i] for i, n in enumerate(names)}))
     plant = ChladniPlant(sim, parts, field_speed_m_s=p.field_speed_m_s)
-    fo = FirstOrderSimulator(footprints_of(list(parts.values())), plant.first_order_model())
+    fo = plant.first_order_simulator()
     start = plant.poses()
     lines_w = [ln - np.array([0.25, 0.2]) for ln in lines]
     for j, ln in enumerate(lines_w):

@@ -19,8 +19,8 @@ import numpy as np
 
 from feedsim.chladni import models
 from feedsim.chladni.fields import SqueezeField
-from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
+from feedsim.chladni.scenario_support import orientation_error, random_pose
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -45,40 +45,34 @@ def setup(p: Params) -> OrientSetup:
 
 
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error
+    from feedsim.chladni.plant import ChladniPlant, build_scene, run_vs_first_order
 
     p = ctx.params
     prep: OrientSetup = ctx.prepared
     part = prep.part
-    q0 = np.array([ctx.rng.uniform(-0.15, 0.15), ctx.rng.uniform(-0.12, 0.12), ctx.rng.uniform(0, 2 * math.pi)])
+    q0 = random_pose(ctx.rng, 0.15, 0.12)
     sim = ctx.simulate(build_scene({"part": part}, {"part": q0}))
     plant = ChladniPlant(sim, {"part": part}, field_speed_m_s=p.field_speed_m_s)
     fields = [SqueezeField(a, (0.0, 0.0), name=f"S{k + 1}") for k, a in enumerate(prep.angles)]
-    fo = FirstOrderSimulator.for_part(part, 1, plant.first_order_model())
-    predicted = [r.poses[0] for r in fo.run_sequence(fields, q0[None, :])]
-    step_pos, step_th, settled = [], [], True
-    for k, (f, pred) in enumerate(zip(fields, predicted, strict=True)):
-        r = plant.run_field(f, max_time_s=p.max_field_time_s)
-        settled &= r.settled
-        ctx.predict_pose("part", r.t_end_s, *plant.body_pose_for("part", pred), label=f"first_order_{k + 1}")
-        dp, dt = pose_error(r.poses, pred, prep.period)
-        step_pos.append(float(dp[0]))
-        step_th.append(float(dt[0]))
-        sim.event("squeeze_done", f"line {f.angle:.4f} rad: settled {r.settled}", pose=r.poses[0].tolist())
+    steps = run_vs_first_order(
+        plant,
+        fields,
+        q0[None, :],
+        period=prep.period,
+        max_time_s=p.max_field_time_s,
+        predict_pose=ctx.predict_pose,
+        label=lambda k, f: f"first_order_{k + 1}",
+        after=lambda k, f, r: sim.event(
+            "squeeze_done", f"line {f.angle:.4f} rad: settled {r.settled}", pose=r.poses[0].tolist()
+        ),
+    )
     final = plant.poses()[0]
-    d = np.mod(final[2] - np.asarray(prep.finals), prep.period)
-    err = float(np.min(np.minimum(d, prep.period - d)))
+    err = float(np.min(orientation_error(final[2], prep.finals, prep.period)))
     # the plan's orientation drawn at the simulated position (the plan does not predict a position)
     ctx.predict_pose(
         "part", sim.time_s, *plant.body_pose_for("part", [final[0], final[1], prep.finals[0]]), label="plan_orientation"
     )
-    fo_err = float(
-        np.min(
-            np.minimum(
-                *(lambda e: (e, prep.period - e))(np.mod(predicted[-1][2] - np.asarray(prep.finals), prep.period))
-            )
-        )
-    )
+    fo_err = float(np.min(orientation_error(steps.predicted[-1][0, 2], prep.finals, prep.period)))
     notes = [
         f"plan: lines at {np.round(prep.angles, 4).tolist()} rad, final orientation "
         f"{np.round(prep.finals, 4).tolist()} rad mod {prep.period:.4f} (2PHASE squeeze function)"
@@ -90,17 +84,19 @@ def run(ctx: RunContext) -> ScenarioResult:
         )
     checks = [
         Check.close("final_orientation_error_rad", 0.0, err, THETA_TOL_RAD),
-        Check.close("max_step_position_error_vs_first_order_m", 0.0, max(step_pos), POS_TOL_M),
-        Check.close("max_step_orientation_error_vs_first_order_rad", 0.0, max(step_th), THETA_TOL_RAD),
-        Check("all_fields_settled", True, bool(settled), f"within {p.max_field_time_s} s", bool(settled)),
+        Check.close("max_step_position_error_vs_first_order_m", 0.0, steps.max_position_error_m, POS_TOL_M),
+        Check.close(
+            "max_step_orientation_error_vs_first_order_rad", 0.0, steps.max_orientation_error_rad, THETA_TOL_RAD
+        ),
+        Check("all_fields_settled", True, steps.settled, f"within {p.max_field_time_s} s", steps.settled),
     ]
     return ScenarioResult(
         metrics={
             "squeezes": len(fields),
             "final_orientation_error_rad": err,
             "first_order_vs_plan_orientation_rad": fo_err,
-            "max_step_position_error_m": max(step_pos),
-            "max_step_orientation_error_rad": max(step_th),
+            "max_step_position_error_m": steps.max_position_error_m,
+            "max_step_orientation_error_rad": steps.max_orientation_error_rad,
             "sim_time_s": sim.time_s,
         },
         checks=checks,

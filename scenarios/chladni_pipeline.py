@@ -25,6 +25,7 @@ from feedsim.chladni.fields import paper_vocabulary
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
 from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
+from feedsim.chladni.scenario_support import grammar_samples_param
 from feedsim.errors import InputError
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
 from feedsim.runner import RunContext
@@ -181,14 +182,7 @@ SCENARIO = Scenario(
             minimum=0.08,
             maximum=0.2,
         ),
-        Param(
-            "samples",
-            int,
-            21,
-            help="start positions per first-field equilibrium (operators' equilibria)",
-            minimum=5,
-            maximum=401,
-        ),
+        grammar_samples_param(21),
         FIELD_SPEED_PARAM,
         MAX_FIELD_TIME_PARAM,
     ),

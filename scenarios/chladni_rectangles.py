@@ -19,9 +19,9 @@ import numpy as np
 
 from feedsim.chladni import find_equilibria
 from feedsim.chladni.fields import SqueezeField, paper_vocabulary
-from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
 from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
+from feedsim.chladni.scenario_support import grammar_samples_param, orientation_error, random_pose
 from feedsim.planar import PlanarPart, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -47,45 +47,39 @@ def setup(p: Params) -> RectSetup:
     return RectSetup(part, eq.stable, eq.unstable, res)
 
 
-def _theta_err(a: float, b: np.ndarray, period: float) -> np.ndarray:
-    d = np.mod(a - np.asarray(b), period)
-    return np.minimum(d, period - d)
-
-
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error
+    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error, run_vs_first_order
 
     p = ctx.params
     prep: RectSetup = ctx.prepared
     part, res = prep.part, prep.result
     vocab = paper_vocabulary()
-    q0 = np.array([ctx.rng.uniform(-0.15, 0.15), ctx.rng.uniform(-0.12, 0.12), ctx.rng.uniform(0, 2 * math.pi)])
+    q0 = random_pose(ctx.rng, 0.15, 0.12)
     sim = ctx.simulate(build_scene({"part": part}, {"part": q0}))
     plant = ChladniPlant(sim, {"part": part}, field_speed_m_s=p.field_speed_m_s)
     s_field = SqueezeField(math.pi / 2, (0.0, 0.0), name="S")
     fields = [s_field] + [vocab[c] for op in OPERATORS for c in op]
-    fo = FirstOrderSimulator.for_part(part, 1, plant.first_order_model())
-    predicted = [r.poses[0] for r in fo.run_sequence(fields, q0[None, :])]
+    steps = run_vs_first_order(
+        plant,
+        fields,
+        q0[None, :],
+        period=res.period,
+        max_time_s=p.max_field_time_s,
+        predict_pose=ctx.predict_pose,
+        label=lambda k, f: f"first_order_{k}_{f.name}",
+        after=lambda k, f, r: sim.event(
+            "field_done", f"{f.name}: settled {r.settled} after {r.duration_s:.2f} s", pose=r.poses[0].tolist()
+        ),
+    )
+    poses = [r.poses[0] for r in steps.runs]
 
     checks: list[Check] = []
     notes: list[str] = []
-    step_pos, step_th = [], []
-    poses = []
-    settled_all = True
-    for k, (f, pred) in enumerate(zip(fields, predicted, strict=True)):
-        r = plant.run_field(f, max_time_s=p.max_field_time_s)
-        settled_all &= r.settled
-        ctx.predict_pose("part", r.t_end_s, *plant.body_pose_for("part", pred), label=f"first_order_{k}_{f.name}")
-        dp, dt = pose_error(r.poses, pred, res.period)
-        step_pos.append(float(dp[0]))
-        step_th.append(float(dt[0]))
-        poses.append(r.poses[0])
-        sim.event("field_done", f"{f.name}: settled {r.settled} after {r.duration_s:.2f} s", pose=r.poses[0].tolist())
 
     # Table 1: after S the orientation is a stable one (mod the part's symmetry), far from unstable ones
     th_s = poses[0][2]
-    err_stable = float(np.min(_theta_err(th_s, prep.stable, res.period)))
-    err_unstable = float(np.min(_theta_err(th_s, prep.unstable, res.period)))
+    err_stable = float(np.min(orientation_error(th_s, prep.stable, res.period)))
+    err_unstable = float(np.min(orientation_error(th_s, prep.unstable, res.period)))
     checks.append(Check.close("table1_stable_orientation_error_rad", 0.0, err_stable, THETA_TOL_RAD))
     checks.append(
         Check(
@@ -125,12 +119,14 @@ def run(ctx: RunContext) -> ScenarioResult:
             not mismatches,
         )
     )
-    checks.append(Check.close("max_step_position_error_vs_first_order_m", 0.0, max(step_pos), POS_TOL_M))
-    checks.append(Check.close("max_step_orientation_error_vs_first_order_rad", 0.0, max(step_th), THETA_TOL_RAD))
+    checks.append(Check.close("max_step_position_error_vs_first_order_m", 0.0, steps.max_position_error_m, POS_TOL_M))
     checks.append(
-        Check(
-            "all_fields_settled", True, bool(settled_all), f"within {p.max_field_time_s} s per field", bool(settled_all)
+        Check.close(
+            "max_step_orientation_error_vs_first_order_rad", 0.0, steps.max_orientation_error_rad, THETA_TOL_RAD
         )
+    )
+    checks.append(
+        Check("all_fields_settled", True, steps.settled, f"within {p.max_field_time_s} s per field", steps.settled)
     )
     notes.append(
         f"Table 1 ({part.name}): stable {np.unique(np.round(np.mod(prep.stable, math.pi), 2)).tolist()} mod pi; "
@@ -141,8 +137,8 @@ def run(ctx: RunContext) -> ScenarioResult:
             "table1_stable_orientation_error_rad": err_stable,
             "table2_max_position_error_m": max(table2_pos),
             "table2_max_orientation_error_rad": max(table2_th),
-            "max_step_position_error_m": max(step_pos),
-            "max_step_orientation_error_rad": max(step_th),
+            "max_step_position_error_m": steps.max_position_error_m,
+            "max_step_orientation_error_rad": steps.max_orientation_error_rad,
             "sim_time_s": sim.time_s,
         },
         checks=checks,
@@ -162,14 +158,7 @@ SCENARIO = Scenario(
             help="rectangle R10, R20 or R30 (a = 1.1, 1.2, 1.3 b; b = 0.02 m)",
             choices=("R10", "R20", "R30"),
         ),
-        Param(
-            "samples",
-            int,
-            41,
-            help="start positions per first-field equilibrium (operators' equilibria)",
-            minimum=5,
-            maximum=401,
-        ),
+        grammar_samples_param(41),
         FIELD_SPEED_PARAM,
         MAX_FIELD_TIME_PARAM,
     ),

@@ -22,8 +22,6 @@ import math
 import numpy as np
 
 from feedsim.chladni.fields import SqueezeField
-from feedsim.chladni.firstorder import FirstOrderSimulator
-from feedsim.chladni.interaction import footprints_of
 from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
 from feedsim.planar import make_part
 from feedsim.runner import RunContext
@@ -40,7 +38,7 @@ def _square(name: str, side: float):
 
 
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.chladni.plant import ChladniPlant, build_scene, pose_error
+    from feedsim.chladni.plant import ChladniPlant, build_scene, run_vs_first_order
 
     p = ctx.params
     parts = {"small": _square("small", p.small_side_m), "large": _square("large", p.large_side_m)}
@@ -60,20 +58,18 @@ def run(ctx: RunContext) -> ScenarioResult:
         + SqueezeField(math.pi / 2, (-d, 0.0), -1.0, name="-d")
         + SqueezeField(math.pi / 2, (d, 0.0), name="+d")
     )
-    fo = FirstOrderSimulator(footprints_of(list(parts.values()), names), plant.first_order_model())
-    q0 = np.array([starts[nm] for nm in names])
-    predicted = [r.poses for r in fo.run_sequence([centre, filt], q0)]
-    period = math.pi / 2  # squares: symmetry 4
-    step_pos, step_th, settled = [], [], True
-    for f, name, pred in zip([centre, filt], ["centre", "filter"], predicted, strict=True):
-        r = plant.run_field(f, max_time_s=p.max_field_time_s, name=name)
-        settled &= r.settled
-        for i, nm in enumerate(names):
-            ctx.predict_pose(nm, r.t_end_s, *plant.body_pose_for(nm, pred[i]), label=f"first_order_{name}")
-        dp, dt = pose_error(r.poses, pred, period)
-        step_pos.append(float(dp.max()))
-        step_th.append(float(dt.max()))
-        sim.event("field_done", f"{name}: settled {r.settled}", poses=r.poses.tolist())
+    stages = ("centre", "filter")
+    steps = run_vs_first_order(
+        plant,
+        [centre, filt],
+        np.array([starts[nm] for nm in names]),
+        period=math.pi / 2,  # squares: symmetry 4
+        max_time_s=p.max_field_time_s,
+        predict_pose=ctx.predict_pose,
+        label=lambda k, f: f"first_order_{stages[k]}",
+        after=lambda k, f, r: sim.event("field_done", f"{stages[k]}: settled {r.settled}", poses=r.poses.tolist()),
+    )
+    predicted = steps.predicted
     final = plant.poses()
     pred_bin = {nm: ("right" if predicted[-1][i, 0] > 0 else "left") for i, nm in enumerate(names)}
     sim_bin = {nm: ("right" if final[i, 0] > 0 else "left") for i, nm in enumerate(names)}
@@ -89,9 +85,9 @@ def run(ctx: RunContext) -> ScenarioResult:
             pred_bin == sim_bin,
         ),
         Check("sorted_by_size", expected, sim_bin, "small right (x = d), large left (x = x_L)", sim_bin == expected),
-        Check.close("max_position_error_vs_first_order_m", 0.0, max(step_pos), POS_TOL_M),
-        Check.close("max_orientation_error_vs_first_order_rad", 0.0, max(step_th), THETA_TOL_RAD),
-        Check("all_fields_settled", True, bool(settled), f"within {p.max_field_time_s} s", bool(settled)),
+        Check.close("max_position_error_vs_first_order_m", 0.0, steps.max_position_error_m, POS_TOL_M),
+        Check.close("max_orientation_error_vs_first_order_rad", 0.0, steps.max_orientation_error_rad, THETA_TOL_RAD),
+        Check("all_fields_settled", True, steps.settled, f"within {p.max_field_time_s} s", steps.settled),
     ]
     notes = []
     if pred_bin != expected:
@@ -103,8 +99,8 @@ def run(ctx: RunContext) -> ScenarioResult:
         metrics={
             "small_final_x_m": float(final[0, 0]),
             "large_final_x_m": float(final[1, 0]),
-            "max_position_error_m": max(step_pos),
-            "max_orientation_error_rad": max(step_th),
+            "max_position_error_m": steps.max_position_error_m,
+            "max_orientation_error_rad": steps.max_orientation_error_rad,
             "sim_time_s": sim.time_s,
         },
         checks=checks,

@@ -55,23 +55,35 @@ class BisectorState:
     chord_mean_y: np.ndarray
 
 
-def _clip_left(x0, y0, x1, y1, xb):
-    """Integrals over the part left of ``x = xb`` (``xb`` shape ``(m,)``, edges ``(m, E)``).
+def _clip_edges(x0, y0, x1, y1, xc):
+    """Every edge ``(m, E)`` clipped to the side ``x <= xc`` (``xc`` shape ``(m, 1)``).
 
-    Returns ``(A_left, S_left_x, S_left_y, L, J, K)``, each ``(m,)``.
+    Returns ``(left0, left1, crossing, yq, xs, ys, xe, ye)``, each ``(m, E)``: whether the start
+    and the end lie left of the cut, whether the edge crosses it, the y where it does (the start's
+    y where it does not), and the clipped edge's start ``(xs, ys)`` and end ``(xe, ye)`` (an end
+    right of the cut moved onto it).
     """
-    xc = xb[:, None]
     left0 = x0 <= xc
     left1 = x1 <= xc
-    exit_ = left0 & ~left1  # x0 <= xb < x1: the boundary leaves the left side (chord bottom)
-    entry = left1 & ~left0  # x1 <= xb < x0: the boundary comes back (chord top)
-    crossing = exit_ | entry
+    crossing = left0 != left1
     t = np.divide(xc - x0, x1 - x0, out=np.zeros_like(x0), where=crossing)
     yq = y0 + t * (y1 - y0)
     xs = np.where(left0, x0, xc)
     ys = np.where(left0, y0, yq)
     xe = np.where(left1, x1, xc)
     ye = np.where(left1, y1, yq)
+    return left0, left1, crossing, yq, xs, ys, xe, ye
+
+
+def _clip_left(x0, y0, x1, y1, xb):
+    """Integrals over the part left of ``x = xb`` (``xb`` shape ``(m,)``, edges ``(m, E)``).
+
+    Returns ``(A_left, S_left_x, S_left_y, L, J, K)``, each ``(m,)``.
+    """
+    xc = xb[:, None]
+    left0, left1, _, yq, xs, ys, xe, ye = _clip_edges(x0, y0, x1, y1, xc)
+    exit_ = left0 & ~left1  # x0 <= xb < x1: the boundary leaves the left side (chord bottom)
+    entry = left1 & ~left0  # x1 <= xb < x0: the boundary comes back (chord top)
     ddx = xe - xs
     a_left = -0.5 * np.sum(ddx * (ys + ye), axis=1)
     s_y = -np.sum(ddx * (ys * ys + ys * ye + ye * ye), axis=1) / 6.0
@@ -87,15 +99,7 @@ def _clip_left(x0, y0, x1, y1, xb):
 def _area_chord(x0, y0, x1, y1, xb):
     """Area left of ``x = xb`` and chord length there, each ``(m,)`` (the cheap part of _clip_left)."""
     xc = xb[:, None]
-    left0 = x0 <= xc
-    left1 = x1 <= xc
-    crossing = left0 != left1
-    t = np.divide(xc - x0, x1 - x0, out=np.zeros_like(x0), where=crossing)
-    yq = y0 + t * (y1 - y0)
-    xs = np.where(left0, x0, xc)
-    ys = np.where(left0, y0, yq)
-    xe = np.where(left1, x1, xc)
-    ye = np.where(left1, y1, yq)
+    _, left1, crossing, yq, xs, ys, xe, ye = _clip_edges(x0, y0, x1, y1, xc)
     area = -0.5 * np.einsum("ij,ij->i", xe - xs, ys + ye)
     w = np.where(crossing, np.where(left1, 1.0, -1.0), 0.0)
     return area, np.einsum("ij,ij->i", w, yq)

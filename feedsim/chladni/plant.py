@@ -30,7 +30,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from feedsim.chladni.firstorder import FirstOrderModel
+from feedsim.chladni.firstorder import FirstOrderModel, FirstOrderSimulator
+from feedsim.chladni.interaction import footprints_of
 from feedsim.contact import chladni as regime
 from feedsim.planar import PlanarPart
 from feedsim.scenario import Param
@@ -316,6 +317,11 @@ class ChladniPlant(Plant):
         """The first-order model whose terminal velocities this plant reproduces."""
         return FirstOrderModel(speed_m_s=self.field_speed_m_s)
 
+    def first_order_simulator(self) -> FirstOrderSimulator:
+        """The first-order simulator of this plant's parts (one footprint per part, in the plant's
+        order) with :meth:`first_order_model`: the prediction MuJoCo is checked against."""
+        return FirstOrderSimulator(footprints_of(list(self.parts.values()), self.names), self.first_order_model())
+
     def poses(self) -> np.ndarray:
         """``(n, 3)`` planar poses of the parts: centre of mass x, y (m) and yaw (rad, (-pi, pi])."""
         xy, yaw = self.applier.poses()
@@ -442,3 +448,74 @@ class ChladniPlant(Plant):
     def run_sequence(self, fields: Sequence[PlanarField], **kw) -> list[FieldRun]:
         """Each field in turn until settled (``f * g * ...``); one :class:`FieldRun` per field."""
         return [self.run_field(f, **kw) for f in fields]
+
+
+# -- MuJoCo against the first-order prediction -------------------------------------------------
+@dataclass(frozen=True)
+class StepsVsFirstOrder:
+    """Fields run one after another in MuJoCo, each compared with the first-order prediction.
+
+    Attributes:
+        runs: one :class:`FieldRun` per field, in order.
+        predicted: per field, ``(n, 3)`` first-order poses of the plant's parts after it (x m,
+            y m, theta rad), the whole sequence predicted from the same start as MuJoCo's.
+        position_errors_m: per field, the largest distance over the parts between MuJoCo's and
+            the predicted centre, m.
+        orientation_errors_rad: per field, the largest orientation difference over the parts,
+            modulo the period, rad.
+    """
+
+    runs: list[FieldRun]
+    predicted: list[np.ndarray]
+    position_errors_m: list[float]
+    orientation_errors_rad: list[float]
+
+    @property
+    def settled(self) -> bool:
+        """Whether every field ran until the parts settled."""
+        return all(r.settled for r in self.runs)
+
+    @property
+    def max_position_error_m(self) -> float:
+        """The largest of :attr:`position_errors_m`, m."""
+        return max(self.position_errors_m)
+
+    @property
+    def max_orientation_error_rad(self) -> float:
+        """The largest of :attr:`orientation_errors_rad`, rad."""
+        return max(self.orientation_errors_rad)
+
+
+def run_vs_first_order(
+    plant: ChladniPlant,
+    fields: Sequence[PlanarField],
+    start: np.ndarray,
+    *,
+    period: float,
+    max_time_s: float,
+    predict_pose: Callable[..., None],
+    label: Callable[[int, PlanarField], str],
+    after: Callable[[int, PlanarField, FieldRun], None] | None = None,
+) -> StepsVsFirstOrder:
+    """Run ``fields`` in turn on ``plant`` (each until settled), against the first-order prediction.
+
+    :meth:`ChladniPlant.first_order_simulator` predicts the whole sequence from ``start`` ``(n, 3)``
+    (the poses the scene was built with).  After field ``k`` ends, each part's predicted pose is
+    handed to ``predict_pose`` (``ctx.predict_pose``) at the run's end time with ``label(k, field)``,
+    MuJoCo's poses are compared with it (orientation modulo ``period``, rad: the part's symmetry),
+    and then ``after(k, field, run)`` is called (the scenario's event).  ``max_time_s``: the longest
+    one field may run, s.
+    """
+    predicted = [r.poses for r in plant.first_order_simulator().run_sequence(fields, start)]
+    runs, errs_p, errs_t = [], [], []
+    for k, (f, pred) in enumerate(zip(fields, predicted, strict=True)):
+        r = plant.run_field(f, max_time_s=max_time_s)
+        for i, nm in enumerate(plant.names):
+            predict_pose(nm, r.t_end_s, *plant.body_pose_for(nm, pred[i]), label=label(k, f))
+        dp, dt = pose_error(r.poses, pred, period)
+        errs_p.append(float(dp.max()))
+        errs_t.append(float(dt.max()))
+        runs.append(r)
+        if after is not None:
+            after(k, f, r)
+    return StepsVsFirstOrder(runs, predicted, errs_p, errs_t)
