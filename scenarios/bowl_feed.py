@@ -295,9 +295,9 @@ SCENARIO = Scenario(
         Param(
             "trap_theta",
             float,
-            float(np.deg2rad(300.0)),
+            float(np.deg2rad(270.0)),
             unit="rad",
-            help="trap apex angle along the helix (300 deg: where the track is a shelf, rejects drop clear)",
+            help="trap apex angle along the helix (270 deg: where the track is a shelf, rejects drop clear)",
             minimum=1.0,
             maximum=5.5,
         ),

@@ -18,17 +18,11 @@ from feedsim.parts3d.part import Part3D
 from feedsim.sim.scene import add_part
 
 
-def pose_extent_x(part: Part3D, pose: TrackPose) -> float:
-    """The pose's length along the track (m)."""
-    v = (np.asarray(part.mesh.vertices) - part.com) @ pose.transform[:3, :3].T
-    return float(np.ptp(v[:, 0]))
-
-
 def add_part_on_helix(
     root: mjcf.RootElement, part: Part3D, pose: TrackPose, name: str, *, track: BowlTrack, theta: float
 ) -> None:
     """Add ``part`` resting on the helix in ``pose`` with C at angle ``theta`` (bowl at rest, phase 0)."""
-    pos, R = helix.pose_on_helix(track, pose.transform, pose_extent_x(part, pose), theta)
+    pos, R = helix.pose_on_helix(track, pose.transform, np.asarray(part.mesh.vertices), theta)
     q = np.zeros(4)
     mujoco.mju_mat2Quat(q, np.ascontiguousarray(R).ravel())
     add_part(root, part, name=name, pos=pos, quat_wxyz=q)

@@ -122,20 +122,38 @@ def track_frame(track: BowlTrack, theta: float) -> tuple[np.ndarray, np.ndarray]
 
 def _segment_polys(track: BowlTrack, t0: float, t1: float, trap: HelixTrap | None) -> list[np.ndarray]:
     """The segment [t0, t1] of the ramp's plan as convex polygons in the bowl's plan (X, Y): the quad
-    of its four corners, clipped by the trap's half-planes (trap frame) within 90 degrees of the trap."""
+    of its four corners, clipped by the trap's half-planes (trap frame) where it overlaps the trap's
+    span (:func:`trap_span`; farther along, the curving track would enter the V's extension)."""
     R, W = track.radius_m, track.width_m
     corners = polar_to_world(np.array([R - W, R, R, R - W]), np.array([t0, t0, t1, t1]), np.zeros(4))[:, :2]
     quad = sg.Polygon(corners)
-    if trap is None or abs(0.5 * (t0 + t1) - trap.theta_rad) > np.pi / 2:
+    if trap is None:
+        return [np.asarray(quad.exterior.coords)[:-1]]
+    lo, hi = trap_span(track, trap)
+    if t1 <= lo or t0 >= hi:
         return [np.asarray(quad.exterior.coords)[:-1]]
     # {psi <= alpha} = {x <= -y cot(alpha)} and {psi >= beta} = {x >= -y cot(beta)} (apex at the origin)
-    ca, cb, B, Y = 1.0 / np.tan(trap.alpha), 1.0 / np.tan(trap.beta), 2.0, 0.5  # B, Y: beyond the bowl (m)
-    left = sg.Polygon(trap_to_plan(track, trap, np.array([(-B, -Y), (Y * ca, -Y), (-Y * ca, Y), (-B, Y)])))
-    right = sg.Polygon(trap_to_plan(track, trap, np.array([(Y * cb, -Y), (B, -Y), (B, Y), (-Y * cb, Y)])))
+    # the pit: the V {alpha < psi < beta} between x_l and x_r, where its edges reach y = W (the track's
+    # width off the chord); beyond them the floor is whole (the curving track would run on inside the
+    # V's extension).  The floor = quad minus the pit, as four convex pieces.
+    ca, cb = 1.0 / np.tan(trap.alpha), 1.0 / np.tan(trap.beta)
+    x_l, x_r, B, Y = -W * ca, -W * cb, 2.0, 0.5  # B, Y: beyond the bowl (m)
+    parts = [
+        [(-B, -Y), (x_l, -Y), (x_l, Y), (-B, Y)],
+        [(x_l, -Y), (x_r, -Y), (x_r, Y), (x_l, Y)],
+        [(x_l, -Y), (x_r, -Y), (x_r, Y), (x_l, Y)],
+        [(x_r, -Y), (B, -Y), (B, Y), (x_r, Y)],
+    ]
+    left = sg.Polygon([(-B, -Y), (Y * ca, -Y), (-Y * ca, Y), (-B, Y)])
+    right = sg.Polygon([(Y * cb, -Y), (B, -Y), (B, Y), (-Y * cb, Y)])
+    halves = [sg.Polygon(parts[0]), sg.Polygon(parts[1]).intersection(left)]
+    halves += [sg.Polygon(parts[2]).intersection(right), sg.Polygon(parts[3])]
     out = []
-    for half in (left, right):
-        g = quad.intersection(half)
-        if g.area > 1e-10:
+    for half in halves:
+        if half.is_empty or half.area < 1e-12:
+            continue
+        g = quad.intersection(sg.Polygon(trap_to_plan(track, trap, np.asarray(half.exterior.coords)[:-1])))
+        if g.geom_type == "Polygon" and g.area > 1e-10:
             out.append(np.asarray(g.exterior.coords)[:-1])
     return out
 
@@ -182,7 +200,48 @@ def wall_pieces(
         out.append(np.vstack([polar_to_world(r, th, np.zeros(4)), polar_to_world(r, th, np.full(4, top))]))
     if trap is not None and trap.wall_half_m > 0:
         out.append(trap_wall_piece(track, trap))
+        out += trap_leadin_pieces(track, trap)
     return out
+
+
+def _lean(track: BowlTrack, trap: HelixTrap, plan: np.ndarray, zb: float, top: float) -> np.ndarray:
+    """Prism over the plan points (k, 2) from zb to top, its faces leaning back by the floor's tilt about
+    the floor's height at the apex (so they meet the tilted floor at a right angle); (2k, 3)."""
+    _, _, ey = trap_frame_xy(track, trap)
+    z_f = float(surface_z(track, np.array(track.radius_m), np.array(trap.theta_rad)))
+    lean = np.tan(track.tilt_rad)
+    bot = plan + ey * (z_f - zb) * lean
+    upper = plan - ey * (top - z_f) * lean
+    n = len(plan)
+    return np.vstack([np.c_[bot, np.full(n, zb)], np.c_[upper, np.full(n, top)]])
+
+
+LEADIN_FROM_M, LEADIN_TO_M, LEADIN_PIECES = -0.085, -0.025, 4
+
+
+def trap_leadin_pieces(track: BowlTrack, trap: HelixTrap) -> list[np.ndarray]:
+    """Fill the concave corner where the round wall meets the straight insert upstream (a 16-degree
+    kink for a 55 mm half-length: measured, the fed pose's front caught on it and the part left the
+    wall by 8 mm, then fell at the apex): a quadratic Bezier wall from the round wall at trap-frame
+    x = LEADIN_FROM_M to the chord at LEADIN_TO_M, its control point the corner, as LEADIN_PIECES
+    convex wedges (each the triangle of two curve points and the corner), kinks of ~5 degrees."""
+    R = track.radius_m
+    d = float(np.arcsin(trap.wall_half_m / R))
+    phi1 = float(np.arcsin(LEADIN_FROM_M / R))
+    p1 = np.array([LEADIN_FROM_M, R * np.cos(d) - R * np.cos(phi1)])
+    e = np.array([-trap.wall_half_m, 0.0])
+    q = np.array([LEADIN_TO_M, 0.0])
+    t = np.linspace(0.0, 1.0, LEADIN_PIECES + 1)[:, None]
+    curve = (1 - t) ** 2 * p1 + 2 * t * (1 - t) * e + t**2 * q
+    th = trap.theta_rad + np.array([phi1, -d])
+    zs = surface_z(track, np.full(2, R), th)
+    zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
+    top = track.pitch_m * track.turns + track.wall_height_m
+    behind = e + np.array([0.0, -1e-4])  # the corner, 0.1 mm behind the walls
+    return [
+        _lean(track, trap, trap_to_plan(track, trap, np.array([curve[k], curve[k + 1], behind])), zb, top)
+        for k in range(LEADIN_PIECES)
+    ]
 
 
 def trap_wall_piece(track: BowlTrack, trap: HelixTrap, n_arc: int = 12) -> np.ndarray:
@@ -195,7 +254,10 @@ def trap_wall_piece(track: BowlTrack, trap: HelixTrap, n_arc: int = 12) -> np.nd
     zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
     top = track.pitch_m * track.turns + track.wall_height_m
     plan = polar_to_world(np.full(n_arc, R + 1e-4), th, np.zeros(n_arc))[:, :2]
-    return np.vstack([np.c_[plan, np.full(n_arc, zb)], np.c_[plan, np.full(n_arc, top)]])
+    # the face leans back by the floor's tilt, so wall and floor meet at a right angle as on the straight
+    # track (against a vertical wall a 40 mm tall pose tilted 3 degrees leans its top on the wall and
+    # stands 2 mm off it at the floor, beyond what its trap tolerates); sheared about the floor's height
+    return _lean(track, trap, plan, zb, top)
 
 
 def ramp_visual(track: BowlTrack, trap: HelixTrap | None = None, *, n_theta: int = 240) -> trimesh.Trimesh:
@@ -231,13 +293,11 @@ def ramp_visual(track: BowlTrack, trap: HelixTrap | None = None, *, n_theta: int
     import manifold3d
 
     # the pit: the V (developed coordinates) swept through the ramp's height, mapped onto the helix
-    reach = W + 0.01  # both edges run 10 mm past the track's inner edge
-    big = reach / min(np.sin(trap.alpha), np.sin(trap.beta))
-    ts = np.linspace(0, 1, 40)
-    l_end = reach / np.sin(trap.alpha) * np.array([-np.cos(trap.alpha), np.sin(trap.alpha)])
-    r_end = reach / np.sin(trap.beta) * np.array([-np.cos(trap.beta), np.sin(trap.beta)])
-    outline = np.vstack([ts[:, None] * l_end, l_end + ts[1:, None] * (r_end - l_end), (1 - ts[1:-1, None]) * r_end])
-    outline[:, 1] -= 0.002  # reach just past the wall face
+    # the pit as in _segment_polys: the V between x_l and x_r, out to Y = 0.1 m (past the track's inner
+    # edge there), its apex 2 mm behind the wall face
+    big = W / min(np.sin(trap.alpha), np.sin(trap.beta))
+    x_l, x_r, Y = -W / np.tan(trap.alpha), -W / np.tan(trap.beta), 0.1
+    outline = np.array([(0.0, -0.002), (x_r, W), (x_r, Y), (x_l, Y), (x_l, W)])
     XY = trap_to_plan(track, trap, outline)
     zmax = float(surface_z(track, np.array(R - W), np.array(trap.theta_rad + big / R))) + 0.02
     lo = np.c_[XY, np.full(len(XY), -0.01)]
@@ -295,30 +355,38 @@ def zone_of(track: BowlTrack, trap: HelixTrap, r: float, theta: float, z: float)
 
 
 def trap_span(track: BowlTrack, trap: HelixTrap) -> tuple[float, float]:
-    """(first, last) angle of the trap's zone (rad): the V's extent along the track's inner edge,
-    widened by 4 degrees upstream and 6 downstream."""
+    """(first, last) angle of the trap's zone (rad): the pit's extent over the track (the V between the
+    trap-frame x where its edges reach y = W), widened by 4 degrees upstream and 6 downstream."""
     R, W = track.radius_m, track.width_m
-    up = W / np.tan(trap.alpha) / R
-    down = max(0.0, -W / np.tan(trap.beta) / R)
-    return trap.theta_rad - up - np.deg2rad(4.0), trap.theta_rad + down + np.deg2rad(6.0)
+    x_l, x_r = -W / np.tan(trap.alpha), -W / np.tan(trap.beta)
+    ys = np.linspace(0.0, 0.1, 201)
+    ends = trap_to_plan(track, trap, np.r_[np.c_[np.full_like(ys, x_l), ys], np.c_[np.full_like(ys, x_r), ys]])
+    r = np.hypot(ends[:, 0], ends[:, 1])
+    th = trap.theta_rad + (np.arctan2(ends[:, 1], ends[:, 0]) - trap.theta_rad + np.pi) % (2 * np.pi) - np.pi
+    on = (r >= R - W) & (r <= R)
+    return float(th[on].min()) - np.deg2rad(4.0), float(th[on].max()) + np.deg2rad(6.0)
+
+
+WALL_CHORD_M = 0.2 * (1 - np.cos(np.deg2rad(3.0)))  # the 6-degree wall pieces' faces stand this far inside R
 
 
 def pose_on_helix(
-    track: BowlTrack, transform: np.ndarray, extent_x_m: float, theta: float, *, gap_m: float = 5e-4
+    track: BowlTrack, transform: np.ndarray, vertices: np.ndarray, theta: float, *, gap_m: float = 5e-4
 ) -> tuple[np.ndarray, np.ndarray]:
     """Bowl-frame placement of a part resting on the track in a track pose, its C at angle ``theta``.
 
     Args:
         transform: (4, 4) part frame -> track frame of the pose (``TrackPose.transform``: floor z = 0,
             wall y = 0, C at x = 0).
-        extent_x_m: the pose's length along the track; the curved wall (radius R) bows into a straight
-            wall edge of that length by its sagitta L^2 / (8 R), so the part is set that much (plus
-            ``gap_m``) off the wall, and ``gap_m`` above the floor.
+        vertices: (n, 3) the part's vertices, part frame.  The round wall bows in by x^2 / (2 R) at
+            track-frame x from the tangent point, so the part is set off the wall until no vertex is
+            within ``gap_m`` of it (plus the wall pieces' chord depth), and ``gap_m`` above the floor.
 
     Returns:
         (position (3,) of the part frame's origin, rotation (3, 3) part frame -> bowl frame).
     """
     o, Rf = track_frame(track, theta)
     T = np.asarray(transform, float)
-    off = np.array([0.0, extent_x_m**2 / (8 * track.radius_m) + gap_m, gap_m])
-    return o + Rf @ (T[:3, 3] + off), Rf @ T[:3, :3]
+    v = np.asarray(vertices, float) @ T[:3, :3].T + T[:3, 3]
+    dy = float(np.max(v[:, 0] ** 2 / (2 * track.radius_m) - v[:, 1])) + WALL_CHORD_M + gap_m
+    return o + Rf @ (T[:3, 3] + np.array([0.0, dy, gap_m])), Rf @ T[:3, :3]

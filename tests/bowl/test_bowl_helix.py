@@ -43,21 +43,40 @@ def test_collision_pieces_leave_the_trap_open():
 
 
 def test_trap_wall_is_a_chord_and_the_apex_lies_on_it():
-    """The straight wall insert: its inner face is the chord wall_half_m either side of the apex, and the
-    trap frame's x axis runs along it (the designs' straight wall)."""
+    """The straight wall insert: at the floor's height its inner face is the chord wall_half_m either side
+    of the apex (the trap frame's x axis, the designs' straight wall), leaning back by the floor's tilt
+    (wall and floor at a right angle, as on the straight track); the lead-in wedges stay behind a line
+    from the round wall to the chord."""
     piece = helix.trap_wall_piece(TRACK, TRAP)
-    xy = helix.plan_to_trap(TRACK, TRAP, piece[:, :2])
-    # every vertex lies behind the chord (y <= 0, to 0.1 mm: the arc is sampled 0.1 mm outside R) ...
-    assert xy[:, 1].max() < 1e-4 + 1e-9
-    # ... and the chord's ends are vertices, wall_half_m from the apex
-    ends = xy[np.abs(xy[:, 1]) < 2e-4, 0]
+    n = len(piece) // 2
+    bot, top = piece[:n], piece[n:]
+    z_f = float(helix.surface_z(TRACK, np.array(TRACK.radius_m), np.array(TRAP.theta_rad)))
+    s = (z_f - bot[:, 2]) / (top[:, 2] - bot[:, 2])
+    at_floor = helix.plan_to_trap(TRACK, TRAP, bot[:, :2] + s[:, None] * (top[:, :2] - bot[:, :2]))
+    # at the floor every vertex lies behind the chord (y <= 0, to 0.1 mm: the arc is sampled 0.1 mm outside R)
+    assert at_floor[:, 1].max() < 1e-4 + 1e-9
+    ends = at_floor[np.abs(at_floor[:, 1]) < 2e-4, 0]
     assert ends.min() == pytest.approx(-TRAP.wall_half_m, abs=1e-4)
     assert ends.max() == pytest.approx(TRAP.wall_half_m, abs=1e-4)
+    # the face leans back (away from the track, -y) by the tilt
+    dy = helix.plan_to_trap(TRACK, TRAP, top[:, :2])[:, 1] - helix.plan_to_trap(TRACK, TRAP, bot[:, :2])[:, 1]
+    assert np.allclose(np.arctan2(-dy, top[:, 2] - bot[:, 2]), TRACK.tilt_rad, atol=1e-9)
     # the chord stands its sagitta R (1 - cos d) inside the round wall at the apex (9 mm < the track's 45 mm)
     o, _, _ = helix.trap_frame_xy(TRACK, TRAP)
     sag = TRACK.radius_m - np.hypot(*o)
     d = np.arcsin(TRAP.wall_half_m / TRACK.radius_m)
     assert sag == pytest.approx(TRACK.radius_m * (1 - np.cos(d)), rel=1e-9)
+    # lead-in: at the floor no wedge reaches past the line from its round-wall end to its chord end
+    p1 = np.array(
+        [helix.LEADIN_FROM_M, TRACK.radius_m * (np.cos(d) - np.cos(np.arcsin(helix.LEADIN_FROM_M / TRACK.radius_m)))]
+    )
+    q = np.array([helix.LEADIN_TO_M, 0.0])
+    normal = np.array([-(q - p1)[1], (q - p1)[0]])  # points into the track (+y side of the line)
+    for w in helix.trap_leadin_pieces(TRACK, TRAP):
+        k = len(w) // 2
+        sw = (z_f - w[:k, 2]) / (w[k:, 2] - w[:k, 2])
+        fl = helix.plan_to_trap(TRACK, TRAP, w[:k, :2] + sw[:, None] * (w[k:, :2] - w[:k, :2]))
+        assert np.all((fl - p1) @ normal <= 1e-9)
 
 
 def test_zones():
@@ -96,3 +115,38 @@ def test_helical_drive_realises_the_vibration_line():
     a_z = bp.realised_accel_g(lf, dt, drive.freq_hz) * bp.G
     assert np.hypot(a_t, a_z) / bp.G == pytest.approx(drive.accel_g, rel=0.01)
     assert np.arctan2(a_z, a_t) == pytest.approx(drive.angle_rad + TRACK.slope_rad, abs=0.01)
+
+
+@pytest.mark.parametrize("theta_deg", [200.0, 270.0])
+def test_collision_pieces_cover_the_whole_track_but_the_pit(theta_deg):
+    """4000 random points of the track's plan: every point off the pit lies in a collision piece, no
+    point of the pit does (the pit: the V in the trap frame between the x where its edges reach y = W).
+    Catches the curving track running into the V's extension far from the trap."""
+    import shapely.geometry as sg
+    from shapely.ops import unary_union
+
+    trap = helix.HelixTrap(np.deg2rad(theta_deg), 0.6283, 2.7705)
+    union = unary_union([sg.MultiPoint(p[:, :2]).convex_hull for p in helix.ramp_pieces(TRACK, trap)])
+    R, W = TRACK.radius_m, TRACK.width_m
+    rng = np.random.default_rng(1)
+    th = rng.uniform(0.01, helix.ramp_end(TRACK) - 0.01, 4000)
+    r = rng.uniform(R - W + 0.001, R - 0.001, 4000)
+    XY = np.c_[r * np.cos(th), r * np.sin(th)]
+    t = helix.plan_to_trap(TRACK, trap, XY)
+    psi = np.arctan2(t[:, 1], -t[:, 0])
+    x_l, x_r = -W / np.tan(trap.alpha), -W / np.tan(trap.beta)
+    pit = (psi > trap.alpha) & (psi < trap.beta) & (t[:, 0] > x_l) & (t[:, 0] < x_r) & (t[:, 1] < 0.1)
+    covered = np.array([union.contains(sg.Point(*p)) for p in XY])
+    # 1e-4 m of the pit's edges either way is the pieces' float tolerance: skip points that close
+    margin = np.minimum.reduce(
+        [
+            np.abs(t[:, 0] * np.sin(trap.alpha) + t[:, 1] * np.cos(trap.alpha)),
+            np.abs(t[:, 0] * np.sin(trap.beta) + t[:, 1] * np.cos(trap.beta)),
+            np.abs(t[:, 0] - x_l),
+            np.abs(t[:, 0] - x_r),
+        ]
+    )
+    clear = margin > 1e-4
+    assert pit.sum() > 200
+    assert not np.any(covered & pit & clear)
+    assert np.all(covered | pit | ~clear)

@@ -99,7 +99,7 @@ def test_peg_hop_distances_predict_the_escape():
 BOWL_DRIVE = bp.Drive(2.5, 20.0, np.deg2rad(20.0))  # bowl-feed's default drive (the trap tests' drive)
 
 
-def _bowl_with_part(pose_id: int, *, wall_half_m: float | None = None, theta_deg: float = 300.0, before_deg=2.0):
+def _bowl_with_part(pose_id: int, *, wall_half_m: float | None = None, theta_deg: float = 270.0, before_deg=2.0):
     """The bowl (l-block trap T(0.6283, 2.7705) at ``theta_deg``) with one l-block in track pose ``pose_id``
     resting on the helix ``before_deg`` upstream of the trap's zone."""
     from feedsim.bowl import bowl_plant, helix
@@ -135,9 +135,10 @@ def _zone_after(plant, trap, seconds: float, stop=("pit", "past_trap", "centre")
 
 
 def test_round_wall_drops_the_fed_pose():
-    """Why the trap needs its straight wall: on the round wall (R = 0.2 m) the fed pose's 40 mm wall edge
-    stands 1 mm off the wall mid-length, beyond the ~0.7 mm its trap tolerates, and it falls through
-    (measured: in the pit 2.25 s after the start; 3.5 s allowed)."""
+    """Why the trap needs its straight, leaning wall: on the round vertical wall (R = 0.2 m) the fed pose's
+    40 mm wall edge stands ~1 mm off the wall mid-length and, 40 mm tall on the 3-degree floor, leans its top
+    on the wall with its foot 2 mm off it, beyond the ~0.7 mm its trap tolerates: it falls through
+    (measured: in the pit within 3.5 s of the start)."""
     plant, trap = _bowl_with_part(3, wall_half_m=0.0)
     zone, _ = _zone_after(plant, trap, 3.5)
     assert zone == "pit"
@@ -170,8 +171,10 @@ def test_centre_cone_sheds_a_part():
 
 @pytest.mark.slow
 def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
-    """The fed pose (3) crosses the trap on the straight wall insert and stays on the track (measured:
-    past the trap at 9.5 s, slowed ~3 s where it meets the insert's 16-degree kink; 14 s allowed)."""
+    """The fed pose (3) comes along the round wall, over the lead-in onto the straight insert, hugs it
+    across the trap (C 6.8-7.3 mm off it at the apex; its half-width 7.5 mm) and stays on the track
+    (measured: past the trap's zone at 8.75 s; 14 s allowed).  Without the lead-in the insert's 16-degree
+    kink pushed it 8 mm off the wall and it fell at the apex."""
     plant, trap = _bowl_with_part(3)
     zone, _ = _zone_after(plant, trap, 14.0)
     assert zone == "past_trap"
