@@ -198,12 +198,13 @@ class Recorder:
         tf_ns = _ns(times)
         tf_payloads: list[bytes] = []
         if n:
+            pos = np.frombuffer(self._tf_pos, np.float64).reshape(n, -1, 3)[:, 1:]
+            quat = np.frombuffer(self._tf_quat, np.float64).reshape(n, -1, 4)[:, 1:]
+            self._tf_pos, self._tf_quat = bytearray(), bytearray()
             try:
-                tf_payloads = encode_frame_transforms(
-                    tf_ns, self._tf_pos[:n, 1:], self._tf_quat[:n, 1:], topics.WORLD_FRAME, self._tf_names
-                )
+                tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
             except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
-                tf_payloads = [self._tf_payload(k, int(tf_ns[k])) for k in range(n)]
+                tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n)]
         # 0: a /tf frame, 1: a metrics sample (t_s, names, values), 2: any other record (fn, args)
         kinds = np.fromiter((0 if op is _TF else 1 if len(op) == 3 else 2 for op in ops), np.int8, len(ops))
         rows = [ops[i] for i in np.flatnonzero(kinds == 1).tolist()]
@@ -252,10 +253,11 @@ class Recorder:
         self._writer.add_messages(channels, times, both)
         return k + nt, j + nm
 
-    def _tf_payload(self, k: int, t_ns: int) -> bytes:
-        """Buffered frame ``k`` serialised by the protobuf runtime (the template filled in place)."""
+    def _tf_payload(self, t_ns: int, pos: np.ndarray, quat: np.ndarray) -> bytes:
+        """One frame ((N, 3) positions, (N, 4) wxyz quaternions) serialised by the protobuf runtime
+        (the template filled in place)."""
         sec, nsec = divmod(t_ns, 1_000_000_000)
-        pos, quat = self._tf_pos[k, 1:].tolist(), self._tf_quat[k, 1:].tolist()
+        pos, quat = pos.tolist(), quat.tolist()
         for (stamp, tr, rot), p, q in zip(self._tf_fields, pos, quat, strict=True):
             stamp.seconds, stamp.nanos = sec, nsec
             tr.x, tr.y, tr.z = p
@@ -349,10 +351,11 @@ class Recorder:
         for shape in drawable_geoms(model):
             self._body_shapes.setdefault(shape.body, []).append(shape)
         self._tf_names = body_names(model)
-        # Frames as MuJoCo has them (world body included: copying the whole array is cheaper than
-        # slicing it per frame); times in a list, as float s (ns computed at the write, vectorised).
-        self._tf_pos = np.empty((BULK_FRAMES, model.nbody, 3))
-        self._tf_quat = np.empty((BULK_FRAMES, model.nbody, 4))
+        # Frames as MuJoCo has them, appended to bytearrays (world body included: one memcpy of each
+        # whole array through the buffer protocol costs a fraction of a NumPy item assignment);
+        # times in a list, as float s (ns computed at the write, vectorised).
+        self._tf_pos, self._tf_quat = bytearray(), bytearray()
+        self._tf_shapes = ((model.nbody, 3), (model.nbody, 4))
         self._submit(self._do_model, model, xml, dict(assets))
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
@@ -361,15 +364,18 @@ class Recorder:
             raise RuntimeError("attach_model() must be called before write_tf()")
         if self._done:
             raise RuntimeError("recording already closed")
-        i = len(self._tf_times)
-        if i == BULK_FRAMES:
+        if len(self._tf_times) == BULK_FRAMES:
             self._flush()
-            i = 0
         if data is not self._tf_data:  # MjData's arrays are views of fixed memory: made once, reused
-            self._tf_data, self._tf_views = data, (data.xpos, data.xquat)
+            views = (data.xpos, data.xquat)
+            if tuple(v.shape for v in views) != self._tf_shapes or not all(
+                v.dtype == np.float64 and v.flags.c_contiguous for v in views
+            ):
+                raise ValueError(f"write_tf needs the MjData of the attached model (xpos {self._tf_shapes[0]})")
+            self._tf_data, self._tf_views = data, tuple(memoryview(v) for v in views)  # live views, no copy
         xpos, xquat = self._tf_views
-        self._tf_pos[i] = xpos
-        self._tf_quat[i] = xquat
+        self._tf_pos += xpos
+        self._tf_quat += xquat
         self._tf_times.append(float(t_s))
         self._ops.append(_TF)
 
