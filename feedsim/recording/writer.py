@@ -75,22 +75,19 @@ def _metrics_json(t_s: float, names: tuple, vals: list) -> bytes:
     return f'{{"t_s":{t_s!r},"values":{{{fields}}}}}'.encode()
 
 
-def _metrics_payloads(rows: list[tuple[float, tuple, list[float]]]) -> list[bytes]:
-    """The ``/feedsim/metrics`` JSON of every buffered sample ``(t_s, names, values)``, byte for
+def _metrics_payloads(rows: list[tuple]) -> list[bytes]:
+    """The ``/feedsim/metrics`` JSON of every buffered sample ``(names, t_s, *values)``, byte for
     byte :func:`_metrics_json`: samples with the same names and only finite values are formatted
     by one ``%`` of a template repeated per sample (floats by ``%r`` = repr), one line each."""
     out: list[bytes] = [b""] * len(rows)
     groups: dict[tuple, list[int]] = {}
     for i, row in enumerate(rows):
-        groups.setdefault(row[1], []).append(i)
+        groups.setdefault(row[0], []).append(i)
     for names, idx in groups.items():
-        flat: list[float] = []
-        for i in idx:
-            flat.append(rows[i][0])
-            flat.extend(rows[i][2])
+        flat = [x for i in idx for x in rows[i][1:]]
         if not math.isfinite(sum(flat)):  # a nan or inf (or a sum that overflows): one by one
             for i in idx:
-                out[i] = _metrics_json(*rows[i])
+                out[i] = _metrics_json(rows[i][1], names, rows[i][2:])
             continue
         fields = ",".join(json.dumps(str(n)).replace("%", "%%") + ":%r" for n in names)
         # json.dumps escapes newlines, so no line holds one but the separators
@@ -205,10 +202,10 @@ class Recorder:
                 tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
             except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
                 tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n)]
-        # 0: a /tf frame, 1: a metrics sample (t_s, names, values), 2: any other record (fn, args)
-        kinds = np.fromiter((0 if op is _TF else 1 if len(op) == 3 else 2 for op in ops), np.int8, len(ops))
+        # 0: a /tf frame, 1: a metrics sample (names, t_s, *values), 2: any other record (fn, args)
+        kinds = np.fromiter((0 if op is _TF else 1 if type(op[0]) is tuple else 2 for op in ops), np.int8, len(ops))
         rows = [ops[i] for i in np.flatnonzero(kinds == 1).tolist()]
-        m_ns = _ns([r[0] for r in rows])
+        m_ns = _ns([r[1] for r in rows])
         m_payloads = _metrics_payloads(rows)
         k = j = 0  # next /tf frame, next metrics sample
         start = 0
@@ -389,9 +386,9 @@ class Recorder:
         self.metrics_written = True
         if self._done:
             raise RuntimeError("recording already closed")
-        # (t_s, names, values): the only 3-tuples among the buffered records; encoded by
-        # _metrics_payloads, non-finite values as null.
-        self._ops.append((float(t_s), tuple(values), list(map(float, values.values()))))
+        # (names, t_s, *values), the only buffered records that start with a tuple (one container
+        # per sample: less for the garbage collector); encoded by _metrics_payloads.
+        self._ops.append((tuple(values), float(t_s), *map(float, values.values())))
         if len(self._ops) >= MAX_BUFFERED:
             self._flush()
 
