@@ -169,7 +169,8 @@ class Recorder:
 
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
-        self._ops: list[Any] = []  # records in order: (fn, args) or _TF
+        self._ops: list[Any] = []  # records in order: _TF, a metrics sample or (fn, args)
+        self._kinds = bytearray()  # each record's kind: 0 /tf frame, 1 metrics sample, 2 (fn, args)
         self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
         self._tf_data: Any = None  # the MjData of the last frame, and its xpos, xquat views
         self._aborting = False
@@ -181,6 +182,7 @@ class Recorder:
             fn(*args)
             return
         self._ops.append((fn, args))
+        self._kinds.append(2)
         if len(self._ops) >= MAX_BUFFERED:
             self._flush()
 
@@ -190,6 +192,8 @@ class Recorder:
         (``BulkWriter.add_messages``), a channel registered just before its first message (the
         order ``add_message`` per record gives)."""
         ops, self._ops = self._ops, []
+        kinds = np.frombuffer(self._kinds, np.int8)
+        self._kinds = bytearray()
         times, self._tf_times = self._tf_times, []
         n = len(times)
         tf_ns = _ns(times)
@@ -202,8 +206,6 @@ class Recorder:
                 tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
             except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
                 tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n)]
-        # 0: a /tf frame, 1: a metrics sample (names, t_s, *values), 2: any other record (fn, args)
-        kinds = np.fromiter((0 if op is _TF else 1 if type(op[0]) is tuple else 2 for op in ops), np.int8, len(ops))
         rows = [ops[i] for i in np.flatnonzero(kinds == 1).tolist()]
         m_ns = _ns([r[1] for r in rows])
         m_payloads = _metrics_payloads(rows)
@@ -375,6 +377,7 @@ class Recorder:
         self._tf_quat += xquat
         self._tf_times.append(float(t_s))
         self._ops.append(_TF)
+        self._kinds.append(0)
 
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
         """An event on ``/feedsim/events`` (``kind`` e.g. ``settled``, ``fell_off``)."""
@@ -386,9 +389,10 @@ class Recorder:
         self.metrics_written = True
         if self._done:
             raise RuntimeError("recording already closed")
-        # (names, t_s, *values), the only buffered records that start with a tuple (one container
-        # per sample: less for the garbage collector); encoded by _metrics_payloads.
+        # (names, t_s, *values): one container per sample (less for the garbage collector);
+        # encoded by _metrics_payloads.
         self._ops.append((tuple(values), float(t_s), *map(float, values.values())))
+        self._kinds.append(1)
         if len(self._ops) >= MAX_BUFFERED:
             self._flush()
 
