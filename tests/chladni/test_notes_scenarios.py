@@ -57,9 +57,9 @@ def test_chladni_notes_check_fails_when_the_rollout_disagrees(monkeypatch):
     assert not s["passed"]
 
 
-@pytest.mark.slow
 def test_chladni_modes_setup2_parts_rest_on_the_hinge():
-    # at rest across the hinge (normal speed <= 5e-6 m/s for 0.2 s), where the first-order model puts it;
+    # in CI: 2.4 s CPU (26 s simulated, one part).  At rest across the hinge (normal speed <= 5e-6 m/s for
+    # 0.2 s), where the first-order model puts it;
     # measured (seed 0): after 26 s, 0.18 mm from the hinge, still creeping along it at 8.5 um/s
     s = _run("chladni-modes", setup=2, parts="square")
     assert s["passed"], s["checks"]
@@ -69,9 +69,9 @@ def test_chladni_modes_setup2_parts_rest_on_the_hinge():
     assert m["max_creep_speed_along_node_m_s"] == pytest.approx(m["predicted_max_creep_speed_along_node_m_s"], rel=0.1)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=pytest.mark.slow), pytest.param(2, marks=pytest.mark.slow)])
 def test_chladni_modes_setup1_parts_rest_on_the_node_line(seed):
+    # seed 0 in CI: 2.1 s CPU (18 s simulated, two parts)
     # set-up 1 at 60 Hz, triangle and trapezoid: measured (seeds 0-2) on the line after 14-18 s, 0.13-0.18 mm
     # from it, MuJoCo within 0.11 mm and 6e-4 rad of the first-order model after the same time
     s = _run("chladni-modes", seed=seed)
