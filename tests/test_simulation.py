@@ -208,7 +208,9 @@ def test_divergence_prefilter_is_clean_on_a_calm_state_and_never_misses_a_steppe
 
     sim = Simulation(_scene())
     sim.run(0.05)
+    sim.data.energy[:] = (3.0, 7.0)
     assert DivergenceMonitor(sim.model, data=sim.data).clean(sim.model, sim.data)
+    np.testing.assert_array_equal(sim.data.energy, (3.0, 7.0))  # mj_energyVel's output is put back
     rng = np.random.default_rng(3)
     bad = (np.nan, np.inf, -np.inf, 1e200, 1e5, 0.0)
     raised = 0

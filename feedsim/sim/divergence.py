@@ -11,8 +11,10 @@ per chunk of MuJoCo steps, never per step in Python:
 - Kinetic energy ``0.5 qvel^T M qvel`` at the chunk's end beyond a physical bound.
 
 :meth:`DivergenceMonitor.check` first runs a scalar pre-filter: the warning counters
-compared as raw bytes with the last ones seen, and the kinetic energy (``mj_mulM`` and one dot
-product) finite and within the bound; a few microseconds.  Only when it trips does the full
+compared as raw bytes with the last ones seen, and the kinetic energy (MuJoCo's own
+``mj_energyVel``, one call; ``data.energy`` is restored afterwards) finite and within the
+bound less a relative 1e-9, so a rounding difference from the diagnosis' numpy sum can only
+send a borderline state to the diagnosis; a few microseconds.  Only when it trips does the full
 per-warning, per-element diagnosis run, which decides what is reported.
 
 The pre-filter misses no state that MuJoCo stepped to (``mj_step``, ``mujoco.rollout``):
@@ -77,12 +79,12 @@ class DivergenceMonitor:
         self.limits = limits
         total_mass = float(model.body_mass.sum())
         self.max_kinetic_j = 0.5 * max(total_mass, 1e-9) * limits.max_speed_m_s**2
-        self._twice_max_kinetic_j = 2.0 * self.max_kinetic_j
+        self._clean_max_kinetic_j = self.max_kinetic_j * (1.0 - 1e-9)
         # The last counters seen, in MuJoCo's own dtype once a data was seen (compared as raw bytes).
         self._seen = np.zeros(int(mujoco.mjtWarning.mjNWARNING), dtype=int)
         self._data = data
-        if data is not None:  # live views of its counters and state (fixed buffers of the MjData)
-            self._counts, self._qvel = data.warning.number, data.qvel
+        if data is not None:  # live views of its counters and energies (fixed buffers of the MjData)
+            self._counts, self._energy = data.warning.number, data.energy
             self._seen = self._counts.copy()
         self._seen_bytes = self._seen.tobytes()
         self._mv = np.zeros(model.nv)
@@ -96,14 +98,17 @@ class DivergenceMonitor:
         covers non-finite positions of a stepped state.
         """
         if data is self._data:
-            counts, qvel = self._counts, self._qvel
+            counts, energy = self._counts, self._energy
         else:
-            counts, qvel = data.warning.number, data.qvel
+            counts, energy = data.warning.number, data.energy
         if counts.tobytes() != self._seen_bytes:
             return False
         if self._nv:
-            mujoco.mj_mulM(model, data, self._mv, qvel)
-            if not self._mv.dot(qvel) <= self._twice_max_kinetic_j:
+            saved = energy[1]  # what MuJoCo left there (its own energy, when enabled)
+            mujoco.mj_energyVel(model, data)  # energy[1] = 0.5 qvel' M qvel, M of the last forward
+            kinetic_j = energy[1]
+            energy[1] = saved
+            if not kinetic_j <= self._clean_max_kinetic_j:
                 return False
         return True
 
