@@ -9,11 +9,17 @@ One run prints every figure and its ratio:
 2. Validation throughput, first order: R20's plan from N random initial poses in one batch
    (initial poses per second of CPU time) and the fraction ending in the unique pose.
 3. Validation throughput, MuJoCo: ``chladni-grammar`` runs (``feedsim run`` path, one process):
-   initial poses per second of CPU time.  (A sweep over both cores runs this twice as fast at best:
-   ``feedsim sweep chladni-grammar --seeds 0:200 --workers 2``.)
+   initial poses per second of CPU time.
+4. Validation throughput on both cores, measured: the same ``chladni-grammar`` R20 sweep (the sweep
+   engine, ``feedsim sweep``'s path) with 1 worker and with 2 workers in this run, initial poses per
+   second of wall time, in all (start-up and each worker's setup included) and in the steady state
+   (first row to last), best of ``--repeats``; the ratio 2 workers / 1 worker (2 at best).
 
-Times are CPU time of this process (``time.process_time``); the load average is printed.
-Usage: python benchmarks/bench_chladni_grammar.py [--poses 1000] [--mujoco-runs 3]
+Times 1-3 are CPU time of this process (``time.process_time``), 4 wall time (``time.perf_counter``);
+the load average is printed before and after every sweep (under load the 2-worker ratio shows the
+cores the machine had free, not the engine's scaling).
+Usage: python benchmarks/bench_chladni_grammar.py [--poses 1000] [--mujoco-runs 3] [--sweep-runs 12]
+[--repeats 2]
 """
 
 from __future__ import annotations
@@ -21,7 +27,9 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import tempfile
 import time
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -51,10 +59,34 @@ def table_one_at_a_time(planner: GrammarPlanner, eqs) -> list[list[frozenset]]:
     return table
 
 
+def timed_sweep(runs: int, workers: int) -> tuple[float, float, int]:
+    """One ``chladni-grammar`` R20 sweep of seeds 0..runs-1 into a fresh table: (wall s, steady s from
+    the first row to the last, runs passed)."""
+    from feedsim.validation import run_sweep
+
+    stamps: list[float] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        res = run_sweep(
+            "chladni-grammar",
+            range(runs),
+            out=Path(tmp) / "bench.parquet",
+            sets={"part": "R20"},
+            workers=workers,
+            progress=False,
+            on_row=lambda _row: stamps.append(time.perf_counter()),
+        )
+        wall = time.perf_counter() - t0
+    assert res.summary["runs"] == runs and res.summary["errors"] == 0, res.summary
+    return wall, stamps[-1] - stamps[0], int(res.summary["passed"])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--poses", type=int, default=1000)
     ap.add_argument("--mujoco-runs", type=int, default=3)
+    ap.add_argument("--sweep-runs", type=int, default=12)
+    ap.add_argument("--repeats", type=int, default=2)
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
     vocab = {k: paper_vocabulary()[k] for k in "ABCD"}
@@ -104,6 +136,27 @@ def main() -> None:
         f"3. MuJoCo validation (chladni-grammar R20, setup cached): {a.mujoco_runs} runs in {t_mj:.1f} s CPU, "
         f"{a.mujoco_runs / t_mj:.3f} poses/s per core ({(n / t_fo) / (a.mujoco_runs / t_mj):.0f}x slower than "
         f"first order); passed {passed}/{a.mujoco_runs}"
+    )
+
+    n_sw = a.sweep_runs
+    best: dict[int, tuple[float, float]] = {}
+    for rep in range(a.repeats):
+        for w in (1, 2):
+            load = os.getloadavg()
+            wall, steady, ok = timed_sweep(n_sw, w)
+            print(
+                f"   sweep {rep + 1}/{a.repeats}, {w} worker(s): {n_sw} runs in {wall:.1f} s wall "
+                f"({n_sw / wall:.3f} poses/s; steady {(n_sw - 1) / steady:.3f} poses/s), passed {ok}/{n_sw}, "
+                f"load before {load[0]:.1f}"
+            )
+            prev = best.get(w, (math.inf, math.inf))
+            best[w] = (min(prev[0], wall), min(prev[1], steady))
+    (w1, s1), (w2, s2) = best[1], best[2]
+    print(
+        f"4. validation throughput through the sweep engine (chladni-grammar R20, {n_sw} runs, best of {a.repeats}): "
+        f"1 worker {n_sw / w1:.3f} poses/s (steady {(n_sw - 1) / s1:.3f}), 2 workers {n_sw / w2:.3f} poses/s "
+        f"(steady {(n_sw - 1) / s2:.3f}); ratio 2/1 workers {w1 / w2:.2f}x in all, {s1 / s2:.2f}x steady; "
+        f"{os.cpu_count()} cores"
     )
     print(f"load average after: {os.getloadavg()}")
 
