@@ -127,11 +127,12 @@ def run(ctx) -> ScenarioResult:
         coast_s=settings.gap_s,
         gravity_m_s2=plant.gravity_m_s2(),
         part="chip",
-        # Flat-disc Coulomb vs MuJoCo, focused chip: measured within 2.0 % on seeds 0-7 (docs/upm.md)
-        # and 1.1 % on the 4-chip test; 5 % leaves 2.5x for collisions the model does not have.
+        # Flat-disc Coulomb vs MuJoCo, focused chip: measured within 3.5 % on seeds 0-7 (0.5-2.5 %
+        # but seed 0's 3.5 %; docs/upm.md, "Sort: oncoming chips"); 5 % leaves room for the chip
+        # collisions the model does not have.
         along_rel_tol=0.05,
-        # Cross-talk ratio: measured within 0.010 on seeds 0-7 (chip-chip contacts add 0.004-0.010);
-        # 0.03 absolute is 3x that.
+        # Cross-talk ratio: measured within 0.019 on seeds 0-7 (chip-chip contacts add 0.003-0.019);
+        # 0.03 absolute is 1.6x that.
         crosstalk_tol=0.03,
     )
     sort_time = float(sorted_at) if sorted_at is not None else float("inf")

@@ -1,7 +1,7 @@
 """Seeded runs of the UPM scenarios asserting what they must achieve.
 
 Small configurations run by default (a few seconds of simulated time each); the full-size
-runs (8 chips on seeds 0-4, one bowtie loop, the default jets-vs-rotations task) are marked
+runs (8 chips on seeds 0-7, the issue's seeds; one bowtie loop, the default jets-vs-rotations task) are marked
 ``slow``.
 """
 
@@ -42,7 +42,7 @@ def test_sort_four_chips_reach_their_halves_away_from_the_edges(tmp_path):
     assert (tmp_path / "sort.mcap").stat().st_size > 0
     assert m["chips_fell_off"] == 0
     assert m["chips_sorted"] == 4
-    assert m["sort_time_s"] <= 15.0  # 8 chips take 14-26 s; 4 chips from +-0.1 m less
+    assert m["sort_time_s"] <= 15.0  # 8 chips take 10-29 s (seeds 0-7); 4 chips from +-0.1 m less
     assert checks["chips_on_correct_half"]["passed"]
     # Chips end inside the safe box plus one pulse's overshoot, far from the 0.203 m edge.
     assert m["max_abs_coordinate_m"] < PLATE_HALF_SIZE_M - 0.03
@@ -73,7 +73,7 @@ def test_jets_beat_rotations_on_time_and_crosstalk():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+@pytest.mark.parametrize("seed", range(8))  # seeds 0-7: the set the UPM figures were measured on (docs/upm.md)
 def test_sort_full_size_meets_the_goal(seed):
     m, checks = _run("upm-sort", seed)
     assert m["sort_time_s"] <= 30.0  # the issue's goal
