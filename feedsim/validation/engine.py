@@ -147,7 +147,7 @@ def run_sweep(
                         file=sys.stderr,
                         dynamic_ncols=True,
                     )
-                for row in ex.map_unordered(tasks):
+                for row in ex.map_unordered(tasks, total=len(todo)):
                     store.add(row)
                     if on_row is not None:
                         on_row(row)

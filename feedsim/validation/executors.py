@@ -61,14 +61,24 @@ class AdaptiveBatch:
         if isinstance(wall, float) and wall >= 0.0:
             self._recent.append(wall)
 
-    def size(self) -> int:
-        """Runs for the next hand-over."""
+    def size(self, remaining: int | None = None, slots: int = 1) -> int:
+        """Runs for the next hand-over.
+
+        Args:
+            remaining: runs not yet handed out, when known: a hand-over then takes at most
+                ``remaining // slots`` of them (at least 1), so the sweep ends on small
+                hand-overs and no worker is left with a full batch while the others idle.
+            slots: hand-overs in flight at once (workers x :data:`IN_FLIGHT_PER_WORKER`).
+        """
         if self.fixed is not None:
             return self.fixed
         if not self._recent:
             return 1
         per_run = statistics.median(self._recent)
-        return max(1, min(MAX_BATCH, int(TARGET_BATCH_S / max(per_run, 1e-6))))
+        size = max(1, min(MAX_BATCH, int(TARGET_BATCH_S / max(per_run, 1e-6))))
+        if remaining is not None:
+            size = min(size, max(1, remaining // max(1, slots)))
+        return size
 
 
 def default_workers() -> int:
@@ -130,18 +140,24 @@ class LocalExecutor:
             with contextlib.suppress(Exception):
                 proc.kill()
 
-    def map_unordered(self, tasks: Iterable[worker.Task]) -> Iterator[dict[str, Any]]:
-        """Run every task; yield each row as its run finishes."""
+    def map_unordered(self, tasks: Iterable[worker.Task], total: int | None = None) -> Iterator[dict[str, Any]]:
+        """Run every task; yield each row as its run finishes.
+
+        ``total``: how many tasks there are, when known (the last hand-overs get smaller).
+        """
         assert self._pool is not None, "use LocalExecutor as a context manager"
         todo = iter(tasks)
         sizer = AdaptiveBatch(self.batch)
         pending: set = set()
         limit = self.workers * IN_FLIGHT_PER_WORKER
+        handed = 0
         while True:
             while len(pending) < limit:
-                chunk = list(itertools.islice(todo, sizer.size()))
+                remaining = None if total is None else total - handed
+                chunk = list(itertools.islice(todo, sizer.size(remaining, limit)))
                 if not chunk:
                     break
+                handed += len(chunk)
                 pending.add(self._pool.submit(worker.run_batch, chunk))
             if not pending:
                 return
@@ -213,8 +229,9 @@ class RayExecutor:
                 ray.shutdown()
             self._started = False
 
-    def map_unordered(self, tasks: Iterable[worker.Task]) -> Iterator[dict[str, Any]]:
-        """Run every task as a Ray task; yield each row as its run finishes."""
+    def map_unordered(self, tasks: Iterable[worker.Task], total: int | None = None) -> Iterator[dict[str, Any]]:
+        """Run every task as a Ray task; yield each row as its run finishes (``total`` unused:
+        Ray's batch size is fixed up front)."""
         import ray
 
         assert self._remote is not None, "use RayExecutor as a context manager"

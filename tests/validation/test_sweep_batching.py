@@ -25,6 +25,18 @@ def test_adaptive_batch_sizes_follow_the_run_time():
     assert AdaptiveBatch(fixed=3).size() == 3
 
 
+def test_adaptive_batch_shrinks_at_the_end_of_the_sweep():
+    """The last hand-overs take at most their share of what is left, so no worker ends the sweep
+    alone on a full batch while the others idle."""
+    sizer = AdaptiveBatch()
+    for _ in range(16):
+        sizer.observe({"wall_time_s": 1e-4})
+    assert sizer.size(remaining=200, slots=4) == MAX_BATCH
+    assert sizer.size(remaining=20, slots=4) == 5
+    assert sizer.size(remaining=3, slots=4) == 1
+    assert AdaptiveBatch(fixed=8).size(remaining=3, slots=4) == 8  # an explicit batch is kept
+
+
 @pytest.mark.parametrize("batch", [None, 3])
 def test_batched_local_sweep_gives_the_one_at_a_time_rows(tmp_path, batch):
     def strip(rows):
