@@ -16,6 +16,9 @@ without end for h < 0 (Prop. 4.3), and for h > 0 the jog displacement R1 - R cha
 negative (small R) to positive (larger R): an unstable fixed point.  The search is still run,
 because a part or a setting outside these arguments (a flip landing after 2 pi) would be found.
 
+Where no fixed setting works, :func:`design_schedule` (below) searches a release-rate schedule, one
+rate per throw fixed in advance, that ends every initial state on edge i after n throws.
+
 Units: theta_dot rad/s, h m, g m/s^2, throws counted from the first.
 """
 

@@ -914,7 +914,7 @@ def make_design_scenario():
         ctx.event(
             "design",
             kind if kind != "none" else d.reason,
-            kind=kind,
+            design_kind=kind,
             h=h,
             throws=n_throws,
             theta_dot_per_throw=[] if rates is None else [float(x) for x in rates],
