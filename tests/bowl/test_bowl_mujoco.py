@@ -224,3 +224,15 @@ def test_trap_20_runs_deep_poses_never_cross(part, alpha, beta):
             assert got.count("passed") >= 19, (r["id"], got)
         elif r["on_track"] and (r["overhang_depth_m"] is None or r["overhang_depth_m"] >= 2e-3):
             assert "passed" not in got, (r["id"], got)
+
+
+def test_bowl_feed_short_run_accounts_for_every_part():
+    """A shortened seeded bowl-feed (4 l-blocks, 3 s): the scenario runs end to end, every part is in
+    exactly one zone at the end, and no check fails."""
+    s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "4", "duration_s": "3"}, record=False)
+    m = s["metrics"]
+    from feedsim.bowl.helix import ZONES
+
+    assert sum(m[f"final_{z}"] for z in ZONES) == 4
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
+    assert m["delivered_wrong_pose"] == 0
