@@ -270,14 +270,14 @@ def main() -> None:
             )
         print(
             f"in-process worker loop (no pool): {1e3 * ip_wall:.3f} ms/run wall "
-            f"(+{100 * (ip_wall / phys_wall - 1):.0f} % over the physics), {1e3 * ip_cpu:.3f} ms/run CPU "
+            f"({100 * (ip_wall / phys_wall - 1):+.0f} % over the physics), {1e3 * ip_cpu:.3f} ms/run CPU "
             f"(+{100 * (ip_cpu / phys_cpu - 1):.0f} %); of which a run without steps (max_time_s=0: "
             f"scenario, simulation start, row) {1e3 * fx_wall:.3f} ms wall / {1e3 * fx_cpu:.3f} ms CPU, "
             f"the rest ({1e3 * max(0.0, ip_cpu - phys_cpu - fx_cpu):.3f} ms CPU) per recorded frame"
         )
         print(
             f"hand-over and parent (sweep's steady time vs the in-process loop): "
-            f"+{1e3 * (one['steady_s_per_run'] - ip_wall):.3f} ms/run"
+            f"{1e3 * (one['steady_s_per_run'] - ip_wall):+.3f} ms/run (negative where the two met different load)"
         )
         fresh = fresh_seconds_per_run(min(n, 30))
         print(
