@@ -5,12 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from feedsim.throw.design import (
     ARM_REACH_M,
     _evaluate,
-    design_schedule,
     design_throw,
     domain_grid,
     random_states,
@@ -48,13 +46,6 @@ def test_evaluation_share_matches_the_iterated_map():
     # finite horizon: no single throw n of the tail has the whole grid on edge 1 (the cycle's
     # states keep their phases), and the best n is the one counted
     assert fh_share == float(np.mean(tr.edges[fh_n] == 1)) < 1.0
-
-
-@pytest.fixture(scope="module")
-def triangle_schedule():
-    # a smaller search ensemble than the CLI's (15 radii per edge, one noisy copy) to keep CI fast
-    part = load_throw_part("1jag-triangle")
-    return part, design_schedule(part, 1, n_r=15, copies=1, verify_r=30)
 
 
 def test_rate_schedule_ends_every_initial_state_on_edge_1(triangle_schedule):

@@ -8,21 +8,14 @@ import numpy as np
 import pytest
 
 from feedsim.cli import main
-from feedsim.throw.design import design_schedule, design_throw
-from feedsim.throw.part import load_throw_part
+from feedsim.throw.design import design_throw
 from feedsim.throw.plant import confirm_design
 from feedsim.throw.plots import plot_design
 
 
-@pytest.fixture(scope="module")
-def small_design():
-    part = load_throw_part("1jag-triangle")
-    return part, design_schedule(part, 1, n_r=15, copies=1, verify_r=30)
-
-
-def test_one_random_state_through_the_schedule_on_the_arm(small_design):
+def test_one_random_state_through_the_schedule_on_the_arm(triangle_schedule):
     # a small seeded sample in CI (one state, every throw of the schedule); the full 50 run slow below
-    part, d = small_design
+    part, d = triangle_schedule
     sim = confirm_design(part, 1, d.schedule.h, d.schedule.rates(), n_states=1, seed=3)
     assert sim["throws"] == d.throws
     assert sim["predicted_success_rate"] == 1.0
@@ -31,8 +24,8 @@ def test_one_random_state_through_the_schedule_on_the_arm(small_design):
     assert sim["median_abs_dr1_m"] < 0.003  # the comparison goal: median |dR1| <= 3 mm
 
 
-def test_design_plot_is_written(small_design, tmp_path):
-    part, d = small_design
+def test_design_plot_is_written(triangle_schedule, tmp_path):
+    part, d = triangle_schedule
     fixed = design_throw(
         part, 1, theta_dot_range=(1.0, 2.0), h_range=(-0.004, 0.0), n_theta_dot=2, n_h=2, n_throws=120, tail=50
     )
