@@ -13,12 +13,13 @@ One run prints every figure and its ratio:
 4. Validation throughput on both cores, measured: the same ``chladni-grammar`` R20 sweep (the sweep
    engine, ``feedsim sweep``'s path) with 1 worker and with 2 workers in this run, initial poses per
    second of wall time, in all (start-up and each worker's setup included) and in the steady state
-   (first row to last), best of ``--repeats``; the ratio 2 workers / 1 worker (2 at best).
+   (first row to last), best of ``--repeats``; the ratio 2 workers / 1 worker (2 at best).  Each worker
+   computes the scenario's setup (R20's grammar plan) once, so a short sweep favours one worker.
 
 Times 1-3 are CPU time of this process (``time.process_time``), 4 wall time (``time.perf_counter``);
 the load average is printed before and after every sweep (under load the 2-worker ratio shows the
 cores the machine had free, not the engine's scaling).
-Usage: python benchmarks/bench_chladni_grammar.py [--poses 1000] [--mujoco-runs 3] [--sweep-runs 12]
+Usage: python benchmarks/bench_chladni_grammar.py [--poses 1000] [--mujoco-runs 3] [--sweep-runs 24]
 [--repeats 2]
 """
 
@@ -85,7 +86,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--poses", type=int, default=1000)
     ap.add_argument("--mujoco-runs", type=int, default=3)
-    ap.add_argument("--sweep-runs", type=int, default=12)
+    ap.add_argument("--sweep-runs", type=int, default=24)
     ap.add_argument("--repeats", type=int, default=2)
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
