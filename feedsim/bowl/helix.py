@@ -335,9 +335,9 @@ def zone_of(track: BowlTrack, trap: HelixTrap, r: float, theta: float, z: float)
     ``centre``: on the bowl bottom inside the track's inner edge (3 mm margin); ``wall_bottom``: within
     the track's radii but below its surface (under the shelf, in the outfeed gap, beside the foot);
     ``helix`` / ``trap`` / ``past_trap``: on the track (C no more than 3 mm under the surface) upstream
-    of, within or downstream of the trap's span (the V's extent along the inner edge, 4 degrees before
-    and 6 after); ``pit``: within the trap's span, 8 mm or more under the surface (fallen through the
-    trap, or, where the track is a shelf, passing under it).
+    of, within or downstream of the trap's span (:func:`trap_span`; within it also C 3-8 mm under the
+    surface: tipping into the pit); ``pit``: within the trap's span, 8 mm or more under the surface
+    (fallen through the trap, or, where the track is a shelf, passing under it).
     """
     R, W = track.radius_m, track.width_m
     lo, hi = trap_span(track, trap)
@@ -347,6 +347,8 @@ def zone_of(track: BowlTrack, trap: HelixTrap, r: float, theta: float, z: float)
         return "centre"
     if lo < th < hi and z < zs - 0.008:
         return "pit"
+    if lo < th < hi and z < zs - 0.003 and th <= ramp_end(track):
+        return "trap"  # 3-8 mm under the surface over the trap's span: tipping into the pit
     if z > zs - 0.003 and th <= ramp_end(track):
         if th < lo:
             return "helix"

@@ -236,3 +236,18 @@ def test_bowl_feed_short_run_accounts_for_every_part():
     assert sum(m[f"final_{z}"] for z in ZONES) == 4
     assert all(c["passed"] for c in s["checks"]), s["checks"]
     assert m["delivered_wrong_pose"] == 0
+
+
+@pytest.mark.slow
+def test_bowl_feed_full_run():
+    """bowl-feed at its defaults (20 l-blocks, 60 s, seed 0; ~25 min of wall time on the shared machine):
+    the climbing speed on the helix within 10 % of the point-mass theory (the straight track's sliding
+    agreement where the theory holds was 8 %; measured 34.3 vs 34.8 mm/s), parts reach the trap (7
+    passages measured), no resolved passage disagrees with its prediction, nothing delivered in a wrong
+    pose.  Not asserted: oriented deliveries (0 in this run: docs/bowl.md, bowl-feed)."""
+    s = run_scenario("bowl-feed", seed=0, record=False)
+    m = s["metrics"]
+    assert m["helix_speed_m_s"] == pytest.approx(m["helix_speed_theory_m_s"], rel=0.10)
+    assert m["trap_passages"] >= 5
+    assert m["trap_disagreements"] == 0
+    assert m["delivered_wrong_pose"] == 0
