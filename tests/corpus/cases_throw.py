@@ -49,6 +49,8 @@ CASES: list[tuple[str, list[str], str]] = [
     ("design-nan-h-range", [*DESIGN, "1jag-triangle", "--edge", "1", "--h-range", "nan,0.01"], "--h-range"),
     ("design-one-number-h-range", [*DESIGN, "1jag-triangle", "--edge", "1", "--h-range", "0.01"], "--h-range"),
     ("design-unknown-part", [*DESIGN, "nope", "--edge", "0"], "unknown part"),
+    ("design-negative-sim-seed", [*DESIGN, "1jag-triangle", "--edge", "1", "--sim-seed", "-1"], "--sim-seed"),
+    ("design-plot-not-png", [*DESIGN, "1jag-triangle", "--edge", "1", "--plot", "{tmp}/x.txt"], "--plot"),
 ]
 
 
