@@ -17,8 +17,11 @@ NumPy-built records through the ``mcap`` package's writer (:mod:`feedsim.recordi
 No thread competes with the simulation for the GIL.  The file is byte for byte what the same
 records written one by one give (the thread candidate in :mod:`feedsim.recording.backends`);
 ``benchmarks/bench_runner.py`` measures the cost against a writer thread, a writer process and
-``foxglove-sdk`` (Rust).  All log times are simulated time (ns), never wall-clock time, and
-nothing depends on timing, so the same scenario and seed give a byte-identical file.
+``foxglove-sdk`` (Rust): on drop-test about 7 us of CPU per 100 Hz frame (best of 15, 1.08x the
+runner; callgrind: 76k instructions a frame, 1.07x the runner's), over a third of it ``repr`` of
+the metrics' floats (what ``json.dumps`` writes) and an eighth zstd.  All log times are
+simulated time (ns), never wall-clock time, and nothing depends on timing, so the same scenario
+and seed give a byte-identical file.
 """
 
 from __future__ import annotations
