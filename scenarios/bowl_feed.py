@@ -290,8 +290,9 @@ SCENARIO = Scenario(
             maximum=1,
         ),
         Param("duration_s", float, 60.0, unit="s", help="simulated drive time", minimum=0.5, maximum=600.0),
-        Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
-        Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
+        # the l-block's designed trap on the 3-degree track (vtrap design l-block: dynamic_trap; docs/bowl.md)
+        Param("alpha", float, 0.7287, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
+        Param("beta", float, 2.8031, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param(
             "trap_theta",
             float,
