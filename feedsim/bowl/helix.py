@@ -381,8 +381,9 @@ def pose_on_helix(
         transform: (4, 4) part frame -> track frame of the pose (``TrackPose.transform``: floor z = 0,
             wall y = 0, C at x = 0).
         vertices: (n, 3) the part's vertices, part frame.  The round wall bows in by x^2 / (2 R) at
-            track-frame x from the tangent point, so the part is set off the wall until no vertex is
-            within ``gap_m`` of it (plus the wall pieces' chord depth), and ``gap_m`` above the floor.
+            track-frame x from the tangent point and stands vertical over the tilted floor, so the part
+            is set off the wall until no vertex is within ``gap_m`` of it (plus the wall pieces' chord
+            depth), and ``gap_m`` above the floor.
 
     Returns:
         (position (3,) of the part frame's origin, rotation (3, 3) part frame -> bowl frame).
@@ -390,5 +391,7 @@ def pose_on_helix(
     o, Rf = track_frame(track, theta)
     T = np.asarray(transform, float)
     v = np.asarray(vertices, float) @ T[:3, :3].T + T[:3, 3]
-    dy = float(np.max(v[:, 0] ** 2 / (2 * track.radius_m) - v[:, 1])) + WALL_CHORD_M + gap_m
+    # inward distance of a vertex from the vertical wall: y cos(tilt) - z sin(tilt) (the frame is tilted)
+    ct, st = np.cos(track.tilt_rad), np.sin(track.tilt_rad)
+    dy = float(np.max(v[:, 0] ** 2 / (2 * track.radius_m) + v[:, 2] * st - v[:, 1] * ct)) / ct + WALL_CHORD_M + gap_m
     return o + Rf @ (T[:3, 3] + np.array([0.0, dy, gap_m])), Rf @ T[:3, :3]

@@ -138,7 +138,7 @@ def test_round_wall_drops_the_fed_pose():
     """Why the trap needs its straight, leaning wall: on the round vertical wall (R = 0.2 m) the fed pose's
     40 mm wall edge stands ~1 mm off the wall mid-length and, 40 mm tall on the 3-degree floor, leans its top
     on the wall with its foot 2 mm off it, beyond the ~0.7 mm its trap tolerates: it falls through
-    (measured: in the pit within 3.5 s of the start)."""
+    (measured: upright on the helix to the apex, in the pit 2.25 s after the start; 3.5 s allowed)."""
     plant, trap = _bowl_with_part(3, wall_half_m=0.0)
     zone, _ = _zone_after(plant, trap, 3.5)
     assert zone == "pit"
@@ -173,7 +173,7 @@ def test_centre_cone_sheds_a_part():
 def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
     """The fed pose (3) comes along the round wall, over the lead-in onto the straight insert, hugs it
     across the trap (C 6.8-7.3 mm off it at the apex; its half-width 7.5 mm) and stays on the track
-    (measured: past the trap's zone at 8.75 s; 14 s allowed).  Without the lead-in the insert's 16-degree
+    (measured: past the trap's zone at 9.0 s; 14 s allowed).  Without the lead-in the insert's 16-degree
     kink pushed it 8 mm off the wall and it fell at the apex."""
     plant, trap = _bowl_with_part(3)
     zone, _ = _zone_after(plant, trap, 14.0)
