@@ -87,6 +87,17 @@ def _run_rotations(
     return math.inf
 
 
+def _predict_goals(ctx, plant, goals: np.ndarray) -> None:
+    """Each penny's goal (a ghost at its resting height and present orientation) and the straight move
+    to it, at the start of a method."""
+    t = plant.sim.time_s
+    for i, name in enumerate(plant.part_names):
+        pos, quat = plant.part_pose(name)
+        goal = [*goals[i], float(pos[2])]
+        ctx.predict_pose(name, t, goal, quat, label="goal")
+        ctx.predict_trajectory(name, t, [pos.tolist(), goal], label="move")
+
+
 def run(ctx) -> ScenarioResult:
     p = ctx.params
     n = p.n_parts
@@ -113,6 +124,7 @@ def run(ctx) -> ScenarioResult:
     sim, plant, man = run_.sim, run_.plant, run_.manipulator
     qpos0 = plant.data.qpos.copy()
     g = plant.gravity_m_s2()
+    _predict_goals(ctx, plant, goals)
 
     # --- jets ---------------------------------------------------------------------------------
     sim.event("method", name="jets")
@@ -136,6 +148,7 @@ def run(ctx) -> ScenarioResult:
     sim.reset_to(qpos0, np.zeros_like(plant.data.qvel), act=np.zeros_like(plant.data.act))
     man.settle(runs.SETTLE_S)
     sim.event("method", name="rotations")
+    _predict_goals(ctx, plant, goals)  # both methods aim at the same goals, from the same start
     centers = rotations.ring_centers(start, p.rotations_per_part * n, radius_m=p.ring_m)
     r_max = np.array([np.hypot(*(start - c).T).max() + p.move_m for c in centers])
     omega0 = np.array(

@@ -62,8 +62,17 @@ def test_sort_is_deterministic_to_the_recording_byte(tmp_path):
     assert regime["numerical_devices"] == [{"name": "normal_load_scaling", "factor": 20.0}]
 
 
-def test_jets_beat_rotations_on_time_and_crosstalk():
-    m, checks = _run("upm-jets-vs-rotations", 0, n_parts=2, move_m=0.015, max_time_s=6, n_predict=4)
+def test_jets_beat_rotations_on_time_and_crosstalk(tmp_path):
+    kw = {"n_parts": "2", "move_m": "0.015", "max_time_s": "6", "n_predict": "4"}
+    s = run_scenario("upm-jets-vs-rotations", seed=0, overrides=kw, out=tmp_path / "jr.mcap")
+    m, checks = s["metrics"], {c["name"]: c for c in s["checks"]}
+    from feedsim.recording.reader import read_recording
+
+    preds = read_recording(tmp_path / "jr.mcap").predictions
+    # each penny's goal and move, once per method, recorded for the viewer
+    goals = [p for p in preds if p["label"] == "goal"]
+    assert sorted(p["name"] for p in goals) == ["penny0", "penny0", "penny1", "penny1"]
+    assert {p["kind"] for p in preds if p["label"] == "move"} == {"trajectory"}
     assert math.isfinite(m["time_jets_s"])
     assert m["time_jets_s"] < m["time_rotations_s"]
     assert m["crosstalk_jets_sim"] < 0.5 * m["crosstalk_rotations_sim"]  # measured 0.17 vs 0.9 (4 parts)
