@@ -6,10 +6,12 @@ simulated one) and its fate predicted: the trap passes it iff it is the fed pose
 theory (``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing
 speed.  Simulation: MuJoCo's bowl (``models/bowl``: one-turn helical track with the trap, driven by
 an in-phase twist and lift) with ``n_parts`` parts dropped at seeded random positions and
-orientations.  A part falling through the trap lands on the bowl's bottom under the track and
-recirculates along the wall to the track's foot (``return_chute=1`` instead puts it back at a seeded
-random spot of the bottom cone, seeded random orientation); a part reaching the top of the track is
-delivered (counted with its pose) and put back that way (the bowl stays full).
+orientations.  A part falling through the trap (8 mm under the track over its span; also a part on
+the bottom below the span) is put back into the bowl by the return chute: dropped at a seeded random
+spot of the bottom cone, seeded random orientation (``return_chute=0`` lets it fall to the bottom
+under the shelf instead and find its own way round to the foot: measured, 40 mm parts on end do not
+pass under the shelf, pile up under the trap and jam it); a part reaching the top of the track is
+delivered (counted with its pose) and put back the same way (the bowl stays full).
 
 Every 0.25 s each part's zone is logged (:func:`feedsim.bowl.helix.zone_of`: centre, wall_bottom,
 helix, trap, past_trap, pit), so the summary says where every part is at the end, which parts are
@@ -284,7 +286,7 @@ SCENARIO = Scenario(
         Param(
             "return_chute",
             int,
-            0,
+            1,
             help="1: parts rejected by the trap are put back on the bottom cone",
             minimum=0,
             maximum=1,

@@ -240,15 +240,17 @@ def test_bowl_feed_short_run_accounts_for_every_part():
 
 @pytest.mark.slow
 def test_bowl_feed_full_run():
-    """bowl-feed at its defaults (20 l-blocks, 60 s, seed 0; ~15 min of wall time on the shared machine):
-    the climbing speed on the helix within 25 % of the point-mass theory (measured +20 % with this trap,
-    -1 % with T(0.6283, 2.7705); on a sloped track MuJoCo's soft friction runs fast, +40 % on the straight
-    track at 3 degrees), parts reach the trap (12 passages measured), no resolved passage disagrees with
-    its prediction, nothing delivered in a wrong pose.  Not asserted: oriented deliveries (0 measured:
-    docs/bowl.md, bowl-feed)."""
+    """bowl-feed at its defaults (20 l-blocks, 60 s, seed 0, return chute; ~3 min of wall time on a quiet
+    machine, 15-25 min on the loaded one): the climbing speed on the helix within 30 % of the point-mass
+    theory (measured -12 % to +25 % over five 60 s runs; on a sloped track MuJoCo's soft friction runs
+    fast, +40 % on the straight track at 3 degrees), parts reach the trap (20 passages measured), no
+    resolved passage disagrees with its prediction, at least one part delivered in the fed pose (1
+    measured) and none in another."""
     s = run_scenario("bowl-feed", seed=0, record=False)
     m = s["metrics"]
-    assert m["helix_speed_m_s"] == pytest.approx(m["helix_speed_theory_m_s"], rel=0.25)
-    assert m["trap_passages"] >= 6
+    assert m["helix_speed_m_s"] == pytest.approx(m["helix_speed_theory_m_s"], rel=0.30)
+    assert m["trap_passages"] >= 10
     assert m["trap_disagreements"] == 0
+    assert m["delivered_oriented"] >= 1
     assert m["delivered_wrong_pose"] == 0
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
