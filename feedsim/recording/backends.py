@@ -87,7 +87,6 @@ class ThreadRecorder(Recorder):
         self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
-        self.metrics_written = True
         clean = {}
         for k, v in values.items():
             v = float(v)

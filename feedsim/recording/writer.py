@@ -149,7 +149,6 @@ class Recorder:
         self._tf_msg: FrameTransforms | None = None
         self._tf_fields: list[tuple] = []  # (timestamp, translation, rotation) sub-messages of _tf_msg
         self._body_shapes: dict[str, list[GeomShape]] = {}  # drawable geoms per body, for prediction ghosts
-        self.metrics_written = False  # any write_metrics() call yet (the runner's fallback reads it)
         self._done = False
         self._error: BaseException | None = None
         self._batch: list[tuple[Any, tuple]] = []
@@ -389,7 +388,6 @@ class Recorder:
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
         """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
-        self.metrics_written = True
         if self._done:
             raise RuntimeError("recording already closed")
         # (names, t_s, *values): one container per sample (less for the garbage collector);
