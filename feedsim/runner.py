@@ -115,7 +115,7 @@ class RunContext:
             compiled, recorder=self.recorder, tf_rate_hz=self.tf_rate_hz, limits=limits, data=data
         )
         if self.scenario.body_speeds and self.recorder is not None:  # every moving body's speed over time
-            self._body_speeds = BodySpeeds(compiled.model, self.simulation.data)
+            self._body_speeds = BodySpeeds(compiled.model)
             self.simulation.add_frame_metrics(self._body_speeds)
         return self.simulation
 

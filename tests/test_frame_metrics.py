@@ -26,7 +26,7 @@ def test_speeds_are_the_body_origin_speeds_of_bodies_with_joints():
     d.qvel[0] = 0.25  # slider along x, m/s
     d.qvel[1:7] = [0.0, 0.3, 0.4, 0.0, 0.0, 2.0]  # the free body: 0.5 m/s, spinning about z through its origin
     mujoco.mj_forward(m, d)
-    speeds = BodySpeeds(m, d)
+    speeds = BodySpeeds(m)
     assert speeds.names == ("slider_speed_m_s", "body3_speed_m_s")  # the welded body has no joint
     # force-free bodies keep their velocities; the spin about the origin adds nothing to its speed
     assert speeds(m, d) == pytest.approx({"slider_speed_m_s": 0.25, "body3_speed_m_s": 0.5}, rel=1e-12)
@@ -45,7 +45,7 @@ def test_speed_of_an_offset_body_on_a_spinning_parent_is_omega_times_radius():
     d = mujoco.MjData(m)
     d.qvel[:] = [3.0, 0.0]  # 3 rad/s about z: the tip's origin moves at 0.6 m/s
     mujoco.mj_forward(m, d)
-    got = BodySpeeds(m, d)(m, d)
+    got = BodySpeeds(m)(m, d)
     assert got == pytest.approx({"arm_speed_m_s": 0.0, "tip_speed_m_s": 0.6}, abs=1e-12)  # rounding only
 
 

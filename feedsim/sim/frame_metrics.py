@@ -22,10 +22,9 @@ class BodySpeeds:
 
     Args:
         model: the simulated model.
-        data: unused; the signature every frame-metrics factory shares.
     """
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData | None = None) -> None:
+    def __init__(self, model: mujoco.MjModel) -> None:
         self.ids = np.flatnonzero(model.body_jntnum > 0)
         self._roots = model.body_rootid[self.ids]
         names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(i)) or f"body{i}" for i in self.ids]

@@ -123,9 +123,7 @@ class Simulation:
 
     def metric(self, name: str, value: float) -> None:
         """Record a scalar sample at the current simulated time."""
-        if self.recorder is not None:
-            self.recorder.write_metrics(self.time_s, {name: value})
-            self.metric_names.add(name)
+        self.metrics(**{name: value})
 
     def metrics(self, **values: float) -> None:
         """Record several scalars sampled at the current simulated time (one message)."""
@@ -141,8 +139,7 @@ class Simulation:
             for fn in self._frame_metrics:
                 values = fn(self.model, self.data)
                 if values:
-                    self.recorder.write_metrics(self.time_s, values)
-                    self.metric_names.update(values)
+                    self.metrics(**values)
 
     def _advance(self, n: int) -> None:
         """Step ``n`` times (n <= steps to the next frame), hooks first each step."""
