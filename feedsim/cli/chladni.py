@@ -8,9 +8,9 @@ about y = width / 2.  Defaults: the plate of :mod:`feedsim.chladni.plate` (the `
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any
 
+from feedsim.cli.args import finite, integer, numbers, one_of, parse
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -24,33 +24,20 @@ _PLATE_OPTS = (
 )
 
 
-def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
-def _setup(text: str) -> int:
-    if text.strip() not in ("1", "2"):
-        raise argparse.ArgumentTypeError(f"expected 1 (clamped-free) or 2 (hinged), got {text!r}")
-    return int(text)
-
-
 def _add_plate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--setup", type=_setup, required=True, help="1: edge x = 0 clamped, three free; 2: hinged about y = width/2"
+        "--setup",
+        type=one_of({1: "clamped-free", 2: "hinged"}),
+        required=True,
+        help="1: edge x = 0 clamped, three free; 2: hinged about y = width/2",
     )
     for flag, _, help_ in _PLATE_OPTS:
         p.add_argument(
-            flag, type=_number, default=None, metavar="X", help=f"{help_} (default: the models/chladni plate)"
+            flag, type=finite(), default=None, metavar="X", help=f"{help_} (default: the models/chladni plate)"
         )
     p.add_argument(
         "--basis",
-        type=int,
+        type=integer(4, 20),
         default=None,
         metavar="N",
         help="beam functions per direction in the Rayleigh-Ritz basis (4..20, default 12)",
@@ -75,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "functions), each with its node lines as polylines [[x, y], ...] in metres.",
     )
     _add_plate_options(p)
-    p.add_argument("--count", type=int, default=10, metavar="K", help="number of modes (1..40, default 10)")
+    p.add_argument("--count", type=integer(1, 40), default=10, metavar="K", help="number of modes (1..40, default 10)")
     add_json_flag(p)
     p.set_defaults(func=cmd_modes)
 
@@ -86,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "f = -kappa nu grad|W|^2 over the plate.",
     )
     _add_plate_options(p)
-    p.add_argument("--freq", type=_number, required=True, metavar="HZ", help="drive frequency (Hz, 0 < HZ <= 2000)")
+    p.add_argument("--freq", type=finite(), required=True, metavar="HZ", help="drive frequency (Hz, 0 < HZ <= 2000)")
     p.add_argument("--out", required=True, metavar="FIG.png|svg", help="output image")
     add_json_flag(p)
     p.set_defaults(func=cmd_figure)
@@ -109,7 +96,9 @@ def _register_notes(sub) -> None:
     p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
     p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
     p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
-    p.add_argument("--max-notes", type=int, default=400, metavar="N", help="most notes to play (1..2000, default 400)")
+    p.add_argument(
+        "--max-notes", type=integer(1, 2000), default=400, metavar="N", help="most notes to play (1..2000, default 400)"
+    )
     add_json_flag(p)
     p.set_defaults(func=cmd_notes)
 
@@ -128,10 +117,7 @@ def _plate(args: argparse.Namespace):
 def _basis(args: argparse.Namespace) -> int:
     from feedsim.chladni.plate_modes import DEFAULT_BASIS
 
-    n = DEFAULT_BASIS if args.basis is None else args.basis
-    if not 4 <= n <= 20:
-        raise InputError(f"--basis: expected 4..20 beam functions per direction, got {n}")
-    return n
+    return DEFAULT_BASIS if args.basis is None else args.basis
 
 
 def _lines(lines, nd: int = 5) -> list[list[list[float]]]:
@@ -142,8 +128,6 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from feedsim.chladni.modal_field import mode_node_lines
     from feedsim.chladni.plate_modes import plate_modes
 
-    if not 1 <= args.count <= 40:
-        raise InputError(f"--count: expected 1..40 modes, got {args.count}")
     plate = _plate(args)
     modes = plate_modes(args.setup, plate, _basis(args))
     count = min(args.count, modes.count)
@@ -198,19 +182,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 
 def _points(text: str, what: str) -> list[tuple[float, float]]:
-    pts = []
-    for i, item in enumerate(text.split(";")):
-        parts = item.split(",")
-        if len(parts) != 2:
-            raise InputError(f"{what}: point {i + 1} {item!r}: expected x,y")
-        try:
-            x, y = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise InputError(f"{what}: point {i + 1} {item!r}: expected two numbers x,y") from None
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise InputError(f"{what}: point {i + 1} {item!r}: coordinates must be finite")
-        pts.append((x, y))
-    return pts
+    xy = numbers(2, "x,y")
+    return [parse(f"{what}: point {i + 1}", item, xy) for i, item in enumerate(text.split(";"))]
 
 
 def cmd_notes(args: argparse.Namespace) -> int:
@@ -229,8 +202,6 @@ def cmd_notes(args: argparse.Namespace) -> int:
         raise InputError(
             f"--parts, --starts, --targets: expected the same count, got {len(names)}, {len(starts)}, {len(targets)}"
         )
-    if not 1 <= args.max_notes <= 2000:
-        raise InputError(f"--max-notes: expected 1..2000, got {args.max_notes}")
     parts = [load_part(n) for n in names]
     plate = DEFAULT_PLATE
     for what, pts in (("--starts", starts), ("--targets", targets)):

@@ -6,12 +6,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from feedsim.cli.args import real, seed
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
-from feedsim.validate import arg_float, arg_int
+from feedsim.sim.defaults import DEFAULT_TF_RATE_HZ
 
 STRICT_EXIT = 3  # ``run --strict``: exit status when a prediction-vs-simulation check failed
-MAX_SEED = 2**63 - 1  # seeds are stored as int64 (sweep tables)
+MIN_TF_RATE_HZ, MAX_TF_RATE_HZ = 0.1, 10_000.0  # ``run --tf-rate`` bounds, frames per simulated second (docs/cli.md)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,15 +22,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("run", help="run a scenario, write its MCAP recording, print its summary")
     p.add_argument("scenario", metavar="SCENARIO")
-    p.add_argument("--seed", type=arg_int(0, MAX_SEED), default=0,
+    p.add_argument("--seed", type=seed(), default=0,
                    help="random seed in [0, 2^63) (default 0); same seed, same recording")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario parameter (repeatable); `feedsim list` shows them")
     p.add_argument("--out", type=Path, default=None, metavar="PATH.mcap",
                    help="recording path (default recordings/<scenario>-seed<N>.mcap)")
     p.add_argument("--no-record", action="store_true", help="run without writing a recording")
-    p.add_argument("--tf-rate", type=arg_float(0.1, 10_000.0, "Hz"), default=100.0, metavar="HZ",
-                   help="/tf frame rate in simulated time, 0.1 to 10000 Hz (default 100 Hz)")
+    p.add_argument("--tf-rate", type=real(MIN_TF_RATE_HZ, MAX_TF_RATE_HZ, unit="Hz"), default=DEFAULT_TF_RATE_HZ,
+                   metavar="HZ", help=f"/tf frame rate in simulated time, {MIN_TF_RATE_HZ:g} to {MAX_TF_RATE_HZ:g} Hz "
+                   f"(default {DEFAULT_TF_RATE_HZ:g} Hz)")
     p.add_argument("--strict", action="store_true", help=f"exit {STRICT_EXIT} if any check failed")
     add_json_flag(p)
     p.set_defaults(func=cmd_run)

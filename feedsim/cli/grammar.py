@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from feedsim.cli.args import integer
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -42,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--png", type=Path, metavar="OUT.png", help="draw the state graph (Fig. 20) to PNG or SVG")
     p.add_argument(
         "--samples",
-        type=int,
+        type=integer(5, 401),
         default=41,
         metavar="N",
         help="start positions across the second field's line per first-field equilibrium (default 41, 5..401)",
@@ -61,8 +62,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from feedsim.planar import load_part
     from feedsim.planar.limits import SQUEEZE_MAX_VERTICES
 
-    if not 5 <= args.samples <= 401:
-        raise InputError(f"--samples: must be between 5 and 401, got {args.samples}")
     dot = check_writable(args.dot, what="--dot") if args.dot is not None else None
     png = check_writable(args.png, what="--png", suffixes=(".png", ".svg")) if args.png is not None else None
     part = load_part(args.part, max_vertices=SQUEEZE_MAX_VERTICES, command="grammar plan")

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from feedsim.cli.args import positive_int
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -43,7 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="KEY=V1,V2,...",
         help="parameter values to sweep (repeatable; all combinations are run)",
     )
-    p.add_argument("--workers", type=int, default=None, metavar="N", help="worker processes (default: one per core)")
+    p.add_argument(
+        "--workers", type=positive_int(), default=None, metavar="N", help="worker processes (default: one per core)"
+    )
     p.add_argument("--executor", choices=("local", "ray"), default="local", help="local process pool (default) or Ray")
     p.add_argument(
         "--address",

@@ -13,10 +13,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from feedsim import validate
 from feedsim.cli import OneLineParser
+from feedsim.cli.args import integer, non_negative, one_of, parse, positive, positive_int, real, seed, within
 from feedsim.cli.output import add_json_flag, emit
-from feedsim.errors import InputError
 
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
 CONDIMS = (3, 4, 6)  # part contact dimensionality: sliding; + torsional; + rolling (1 has no friction)
@@ -40,13 +39,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "the plate velocity v(t) = cos(n1 t) - b cos(n2 (t - psi)): Theorem 1 where it applies, the exact "
         "mean of sign(v) and, with --sim, the MuJoCo force gauge.",
     )
-    p.add_argument("--n1", required=True, metavar="N1", help="first harmonic (positive integer)")
-    p.add_argument("--n2", required=True, metavar="N2", help="second harmonic (positive integer)")
-    p.add_argument("--psi", required=True, metavar="PSI", help="phase of the second harmonic, radians")
-    p.add_argument("--b", default="1", metavar="B", help="amplitude ratio of the second harmonic, >= 0 (default 1)")
+    harmonic = integer(1, MAX_HARMONIC)
+    p.add_argument("--n1", required=True, type=harmonic, metavar="N1", help=f"first harmonic (1..{MAX_HARMONIC})")
+    p.add_argument("--n2", required=True, type=harmonic, metavar="N2", help=f"second harmonic (1..{MAX_HARMONIC})")
+    p.add_argument(
+        "--psi",
+        required=True,
+        type=real(-MAX_ABS_PSI_RAD, MAX_ABS_PSI_RAD, unit="rad"),
+        metavar="PSI",
+        help="phase of the second harmonic, radians",
+    )
+    p.add_argument(
+        "--b",
+        default=1.0,
+        type=non_negative(),
+        metavar="B",
+        help="amplitude ratio of the second harmonic, >= 0 (default 1)",
+    )
     p.add_argument("--sim", action="store_true", help="also measure it with the MuJoCo force gauge")
     p.add_argument(
-        "--cycles", default="10", metavar="N", help="gauge: whole periods averaged (integer >= 10, default 10)"
+        "--cycles",
+        default=10,
+        type=integer(10, MAX_CYCLES),
+        metavar="N",
+        help=f"gauge: whole periods averaged (10..{MAX_CYCLES}, default 10)",
     )
     add_json_flag(p)
     p.set_defaults(func=cmd_force)
@@ -58,11 +74,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "grid of points around the jet centre, and plot it beside the averaged force map of eq. 2.",
     )
     p.add_argument("--out", required=True, type=Path, metavar="F.png", help="output image (PNG)")
-    p.add_argument("--rho", default="0.05", metavar="RHO", help="jet focus scale rho, metres (default 0.05)")
     p.add_argument(
-        "--grid", default="5", metavar="K", help="K x K measurement points (K >= 5, so at least 25; default 5)"
+        "--rho", default=0.05, type=positive(unit="m"), metavar="RHO", help="jet focus scale rho, metres (default 0.05)"
     )
-    p.add_argument("--extent", default="1", metavar="E", help="grid half-width in units of rho (default 1)")
+    p.add_argument(
+        "--grid",
+        default=5,
+        type=integer(),
+        metavar="K",
+        help="K x K measurement points (K >= 5, so at least 25; default 5)",
+    )
+    p.add_argument(
+        "--extent", default=1.0, type=positive(), metavar="E", help="grid half-width in units of rho (default 1)"
+    )
     add_json_flag(p)
     p.set_defaults(func=cmd_jet_map)
 
@@ -71,30 +95,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 # -- argument checks ------------------------------------------------------------------
 def _positive_int(name: str, text: str, *, maximum: int | None = None) -> int:
-    try:
-        value = int(text, 10)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise InputError(f"{name}: must be a positive integer, got {value}")
-    if maximum is not None and value > maximum:
-        raise InputError(f"{name}: must be <= {maximum}, got {value}")
-    return value
+    """Kept for ``feedsim.cli.vtrap`` until it imports :mod:`feedsim.cli.args` itself."""
+    return parse(name, text, positive_int(maximum))
 
 
 # -- force ------------------------------------------------------------------------------
 def cmd_force(args: argparse.Namespace) -> int:
     from feedsim.upm import theory
 
-    n1 = _positive_int("--n1", args.n1, maximum=MAX_HARMONIC)
-    n2 = _positive_int("--n2", args.n2, maximum=MAX_HARMONIC)
-    psi = validate.finite("--psi", args.psi)
-    if abs(psi) > MAX_ABS_PSI_RAD:
-        raise InputError(f"--psi: must lie in [-{MAX_ABS_PSI_RAD:g}, {MAX_ABS_PSI_RAD:g}] rad, got {psi:g}")
-    b = validate.non_negative("--b", args.b)
-    cycles = _positive_int("--cycles", args.cycles, maximum=MAX_CYCLES)
-    if cycles < 10:
-        raise InputError(f"--cycles: must be >= 10, got {cycles}")
+    n1, n2, psi, b, cycles = args.n1, args.n2, args.psi, args.b, args.cycles
     payload: dict[str, Any] = {
         "theory": theory.theory_force(n1, n2, psi, b),
         "numeric": theory.mean_force_two_sinusoid(n1, n2, psi, b),
@@ -125,11 +134,8 @@ def cmd_jet_map(args: argparse.Namespace) -> int:
     from feedsim.outputs import check_writable
     from feedsim.upm import jet_map
 
-    rho = validate.positive("--rho", args.rho)
-    k = _positive_int("--grid", args.grid, maximum=jet_map.MAX_GRID)
-    if k < jet_map.MIN_GRID:
-        raise InputError(f"--grid: must be >= {jet_map.MIN_GRID} (at least 25 points), got {k}")
-    extent = validate.positive("--extent", args.extent)
+    rho, extent = args.rho, args.extent
+    k = within("--grid", args.grid, jet_map.MIN_GRID, jet_map.MAX_GRID)
     out = check_writable(args.out, what="--out", suffixes=(".png",))
     payload = jet_map.measure_and_plot(out, rho_m=rho, grid=k, extent=extent)
 
@@ -146,7 +152,6 @@ def cmd_jet_map(args: argparse.Namespace) -> int:
 # -- calibrate, crosstalk -------------------------------------------------------------------
 def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
     """``calibrate`` and ``crosstalk``: the voice-coil model's commands."""
-    from feedsim.contact.upm import NORMAL_LOAD
     from feedsim.upm.discs import DISCS
 
     p = subs.add_parser(
@@ -155,9 +160,23 @@ def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
         description="Give the simulated coils seeded unit-to-unit variation, drive each alone with sinusoids "
         "inside MuJoCo, and fit its gain and current time constant from the two accelerometers.",
     )
-    p.add_argument("--seed", default="0", metavar="S", help="seed of the coil variation and sensor noise (>= 0)")
-    p.add_argument("--spread", default="0.15", metavar="X", help="coil gain/lag variation, +-fraction (default 0.15)")
-    p.add_argument("--noise", default="0.2", metavar="A", help="accelerometer noise std, m/s^2 (default 0.2)")
+    p.add_argument(
+        "--seed", default=0, type=seed(), metavar="S", help="seed of the coil variation and sensor noise (>= 0)"
+    )
+    p.add_argument(
+        "--spread",
+        default=0.15,
+        type=non_negative(),
+        metavar="X",
+        help="coil gain/lag variation, +-fraction (default 0.15)",
+    )
+    p.add_argument(
+        "--noise",
+        default=0.2,
+        type=non_negative(MAX_ACCEL_NOISE_M_S2, unit="m/s^2"),
+        metavar="A",
+        help="accelerometer noise std, m/s^2 (default 0.2)",
+    )
     add_json_flag(p)
     p.set_defaults(func=cmd_calibrate)
 
@@ -168,60 +187,44 @@ def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
         "flat-face Coulomb integration, the point-part model and the at-rest map (docs/upm.md).",
     )
     p.add_argument("--part", default="penny", choices=sorted(DISCS), help="disc kind (default penny)")
-    p.add_argument("--amplitude", default="0.15", metavar="D", help="jet |d|, m/s (default 0.15)")
+    p.add_argument(
+        "--amplitude",
+        default=0.15,
+        type=positive(MAX_AMPLITUDE_M_S, unit="m/s"),
+        metavar="D",
+        help="jet |d|, m/s (default 0.15)",
+    )
+    # default None: the UPM plant's own factor, read in the handler (its module imports MuJoCo)
     p.add_argument(
         "--load-factor",
-        default=str(NORMAL_LOAD.factor),
+        default=None,
+        type=real(1.0, MAX_LOAD_FACTOR),
         metavar="L",
-        help=f"normal-load scaling, 1 = none (default {NORMAL_LOAD.factor:g})",
+        help="normal-load scaling, 1 = none (default: the UPM contact model's, feedsim.contact.upm.NORMAL_LOAD)",
     )
-    p.add_argument("--condim", default="3", metavar="C", help="part contact condim: 3, 4 or 6 (default 3)")
+    p.add_argument(
+        "--condim", default=3, type=one_of(CONDIMS), metavar="C", help="part contact condim: 3, 4 or 6 (default 3)"
+    )
     p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
     add_json_flag(p)
     p.set_defaults(func=cmd_crosstalk)
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text, 10)
-    except (TypeError, ValueError):
-        raise InputError(f"--seed: expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise InputError(f"--seed: must be >= 0, got {value}")
-    return value
-
-
-def _in_range(name: str, text: str, low: float, high: float, *, low_open: bool = False) -> float:
-    x = validate.finite(name, text)
-    if (x <= low if low_open else x < low) or x > high:
-        bracket = "(" if low_open else "["
-        raise InputError(f"{name}: must lie in {bracket}{low:g}, {high:g}], got {x:g}")
-    return x
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """``feedsim upm calibrate``: fit coil gains and lags from the accelerometers (§3)."""
     from feedsim.upm import calibration
 
-    seed = _seed(args.seed)
-    spread = _in_range("--spread", args.spread, 0.0, calibration.MAX_COIL_SPREAD)
-    noise = _in_range("--noise", args.noise, 0.0, MAX_ACCEL_NOISE_M_S2)
-    emit(calibration.calibrate_seeded_unit(seed, spread, noise), as_json=args.json)
+    spread = within("--spread", args.spread, 0.0, calibration.MAX_COIL_SPREAD)
+    emit(calibration.calibrate_seeded_unit(args.seed, spread, args.noise), as_json=args.json)
     return 0
 
 
 def cmd_crosstalk(args: argparse.Namespace) -> int:
     """``feedsim upm crosstalk``: :func:`feedsim.upm.crosstalk_study.pulse_study` with the given options."""
+    from feedsim.contact.upm import NORMAL_LOAD
     from feedsim.upm import crosstalk_study as cs
 
-    amp = _in_range("--amplitude", args.amplitude, 0.0, MAX_AMPLITUDE_M_S, low_open=True)
-    load = _in_range("--load-factor", args.load_factor, 1.0, MAX_LOAD_FACTOR)
-    try:
-        condim = int(args.condim, 10)
-    except (TypeError, ValueError):
-        raise InputError(f"--condim: expected one of 3, 4, 6, got {args.condim!r}") from None
-    if condim not in CONDIMS:
-        raise InputError(f"--condim: must be 3, 4 or 6, got {condim}")
-    opt = cs.StudyOptions(load_factor=load, condim=condim, multiccd=not args.no_multiccd)
-    emit(cs.pulse_study(args.part, amplitude_m_s=amp, options=opt), as_json=args.json, text=cs.study_text)
+    load = NORMAL_LOAD.factor if args.load_factor is None else args.load_factor
+    opt = cs.StudyOptions(load_factor=load, condim=args.condim, multiccd=not args.no_multiccd)
+    emit(cs.pulse_study(args.part, amplitude_m_s=args.amplitude, options=opt), as_json=args.json, text=cs.study_text)
     return 0

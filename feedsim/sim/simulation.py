@@ -17,10 +17,9 @@ import mujoco
 import numpy as np
 
 from feedsim.recording.writer import Recorder
+from feedsim.sim.defaults import DEFAULT_TF_RATE_HZ  # re-exported: the runner imports it from here
 from feedsim.sim.divergence import DEFAULT_LIMITS, DivergenceLimits, DivergenceMonitor
 from feedsim.sim.scene import CompiledScene
-
-DEFAULT_TF_RATE_HZ = 100.0  # recording frame rate in simulated time; divergence is checked at every frame
 
 Hook = Callable[[mujoco.MjModel, mujoco.MjData], None]
 FrameMetrics = Callable[[mujoco.MjModel, mujoco.MjData], dict[str, float]]

@@ -179,15 +179,16 @@ CASES: list = [
     ("play-no-mode", ["play", "{tmp}/r.mcap"], "--save"),
     ("play-save-and-spawn", ["play", "{tmp}/r.mcap", "--save", "{tmp}/o.rrd", "--spawn"], "not allowed with"),
     # -- numbers ---------------------------------------------------------------------------
-    ("seed-word", [*RUN, "--seed", "x"], "argument --seed"),  # 12
-    ("seed-negative", [*RUN, "--seed=-1"], "argument --seed"),
-    ("seed-fraction", [*RUN, "--seed", "1.5"], "argument --seed"),
-    ("seed-beyond-int64", [*RUN, "--seed", str(2**63)], "argument --seed"),
-    ("tf-rate-zero", [*RUN, "--tf-rate", "0"], "argument --tf-rate"),
-    ("tf-rate-nan", [*RUN, "--tf-rate", "nan"], "argument --tf-rate"),
-    ("tf-rate-inf", [*RUN, "--tf-rate", "inf"], "argument --tf-rate"),
-    ("tf-rate-tiny", [*RUN, "--tf-rate", "1e-308"], "argument --tf-rate"),  # overflowed to inf frames
-    ("tf-rate-huge", [*RUN, "--tf-rate", "1e308"], "argument --tf-rate"),
+    ("seed-word", [*RUN, "--seed", "x"], "argument --seed: expected an integer, got 'x'"),  # 12
+    ("seed-negative", [*RUN, "--seed=-1"], "argument --seed: must be in [0, 2^63 - 1], got -1"),
+    ("seed-fraction", [*RUN, "--seed", "1.5"], "argument --seed: expected an integer, got '1.5'"),
+    ("seed-beyond-int64", [*RUN, "--seed", str(2**63)], f"argument --seed: must be in [0, 2^63 - 1], got {2**63}"),
+    ("tf-rate-zero", [*RUN, "--tf-rate", "0"], "argument --tf-rate: must be in [0.1, 10000] Hz, got 0"),
+    ("tf-rate-nan", [*RUN, "--tf-rate", "nan"], "argument --tf-rate: must be finite, got 'nan'"),
+    ("tf-rate-inf", [*RUN, "--tf-rate", "inf"], "argument --tf-rate: must be finite, got 'inf'"),
+    # overflowed to inf frames
+    ("tf-rate-tiny", [*RUN, "--tf-rate", "1e-308"], "argument --tf-rate: must be in [0.1, 10000] Hz, got 1e-308"),
+    ("tf-rate-huge", [*RUN, "--tf-rate", "1e308"], "argument --tf-rate: must be in [0.1, 10000] Hz, got 1e+308"),
     ("max-time-absurd", [*RUN, "--set", "max_time_s=1e308"], "max_time_s"),  # 7
     ("max-time-negative", [*RUN, "--set", "max_time_s=-1"], "max_time_s"),
     ("timestep-zero", [*RUN, "--set", "timestep_s=0"], "timestep_s"),

@@ -32,7 +32,11 @@ CASES: list[tuple[str, list[str], str]] = [
     ("duplicate-name", [*PLAN, "R20", "--fields", "{tmp}/duplicate.json"], "duplicate field name"),
     ("negative-magnitude", [*PLAN, "R20", "--fields", "{tmp}/neg_mag.json"], "magnitude must be positive"),
     ("no-orthogonal-pair", [*PLAN, "R20", "--fields", "{tmp}/parallel.json"], "no orthogonal pair"),
-    ("samples-too-few", [*PLAN, "R20", "--fields", "{tmp}/good.json", "--samples", "2"], "--samples"),
+    (
+        "samples-too-few",
+        [*PLAN, "R20", "--fields", "{tmp}/good.json", "--samples", "2"],
+        "--samples: must be in [5, 401], got 2",
+    ),
     ("unwritable-png", [*PLAN, "R20", "--fields", "{tmp}/good.json", "--png", "/nonexistent-dir/g.png"], "--png"),
     ("png-bad-suffix", [*PLAN, "R20", "--fields", "{tmp}/good.json", "--png", "{tmp}/g.txt"], "--png"),
     ("unwritable-dot", [*PLAN, "R20", "--fields", "{tmp}/good.json", "--dot", "/nonexistent-dir/g.dot"], "--dot"),

@@ -25,13 +25,13 @@ def test_calibrate_json_recovers_the_seeded_coils(capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--spread", "0.7"], "--spread: must lie in [0, 0.45], got 0.7"),
-        (["--noise", "-1"], "--noise: must lie in [0, 100], got -1"),
+        (["--spread", "0.7"], "--spread: must be in [0, 0.45], got 0.7"),
+        (["--noise", "-1"], "--noise: must be in [0, 100] m/s^2, got -1"),
         (["--noise", "nan"], "--noise: must be finite"),
         (["--noise", "inf"], "--noise: must be finite"),
         (["--noise", "abc"], "--noise: expected a number"),
-        (["--seed", "-1"], "--seed: must be >= 0"),
-        (["--seed", "x"], "--seed: expected a non-negative integer"),
+        (["--seed", "-1"], "--seed: must be in [0, 2^63 - 1], got -1"),
+        (["--seed", "x"], "--seed: expected an integer"),
     ],
 )
 def test_calibrate_rejects_bad_numbers_in_one_line(capsys, argv, message):
@@ -44,9 +44,9 @@ def test_calibrate_rejects_bad_numbers_in_one_line(capsys, argv, message):
     "argv, message",
     [
         (["--condim", "1"], "--condim: must be 3, 4 or 6"),
-        (["--condim", "x"], "--condim: expected one of 3, 4, 6"),
-        (["--amplitude", "0"], "--amplitude: must lie in (0, 1]"),
-        (["--load-factor", "0.5"], "--load-factor: must lie in [1, 100]"),
+        (["--condim", "x"], "--condim: must be 3, 4 or 6"),
+        (["--amplitude", "0"], "--amplitude: must be in (0, 1] m/s"),
+        (["--load-factor", "0.5"], "--load-factor: must be in [1, 100]"),
         (["--load-factor", "nan"], "--load-factor: must be finite"),
     ],
 )
