@@ -13,34 +13,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from feedsim.cli.args import finite, integer, pair, seed, within
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
-
-
-def _finite(name: str):
-    def finite_number(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise InputError(f"{name}: expected a number, got {text!r}") from None
-        if not math.isfinite(v):
-            raise InputError(f"{name}: must be finite, got {text!r}")
-        return v
-
-    return finite_number
-
-
-def _range(name: str):
-    def number_pair(text: str) -> tuple[float, float]:
-        parts = text.split(",")
-        if len(parts) != 2:
-            raise InputError(f"{name}: expected A,B, got {text!r}")
-        a, b = (_finite(name)(p) for p in parts)
-        if not a < b:
-            raise InputError(f"{name}: need A < B, got {text!r}")
-        return a, b
-
-    return number_pair
 
 
 def _common(p: argparse.ArgumentParser, *, g_mu: bool = True) -> None:
@@ -49,14 +24,14 @@ def _common(p: argparse.ArgumentParser, *, g_mu: bool = True) -> None:
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
     p.add_argument(
         "--h",
-        type=_finite("--h"),
+        type=finite(),
         default=PAPER_H_M,
         metavar="H",
         help=f"arm surface offset from the pivot, m (default {PAPER_H_M})",
     )
     p.add_argument(
         "--theta-dot",
-        type=_finite("--theta-dot"),
+        type=finite(),
         default=PAPER_THETA_DOT,
         metavar="TD",
         help=f"release angular rate, rad/s (default 80 deg/s = {PAPER_THETA_DOT:.6f})",
@@ -64,14 +39,14 @@ def _common(p: argparse.ArgumentParser, *, g_mu: bool = True) -> None:
     if g_mu:
         p.add_argument(
             "--g",
-            type=_finite("--g"),
+            type=finite(),
             default=PAPER_G,
             metavar="G",
             help=f"gravity along the table, m/s^2, < 0 (default {PAPER_G})",
         )
         p.add_argument(
             "--mu",
-            type=_finite("--mu"),
+            type=finite(),
             default=DEFAULT_MU,
             metavar="MU",
             help=f"arm-part friction coefficient (default {DEFAULT_MU})",
@@ -95,18 +70,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "common cycle (edge sequence), its throws per cycle and the fraction of states that reach it.",
     )
     _common(p)
-    p.add_argument("--grid", type=int, default=20, metavar="N", help="initial radii per stable edge (default 20)")
+    p.add_argument("--grid", type=integer(), default=20, metavar="N", help="initial radii per stable edge (default 20)")
     p.add_argument("--sim", action="store_true", help="also throw the part on the MuJoCo arm")
     p.add_argument(
         "--sim-states",
-        type=int,
+        type=integer(),
         default=4,
         metavar="N",
         help="initial states thrown on the MuJoCo arm with --sim (default 4)",
     )
     p.add_argument(
         "--sim-throws",
-        type=int,
+        type=integer(),
         default=100,
         metavar="N",
         help="throws per initial state on the MuJoCo arm with --sim (default 100)",
@@ -127,7 +102,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Sample f(i, R) on every stable edge between max(R_grasp, R_clear) and R_max.",
     )
     _common(p)
-    p.add_argument("--samples", type=int, default=40, metavar="N", help="radii sampled per edge (default 40)")
+    p.add_argument("--samples", type=integer(), default=40, metavar="N", help="radii sampled per edge (default 40)")
     p.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="write the jog/flip map plot")
     add_json_flag(p)
     p.set_defaults(func=cmd_map)
@@ -140,32 +115,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "fixed setting can, search a release-rate schedule (one rate per throw, no sensing) that does.",
     )
     p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
-    p.add_argument("--edge", type=int, required=True, metavar="I", help="wanted final (stable) edge")
+    p.add_argument("--edge", type=integer(), required=True, metavar="I", help="wanted final (stable) edge")
     p.add_argument(
         "--theta-dot-range",
-        type=_range("--theta-dot-range"),
+        type=pair(),
         default=None,
         metavar="A,B",
         help="release-rate bounds, rad/s (default 0.35,2.8: 20-160 deg/s)",
     )
     p.add_argument(
         "--h-range",
-        type=_range("--h-range"),
+        type=pair(),
         default=None,
         metavar="A,B",
         help="offset bounds, m (default -0.005,0.02)",
     )
-    p.add_argument("--g", type=_finite("--g"), default=None, metavar="G", help="gravity, m/s^2 (default -2.2)")
-    p.add_argument("--mu", type=_finite("--mu"), default=None, metavar="MU", help="friction (default 1.0)")
+    p.add_argument("--g", type=finite(), default=None, metavar="G", help="gravity, m/s^2 (default -2.2)")
+    p.add_argument("--mu", type=finite(), default=None, metavar="MU", help="friction (default 1.0)")
     p.add_argument("--sim", action="store_true", help="confirm the design on the MuJoCo arm")
     p.add_argument(
         "--sim-states",
-        type=int,
+        type=integer(),
         default=50,
         metavar="N",
         help="random initial states for the MuJoCo confirmation (default 50)",
     )
-    p.add_argument("--sim-seed", type=int, default=0, metavar="S", help="seed of the random initial states (default 0)")
+    p.add_argument(
+        "--sim-seed", type=seed(2**31 - 1), default=0, metavar="S", help="seed of the random initial states (default 0)"
+    )
     p.add_argument(
         "--plot",
         type=Path,
@@ -178,9 +155,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _count(name: str, v: int, lo: int, hi: int) -> int:
-    if not lo <= v <= hi:
-        raise InputError(f"{name}: must be in {lo}..{hi}, got {v}")
-    return v
+    return within(name, v, lo, hi)
 
 
 def _settings(args: argparse.Namespace):
@@ -361,7 +336,6 @@ def cmd_design(args: argparse.Namespace) -> int:
     if td_range[0] <= 0:
         raise InputError(f"--theta-dot-range: rates must be > 0 rad/s, got {td_range[0]}")
     _count("--sim-states", args.sim_states, 1, 1000)
-    _count("--sim-seed", args.sim_seed, 0, 2**31 - 1)
     plot = _check_plot(args.plot)
     part = _part(args.part)
     part.check_edge(args.edge)
