@@ -6,9 +6,13 @@ sheet of slow-recovery foam on the arm.  MuJoCo's contacts are soft and regulari
 regime below is chosen to approach that limit, and the plant measures how close it gets on
 every throw (``slip_m``, ``bounce_m`` of the first impact; ``docs/throw.md`` has the numbers):
 
-- **No bounce**: the catch class's ``solref = (timeconst, dampratio)`` with a damping ratio
-  above critical (2.0): the contact spring-damper absorbs the normal velocity without rebound.
-  A short time constant (4 ms) keeps the penetration at a fraction of a millimetre.
+- **No bounce**: the catch class's ``solref = (timeconst, dampratio)`` overdamped (damping
+  ratio 3) with a short time constant (1 ms, 4 timesteps): the contact absorbs the normal
+  velocity.  The earlier (4 ms, 2) let a vertex sink ~1.9 mm into the foam and pushed it back out
+  (the vertex left at ~0.07 m/s after a 1.1 m/s impact), which raised the post-impact rate 13 %
+  above the sticking impact and made the triangle double-flip (``docs/throw.md``); now 0.4-0.5 mm
+  and +4 %.  Damping ratios 4-10 absorb no better (+3.7 %) but make the actuated release at the
+  servo's stop erratic (up to +-7 % release rate).
 - **No slip**: a high friction coefficient (mu = 1.0, above the grasp's mu_min and the impact's
   tangential-to-normal impulse ratio), the elliptic cone, ``impratio = 20`` (a stiffer friction
   constraint than the normal one, so tangential slip during the short impact is small) and the
@@ -26,7 +30,7 @@ from __future__ import annotations
 from feedsim.contact.regime import ContactClass, Regime, SolverRegime
 
 CATCH_MU = 1.0  # Coulomb friction of the catch foam (part on arm)
-CATCH_SOLREF = (0.004, 2.0)  # (timeconst s, damping ratio): overdamped, no rebound
+CATCH_SOLREF = (0.001, 3.0)  # (timeconst s, damping ratio): overdamped; (4 ms, 2) rebounded (docs/throw.md)
 CATCH_SOLIMP = (0.95, 0.99, 0.0005, 0.5, 2.0)
 
 STICKING_CATCH = Regime(

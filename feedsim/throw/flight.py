@@ -209,6 +209,111 @@ def _target(part: ThrowPart, k: np.ndarray, psi: np.ndarray, s: np.ndarray):
     return j, q, delta
 
 
+_LIFT_SAMPLES = 49  # points per roll at which the pivot's normal force is tested (then bisection)
+_FLIGHT_GRID = 64  # grid cells of a secondary flight's impact search
+
+
+def _pivot_normal(a_y0: np.ndarray, w0: np.ndarray, inertia: np.ndarray, rho2: float, ga: float, a_y: np.ndarray):
+    """Normal force per unit mass at a rolling pivot when the centre of mass is ``a_y`` above it.
+
+    Rolling without slipping about a fixed pivot from height ``a_y0`` at rate ``w0``:
+    ``w^2 = w0^2 + 2 |g| (a_y0 - a_y) / I`` (energy) and the contact force F = a_com - g has the
+    normal component ``|g| (rho^2 + a_y^2) / I - w^2 a_y`` (a function of the height alone).
+    Also returns ``w^2`` (negative where the roll cannot reach ``a_y``).
+    """
+    w2 = w0 * w0 + 2.0 * ga * (a_y0 - a_y) / inertia
+    return ga * (rho2 + a_y * a_y) / inertia - w2 * a_y, w2
+
+
+def _separates(nf: np.ndarray, w2: np.ndarray, a_y: np.ndarray, ga: float) -> np.ndarray:
+    """Where the part leaves a rolling pivot: the roll would need a pulling pivot (``nf < 0``) *and*
+    the free part's pivot point accelerates away from the arm (``w^2 a_y > |g|``: the centripetal
+    acceleration about the centre of mass beats gravity), so free flight is consistent.
+
+    Between the two (``|g| (rho^2 + a_y^2) / I < w^2 a_y <= |g|``) neither rolling nor flight is
+    consistent: a real contact slides there (Coulomb, finite friction); the model keeps rolling
+    (a slightly pulling pivot, flagged by ``mu_needed = inf``).
+    """
+    return (nf < 0.0) & (w2 >= 0.0) & (w2 * a_y > ga)
+
+
+def _liftoff(a: np.ndarray, ww: np.ndarray, inertia: np.ndarray, delta: np.ndarray, rho2: float, ga: float):
+    """First rotation along a roll of ``delta`` (rad, signed) at which the pivot would have to pull.
+
+    ``a``: ``(N, 2)`` pivot -> centre of mass at the start; ``ww``: ``(N,)`` rate magnitude at the
+    start (its sign is ``sign(delta)``).  The arm cannot pull, so there the part leaves the pivot and
+    flies.  Returns ``lift`` ``(N,)`` bool and ``d_lift`` ``(N,)`` the rotation at lift-off (rad).
+    The normal force is tested at ``_LIFT_SAMPLES`` points, then bisected to ~1e-13 rad.
+    """
+    n = len(delta)
+    f = np.linspace(0.0, 1.0, _LIFT_SAMPLES)[None, :]
+    dd = delta[:, None] * f  # (N, S)
+    c, s = np.cos(dd), np.sin(dd)
+    ay = s * a[:, 0, None] + c * a[:, 1, None]
+    nf, w2 = _pivot_normal(a[:, 1, None], np.abs(ww)[:, None], inertia[:, None], rho2, ga, ay)
+    neg = _separates(nf, w2, ay, ga)
+    lift = neg.any(axis=1)
+    i = np.argmax(neg, axis=1)
+    d_lift = np.zeros(n)
+    b = np.flatnonzero(lift & (i > 0))  # lift-off inside the roll: bisect between two samples
+    if b.size:
+        hi, lo = dd[b, i[b]], dd[b, i[b] - 1]
+        ab, wb, ib = a[b], np.abs(ww[b]), inertia[b]
+        for _ in range(48):
+            mid = 0.5 * (lo + hi)
+            aym = np.sin(mid) * ab[:, 0] + np.cos(mid) * ab[:, 1]
+            nm, w2m = _pivot_normal(ab[:, 1], wb, ib, rho2, ga, aym)
+            bad = _separates(nm, w2m, aym, ga)
+            hi = np.where(bad, mid, hi)
+            lo = np.where(bad, lo, mid)
+        d_lift[b] = hi
+    return lift, d_lift
+
+
+def _flight_impact(part: ThrowPart, com: np.ndarray, vel: np.ndarray, psi: np.ndarray, w: np.ndarray, g: float):
+    """The next vertex to strike the arm (the line y = 0) in a free flight of the part.
+
+    ``com`` ``(N, 2)`` centre of mass (m, y above the arm), ``vel`` ``(N, 2)`` m/s, ``psi``, ``w``
+    ``(N,)`` orientation and rate at t = 0.  Vertices at (or within 1e-12 m of) the arm at t = 0
+    (the pivot that just lifted off) are counted only once they have risen above it.
+    Returns the time ``(N,)`` s and the vertex ``(N,)``.
+    """
+    H = part.hull
+    n, m = len(psi), part.n_edges
+    ga = abs(g)
+    lowest = float(np.min(part.d))  # the hull reaches at least this far below the centre of mass
+    t_max = (vel[:, 1] + np.sqrt(vel[:, 1] ** 2 + 2.0 * ga * np.maximum(com[:, 1] - lowest, 0.0))) / ga
+    t_max = np.maximum(t_max, 1e-9) * 1.001
+
+    def height(t: np.ndarray) -> np.ndarray:  # (N, m) or (N, m, G) times -> vertex heights
+        ex = (slice(None),) + (None,) * (t.ndim - 1)
+        ph = psi[ex] + w[ex] * t
+        hx = H[:, 0].reshape((1, m) + (1,) * (t.ndim - 2))
+        hy = H[:, 1].reshape((1, m) + (1,) * (t.ndim - 2))
+        return com[:, 1][ex] + vel[:, 1][ex] * t + 0.5 * g * t * t + np.sin(ph) * hx + np.cos(ph) * hy
+
+    tg = t_max[:, None, None] * (np.arange(0, _FLIGHT_GRID + 1) / _FLIGHT_GRID)[None, None, :]
+    hv = height(np.broadcast_to(tg, (n, m, _FLIGHT_GRID + 1)))
+    start_on = hv[:, :, 0] <= 1e-12  # (N, m): vertices on the arm at the lift-off
+    risen = np.cumsum(hv > 1e-12, axis=2) > 0
+    below = (hv <= 0.0) & (~start_on[:, :, None] | risen)
+    below[:, :, 0] = False
+    below[:, :, -1] |= True  # t_max bounds the flight (a vertex is below by then)
+    js = np.argmax(below.any(axis=1), axis=1)  # first grid point with a vertex below
+    rows = np.arange(n)
+    crosses = below[rows, :, js]
+    hi = np.broadcast_to(tg[rows, 0, js][:, None], (n, m)).copy()
+    lo = np.broadcast_to(tg[rows, 0, js - 1][:, None], (n, m)).copy()
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        up = height(mid) > 0.0
+        lo = np.where(up, mid, lo)
+        hi = np.where(up, hi, mid)
+    t_k = np.where(crosses, hi, np.inf)
+    k = np.argmin(t_k, axis=1)
+    return t_k[rows, k], k
+
+
 def roll(
     part: ThrowPart,
     k: np.ndarray,
@@ -219,8 +324,14 @@ def roll(
     g: float,
     max_events: int = 200,
     friction: bool = False,
+    liftoff: bool = True,
 ) -> Settled:
     """Roll without slipping about vertex ``k`` (at world x ``px``, on the arm) until settled.
+
+    The arm pushes and cannot pull: where rolling about the pivot would need a negative normal
+    force (a fast roll, ``w^2 a_y > |g| (rho^2 + a_y^2) / I``) the part lifts off the pivot and flies
+    freely until its next vertex strikes the arm; that impact is sticking too (eqs. 7-9 with the
+    flight's velocity) and rolling resumes about the new vertex.
 
     Args:
         k: ``(N,)`` hull index of the pivot vertex.
@@ -228,6 +339,8 @@ def roll(
         px: ``(N,)`` world x of the pivot, m.
         omega: ``(N,)`` angular rate right after the pivot's impact, rad/s.
         friction: also compute :attr:`Settled.mu_needed` (slower).
+        liftoff: ``False`` keeps the part on its pivot whatever the normal force (a pulling pivot:
+            the rolling model without lift-off, for comparison).
     """
     H = part.hull
     rho2 = part.rho_m**2
@@ -255,6 +368,7 @@ def roll(
         s = np.sign(ww)
         s = np.where(s == 0, np.where(a[:, 0] > 0, -1.0, 1.0), s)
         j, q, delta = _target(part, kk, ps, s)
+        delta0 = delta
         a_land = _rot(delta, a)
         beta0 = np.arctan2(a[:, 1], a[:, 0]) - 0.5 * math.pi
         beta1 = beta0 + delta
@@ -266,6 +380,20 @@ def roll(
             j2, q2, delta2 = _target(part, kk, ps, s)
             j, q, delta = np.where(blocked, j2, j), np.where(blocked, q2, q), np.where(blocked, delta2, delta)
             a_land = _rot(delta, a)
+        # lift-off: the first point of the roll (or of a blocked roll's excursion up and back) where the
+        # pivot would have to pull; the rate there has the sign of the motion
+        lift = np.zeros(len(idx), dtype=bool)
+        d_lift = np.zeros(len(idx))
+        s_lift = s
+        if liftoff:
+            lift, d_lift = _liftoff(a, ww, inertia, delta, rho2, ga)
+            if blocked.any():
+                d_ex = np.where(beta0 * (beta0 + delta0) < 0.0, -beta0, delta0)
+                lift_ex, d_ex_l = _liftoff(a, ww, inertia, np.where(blocked, d_ex, 0.0), rho2, ga)
+                lift_ex &= blocked
+                d_lift = np.where(lift_ex, d_ex_l, d_lift)
+                s_lift = np.where(lift_ex, -s, s)
+                lift = lift | lift_ex
         w2 = ww * ww + 2.0 * ga * (a[:, 1] - a_land[:, 1]) / inertia
         w_land = s * np.sqrt(np.maximum(w2, 0.0))
         ps_new = ps + delta
@@ -276,7 +404,7 @@ def roll(
         if friction:
             # rolling about the pivot: contact force per unit mass F = a_com - g along the path
             for f in fr:
-                af = _rot(f * delta, a)
+                af = _rot(f * np.where(lift, d_lift, delta), a)
                 w2f = np.maximum(ww * ww + 2.0 * ga * (a[:, 1] - af[:, 1]) / inertia, 0.0)
                 wdot = g * af[:, 0] / inertia
                 acc = wdot[:, None] * np.stack([-af[:, 1], af[:, 0]], axis=1) - w2f[:, None] * af
@@ -288,7 +416,7 @@ def roll(
             w_after = np.where(kappa <= 0.0, 0.0, w_post)
             v_plus = w_after[:, None] * np.stack([-aq[:, 1], aq[:, 0]], axis=1)
             jmp = v_plus - v_minus
-            mu_need[idx] = np.maximum(mu_need[idx], _ratio(jmp[:, 0], jmp[:, 1]))
+            mu_need[idx] = np.where(lift, mu_need[idx], np.maximum(mu_need[idx], _ratio(jmp[:, 0], jmp[:, 1])))
         impacts[idx] += 1
         psi[idx] = ps_new
         # flat on edge j now; the new pivot is q unless the impact stops the part on the edge
@@ -307,6 +435,29 @@ def roll(
         new_k = np.where(stops & ~st, tip_k, q)
         new_px = np.where(stops & ~st, tip_x, qx)
         new_w = np.where(stops, 0.0, w_post)
+        if lift.any():
+            # free flight from the lift-off to the next vertex impact, which sticks (eqs. 7-9)
+            li = np.flatnonzero(lift)
+            dl = d_lift[li]
+            al = _rot(dl, a[li])
+            _, w2l = _pivot_normal(a[li, 1], ww[li], inertia[li], rho2, ga, al[:, 1])
+            wl = s_lift[li] * np.sqrt(np.maximum(w2l, 0.0))
+            com0 = np.stack([px[idx[li]] + al[:, 0], al[:, 1]], axis=1)
+            vel0 = wl[:, None] * np.stack([-al[:, 1], al[:, 0]], axis=1)
+            ps_l = ps[li] + dl
+            tf, kv = _flight_impact(part, com0, vel0, ps_l, wl, g)
+            vel_i = vel0 + np.stack([np.zeros_like(tf), g * tf], axis=1)
+            com_i = com0 + vel0 * tf[:, None] + np.stack([np.zeros_like(tf), 0.5 * g * tf * tf], axis=1)
+            ps_i = ps_l + wl * tf
+            r_i = _rot(ps_i, H[kv])
+            v_p, w_p = sticking_impact(r_i, vel_i, wl, part.rho_m)
+            if friction:
+                jmp = v_p - vel_i
+                mu_need[idx[li]] = np.maximum(mu_need[idx[li]], _ratio(jmp[:, 0], jmp[:, 1]))
+            new_k[li], new_px[li], new_w[li] = kv, com_i[:, 0] + r_i[:, 0], w_p
+            ps_new[li] = ps_i
+            done[li] = False
+            psi[idx] = ps_new
         k[idx] = new_k
         px[idx] = new_px
         w[idx] = new_w
@@ -354,10 +505,12 @@ def throw(
     theta_dot: float,
     g: float,
     friction: bool = False,
+    liftoff: bool = True,
 ) -> ThrowOutcome:
     """Throw (impulsive, eq. 5) and catch (eqs. 7-9 and rolling) from every ``(edge0, r0)``.
 
     ``friction``: also report the friction ratio the catch needs (:attr:`ThrowOutcome.mu_needed`).
+    ``liftoff``: see :func:`roll` (``False``: the rolling model without lift-off, for comparison).
     """
     edge0 = np.atleast_1d(np.asarray(edge0, dtype=int))
     r0 = np.atleast_1d(np.asarray(r0, dtype=float))
@@ -369,7 +522,7 @@ def throw(
     v_plus, w_plus = sticking_impact(r, vel, imp.omega, part.rho_m)
     px = np.where(ok, imp.com[:, 0] + r[:, 0], 0.0)
     psi0 = np.where(ok, imp.psi, part.psi_rest[edge0])
-    st = roll(part, imp.vertex, psi0, px, w_plus, g=g, friction=friction)
+    st = roll(part, imp.vertex, psi0, px, w_plus, g=g, friction=friction, liftoff=liftoff)
     valid = ok & st.settled
     rotation = st.psi - part.psi_rest[edge0]
     edge1 = np.where(valid, st.edge, -1)

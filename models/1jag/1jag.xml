@@ -20,7 +20,7 @@
       <!-- the catch surface: a thin high-friction, highly damping foam on the arm's top (the values of
            feedsim/contact/throw.py STICKING_CATCH, which the plant applies) -->
       <default class="catch">
-        <geom group="3" friction="1.0 0.005 0.0001" condim="3" solref="0.004 2" solimp="0.95 0.99 0.0005 0.5 2"
+        <geom group="3" friction="1.0 0.005 0.0001" condim="3" solref="0.001 3" solimp="0.95 0.99 0.0005 0.5 2"
           priority="1"/>
       </default>
     </default>

@@ -80,7 +80,9 @@ def test_rolling_square_closed_forms():
     k = np.array([1, 1, 1])  # right corner of edge 0
     px = np.array([0.1 + b] * 3)
     w = np.array([-0.9 * w_crit, -1.1 * w_crit, -4.5 * w_crit])  # CW
-    st = roll(sq, k, psi, px, w, g=G)
+    # the pure rolling model (a pivot that may pull): at 4.5 w_crit the real square lifts off its
+    # corner (w^2 b > |g|), which tests/throw/test_throw_map_liftoff.py covers
+    st = roll(sq, k, psi, px, w, g=G, liftoff=False)
     # below: rocks back and settles on edge 0 with R unchanged; above: one roll, R + 2 b;
     # 4.5 w_crit: lands at 4.5/4 w_crit > w_crit after the first impact, so it rolls once more
     assert st.edge.tolist() == [0, 1, 2]
