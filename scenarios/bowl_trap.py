@@ -19,6 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from feedsim.bowl.hopping import TIP_SAFETY
+from feedsim.bowl.track import TRACK
 from feedsim.errors import InputError
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -156,12 +157,12 @@ SCENARIO = Scenario(
         Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
         Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param("pose", int, -1, help="track pose index (-1: seed mod number of poses)", minimum=-1, maximum=10000),
-        # the bowl model's 3 degrees (models/bowl/README.md); docs/bowl.md: at 0-1 degree the wedge's shallow
-        # poses fall, at 3 degrees the tilt holds them on
+        # the bowl model's tilt (feedsim/bowl/track.py, 1 degree); docs/bowl.md: at 3 degrees shallow wrong poses
+        # of the wedge and the tetrahedron ride across on the tilt, at 0 the tetrahedron's fed pose falls
         Param(
             "tilt_rad",
             float,
-            0.05235987755982989,
+            TRACK.tilt_rad,
             unit="rad",
             help="track tilt towards the wall",
             minimum=0.0,

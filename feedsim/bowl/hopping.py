@@ -105,8 +105,15 @@ def jump_valid_set(design: Design, jump_m: float, slide_m: float) -> list[JumpCh
 
 
 def perturbed_pose(pose, *, wall_gap_m: float = 0.0, yaw_rad: float = 0.0):
-    """``pose`` turned by ``yaw_rad`` about C_i and moved ``wall_gap_m`` off the wall (its lowest floor
-    point at y = ``wall_gap_m``): a part that does not hug the wall exactly."""
+    """``pose`` turned by ``yaw_rad`` about C_i, then moved across the track until its wall contact is
+    ``wall_gap_m`` off the wall: a part that does not hug the wall exactly.
+
+    The wall contact is the pose's wall edge (the projected hull's edge on y = 0), not its floor
+    features: a part whose floor face stops short of the wall (the chamfered peg lying on an octagon
+    facet touches the wall with the facet beside it; its floor face begins 3.25 mm out) stays that far
+    out.  Turned, the part touches the wall with one end of that edge (the lower rotated endpoint: exact
+    while ``yaw_rad`` is below the hull's exterior angles there), so a turn about C_i against the wall is
+    a turn about the edge's end.  Positive yaw turns +x towards +y (counter-clockwise seen from above)."""
     from feedsim.bowl.poses import FloorFeatures, TrackPose
 
     c = pose.com_xy
@@ -121,8 +128,8 @@ def perturbed_pose(pose, *, wall_gap_m: float = 0.0, yaw_rad: float = 0.0):
     holes = [tuple(move(h) for h in hs) for hs in f.holes]
     segs = [move(q) for q in f.segments]
     pts = [move(q) for q in f.points]
-    allv = np.vstack([*polys, *segs, *(np.reshape(q, (1, 2)) for q in pts)])
-    dy = wall_gap_m - float(allv[:, 1].min())
+    wall = move(pose.wall_edge)
+    dy = wall_gap_m - float(wall[:, 1].min())
     sh = np.array([0.0, dy])
     feats = FloorFeatures(
         tuple(q + sh for q in polys),
@@ -131,7 +138,7 @@ def perturbed_pose(pose, *, wall_gap_m: float = 0.0, yaw_rad: float = 0.0):
         tuple(q + sh for q in pts),
     )
     com = pose.com + np.array([0.0, dy, 0.0])
-    return TrackPose(pose.id, pose.floor_normal, pose.transform, com, feats, pose.wall_edge, pose.multiplicity)
+    return TrackPose(pose.id, pose.floor_normal, pose.transform, com, feats, wall + sh, pose.multiplicity)
 
 
 def fed_pose_margin_beta(design: Design, sol: AlphaSolution, *, wall_gap_m: float, yaw_rad: float) -> float:

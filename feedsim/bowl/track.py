@@ -22,7 +22,10 @@ class BowlTrack:
         width_m: track width (floor 0 <= y <= width in the track frame), m.
         wall_height_m: height of the track wall above the floor, m.
         floor_thickness_m: thickness of the track plate, m.
-        tilt_rad: tilt of the floor towards the wall (the wall side is lower), radians.
+        tilt_rad: tilt of the floor towards the wall (the wall side is lower), radians.  1 degree:
+            enough to keep a part against the wall (at 0 the tetrahedron's fed pose fell off it into the
+            trap), while at 3 degrees the tilt's load moves C's gravity projection ~0.65 mm towards the
+            wall and shallow wrong poses rode across their traps (``docs/bowl.md``, "The track's tilt").
         freq_hz: drive frequency, Hz.
         vib_angle_rad: angle of the vibration line above the track surface, radians.
         accel_g: default drive: track acceleration amplitude along the vibration line, units of g.
@@ -35,7 +38,7 @@ class BowlTrack:
     width_m: float = 0.045
     wall_height_m: float = 0.02
     floor_thickness_m: float = 0.004
-    tilt_rad: float = float(np.deg2rad(3.0))
+    tilt_rad: float = float(np.deg2rad(1.0))
     freq_hz: float = 60.0
     vib_angle_rad: float = float(np.deg2rad(20.0))
     accel_g: float = 1.5

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from feedsim import validate
 from feedsim.cli import OneLineParser
+from feedsim.cli.args import finite, integer, non_negative, numbers, pair, parse, positive, positive_int, real
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -88,7 +88,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--width", default=None, metavar="W", help="track width, m (default: the bowl model's)")
     p.add_argument("--com", default=None, metavar="X,Y,Z", help="centre of mass in the part frame, m")
     p.add_argument(
-        "--tilt", default=None, metavar="RAD", help="track tilt towards the wall, rad (default: the bowl model's 3 deg)"
+        "--tilt", default=None, metavar="RAD", help="track tilt towards the wall, rad (default: the bowl model's 1 deg)"
     )
 
 
@@ -147,19 +147,19 @@ def _register_bowl(subparsers: argparse._SubParsersAction) -> None:
 
 def parse_drive(args: argparse.Namespace) -> tuple[float, float, float, float, float]:
     """Validated (accel_g, freq_hz, angle_rad, slope_rad, mu) of ``bowl convey``."""
-    a = validate.non_negative("--accel-g", args.accel_g)
+    a = parse("--accel-g", args.accel_g, non_negative())
     if a > 50:
         raise InputError(f"--accel-g: {a:g} g is beyond any vibratory feeder (expected <= 50)")
-    f = validate.positive("--freq", args.freq)
+    f = parse("--freq", args.freq, positive())
     if not 1.0 <= f <= 1000.0:
         raise InputError(f"--freq: expected 1..1000 Hz, got {f:g}")
-    psi = validate.finite("--angle-deg", args.angle_deg)
+    psi = parse("--angle-deg", args.angle_deg, finite())
     if not 0.0 <= psi < 90.0:
         raise InputError(f"--angle-deg: expected 0 <= PSI < 90 degrees, got {psi:g}")
-    th = validate.finite("--slope-deg", args.slope_deg)
+    th = parse("--slope-deg", args.slope_deg, finite())
     if not -45.0 < th < 45.0:
         raise InputError(f"--slope-deg: expected -45 < THETA < 45 degrees, got {th:g}")
-    mu = validate.non_negative("--mu", args.mu)
+    mu = parse("--mu", args.mu, non_negative())
     if mu > 5:
         raise InputError(f"--mu: {mu:g} is not a Coulomb coefficient of a part on steel (expected <= 5)")
     return a, f, math.radians(psi), math.radians(th), mu
@@ -207,23 +207,14 @@ def parse_pair(flag: str, text: str | None, default: tuple[float, float]) -> tup
     """``A,B`` -> (A, B) with 0 < A < B < pi (radians)."""
     if text is None:
         return default
-    parts = str(text).split(",")
-    if len(parts) != 2:
-        raise InputError(f"{flag}: expected two numbers A,B, got {text!r}")
-    a, b = (validate.finite(flag, x) for x in parts)
-    if not (0 < a < b < math.pi):
-        raise InputError(f"{flag}: need 0 < A < B < pi (radians), got {a:g},{b:g}")
-    return a, b
+    return parse(flag, text, pair(0.0, math.pi, lo_open=True, hi_open=True, unit="rad"))
 
 
 def parse_com(text: str | None) -> np.ndarray | None:
     """``X,Y,Z`` -> (3,) array (metres), or None."""
     if text is None:
         return None
-    parts = str(text).split(",")
-    if len(parts) != 3:
-        raise InputError(f"--com: expected X,Y,Z, got {text!r}")
-    return np.array([validate.finite("--com", x) for x in parts])
+    return np.array(parse("--com", text, numbers(3, "X,Y,Z")))
 
 
 def parse_tilt(text: str | None) -> float:
@@ -232,10 +223,7 @@ def parse_tilt(text: str | None) -> float:
 
     if text is None:
         return TRACK.tilt_rad
-    t = validate.non_negative("--tilt", text)
-    if t > 0.2:
-        raise InputError(f"--tilt: expected 0 <= tilt <= 0.2 rad, got {t:g}")
-    return t
+    return parse("--tilt", text, non_negative(0.2, unit="rad"))
 
 
 def parse_width(text: str | None) -> float:
@@ -243,7 +231,7 @@ def parse_width(text: str | None) -> float:
 
     if text is None:
         return DEFAULT_WIDTH_M
-    w = validate.positive("--width", text)
+    w = parse("--width", text, positive())
     if w > 10.0:
         raise InputError(f"--width: {w:g} m is not a bowl track (expected <= 10 m)")
     return w
@@ -268,21 +256,18 @@ def cmd_design(args: argparse.Namespace) -> int:
     tilt = parse_tilt(args.tilt)
     ar = parse_pair("--alpha-range", args.alpha_range, DEFAULT_ALPHA_RANGE)
     br = parse_pair("--beta-range", args.beta_range, DEFAULT_BETA_RANGE)
-    step = math.radians(0.25) if args.alpha_step is None else validate.positive("--alpha-step", args.alpha_step)
+    step = math.radians(0.25) if args.alpha_step is None else parse("--alpha-step", args.alpha_step, positive())
     if step > MAX_ALPHA_STEP_RAD + 1e-15:
         raise InputError(f"--alpha-step: must be <= 0.5 deg ({MAX_ALPHA_STEP_RAD:.6f} rad), got {step:g}")
     if step < 1e-5:
         raise InputError(f"--alpha-step: must be >= 1e-5 rad, got {step:g}")
-    jump = None if args.jump is None else validate.non_negative("--jump", args.jump)
-    slide = 0.0 if args.slide is None else validate.non_negative("--slide", args.slide)
+    jump = None if args.jump is None else parse("--jump", args.jump, non_negative())
+    slide = 0.0 if args.slide is None else parse("--slide", args.slide, non_negative())
     if args.slide is not None and jump is None:
         raise InputError("--slide: needs --jump (the hopping model uses both)")
-    from feedsim.cli.upm import _positive_int
     from feedsim.outputs import check_writable
 
-    n_dyn = 0
-    if str(args.dynamic_alphas).strip() != "0":
-        n_dyn = _positive_int("--dynamic-alphas", args.dynamic_alphas, maximum=200)
+    n_dyn = parse("--dynamic-alphas", args.dynamic_alphas, integer(0, 200))  # 0: skip
     for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
         if out is not None:
             check_writable(out, what=flag, suffixes=(".png",))
@@ -489,20 +474,18 @@ def cmd_check(args: argparse.Namespace) -> int:
     from feedsim.bowl import traps
 
     width = parse_width(args.width)
-    alpha = validate.finite("--alpha", args.alpha)
-    beta = validate.finite("--beta", args.beta)
+    alpha = parse("--alpha", args.alpha, finite())
+    beta = parse("--beta", args.beta, finite())
     tilt = parse_tilt(args.tilt)
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
     sim = bool(getattr(args, "sim", False))
     runs = 0
     if sim:
-        from feedsim.cli.upm import _positive_int
-
-        runs = _positive_int("--runs", args.runs, maximum=200)
+        runs = parse("--runs", args.runs, positive_int(200))
     workers = 1
     if sim:
-        workers = _positive_int("--workers", args.workers, maximum=64)
+        workers = parse("--workers", args.workers, positive_int(64))
         if args.com is not None:
             raise InputError("--sim: the bowl-trap scenario takes the part's own centre of mass (drop --com)")
         if args.out is not None:
@@ -581,9 +564,7 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
     from feedsim.outputs import check_writable
 
     check_writable(args.out, suffixes=(".png",))
-    alpha = validate.finite("--alpha", args.alpha)
-    if not 0 < alpha < math.pi:
-        raise InputError(f"--alpha: need 0 < alpha < pi, got {alpha:g}")
+    alpha = parse("--alpha", args.alpha, real(0.0, math.pi, lo_open=True, hi_open=True, unit="rad"))
     _, poses = load_poses(args.part, None)
     design = traps.design(poses, DEFAULT_WIDTH_M, (alpha, alpha + 1e-6), DEFAULT_BETA_RANGE, alpha_step_rad=1e-6)
     sol = design.solutions[0] if design.solutions else None

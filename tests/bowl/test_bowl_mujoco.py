@@ -15,7 +15,7 @@ PSI, F, MU = np.deg2rad(20.0), 30.0, 0.4
 
 
 def test_creep_on_tilted_track():
-    """A resting part on the still, sloped (1.8 deg) and tilted (3 deg) track, regime BOWL_TRACK:
+    """A resting part on the still, sloped (1.8 deg) and tilted (the model's 1 deg) track, regime BOWL_TRACK:
     Coulomb says it never moves (tan of both < mu).  Measured creep must stay below 20 um/s, i.e.
     < 0.2 % of the 10-60 mm/s conveying speeds it would bias."""
     c = bp.measure_creep(duration_s=1.0)
@@ -89,7 +89,9 @@ def test_peg_hop_distances_predict_the_escape():
     m = bp.measure_hop_distances(part, [poses[1]])[1]
     assert m["forward_m"] >= m["advance_m"] > 0.0  # forward-backward slides: the excursion covers the advance
     assert m["jump_eff_m"] > 0.0010  # > the 1.0 mm stretch (measured 3.9 mm; the threshold is the stretch)
+    # on the 3-degree track of that validation (docs/bowl.md); on the model's 1-degree track it crossed 2-6 of 10
     over = {"part": "chamfered-peg", "alpha": "0.3491", "beta": "1.3567", "pose": "1", "max_time_s": "4"}
+    over["tilt_rad"] = repr(float(np.deg2rad(3.0)))
     fates = [run_scenario("bowl-trap", seed=k, overrides=over, record=False)["checks"][0] for k in range(3)]
     assert all(f["predicted"] == "rejected" for f in fates)  # the quasi-static prediction
     assert any(f["simulated"] == "passed" for f in fates), fates

@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from feedsim.bowl.track import TRACK
 from feedsim.cli import main
 
 # Bad input: tests/corpus/cases_vtrap.py, run by tests/corpus/test_corpus.py.
@@ -27,7 +28,7 @@ def test_design_contract_fields(capsys):
     assert {"part", "width", "poses", "solutions", "dynamic_trap"} <= set(d)
     t = d["dynamic_trap"]
     assert {"pose", "alpha", "beta", "reliable", "min_tip_ratio", "beta_margin_rad", "rejections"} <= set(t)
-    assert t["pose"] in d["fed_poses"] and t["tilt_rad"] == pytest.approx(math.radians(3.0))
+    assert t["pose"] in d["fed_poses"] and t["tilt_rad"] == pytest.approx(TRACK.tilt_rad)
     assert d["width"] == pytest.approx(0.045)
     assert all({"id", "floor_features", "com"} <= set(p) for p in d["poses"])
     assert all({"pose", "alpha", "beta_min", "beta_max"} <= set(s) for s in d["solutions"])

@@ -62,8 +62,8 @@ def test_tip_ratio_separates_shallow_from_deep_topples():
     assert slow.tip_ratio > t3.tip_ratio  # twice the dwell over the same tipping time
     # tau: a rigid body of these proportions pivoting about a floor edge tips with tau ~ 40-50 ms
     assert 0.03 < t3.tau_s < 0.06
-    # the pose passes the trap with C projected along gravity on the tilted track
-    tilted = traps.prepare(gravity_projected(poses[3], TRACK.slope_rad, TRACK.tilt_rad), W)
+    # on the 3-degree track where it crossed (docs/bowl.md) the pose passes with C projected along gravity
+    tilted = traps.prepare(gravity_projected(poses[3], TRACK.slope_rad, np.deg2rad(3.0)), W)
     assert traps.trap_safe(tilted, a, b)
     assert hopping.tip_check(tilted, a, b, g3, V, hopping.TRAP_DRIVE).tip_ratio == 0.0
 

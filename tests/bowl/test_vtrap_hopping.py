@@ -76,6 +76,27 @@ def test_wall_gap_sensitivity_of_the_fed_pose():
     assert 0 < d0 - d1 < 0.05  # a gentle loss at the steeper left edge
 
 
+def test_wall_gap_moves_the_wall_contact_not_the_floor_face():
+    """The chamfered peg lying along the track (pose 1) touches the wall with the octagon facet beside its
+    floor facet, which begins 3.25 mm out.  Off the wall by 0.5 mm its floor facet begins 3.75 mm out (an
+    earlier version put the floor facet's edge at 0.5 mm, i.e. pushed the peg 2.75 mm into the wall, and
+    its "perturbed" critical beta rose from 2.682 to 2.92 rad: the designed trap then sat 0.004 rad under
+    the real one and the fed pose fell in 19 of 20 MuJoCo runs, docs/bowl.md).  Turned about C against
+    the wall it pivots about an end of its wall edge; both must lower the critical beta."""
+    fed = track_poses(load_part3d("chamfered-peg"))[1]
+    far = hopping.perturbed_pose(fed, wall_gap_m=0.0005)
+    y0 = min(np.min(q[:, 1]) for q in fed.features.polygons)
+    assert y0 > 0.003  # the floor facet does not reach the wall
+    assert min(np.min(q[:, 1]) for q in far.features.polygons) == pytest.approx(y0 + 0.0005, abs=1e-12)
+    alpha = 0.7810
+    c0 = traps.critical_beta(traps.prepare(fed, W), alpha)
+    assert traps.critical_beta(traps.prepare(far, W), alpha) < c0 - 0.03  # rad: measured 2.682 -> 2.613
+    for yaw in (-1.0, 1.0):
+        turned = hopping.perturbed_pose(fed, yaw_rad=np.deg2rad(yaw))
+        assert np.min(turned.wall_edge[:, 1]) == pytest.approx(0.0, abs=1e-12)  # one end stays on the wall
+        assert traps.critical_beta(traps.prepare(turned, W), alpha) < c0 - 0.02  # measured 2.650, 2.636
+
+
 def test_per_pose_jump_distances():
     """Measured d_j per pose (a mapping): only the pose whose own d_j reaches its stretch escapes."""
     d = _design()
