@@ -11,7 +11,7 @@ The messages, one per way a value can be wrong:
 
 - ``expected a number, got 'abc'`` / ``expected an integer, got '1.5'``;
 - ``must be finite, got 'nan'``;
-- ``must be in [0.1, 10000] Hz, got 0`` (a parenthesis marks an open end: ``(0, 1]``), or for one
+- ``must be in [0.1, 10000] Hz, got 0`` (a parenthesis marks an open end: ``(0, pi) rad``), or for one
   bound ``must be > 0, got -1`` / ``must be >= 0`` / ``must be <= 5`` / ``must be < 5``;
 - ``must be 3, 4 or 6, got '1'`` (a fixed set of integers, optionally each with its meaning);
 - ``expected two numbers A,B, got '0.01'`` and ``need A < B, got '2,1'`` (``A,B`` ranges).
@@ -34,7 +34,7 @@ def _fmt(x: float) -> str:
     if isinstance(x, int):
         k = (x + 1).bit_length() - 1
         return f"2^{k} - 1" if k >= 31 and x + 1 == 1 << k else str(x)  # an int64/int32 maximum
-    return f"{x:g}"
+    return "pi" if x == math.pi else f"{x:g}"
 
 
 def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, unit: str) -> str:

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from feedsim.cli import OneLineParser
-from feedsim.cli.args import integer, non_negative, one_of, parse, positive, positive_int, real, seed, within
+from feedsim.cli.args import integer, non_negative, one_of, positive, real, seed, within
 from feedsim.cli.output import add_json_flag, emit
 
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
@@ -91,12 +91,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_jet_map)
 
     _register_machine_commands(subs)
-
-
-# -- argument checks ------------------------------------------------------------------
-def _positive_int(name: str, text: str, *, maximum: int | None = None) -> int:
-    """Kept for ``feedsim.cli.vtrap`` until it imports :mod:`feedsim.cli.args` itself."""
-    return parse(name, text, positive_int(maximum))
 
 
 # -- force ------------------------------------------------------------------------------
