@@ -12,6 +12,7 @@ from feedsim.bowl import plant as bp
 from feedsim.runner import run_scenario
 
 PSI, F, MU = np.deg2rad(20.0), 30.0, 0.4
+TILT_3_DEG = repr(float(np.deg2rad(3.0)))  # the track's tilt before it became 1 degree (earlier validations)
 
 
 def test_creep_on_tilted_track():
@@ -91,7 +92,7 @@ def test_peg_hop_distances_predict_the_escape():
     assert m["jump_eff_m"] > 0.0010  # > the 1.0 mm stretch (measured 3.9 mm; the threshold is the stretch)
     # on the 3-degree track of that validation (docs/bowl.md); on the model's 1-degree track it crossed 2-6 of 10
     over = {"part": "chamfered-peg", "alpha": "0.3491", "beta": "1.3567", "pose": "1", "max_time_s": "4"}
-    over["tilt_rad"] = repr(float(np.deg2rad(3.0)))
+    over["tilt_rad"] = TILT_3_DEG
     fates = [run_scenario("bowl-trap", seed=k, overrides=over, record=False)["checks"][0] for k in range(3)]
     assert all(f["predicted"] == "rejected" for f in fates)  # the quasi-static prediction
     assert any(f["simulated"] == "passed" for f in fates), fates
@@ -187,11 +188,13 @@ def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
     "part,alpha,beta,n_poses", [("box", "0.6283", "2.5827", 6), ("l-block", "0.6283", "2.7705", 9)]
 )
 def test_bowl_trap_every_pose_20_runs(part, alpha, beta, n_poses):
-    """The issue's goal: 20 seeded crossings per pose; every non-fed pose rejected, the fed pose >= 95 %."""
+    """The issue's goal with the quasi-static robust traps on the earlier 3-degree track (docs/bowl.md, "Traps:
+    designed vs MuJoCo"): 20 seeded crossings per pose; every non-fed pose rejected, the fed pose >= 95 %."""
     fates: dict[int, list[bool]] = {}
     fed: dict[int, bool] = {}
+    over = {"part": part, "alpha": alpha, "beta": beta, "tilt_rad": TILT_3_DEG}
     for seed in range(20 * n_poses):
-        s = run_scenario("bowl-trap", seed=seed, overrides={"part": part, "alpha": alpha, "beta": beta}, record=False)
+        s = run_scenario("bowl-trap", seed=seed, overrides=over, record=False)
         fates.setdefault(s["metrics"]["pose"], []).append(s["checks"][0]["passed"])
         fed[s["metrics"]["pose"]] = s["metrics"]["predicted_passes"]
     for pose, ok in fates.items():
@@ -209,7 +212,7 @@ def test_trap_20_runs_deep_poses_never_cross(part, alpha, beta):
     passes >= 95 %; every rejected pose whose worst overhang is >= 2 mm never crosses in its start pose
     (it falls, or, for the peg, sometimes rides on in another pose: the paper's second idealisation).
     Poses with a shallow topple (< 0.5 mm) or a stretch shorter than their measured d_j are known to
-    cross and are not asserted (reported in the docs)."""
+    cross and are not asserted (reported in the docs).  On the 3-degree track of those measurements."""
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.traps import check
     from feedsim.parts3d import load_part3d
@@ -217,8 +220,9 @@ def test_trap_20_runs_deep_poses_never_cross(part, alpha, beta):
     poses = track_poses(load_part3d(part))
     rows = check(poses, 0.045, float(alpha), float(beta))
     fates: dict[int, list[str]] = {}
+    over = {"part": part, "alpha": alpha, "beta": beta, "tilt_rad": TILT_3_DEG}
     for seed in range(20 * len(poses)):
-        s = run_scenario("bowl-trap", seed=seed, overrides={"part": part, "alpha": alpha, "beta": beta}, record=False)
+        s = run_scenario("bowl-trap", seed=seed, overrides=over, record=False)
         fates.setdefault(s["metrics"]["pose"], []).append(s["checks"][0]["simulated"])
     for r in rows:
         got = fates[r["id"]]

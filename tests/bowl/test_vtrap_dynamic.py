@@ -121,36 +121,74 @@ def test_check_sim_sample_through_the_sweep(capsys, tmp_path):
             assert s["rejected"] == 1  # a reliable rejection never crossed in any validation run
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("part", ["box", "l-block", "wedge", "tetrahedron"])
-def test_dynamic_trap_20_runs_per_pose(capsys, tmp_path, part):
-    """The issue's validation: 20 seeded crossings per stable pose of the designed (dynamic) trap.
+def _fed_cap(pose, alpha: float) -> float:
+    """The fed pose's critical beta 0.5 mm off the wall and turned 0, +-1 degree (the design's cap)."""
+    return min(
+        traps.critical_beta(
+            traps.prepare(hopping.perturbed_pose(pose, wall_gap_m=5e-4, yaw_rad=np.deg2rad(y)), W), alpha
+        )
+        for y in (-1.0, 0.0, 1.0)
+    )
 
-    Asserted: the fed pose passes >= 19/20 (the goal's 95 %) and every rejection the dynamic criterion
-    calls reliable is rejected 20/20.  The unreliable ones (C passes its support when projected along
-    gravity on the tilted track, or tips too slowly) are only reported (docs/bowl.md).
-    """
+
+def test_peg_fed_pose_falls_above_its_wall_contact_cap():
+    """The chamfered peg lying along the track (pose 1) rests on an octagon facet that starts 3.25 mm off
+    the wall.  Its earlier designed trap T(0.7810, 2.6781) passes it quasi-statically (critical beta
+    2.682) but lies above its critical beta 0.5 mm off the wall or turned 1 degree about an end of its wall
+    edge (2.545): MuJoCo drops it (19 of 20 runs, C tipping in as it crosses the left edge, 0.1-0.8 mm off
+    the wall, turned -0.9 to +3.3 degrees).  The design with the corrected cap, T(1.6406, 2.7438), keeps
+    beta under the cap and the pose passes (20 of 20).  Sample: 3 seeded crossings each (~3 s)."""
+    pytest.importorskip("mujoco")
+    from feedsim.bowl import plant as bp
+
+    part = load_part3d("chamfered-peg")
+    fed = track_poses(part)[1]
+    old, new = (0.7810, 2.6781), (1.6406, 2.7438)
+    for a, b in (old, new):
+        assert traps.trap_safe(traps.prepare(fed, W), a, b)  # both pass the exact pose
+    assert old[1] > _fed_cap(fed, old[0]) + 0.1  # rad: far above the perturbed pose's critical beta
+    assert new[1] <= _fed_cap(fed, new[0])
+    fates = {t: [bp.cross_trap(part, fed, bp.Trap(*t, 0.0), seed=k)["fate"] for k in range(3)] for t in (old, new)}
+    assert fates[old] == ["rejected"] * 3, fates
+    assert fates[new] == ["passed"] * 3, fates
+
+
+GOAL_PARTS = ["box", "l-block", "wedge", "tetrahedron", "stepped-block", "tri-prism", "hex-prism", "cube"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("part", GOAL_PARTS)
+def test_dynamic_trap_20_runs_per_pose(capsys, tmp_path, part):
+    """The issue's goal on the model's track (1-degree tilt): 20 seeded crossings per stable pose of the
+    designed (dynamic) trap through the sweep engine (``vtrap check --sim``); the fed pose passes >= 19/20
+    (95 %) and every other pose is rejected 20/20 (fell through; reoriented or passed would fail it).
+    Measured for all eight built-ins (docs/bowl.md); at 3 degrees the wedge, tetrahedron, stepped block and
+    hex prism missed it (shallow poses riding across on the tilt's load)."""
     pytest.importorskip("mujoco")
     t, out = _check_sim(capsys, part, 20, tmp_path)
+    assert t["tilt_rad"] == pytest.approx(TRACK.tilt_rad)
+    for r in out["poses"]:
+        s = r["sim"]
+        assert s["passed"] >= 19 if r["id"] == t["pose"] else s["rejected"] == 20, r
+
+
+@pytest.mark.slow
+def test_peg_designed_trap_20_runs_per_pose(capsys, tmp_path):
+    """The chamfered peg misses the goal, as its design says: Sigma feeds only its two lying-along poses 1
+    and 3, mirror images whose floor facets differ by the 2 mm chamfer, and under the fed pose's
+    wall-contact cap no trap rejects the mirror reliably (``reliable: false``, unreliable pose 3, a 0.12 mm
+    stretch).  Asserted: the fed pose passes >= 19/20 (measured 20/20), no pose the criterion calls a
+    reliable rejection ever passes in its start pose (some stay on the track reoriented: the paper's second
+    idealisation), and the one unreliable pose is the mirror (it crossed 20/20)."""
+    pytest.importorskip("mujoco")
+    t, out = _check_sim(capsys, "chamfered-peg", 20, tmp_path)
+    assert not t["reliable"] and t["unreliable_poses"] == [3]
     for r in out["poses"]:
         s = r["sim"]
         if r["id"] == t["pose"]:
             assert s["passed"] >= 19, r
         elif r["rejection_reliable"]:
-            assert s["rejected"] == 20, r
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("part", ["wedge", "tetrahedron"])
-def test_goal_met_on_a_one_degree_track(capsys, tmp_path, part):
-    """On a track tilted 1 degree towards the wall (instead of the model's 3) the designed traps of the
-    two parts whose shallow poses crossed at 3 degrees meet the issue's goal: every wrong pose rejected
-    in 20/20 runs, the fed pose >= 19/20 (measured: 340/340 and 220/220, fed 20/20; docs/bowl.md)."""
-    pytest.importorskip("mujoco")
-    t, out = _check_sim(capsys, part, 20, tmp_path, tilt=math.radians(1.0))
-    for r in out["poses"]:
-        s = r["sim"]
-        assert s["passed"] >= 19 if r["id"] == t["pose"] else s["rejected"] == 20, r
+            assert s["passed"] == 0 and s["rejected"] + s["reoriented"] == 20, r
 
 
 def test_trap_space_plot_marks_the_designed_trap(tmp_path):
