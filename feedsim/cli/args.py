@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 from feedsim.errors import InputError
 
@@ -49,15 +50,7 @@ def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool, un
     return ""
 
 
-def range_error(
-    x: float,
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-    unit: str = "",
-) -> str | None:
+def _range_error(x: float, lo: float | None, hi: float | None, lo_open=False, hi_open=False, unit="") -> str | None:
     """The message for ``x`` outside the bounds (None bounds: unbounded), or None when it is inside."""
     below = lo is not None and (x <= lo if lo_open else x < lo)
     above = hi is not None and (x >= hi if hi_open else x > hi)
@@ -86,7 +79,7 @@ def real(
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
         if not math.isfinite(x):
             raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
-        msg = range_error(x, lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit)
+        msg = _range_error(x, lo, hi, lo_open, hi_open, unit)
         if msg:
             raise argparse.ArgumentTypeError(msg)
         return x
@@ -117,7 +110,7 @@ def integer(lo: int | None = None, hi: int | None = None) -> Callable[[str], int
             x = int(text, 10)
         except (TypeError, ValueError):
             raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        msg = range_error(x, lo, hi)
+        msg = _range_error(x, lo, hi)
         if msg:
             raise argparse.ArgumentTypeError(msg)
         return x
@@ -173,16 +166,9 @@ def numbers(count: int, metavar: str, item: Callable[[str], float] | None = None
     return parse_numbers
 
 
-def pair(
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-    unit: str = "",
-) -> Callable[[str], tuple[float, float]]:
-    """A range ``A,B`` of finite floats with A < B, each within the bounds (as :func:`real`)."""
-    two = numbers(2, "A,B", real(lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit))
+def pair(lo: float | None = None, hi: float | None = None, **ends: Any) -> Callable[[str], tuple[float, float]]:
+    """A range ``A,B`` of finite floats with A < B, each within the bounds (``ends``: as :func:`real`)."""
+    two = numbers(2, "A,B", real(lo, hi, **ends))
 
     def parse_pair(text: str) -> tuple[float, float]:
         a, b = two(text)
@@ -201,18 +187,37 @@ def parse(flag: str, text, parser: Callable[[str], object]):
         raise InputError(f"{flag}: {exc}") from None
 
 
-def within(
-    flag: str,
-    x: float,
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-    unit: str = "",
-) -> float:
-    """An already-parsed ``x`` checked against bounds only known in a handler; returns ``x``."""
-    msg = range_error(x, lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit)
+def within(flag: str, x: float, lo: float | None = None, hi: float | None = None, **ends: Any) -> float:
+    """An already-parsed ``x`` checked against bounds only known in a handler (``ends``: as :func:`real`)."""
+    msg = _range_error(x, lo, hi, **ends)
     if msg:
         raise InputError(f"{flag}: {msg}")
     return x
+
+
+# -- registration: the two steps every command family repeats ------------------------------------------
+REQUIRED = object()
+"""An :func:`add_numbers` default: the option must be given."""
+
+
+def add_numbers(p: argparse.ArgumentParser, *rows: tuple[str, Callable[[str], object], object, str, str]) -> None:
+    """One option per row ``(flag, parse, default, metavar, help)``; ``default`` :data:`REQUIRED`: must be given.
+
+    ``parse`` is one of this module's factories, so every number option of every family reads the same.
+    """
+    for flag, parse_, default, metavar, help_ in rows:
+        if default is REQUIRED:
+            p.add_argument(flag, type=parse_, required=True, metavar=metavar, help=help_)
+        else:
+            p.add_argument(flag, type=parse_, default=default, metavar=metavar, help=help_)
+
+
+def family(subparsers: argparse._SubParsersAction, name: str, *, help: str, description: str | None = None):
+    """Add the command family ``feedsim NAME SUBCOMMAND`` and return its (required) sub-command action.
+
+    The chosen sub-command is stored as ``args.<name>_command``.
+    """
+    parser = subparsers.add_parser(name, help=help, description=description)
+    sub = parser.add_subparsers(dest=f"{name}_command", metavar="SUBCOMMAND", parser_class=type(parser))
+    sub.required = True
+    return sub

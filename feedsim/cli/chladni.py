@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from feedsim.cli.args import finite, integer, numbers, one_of, parse
+from feedsim.cli.args import REQUIRED, add_numbers, family, finite, integer, numbers, one_of, parse
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -25,35 +25,27 @@ _PLATE_OPTS = (
 
 
 def _add_plate_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--setup",
-        type=one_of({1: "clamped-free", 2: "hinged"}),
-        required=True,
-        help="1: edge x = 0 clamped, three free; 2: hinged about y = width/2",
-    )
-    for flag, _, help_ in _PLATE_OPTS:
-        p.add_argument(
-            flag, type=finite(), default=None, metavar="X", help=f"{help_} (default: the models/chladni plate)"
-        )
-    p.add_argument(
-        "--basis",
-        type=integer(4, 20),
-        default=None,
-        metavar="N",
-        help="beam functions per direction in the Rayleigh-Ritz basis (4..20, default 12)",
+    setup = one_of({1: "clamped-free", 2: "hinged"})
+    add_numbers(
+        p,
+        ("--setup", setup, REQUIRED, "1|2", "1: edge x = 0 clamped, three free; 2: hinged about y = width/2"),
+        *(
+            (flag, finite(), None, "X", f"{help_} (default: the models/chladni plate)")
+            for flag, _, help_ in _PLATE_OPTS
+        ),
+        ("--basis", integer(4, 20), None, "N", "beam functions per direction in the Ritz basis (4..20, default 12)"),
     )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``chladni`` command family to the root parser's ``subparsers``."""
-    parser = subparsers.add_parser(
+    sub = family(
+        subparsers,
         "chladni",
         help="vibrating plate: free modes, Chladni figures, multi-part note control",
         description="Transverse modes of the vibrating plate (Rayleigh-Ritz), its forced response's node lines "
         "and averaged force field, and note sequences that move several parts at once.",
     )
-    sub = parser.add_subparsers(dest="chladni_command", metavar="SUBCOMMAND", parser_class=type(parser))
-    sub.required = True
 
     p = sub.add_parser(
         "modes",
@@ -62,7 +54,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "functions), each with its node lines as polylines [[x, y], ...] in metres.",
     )
     _add_plate_options(p)
-    p.add_argument("--count", type=integer(1, 40), default=10, metavar="K", help="number of modes (1..40, default 10)")
+    add_numbers(p, ("--count", integer(1, 40), 10, "K", "number of modes (1..40, default 10)"))
     add_json_flag(p)
     p.set_defaults(func=cmd_modes)
 
@@ -73,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "f = -kappa nu grad|W|^2 over the plate.",
     )
     _add_plate_options(p)
-    p.add_argument("--freq", type=finite(), required=True, metavar="HZ", help="drive frequency (Hz, 0 < HZ <= 2000)")
+    add_numbers(p, ("--freq", finite(), REQUIRED, "HZ", "drive frequency (Hz, 0 < HZ <= 2000)"))
     p.add_argument("--out", required=True, metavar="FIG.png|svg", help="output image")
     add_json_flag(p)
     p.set_defaults(func=cmd_figure)
@@ -96,9 +88,7 @@ def _register_notes(sub) -> None:
     p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
     p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
     p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
-    p.add_argument(
-        "--max-notes", type=integer(1, 2000), default=400, metavar="N", help="most notes to play (1..2000, default 400)"
-    )
+    add_numbers(p, ("--max-notes", integer(1, 2000), 400, "N", "most notes to play (1..2000, default 400)"))
     add_json_flag(p)
     p.set_defaults(func=cmd_notes)
 

@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import integer
+from feedsim.cli.args import add_numbers, family, integer
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -23,14 +23,13 @@ MAX_FIELDS_FILE_BYTES = 1 << 20
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``grammar`` command family."""
-    parser = subparsers.add_parser(
+    sub = family(
+        subparsers,
         "grammar",
         help="manipulation-grammar plans: pose a part uniquely with a finite vocabulary of squeeze fields",
         description="Finite field operators from orthogonal pairs of squeeze fields, their equilibria, the "
         "transition table by first-order simulation and the breadth-first search for an optimal plan.",
     )
-    sub = parser.add_subparsers(dest="grammar_command", metavar="SUBCOMMAND", parser_class=type(parser))
-    sub.required = True
     p = sub.add_parser(
         "plan",
         help="optimal plan that poses PART uniquely, or the proof that none exists",
@@ -41,13 +40,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fields", required=True, type=Path, metavar="FIELDS.json", help="the field vocabulary")
     p.add_argument("--dot", type=Path, metavar="OUT.dot", help="write the state graph (Fig. 20) as Graphviz DOT")
     p.add_argument("--png", type=Path, metavar="OUT.png", help="draw the state graph (Fig. 20) to PNG or SVG")
-    p.add_argument(
-        "--samples",
-        type=integer(5, 401),
-        default=41,
-        metavar="N",
-        help="start positions across the second field's line per first-field equilibrium (default 41, 5..401)",
-    )
+    samples_help = "start positions across the second field's line per first-field equilibrium (default 41, 5..401)"
+    add_numbers(p, ("--samples", integer(5, 401), 41, "N", samples_help))
     add_json_flag(p)
     p.set_defaults(func=cmd_plan)
 

@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from feedsim.cli.args import family
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
@@ -20,13 +21,12 @@ MODEL_CHOICES = ("field", "gripper")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``squeeze`` command family to the root parser's ``subparsers``."""
-    parser = subparsers.add_parser(
+    sub = family(
+        subparsers,
         "squeeze",
         help="squeeze-field equilibria, orienting plans and plots for planar parts",
         description="Equilibrium analysis and orienting plans in unit squeeze fields (or a parallel-jaw gripper).",
     )
-    sub = parser.add_subparsers(dest="squeeze_command", metavar="SUBCOMMAND", parser_class=type(parser))
-    sub.required = True
 
     p = sub.add_parser(
         "equilibria",
@@ -34,8 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Orientation equilibria theta (rad CCW from the part's own frame, [0, 2 pi)) in the unit "
         "squeeze field (-sign x, 0), with the offset x (m) of the centre of area from the squeeze line.",
     )
-    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
-    p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
+    _part_and_model(p)
     add_json_flag(p)
     p.set_defaults(func=cmd_equilibria)
 
@@ -45,8 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Squeeze-line angles (rad CCW from the x axis, applied in order) that bring every initial "
         "orientation to one orientation up to part and field symmetry, each with its angular margin (rad).",
     )
-    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
-    p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
+    _part_and_model(p)
     add_json_flag(p)
     p.set_defaults(func=cmd_plan)
 
@@ -56,11 +54,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Plot the moment (or diameter), turn and squeeze functions over [0, 2 pi) and the part in "
         "each stable equilibrium.",
     )
-    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
+    _part_and_model(p)
     p.add_argument("--out", required=True, type=Path, metavar="FILE.png|svg", help="output image")
-    p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
     add_json_flag(p)
     p.set_defaults(func=cmd_plot)
+
+
+def _part_and_model(p: argparse.ArgumentParser) -> None:
+    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
+    p.add_argument("--model", choices=MODEL_CHOICES, default="field", help="field (default) or gripper")
 
 
 def _load(spec: str):
@@ -100,8 +102,10 @@ def cmd_equilibria(args: argparse.Namespace) -> int:
         lines = [f"part {p['part']} ({p['model']} model), symmetry order {p['symmetry_order']}"]
         lines.append("stable   theta (rad): " + ", ".join(f"{t:.6f}" for t in p["stable"]))
         lines.append("unstable theta (rad): " + ", ".join(f"{t:.6f}" for t in p["unstable"]))
-        lines.append("relaxed 2PHASE (x m, theta rad) stable pairs: "
-                     + ", ".join(f"({d['x']:+.6f}, {d['theta']:.6f})" for d in p["stable_details"]))
+        lines.append(
+            "relaxed 2PHASE (x m, theta rad) stable pairs: "
+            + ", ".join(f"({d['x']:+.6f}, {d['theta']:.6f})" for d in p["stable_details"])
+        )
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)
@@ -128,13 +132,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
     }
 
     def text(p: dict[str, Any]) -> str:
-        lines = [f"part {p['part']} ({p['model']} model): {len(p['angles'])} squeeze(s), verified on "
-                 f"{p['verified_samples']} initial orientations"]
+        lines = [
+            f"part {p['part']} ({p['model']} model): {len(p['angles'])} squeeze(s), verified on "
+            f"{p['verified_samples']} initial orientations"
+        ]
         for i, (a, m) in enumerate(zip(p["angles"], p["margins"], strict=True), 1):
             margin = "any angle" if m is None else f"margin +-{m:.4f} rad"
             lines.append(f"  {i}. squeeze line at {a:.6f} rad ({math.degrees(a):.2f} deg), {margin}")
-        lines.append("final orientations (rad): " + ", ".join(f"{t:.6f}" for t in p["final_orientations"])
-                     + f"  (one orientation modulo {p['period']:.6f} rad)")
+        lines.append(
+            "final orientations (rad): "
+            + ", ".join(f"{t:.6f}" for t in p["final_orientations"])
+            + f"  (one orientation modulo {p['period']:.6f} rad)"
+        )
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)
@@ -155,6 +164,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
         out = plot_squeeze(part, args.out, model=args.model)
     except OSError as exc:
         raise InputError(f"--out {args.out}: cannot write ({exc.strerror or exc})") from None
-    emit({"part": part.name, "model": args.model, "out": str(out)}, as_json=args.json,
-         text=lambda p: f"wrote {p['out']}")
+    emit(
+        {"part": part.name, "model": args.model, "out": str(out)}, as_json=args.json, text=lambda p: f"wrote {p['out']}"
+    )
     return 0

@@ -13,8 +13,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli import OneLineParser
-from feedsim.cli.args import integer, non_negative, one_of, positive, real, seed, within
+from feedsim.cli.args import REQUIRED, add_numbers, family, integer, non_negative, one_of, positive, real, seed, within
 from feedsim.cli.output import add_json_flag, emit
 
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
@@ -28,9 +27,7 @@ MAX_ACCEL_NOISE_M_S2 = 100.0  # ~10 g of accelerometer noise: beyond, the calibr
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``feedsim upm`` and its nested sub-commands."""
-    upm = subparsers.add_parser("upm", help="Universal Planar Manipulator: feeding forces, jets")
-    subs = upm.add_subparsers(dest="upm_command", metavar="SUBCOMMAND", parser_class=OneLineParser)
-    subs.required = True
+    subs = family(subparsers, "upm", help="Universal Planar Manipulator: feeding forces, jets")
 
     p = subs.add_parser(
         "force",
@@ -39,31 +36,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "the plate velocity v(t) = cos(n1 t) - b cos(n2 (t - psi)): Theorem 1 where it applies, the exact "
         "mean of sign(v) and, with --sim, the MuJoCo force gauge.",
     )
-    harmonic = integer(1, MAX_HARMONIC)
-    p.add_argument("--n1", required=True, type=harmonic, metavar="N1", help=f"first harmonic (1..{MAX_HARMONIC})")
-    p.add_argument("--n2", required=True, type=harmonic, metavar="N2", help=f"second harmonic (1..{MAX_HARMONIC})")
-    p.add_argument(
-        "--psi",
-        required=True,
-        type=real(-MAX_ABS_PSI_RAD, MAX_ABS_PSI_RAD, unit="rad"),
-        metavar="PSI",
-        help="phase of the second harmonic, radians",
-    )
-    p.add_argument(
-        "--b",
-        default=1.0,
-        type=non_negative(),
-        metavar="B",
-        help="amplitude ratio of the second harmonic, >= 0 (default 1)",
+    harmonic, psi = integer(1, MAX_HARMONIC), real(-MAX_ABS_PSI_RAD, MAX_ABS_PSI_RAD, unit="rad")
+    add_numbers(
+        p,
+        ("--n1", harmonic, REQUIRED, "N1", f"first harmonic (1..{MAX_HARMONIC})"),
+        ("--n2", harmonic, REQUIRED, "N2", f"second harmonic (1..{MAX_HARMONIC})"),
+        ("--psi", psi, REQUIRED, "PSI", "phase of the second harmonic, radians"),
+        ("--b", non_negative(), 1.0, "B", "amplitude ratio of the second harmonic, >= 0 (default 1)"),
+        ("--cycles", integer(10, MAX_CYCLES), 10, "N", f"gauge: whole periods averaged (10..{MAX_CYCLES}, default 10)"),
     )
     p.add_argument("--sim", action="store_true", help="also measure it with the MuJoCo force gauge")
-    p.add_argument(
-        "--cycles",
-        default=10,
-        type=integer(10, MAX_CYCLES),
-        metavar="N",
-        help=f"gauge: whole periods averaged (10..{MAX_CYCLES}, default 10)",
-    )
     add_json_flag(p)
     p.set_defaults(func=cmd_force)
 
@@ -74,18 +56,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "grid of points around the jet centre, and plot it beside the averaged force map of eq. 2.",
     )
     p.add_argument("--out", required=True, type=Path, metavar="F.png", help="output image (PNG)")
-    p.add_argument(
-        "--rho", default=0.05, type=positive(unit="m"), metavar="RHO", help="jet focus scale rho, metres (default 0.05)"
-    )
-    p.add_argument(
-        "--grid",
-        default=5,
-        type=integer(),
-        metavar="K",
-        help="K x K measurement points (K >= 5, so at least 25; default 5)",
-    )
-    p.add_argument(
-        "--extent", default=1.0, type=positive(), metavar="E", help="grid half-width in units of rho (default 1)"
+    add_numbers(
+        p,
+        ("--rho", positive(unit="m"), 0.05, "RHO", "jet focus scale rho, metres (default 0.05)"),
+        ("--grid", integer(), 5, "K", "K x K measurement points (K >= 5, so at least 25; default 5)"),
+        ("--extent", positive(), 1.0, "E", "grid half-width in units of rho (default 1)"),
     )
     add_json_flag(p)
     p.set_defaults(func=cmd_jet_map)
@@ -154,22 +129,12 @@ def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
         description="Give the simulated coils seeded unit-to-unit variation, drive each alone with sinusoids "
         "inside MuJoCo, and fit its gain and current time constant from the two accelerometers.",
     )
-    p.add_argument(
-        "--seed", default=0, type=seed(), metavar="S", help="seed of the coil variation and sensor noise (>= 0)"
-    )
-    p.add_argument(
-        "--spread",
-        default=0.15,
-        type=non_negative(),
-        metavar="X",
-        help="coil gain/lag variation, +-fraction (default 0.15)",
-    )
-    p.add_argument(
-        "--noise",
-        default=0.2,
-        type=non_negative(MAX_ACCEL_NOISE_M_S2, unit="m/s^2"),
-        metavar="A",
-        help="accelerometer noise std, m/s^2 (default 0.2)",
+    noise = non_negative(MAX_ACCEL_NOISE_M_S2, unit="m/s^2")
+    add_numbers(
+        p,
+        ("--seed", seed(), 0, "S", "seed of the coil variation and sensor noise (>= 0)"),
+        ("--spread", non_negative(), 0.15, "X", "coil gain/lag variation, +-fraction (default 0.15)"),
+        ("--noise", noise, 0.2, "A", "accelerometer noise std, m/s^2 (default 0.2)"),
     )
     add_json_flag(p)
     p.set_defaults(func=cmd_calibrate)
@@ -181,23 +146,13 @@ def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
         "flat-face Coulomb integration, the point-part model and the at-rest map (docs/upm.md).",
     )
     p.add_argument("--part", default="penny", choices=sorted(DISCS), help="disc kind (default penny)")
-    p.add_argument(
-        "--amplitude",
-        default=0.15,
-        type=positive(MAX_AMPLITUDE_M_S, unit="m/s"),
-        metavar="D",
-        help="jet |d|, m/s (default 0.15)",
-    )
-    # default None: the UPM plant's own factor, read in the handler (its module imports MuJoCo)
-    p.add_argument(
-        "--load-factor",
-        default=None,
-        type=real(1.0, MAX_LOAD_FACTOR),
-        metavar="L",
-        help="normal-load scaling, 1 = none (default: the UPM contact model's, feedsim.contact.upm.NORMAL_LOAD)",
-    )
-    p.add_argument(
-        "--condim", default=3, type=one_of(CONDIMS), metavar="C", help="part contact condim: 3, 4 or 6 (default 3)"
+    # --load-factor None: feedsim.contact.upm.NORMAL_LOAD, read in the handler (that module imports MuJoCo)
+    load = real(1.0, MAX_LOAD_FACTOR)
+    add_numbers(
+        p,
+        ("--amplitude", positive(MAX_AMPLITUDE_M_S, unit="m/s"), 0.15, "D", "jet |d|, m/s (default 0.15)"),
+        ("--load-factor", load, None, "L", "normal-load scaling, 1 = none (default: the UPM contact model's)"),
+        ("--condim", one_of(CONDIMS), 3, "C", "part contact condim: 3, 4 or 6 (default 3)"),
     )
     p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
     add_json_flag(p)
