@@ -18,7 +18,6 @@ write through ``foxglove-sdk`` at commit, no thread).  All write the same channe
 
 from __future__ import annotations
 
-import math
 import os
 import pickle
 import queue
@@ -87,11 +86,7 @@ class ThreadRecorder(Recorder):
         self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
-        clean = {}
-        for k, v in values.items():
-            v = float(v)
-            clean[str(k)] = v if math.isfinite(v) else None
-        self._submit(self._do_metrics, sim_time_ns(t_s), {"t_s": float(t_s), "values": clean})
+        self._submit(self._do_metrics, sim_time_ns(t_s), float(t_s), dict(values))
 
 
 class SdkRecorder(ThreadRecorder):

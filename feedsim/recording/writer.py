@@ -27,6 +27,7 @@ and seed give a byte-identical file.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import math
 import operator
@@ -36,6 +37,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import orjson
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
@@ -56,7 +58,6 @@ from feedsim.recording.tf_encode import encode_frame_transforms
 _BATCH = 64
 BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
 MAX_BUFFERED = 65536  # records of any kind buffered before an intermediate write
-_TF = object()  # a buffered /tf frame's place among the other records
 
 
 def _json_bytes(obj: Any) -> bytes:
@@ -69,32 +70,45 @@ def _ns(t_s: np.ndarray) -> np.ndarray:
     return np.rint(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64)
 
 
-def _metrics_json(t_s: float, names: tuple, vals: list) -> bytes:
-    """What ``json.dumps({"t_s": t_s, "values": dict(zip(names, vals))}, separators=(",", ":"))``
-    writes, non-finite values as null (floats by repr, as json does)."""
-    fields = ",".join(
-        f"{json.dumps(str(n))}:{repr(v) if math.isfinite(v) else 'null'}" for n, v in zip(names, vals, strict=True)
-    )
-    return f'{{"t_s":{t_s!r},"values":{{{fields}}}}}'.encode()
+def metrics_json(t_s: float, values: dict[str, float]) -> bytes:
+    """One ``/feedsim/metrics`` payload: ``{"t_s": t_s, "values": {name: value}}`` as orjson
+    writes it (no spaces, names in the dict's order, floats as the shortest text that reads back
+    to the same double, non-finite values as ``null``).  The reference for
+    :func:`_metrics_payloads`, which writes the same bytes for many samples at once."""
+    return orjson.dumps({"t_s": float(t_s), "values": {str(k): float(v) for k, v in values.items()}})
 
 
-def _metrics_payloads(rows: list[tuple]) -> list[bytes]:
-    """The ``/feedsim/metrics`` JSON of every buffered sample ``(names, t_s, *values)``, byte for
-    byte :func:`_metrics_json`: samples with the same names and only finite values are formatted
-    by one ``%`` of a template repeated per sample (floats by ``%r`` = repr), one line each."""
-    out: list[bytes] = [b""] * len(rows)
+def _metrics_payloads(times: list, samples: list[dict]) -> list[bytes]:
+    """:func:`metrics_json` of every buffered sample (``times[i]``, ``samples[i]``), byte for byte.
+
+    The floats of all samples with the same names are written by one orjson call over a NumPy
+    array (orjson formats a float64 array's items as it formats Python floats, and non-finite
+    ones as ``null``), then put into one template per name set with one bytes ``%``: no Python
+    work per float (``repr`` of a double's 17 digits, what ``json`` does, cost more than the rest
+    of the recording).
+    """
+    out: list[bytes] = [b""] * len(samples)
+    names_of = list(map(tuple, samples))
     groups: dict[tuple, list[int]] = {}
-    for i, row in enumerate(rows):
-        groups.setdefault(row[0], []).append(i)
+    if names_of and names_of.count(names_of[0]) == len(names_of):  # one name set (the usual case)
+        groups[names_of[0]] = list(range(len(names_of)))
+    else:
+        for i, names in enumerate(names_of):
+            groups.setdefault(names, []).append(i)
     for names, idx in groups.items():
-        flat = [x for i in idx for x in rows[i][1:]]
-        if not math.isfinite(sum(flat)):  # a nan or inf (or a sum that overflows): one by one
-            for i in idx:
-                out[i] = _metrics_json(rows[i][1], names, rows[i][2:])
-            continue
-        fields = ",".join(json.dumps(str(n)).replace("%", "%%") + ":%r" for n in names)
-        # json.dumps escapes newlines, so no line holds one but the separators
-        lines = ("\n".join(['{"t_s":%r,"values":{' + fields + "}}"] * len(idx)) % tuple(flat)).encode().split(b"\n")
+        k = len(names)
+        mine = samples if len(idx) == len(samples) else [samples[i] for i in idx]
+        vals = np.empty((len(idx), k + 1), np.float64)
+        vals[:, 0] = times if len(idx) == len(times) else [times[i] for i in idx]
+        if k:
+            vals[:, 1:] = np.array(list(itertools.chain.from_iterable(map(dict.values, mine))), np.float64).reshape(
+                len(idx), k
+            )
+        tokens = orjson.dumps(vals.ravel(), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b",")
+        fields = b",".join(orjson.dumps(str(n)).replace(b"%", b"%%") + b":%b" for n in names)
+        template = b'{"t_s":%b,"values":{' + fields + b"}}"
+        # orjson escapes newlines in names, so no line holds one but the separators
+        lines = (b"\n".join([template] * len(idx)) % tuple(tokens)).split(b"\n")
         for i, line in zip(idx, lines, strict=True):
             out[i] = line
     return out
@@ -171,21 +185,23 @@ class Recorder:
 
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
-        self._ops: list[Any] = []  # records in order: _TF, a metrics sample or (fn, args)
-        self._kinds = bytearray()  # each record's kind: 0 /tf frame, 1 metrics sample, 2 (fn, args)
+        self._kinds = bytearray()  # every buffered record's kind, in order: 0 /tf frame, 1 metrics, 2 other
         self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
-        self._tf_data: Any = None  # the MjData of the last frame, and its xpos, xquat views
+        self._m_times: list[float] = []  # ... of each buffered metrics sample, s
+        self._m_samples: list[dict] = []  # ... and its values by name
+        self._other: list[tuple[Callable[..., None], tuple]] = []  # the other records, (fn, args)
+        self._tf_data: Any = None  # the MjData whose xpos, xquat write_tf copies (None: checked first)
         self._aborting = False
 
     def _submit(self, fn: Callable[..., None], *args: Any) -> None:
         if self._done:
             raise RuntimeError("recording already closed")
-        if not self._ops:  # nothing buffered to come first (metadata, model, predictions before the run)
+        if not self._kinds:  # nothing buffered to come first (metadata, model, predictions before the run)
             fn(*args)
             return
-        self._ops.append((fn, args))
+        self._other.append((fn, args))
         self._kinds.append(2)
-        if len(self._ops) >= MAX_BUFFERED:
+        if len(self._kinds) >= MAX_BUFFERED:
             self._flush()
 
     def _flush(self) -> None:
@@ -193,10 +209,12 @@ class Recorder:
         every buffered record in order: the messages between two other records as one batch
         (``BulkWriter.add_messages``), a channel registered just before its first message (the
         order ``add_message`` per record gives)."""
-        ops, self._ops = self._ops, []
-        kinds = np.frombuffer(self._kinds, np.int8)
+        kinds = np.frombuffer(bytes(self._kinds), np.int8)
         self._kinds = bytearray()
         times, self._tf_times = self._tf_times, []
+        m_times, self._m_times = self._m_times, []
+        samples, self._m_samples = self._m_samples, []
+        other, self._other = self._other, []
         n = len(times)
         tf_ns = _ns(times)
         tf_payloads: list[bytes] = []
@@ -208,12 +226,11 @@ class Recorder:
                 tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
             except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
                 tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n)]
-        rows = [ops[i] for i in np.flatnonzero(kinds == 1).tolist()]
-        m_ns = _ns([r[1] for r in rows])
-        m_payloads = _metrics_payloads(rows)
+        m_ns = _ns(m_times)
+        m_payloads = _metrics_payloads(m_times, samples)
         k = j = 0  # next /tf frame, next metrics sample
         start = 0
-        for stop in [*np.flatnonzero(kinds == 2).tolist(), len(ops)]:
+        for o, stop in enumerate([*np.flatnonzero(kinds == 2).tolist(), len(kinds)]):
             seg = kinds[start:stop]
             while seg.size:
                 cut, register = seg.size, None
@@ -229,8 +246,8 @@ class Recorder:
                 elif register == 1:
                     self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
                 seg = seg[cut:]
-            if stop < len(ops):
-                fn, args = ops[stop]
+            if stop < len(kinds):
+                fn, args = other[o]
                 fn(*args)
             start = stop + 1
 
@@ -315,18 +332,8 @@ class Recorder:
             rot.w, rot.x, rot.y, rot.z = q
         self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
 
-    def _do_metrics(self, t_ns: int, payload: dict) -> None:
-        # Values are plain floats or None already (write_metrics).  Spelled out, this is what
-        # json.dumps(payload, separators=(",", ":")) writes (floats by repr, as json does).
-        keys = self._key_json
-        parts = []
-        for name, v in payload["values"].items():
-            key = keys.get(name)
-            if key is None:
-                key = keys[name] = json.dumps(name)
-            parts.append(f"{key}:{'null' if v is None else repr(v)}")
-        data = f'{{"t_s":{payload["t_s"]!r},"values":{{{",".join(parts)}}}}}'.encode()
-        self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, data)
+    def _do_metrics(self, t_ns: int, t_s: float, values: dict) -> None:
+        self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, metrics_json(t_s, values))
 
     def _do_event(self, t_ns: int, payload: dict) -> None:
         self._do_json(topics.EVENTS, topics.EVENT_SCHEMA, t_ns, payload)
@@ -361,25 +368,29 @@ class Recorder:
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
         """Write every body's world pose (``data.xpos``/``data.xquat``) at simulated time ``t_s``."""
+        if data is not self._tf_data:  # a new MjData (or the recording closed): checked, once
+            self._bind_tf(data)
+        # MjData's arrays are views of fixed memory: one memcpy of each through the buffer protocol
+        self._tf_pos += self._xpos
+        self._tf_quat += self._xquat
+        self._tf_times.append(t_s)
+        self._kinds.append(0)
+        if len(self._tf_times) >= BULK_FRAMES:
+            self._flush()
+
+    def _bind_tf(self, data: mujoco.MjData) -> None:
+        """Check ``data`` and keep live views of its ``xpos`` and ``xquat`` for :meth:`write_tf`."""
         if self._tf_msg is None:
             raise RuntimeError("attach_model() must be called before write_tf()")
         if self._done:
             raise RuntimeError("recording already closed")
-        if len(self._tf_times) == BULK_FRAMES:
-            self._flush()
-        if data is not self._tf_data:  # MjData's arrays are views of fixed memory: made once, reused
-            views = (data.xpos, data.xquat)
-            if tuple(v.shape for v in views) != self._tf_shapes or not all(
-                v.dtype == np.float64 and v.flags.c_contiguous for v in views
-            ):
-                raise ValueError(f"write_tf needs the MjData of the attached model (xpos {self._tf_shapes[0]})")
-            self._tf_data, self._tf_views = data, tuple(memoryview(v) for v in views)  # live views, no copy
-        xpos, xquat = self._tf_views
-        self._tf_pos += xpos
-        self._tf_quat += xquat
-        self._tf_times.append(float(t_s))
-        self._ops.append(_TF)
-        self._kinds.append(0)
+        views = (data.xpos, data.xquat)
+        if tuple(v.shape for v in views) != self._tf_shapes or not all(
+            v.dtype == np.float64 and v.flags.c_contiguous for v in views
+        ):
+            raise ValueError(f"write_tf needs the MjData of the attached model (xpos {self._tf_shapes[0]})")
+        self._xpos, self._xquat = (memoryview(v) for v in views)  # live views, no copy
+        self._tf_data = data
 
     def write_event(self, t_s: float, kind: str, message: str = "", **data: Any) -> None:
         """An event on ``/feedsim/events`` (``kind`` e.g. ``settled``, ``fell_off``)."""
@@ -387,14 +398,16 @@ class Recorder:
         self._submit(self._do_event, sim_time_ns(t_s), payload)
 
     def write_metrics(self, t_s: float, values: dict[str, float]) -> None:
-        """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message."""
+        """Named scalars sampled at simulated time ``t_s``: one ``/feedsim/metrics`` message.
+
+        ``values``: numbers by name (anything ``float()`` takes; non-finite ones are written as
+        null); copied, so the caller may reuse the dict."""
         if self._done:
             raise RuntimeError("recording already closed")
-        # (names, t_s, *values): one container per sample (less for the garbage collector);
-        # encoded by _metrics_payloads.
-        self._ops.append((tuple(values), float(t_s), *map(float, values.values())))
+        self._m_samples.append(dict(values))  # encoded at the next write (_metrics_payloads)
+        self._m_times.append(t_s)
         self._kinds.append(1)
-        if len(self._ops) >= MAX_BUFFERED:
+        if len(self._kinds) >= MAX_BUFFERED:
             self._flush()
 
     def write_prediction(
@@ -472,6 +485,7 @@ class Recorder:
         if self._done:
             raise RuntimeError("recording already closed")
         self._done = True
+        self._tf_data = None  # write_tf checks again (and raises)
         self._stop_thread()
         if self._error is not None:
             self._discard()
@@ -498,6 +512,7 @@ class Recorder:
         if self._done:
             return
         self._done = True
+        self._tf_data = None
         self._aborting = True  # nothing more to encode: the file is thrown away
         self._stop_thread()
         self._discard()
