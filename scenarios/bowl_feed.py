@@ -1,30 +1,32 @@
 """bowl-feed: parts dropped into the vibrating helical bowl climb the track through a V-trap.
 
-Prediction (pure, ``feedsim.bowl.traps``): when a part on the track comes within 6 degrees of the
-trap's zone, its pose is identified (the stable track pose whose placed vertex set is nearest the
-simulated one) and its fate predicted: the trap passes it iff it is the fed pose.  The conveying
-theory (``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing
-speed.  Simulation: MuJoCo's bowl (``models/bowl``: one-turn helical track with the trap, driven by
-an in-phase twist and lift) with ``n_parts`` parts dropped at seeded random positions and
-orientations.  A part falling through the trap (8 mm under the track over its span; also a part on
-the bottom below the span) is put back into the bowl by the return chute: dropped at a seeded random
-spot of the bottom cone, seeded random orientation (``return_chute=0`` lets it fall to the bottom
-under the shelf instead and find its own way round to the foot: measured, 40 mm parts on end do not
-pass under the shelf, pile up under the trap and jam it); a part reaching the top of the track is
-delivered (counted with its pose) and put back the same way (the bowl stays full).
+Prediction (pure, ``feedsim.bowl.traps``): when a part on the track comes within 6 degrees of the trap's
+zone, its pose is identified (the stable track pose whose placed vertex set is nearest the simulated
+one) and its fate predicted: the trap passes it iff it is the fed pose. The conveying theory
+(``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing speed.
+Simulation: MuJoCo's bowl (``models/bowl``: one-turn helical track with the trap, driven by an in-phase
+twist and lift; the track's tilt ``tilt_rad``, default 1 degree, and the trap designed for it; the
+trap's straight wall insert and lead-in polished to ``insert_mu``) with ``n_parts`` parts dropped at
+seeded random positions and orientations. A part falling through the trap (8 mm under the track over its
+span; also a part on the bottom below the span) is put back into the bowl by the return chute: dropped
+at a seeded random spot of the bottom cone, seeded random orientation (``return_chute=0`` lets it fall
+to the bottom under the shelf instead and find its own way round to the foot: measured, 40 mm parts on
+end do not pass under the shelf, pile up under the trap and jam it); a part reaching the top of the
+track is delivered (counted with its pose) and put back the same way (the bowl stays full).
 
-Every 0.25 s each part's zone is logged (:func:`feedsim.bowl.helix.zone_of`: centre, wall_bottom,
-helix, trap, past_trap, pit), so the summary says where every part is at the end, which parts are
-stuck (on the track, moved < 3 mm in the last 5 s), how many fell off the track's inner edge, and
-the measured climbing speed on the helix beside the theory's.
+Every 0.25 s each part's zone is logged (:func:`feedsim.bowl.helix.zone_of`: centre, wall_bottom, helix,
+trap, past_trap, pit), so the summary says where every part is at the end, which parts are stuck (on the
+track, moved < 3 mm in the last 5 s), how many fell off the track's inner edge, and the measured
+climbing speed on the helix beside the theory's.
 
-Checks: each resolved trap passage's simulated fate equals the predicted one; every delivered part
-is in the fed pose.  Metric: oriented parts delivered per minute.
+Checks: each resolved trap passage's simulated fate equals the predicted one; every delivered part is in
+the fed pose. Metric: oriented parts delivered per minute.
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import replace
 
 import numpy as np
 
@@ -69,6 +71,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     import mujoco
 
     from feedsim.bowl import helix
+    from feedsim.bowl.bowl_plant import polish_trap_wall
+    from feedsim.bowl.hopping import dynamic_check
     from feedsim.bowl.plant import BOTTOM_CONE_RAD, Drive, HelixBowlPlant, build_bowl
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
@@ -82,16 +86,23 @@ def run(ctx: RunContext) -> ScenarioResult:
         from feedsim.errors import InputError
 
         raise InputError(f"alpha ({p.alpha:g}) must be smaller than beta ({p.beta:g})")
+    track = replace(TRACK, tilt_rad=p.tilt_rad)
     part = load_part3d(p.part)
     poses = track_poses(part)
-    rows = check(poses, TRACK.width_m, p.alpha, p.beta)
+    rows = check(poses, track.width_m, p.alpha, p.beta)
     passes = {r["id"]: r["passes"] for r in rows}
     fed = [i for i, ok in passes.items() if ok]
+    # the dynamic topple criterion at this drive and tilt (docs/bowl.md): which rejections it calls reliable
+    dyn = dynamic_check(
+        part, poses, track.width_m, p.alpha, p.beta, drive=(p.accel_g, p.freq_hz, p.angle_rad), tilt_rad=track.tilt_rad
+    )
+    unreliable = sorted(i for i, d in dyn.items() if not passes[i] and d.get("rejection_reliable") is False)
     trap = helix.HelixTrap(p.trap_theta, p.alpha, p.beta)
-    root = build_bowl(trap=trap, regime=BOWL_TRACK)
+    root = build_bowl(track=track, trap=trap, regime=BOWL_TRACK)
+    polish_trap_wall(root, track, p.insert_mu)
     rng = ctx.rng
     names = [f"part{i}" for i in range(p.n_parts)]
-    R = TRACK.radius_m
+    R = track.radius_m
 
     def random_quat() -> np.ndarray:
         q = rng.normal(size=4)
@@ -102,17 +113,17 @@ def run(ctx: RunContext) -> ScenarioResult:
         add_part(root, part, name=n, pos=[r * np.cos(a), r * np.sin(a), 0.05 + 0.03 * i], quat_wxyz=random_quat())
     sim = ctx.simulate(compile_scene(root))
     drive = Drive(p.accel_g, p.freq_hz, p.angle_rad)
-    plant = HelixBowlPlant(sim, drive=drive, track=TRACK)
+    plant = HelixBowlPlant(sim, drive=drive, track=track)
     plant.start_drive()
-    v_theory = _helix_speed_theory(p, TRACK)
+    v_theory = _helix_speed_theory(p, track)
 
     def return_pose() -> np.ndarray:
         """Bowl-frame drop point of the return chute: 30 mm over a seeded spot of the outer cone."""
         r, a = rng.uniform(0.06, 0.14), rng.uniform(0, 2 * np.pi)
         return np.array([r * np.cos(a), r * np.sin(a), (R - r) * np.tan(BOTTOM_CONE_RAD) + 0.03])
 
-    lo, hi = helix.trap_span(TRACK, trap)
-    th_top = helix.ramp_end(TRACK) - np.deg2rad(4)
+    lo, hi = helix.trap_span(track, trap)
+    th_top = helix.ramp_end(track) - np.deg2rad(4)
     pending: dict[str, tuple[int, str, float]] = {}
     passages: list[dict] = []
     delivered: list[dict] = []
@@ -135,7 +146,7 @@ def run(ctx: RunContext) -> ScenarioResult:
         for name in names:
             x = bowl_R.T @ (plant.data.body(name).xipos - bowl_o)
             r, th = float(np.hypot(x[0], x[1])), float(np.arctan2(x[1], x[0]) % (2 * np.pi))
-            zone = helix.zone_of(TRACK, trap, r, th, float(x[2]))
+            zone = helix.zone_of(track, trap, r, th, float(x[2]))
             prev_zone, prev_x = last.get(name, ("drop", x))
             if zone == "helix" and prev_zone == "helix":
                 dth = (th - float(np.arctan2(prev_x[1], prev_x[0]))) % (2 * np.pi)
@@ -146,11 +157,11 @@ def run(ctx: RunContext) -> ScenarioResult:
             history[name].append((t, x.copy()))
             last[name] = (zone, x.copy())
             if zone == "helix" and lo - np.deg2rad(6) < th and name not in pending:
-                _, Rf = helix.track_frame(TRACK, th)
+                _, Rf = helix.track_frame(track, th)
                 pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
                 fate = "passed" if passes.get(pid, False) else "rejected"
                 pending[name] = (pid, fate, t)
-                o, _ = helix.track_frame(TRACK, p.trap_theta)
+                o, _ = helix.track_frame(track, p.trap_theta)
                 ctx.predict_fate(
                     name,
                     t + (p.trap_theta - th) * R / max(v_theory, 1e-3),
@@ -176,7 +187,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             if zone == "pit" and p.return_chute:
                 put_back = "pit"
             elif zone == "past_trap" and th > th_top:
-                _, Rf = helix.track_frame(TRACK, th)
+                _, Rf = helix.track_frame(track, th)
                 pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
                 delivered.append({"part": name, "pose": pid, "t_s": t})
                 sim.event("delivered", f"{name} delivered in pose {pid}")
@@ -206,7 +217,10 @@ def run(ctx: RunContext) -> ScenarioResult:
     v_sim = sum(a for a, _ in climbs) / max(sum(b for _, b in climbs), 1e-9)
     checks = []
     notes = [
-        f"fed pose(s) {fed}; trap T({p.alpha:.4f}, {p.beta:.4f}) at {np.rad2deg(p.trap_theta):.0f} deg",
+        f"fed pose(s) {fed}; trap T({p.alpha:.4f}, {p.beta:.4f}) at {np.rad2deg(p.trap_theta):.0f} deg,"
+        f" track tilt {np.rad2deg(track.tilt_rad):.2f} deg",
+        "rejections the dynamic topple criterion calls unreliable at this drive and tilt: "
+        + (", ".join(f"pose {i} (tip ratio {dyn[i]['tip_ratio']:.2f})" for i in unreliable) or "none"),
         "parts at the end: " + ", ".join(f"{k} {final[k]}" for k in (*helix.ZONES, "drop") if final[k]),
         f"stuck on the track (moved < {STUCK_MOVE_M * 1e3:g} mm in {STUCK_WINDOW_S:g} s): "
         + (", ".join(stuck) or "none"),
@@ -266,6 +280,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             "trap_fell_off": sum(e["simulated"] == "fell_off" for e in passages),
             "trap_disagreements": sum(e["predicted"] != e["simulated"] for e in resolved),
             "fell_off_track": len(fell_off),
+            "unreliable_rejections": len(unreliable),
             "stuck_on_track": len(stuck),
             **{f"final_{k}": final[k] for k in helix.ZONES},
             "helix_speed_m_s": v_sim,
@@ -291,10 +306,29 @@ SCENARIO = Scenario(
             minimum=0,
             maximum=1,
         ),
+        Param(
+            "insert_mu",
+            float,
+            0.2,
+            help="friction of the polished straight wall insert and lead-in at the trap (0.4: as the track;"
+            " on a 1-degree track the fed pose then spins on it into the pit)",
+            minimum=0.05,
+            maximum=0.4,
+        ),
         Param("duration_s", float, 60.0, unit="s", help="simulated drive time", minimum=0.5, maximum=600.0),
-        # the l-block's designed trap on the 3-degree track (vtrap design l-block: dynamic_trap; docs/bowl.md)
-        Param("alpha", float, 0.7287, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
-        Param("beta", float, 2.8031, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
+        Param(
+            "tilt_rad",
+            float,
+            float(np.deg2rad(1.0)),
+            unit="rad",
+            help="track tilt towards the wall (1 deg: every designed rejection reliable; docs/bowl.md)",
+            minimum=0.0,
+            maximum=float(np.deg2rad(5.0)),
+        ),
+        # the l-block's designed trap on the 1-degree track (vtrap design l-block --tilt 0.01745: dynamic_trap,
+        # 160/160 rejections, 20/20 fed on the straight track; docs/bowl.md).  On 3 degrees: T(0.7287, 2.8031)
+        Param("alpha", float, 0.6370, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
+        Param("beta", float, 2.7979, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
         Param(
             "trap_theta",
             float,

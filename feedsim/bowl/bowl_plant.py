@@ -39,3 +39,25 @@ def part_zone(data: mujoco.MjData, name: str, track: BowlTrack, trap: helix.Heli
     """:func:`feedsim.bowl.helix.zone_of` of body ``name`` now."""
     r, th, x = part_polar(data, name)
     return helix.zone_of(track, trap, r, th, float(x[2]))
+
+
+TRAP_WALL_MU = 0.2
+"""Friction of the polished straight insert and its lead-in (:func:`polish_trap_wall`).  Measured on the
+1-degree track (l-block fed pose started on the round wall 12 degrees before the trap's zone; docs/bowl.md):
+at the track's mu 0.4 its nose catches on the lead-in and the chord and the part spins into the pit; at
+0.2 and 0.1 it turns onto the chord and crosses."""
+
+
+def polish_trap_wall(root: mjcf.RootElement, track: BowlTrack, mu: float = TRAP_WALL_MU) -> int:
+    """Give the trap's straight wall insert and lead-in wedges (the wall pieces after the round wall's
+    segments, :func:`feedsim.bowl.helix.wall_pieces`) Coulomb friction ``mu`` against the parts: priority
+    1, so MuJoCo takes their friction instead of the larger of the pair.  Returns how many geoms changed."""
+    n_round = len(helix.wall_pieces(track))
+    k = 0
+    for g in root.find_all("geom"):
+        name = g.name or ""
+        if name.startswith("wall") and name.endswith("_collision") and int(name[4:].split("_")[0]) >= n_round:
+            g.priority = 1
+            g.friction = [mu, 0.005, 0.0001]
+            k += 1
+    return k

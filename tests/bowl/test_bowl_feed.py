@@ -1,0 +1,132 @@
+"""The helical bowl in MuJoCo with bowl-feed's trap and track: single parts at the trap, the centre cone,
+a short seeded bowl-feed (CI) and the full 20-part run (slow)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from feedsim.bowl import plant as bp
+from feedsim.registry import get_scenario
+from feedsim.runner import run_scenario
+
+DEFAULTS = {q.name: q.default for q in get_scenario("bowl-feed").params}
+BOWL_DRIVE = bp.Drive(DEFAULTS["accel_g"], DEFAULTS["freq_hz"], DEFAULTS["angle_rad"])  # bowl-feed's drive
+
+
+def _track():
+    from feedsim.bowl.track import TRACK
+
+    return replace(TRACK, tilt_rad=DEFAULTS["tilt_rad"])
+
+
+def _bowl_with_part(
+    pose_id: int, *, wall_half_m: float | None = None, before_deg: float = 2.0, insert_mu: float | None = None
+):
+    """The bowl with bowl-feed's trap, track tilt and polished insert (``insert_mu``, default bowl-feed's)
+    and one l-block in track pose ``pose_id`` resting on the helix ``before_deg`` upstream of the trap's zone."""
+    from feedsim.bowl import bowl_plant, helix
+    from feedsim.bowl.poses import track_poses
+    from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.parts3d import load_part3d
+
+    track = _track()
+    kw = {} if wall_half_m is None else {"wall_half_m": wall_half_m}
+    trap = helix.HelixTrap(DEFAULTS["trap_theta"], DEFAULTS["alpha"], DEFAULTS["beta"], **kw)
+    part = load_part3d("l-block")
+    pose = track_poses(part)[pose_id]
+    root = bp.build_bowl(track=track, trap=trap, regime=BOWL_TRACK)
+    bowl_plant.polish_trap_wall(root, track, DEFAULTS["insert_mu"] if insert_mu is None else insert_mu)
+    lo, _ = helix.trap_span(track, trap)
+    bowl_plant.add_part_on_helix(root, part, pose, "part0", track=track, theta=lo - np.deg2rad(before_deg))
+    plant = bp.HelixBowlPlant.from_root(root, drive=BOWL_DRIVE, track=track)
+    plant.start_drive()
+    return plant, trap
+
+
+def _zone_after(plant, trap, seconds: float, stop=("pit", "past_trap", "centre")) -> tuple[str, float]:
+    from feedsim.bowl import bowl_plant
+
+    dt = plant.model.opt.timestep
+    zone = "?"
+    for _ in range(int(round(seconds / 0.25))):
+        plant.rollout(plant.controls(int(round(0.25 / dt))))
+        zone = bowl_plant.part_zone(plant.data, "part0", plant.track, trap)
+        if zone in stop:
+            break
+    return zone, float(plant.data.time)
+
+
+def test_round_wall_drops_the_fed_pose():
+    """Why the trap needs its straight wall: on the round wall (R = 0.2 m) the fed pose's 40 mm wall edge
+    stands ~1 mm off the wall mid-length, beyond the ~0.7 mm its trap tolerates: it falls through
+    (measured on the 1-degree track: in the pit at 2.25 s; 3.5 s allowed)."""
+    plant, trap = _bowl_with_part(3, wall_half_m=0.0)
+    zone, _ = _zone_after(plant, trap, 3.5)
+    assert zone == "pit"
+
+
+def test_rejected_pose_drops_through_the_bowl_trap():
+    """A flat l-block (pose 0, overhang 9 mm over the trap) falls into the pit (measured at 3.0 s on the
+    1-degree track; 4 s allowed) and not off the track's inner edge."""
+    plant, trap = _bowl_with_part(0)
+    zone, _ = _zone_after(plant, trap, 4.0)
+    assert zone == "pit"
+
+
+def test_centre_cone_sheds_a_part():
+    """A part near the axis slides off the 30-degree centre cone (steeper than atan(mu) = 21.8 degrees)
+    within 1.5 s: on the 6-degree cone alone parts there circled the axis for 40 s (measured)."""
+    from feedsim.bowl import bowl_plant
+    from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.parts3d import load_part3d
+    from feedsim.sim.scene import add_part
+
+    root = bp.build_bowl(track=_track(), regime=BOWL_TRACK)
+    add_part(root, load_part3d("l-block"), name="part0", pos=[0.01, 0.0, 0.06])
+    plant = bp.HelixBowlPlant.from_root(root, drive=BOWL_DRIVE, track=_track())
+    plant.start_drive()
+    plant.rollout(plant.controls(int(round(1.5 / plant.model.opt.timestep))))
+    r, _, _ = bowl_plant.part_polar(plant.data, "part0")
+    assert r > bp.CENTRE_CONE_RADIUS_M
+
+
+@pytest.mark.slow
+def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
+    """The fed pose (3) comes along the round wall, over the lead-in onto the straight insert, hugs it
+    across the trap and stays on the track (measured on the 1-degree track: past the trap's zone at
+    9.0 s; 14 s allowed).  Without the lead-in the insert's 16-degree kink pushed it 8 mm off the wall
+    and it fell at the apex."""
+    plant, trap = _bowl_with_part(3)
+    zone, _ = _zone_after(plant, trap, 14.0)
+    assert zone == "past_trap"
+
+
+def test_bowl_feed_short_run_accounts_for_every_part():
+    """A shortened seeded bowl-feed (4 l-blocks, 3 s): the scenario runs end to end, every part is in
+    exactly one zone at the end, and no check fails."""
+    s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "4", "duration_s": "3"}, record=False)
+    m = s["metrics"]
+    from feedsim.bowl.helix import ZONES
+
+    assert sum(m[f"final_{z}"] for z in ZONES) == 4
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
+    assert m["delivered_wrong_pose"] == 0
+
+
+@pytest.mark.slow
+def test_bowl_feed_full_run():
+    """bowl-feed at its defaults (20 l-blocks, 60 s, seed 0, return chute, 1-degree track): the climbing
+    speed on the helix within 30 % of the point-mass theory (on a sloped track MuJoCo's soft friction
+    runs fast, +40 % on the straight track at 3 degrees), parts reach the trap, no resolved passage
+    disagrees with its prediction, at least one part delivered in the fed pose and none in another."""
+    s = run_scenario("bowl-feed", seed=0, record=False)
+    m = s["metrics"]
+    assert m["helix_speed_m_s"] == pytest.approx(m["helix_speed_theory_m_s"], rel=0.30)
+    assert m["trap_passages"] >= 10
+    assert m["trap_disagreements"] == 0
+    assert m["delivered_oriented"] >= 1
+    assert m["delivered_wrong_pose"] == 0
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
