@@ -297,7 +297,7 @@ def cmd_map(args: argparse.Namespace) -> int:
                 "r_grasp": er.r_grasp,
                 "r_flip": er.r_flip,
                 "r_max": er.r_max,
-                "r_min": float(rmin[i]),
+                "r_min": er.r_min,
                 "samples": samples,
             }
         )

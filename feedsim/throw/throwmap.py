@@ -306,7 +306,9 @@ def limit_set(
 class EdgeRange:
     """Prop. 4.3's radii for one stable edge (m): ``r_grasp`` < ``r_flip`` < ``r_max``.
 
-    ``r_flip``: the smallest sampled-then-bisected R >= R_grasp whose throw is a flip (nan if none
+    ``r_grasp``: Prop. 3.3's bound from constraints (1)-(4); ``r_min``: the map's lower end,
+    ``max(R_grasp, R_clear)``.
+    ``r_flip``: the smallest sampled-then-bisected R >= R_min whose throw is a flip (nan if none
     below ``r_search_max``); ``r_max``: the smallest bound that contains the images of the invariant
     set Z (jogs from [R_grasp, R_flip) and flips from every [R_flip^j, R_max^j] landing on this edge).
     """
@@ -315,6 +317,7 @@ class EdgeRange:
     r_grasp: float
     r_flip: float
     r_max: float
+    r_min: float
 
 
 def _first_flip(part: ThrowPart, i: int, s: ThrowSettings, lo: float, hi: float, n: int = 400) -> float:
@@ -359,4 +362,5 @@ def edge_ranges(part: ThrowPart, s: ThrowSettings, *, r_search_max: float = 5.0,
         if all(new[i] == rmax[i] or (math.isnan(new[i]) and math.isnan(rmax[i])) for i in rmax):
             break
         rmax = new
-    return {i: EdgeRange(i, float(rg[i]), flip_r[i], rmax[i]) for i in part.stable_edges}
+    rgr = r_grasp_all(part, s)
+    return {i: EdgeRange(i, float(rgr[i]), flip_r[i], rmax[i], float(rg[i])) for i in part.stable_edges}

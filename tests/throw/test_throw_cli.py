@@ -50,6 +50,16 @@ def test_map_contract_fields(capsys):
             assert s["kind"] in ("jog", "flip")
 
 
+def test_map_and_cycle_report_the_same_r_grasp(capsys):
+    # map's r_grasp is Prop. 3.3's R_grasp (as cycle reports it); r_min = max(R_grasp, R_clear) separately
+    m = _json(capsys, ["throw", "map", "1jag-triangle", "--samples", "2", "--json"])
+    c = _json(capsys, ["throw", "cycle", "1jag-triangle", "--grid", "2", "--json"])
+    for e in m["edges"]:
+        k = str(e["edge"])
+        assert e["r_grasp"] == c["r_grasp"][k]  # the same computation: exactly equal
+        assert e["r_min"] == max(c["r_grasp"][k], c["r_clear"][k])
+
+
 def test_cw_part_file_keeps_given_first_vertex(tmp_path):
     # the triangle written clockwise from (0, 0): edge 0 still starts at the first vertex given, (0, 0)
     from feedsim.throw.part import load_throw_part

@@ -14,6 +14,7 @@ from feedsim.throw.throwmap import (
     edge_ranges,
     find_cycle,
     limit_set,
+    r_grasp_all,
     r_min_all,
     throw_map,
 )
@@ -26,9 +27,13 @@ def test_proposition_4_3_structure(name):
     part = load_throw_part(name)
     ranges = edge_ranges(part, S)
     rmin = r_min_all(part, S)
+    rg = r_grasp_all(part, S)
     assert sorted(ranges) == part.stable_edges
     for i, er in ranges.items():
+        # Prop. 4.3 with Prop. 3.3's R_grasp itself (not the domain's lower end max(R_grasp, R_clear))
+        assert er.r_grasp == rg[i] and er.r_min == rmin[i]
         assert er.r_grasp < er.r_flip < er.r_max
+        assert er.r_min < er.r_flip  # the flip threshold lies inside the map's domain
         # (i) jogs from [R_grasp, R_flip) move outward and stay below R_max
         rj = np.linspace(rmin[i] + GRID_MARGIN_M, er.r_flip, 200, endpoint=False)
         res = throw_map(part, np.full(len(rj), i), rj, S)
