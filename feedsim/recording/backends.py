@@ -31,8 +31,16 @@ from mcap.writer import CompressionType, Writer
 
 from feedsim.recording.foxglove import sim_time_ns, tf_template
 from feedsim.recording.geometry import body_names
+from feedsim.recording.mcap_bulk import BulkWriter
 from feedsim.recording.mcap_sdk import SdkMcapWriter
-from feedsim.recording.writer import _BATCH, Recorder
+from feedsim.recording.writer import _BATCH, ZSTD_LEVEL, Recorder
+
+
+class _LibraryWriter(BulkWriter):
+    """The ``mcap`` package's writer, message by message (``Writer.add_message``), with the
+    default Recorder's chunk compression (zstd level :data:`~feedsim.recording.writer.ZSTD_LEVEL`)."""
+
+    add_message = Writer.add_message
 
 
 class ThreadRecorder(Recorder):
@@ -40,7 +48,9 @@ class ThreadRecorder(Recorder):
     recorder before issue 8)."""
 
     def _new_writer(self) -> Any:
-        writer = Writer(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer = _LibraryWriter(
+            self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True, zstd_level=ZSTD_LEVEL
+        )
         writer.start(profile="", library="feedsim")
         return writer
 
@@ -176,5 +186,3 @@ class ProcessRecorder(ThreadRecorder):
 
     def _finish_file(self) -> None:
         pass  # the child wrote the summary and footer before exiting
-
-

@@ -23,12 +23,15 @@ file, at the per-message cost).
 from __future__ import annotations
 
 import struct
+import zlib
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import zstandard
 from mcap.opcode import Opcode
-from mcap.writer import Writer
+from mcap.records import Chunk, ChunkIndex
+from mcap.writer import CompressionType, IndexType, Writer
 
 # A Message record's fixed part: opcode, record length, channel id, sequence, log time, publish time.
 _HEADER = np.dtype(
@@ -39,6 +42,9 @@ _HEADER_BYTES = _HEADER.itemsize  # 31: packed, as the MCAP spec lays it out
 _HEADER_STRUCT = struct.Struct("<BQHIQQ")  # the same, for one message
 _SMALL = 8  # batches up to this many messages are added one by one (NumPy's overhead is not worth it)
 _PRIVATE = ("_Writer__chunk_builder", "_Writer__statistics", "_Writer__chunk_size", "_Writer__maybe_finalize_chunk")
+# what the chunk compression at a chosen zstd level (BulkWriter's zstd_level) also reads
+_PRIVATE_CHUNK = ("_Writer__compression", "_Writer__enable_crcs", "_Writer__flush", "_Writer__stream",
+                  "_Writer__record_builder", "_Writer__index_types", "_Writer__chunk_indices")  # fmt: skip
 
 
 class _ArrayMessageIndex:
@@ -80,11 +86,67 @@ def _first_seen(ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class BulkWriter(Writer):
-    """``mcap.writer.Writer`` plus :meth:`add_messages` (same arguments as ``Writer``)."""
+    """``mcap.writer.Writer`` plus :meth:`add_messages` (same arguments as ``Writer``).
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    Args:
+        zstd_level: with ZSTD compression, the zstd level of the chunks, one compressor reused
+            for every chunk (None: the library's ``zstandard.compress``, level 3).  Level 1
+            compresses a drop-test recording in 60 % of level 3's time, 3 % larger.
+    """
+
+    def __init__(self, *args: Any, zstd_level: int | None = None, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._batched = all(hasattr(self, name) for name in _PRIVATE) and self._Writer__chunk_builder is not None
+        self._zstd = None
+        if (zstd_level is not None and self._batched and all(hasattr(self, name) for name in _PRIVATE_CHUNK)
+                and self._Writer__compression == CompressionType.ZSTD):  # fmt: skip
+            self._zstd = zstandard.ZstdCompressor(level=zstd_level)
+
+    def _Writer__finalize_chunk(self) -> None:  # noqa: N802 - overrides Writer.__finalize_chunk
+        """The library's chunk finalisation (mcap 1.x ``Writer.__finalize_chunk``), compressing
+        with this writer's zstd compressor."""
+        if self._zstd is None:
+            Writer._Writer__finalize_chunk(self)
+            return
+        cb = self._Writer__chunk_builder
+        if cb.num_messages == 0:
+            return
+        self._Writer__statistics.chunk_count += 1
+        chunk_data = cb.end()
+        compressed = self._zstd.compress(chunk_data)
+        chunk = Chunk(
+            compression="zstd",
+            data=compressed,
+            message_start_time=cb.message_start_time,
+            message_end_time=cb.message_end_time,
+            uncompressed_crc=zlib.crc32(chunk_data) if self._Writer__enable_crcs else 0,
+            uncompressed_size=len(chunk_data),
+        )
+        self._Writer__flush()
+        builder, stream = self._Writer__record_builder, self._Writer__stream
+        chunk_start_offset = stream.tell()
+        chunk.write(builder)
+        chunk_index = ChunkIndex(
+            message_start_time=chunk.message_start_time,
+            message_end_time=chunk.message_end_time,
+            chunk_start_offset=chunk_start_offset,
+            chunk_length=builder.count,
+            message_index_offsets={},
+            message_index_length=0,
+            compression=chunk.compression,
+            compressed_size=len(compressed),
+            uncompressed_size=chunk.uncompressed_size,
+        )
+        self._Writer__flush()
+        index_start = stream.tell()
+        if self._Writer__index_types & IndexType.MESSAGE:
+            for channel_id, index in cb.message_indices.items():
+                chunk_index.message_index_offsets[channel_id] = index_start + builder.count
+                index.write(builder)
+        chunk_index.message_index_length = builder.count
+        self._Writer__flush()
+        self._Writer__chunk_indices.append(chunk_index)
+        cb.reset()
 
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int = 0) -> None:
         self.add_messages([channel_id], [log_time], [data], publish_times=[publish_time], sequences=[sequence])

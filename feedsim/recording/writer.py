@@ -27,6 +27,7 @@ and seed give a byte-identical file.
 from __future__ import annotations
 
 import contextlib
+import functools
 import itertools
 import json
 import math
@@ -43,7 +44,7 @@ from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType
-from mcap_protobuf.schema import register_schema
+from mcap_protobuf.schema import build_file_descriptor_set
 
 from feedsim import outputs
 from feedsim.jsonable import jsonable
@@ -57,11 +58,31 @@ from feedsim.recording.tf_encode import encode_frame_transforms
 # per batch, not per message, keeps the two threads from trading the GIL at every frame.
 _BATCH = 64
 BULK_FRAMES = 4096  # /tf frames buffered before an intermediate write (4096 x N x 7 doubles)
+ZSTD_LEVEL = 1  # chunk compression: 60 % of level 3's time on a drop-test recording, 3 % larger
 MAX_BUFFERED = 65536  # records of any kind buffered before an intermediate write
 
 
 def _json_bytes(obj: Any) -> bytes:
     return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+
+
+_JSON_SCHEMAS: dict[str, bytes] = {}
+
+
+def _json_schema(title: str, schema: dict) -> bytes:
+    """A JSON channel's schema bytes (:func:`_json_bytes` of ``schema``), made once per title:
+    the schemas are the module constants of :mod:`feedsim.recording.topics`."""
+    data = _JSON_SCHEMAS.get(title)
+    if data is None:
+        data = _JSON_SCHEMAS[title] = _json_bytes(schema)
+    return data
+
+
+@functools.cache
+def _proto_schema(message_class: type) -> bytes:
+    """The schema of a protobuf channel: the serialised FileDescriptorSet of ``message_class`` and
+    its imports, as ``mcap_protobuf.schema.register_schema`` writes it (built once per class)."""
+    return build_file_descriptor_set(message_class).SerializeToString()
 
 
 def _ns(t_s: np.ndarray) -> np.ndarray:
@@ -174,7 +195,7 @@ class Recorder:
         """The MCAP writer on ``self._fh``: the ``mcap`` package's, with a batch call for many
         messages (:class:`~feedsim.recording.mcap_bulk.BulkWriter`); zstd chunks, chunk and
         data-section CRCs on (DataEnd's data_section_crc lets a reader tell a damaged file)."""
-        writer = BulkWriter(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer = BulkWriter(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True, zstd_level=ZSTD_LEVEL)
         writer.start(profile="", library="feedsim")
         return writer
 
@@ -292,7 +313,8 @@ class Recorder:
     # -- channels (writer thread only) ------------------------------------------------
     def _proto_channel(self, topic: str, message_class: type) -> int:
         if topic not in self._channels:
-            schema_id = register_schema(self._writer, message_class)
+            name, data = message_class.DESCRIPTOR.full_name, _proto_schema(message_class)
+            schema_id = self._writer.register_schema(name=name, encoding=SchemaEncoding.Protobuf, data=data)
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding=MessageEncoding.Protobuf, schema_id=schema_id
             )
@@ -301,7 +323,7 @@ class Recorder:
     def _json_channel(self, topic: str, schema: dict) -> int:
         if topic not in self._channels:
             schema_id = self._writer.register_schema(
-                name=schema["title"], encoding=SchemaEncoding.JSONSchema, data=_json_bytes(schema)
+                name=schema["title"], encoding=SchemaEncoding.JSONSchema, data=_json_schema(schema["title"], schema)
             )
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id
