@@ -17,6 +17,8 @@ from feedsim.cli.args import finite, integer, pair, seed, within
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
+FLIP_SEARCH_MAX_M = 5.0  # throw map: R_flip is searched up to this R (m); a slower throw reports no flip
+
 
 def _common(p: argparse.ArgumentParser, *, g_mu: bool = True) -> None:
     from feedsim.throw.throwmap import DEFAULT_MU, PAPER_G, PAPER_H_M, PAPER_THETA_DOT
@@ -280,7 +282,7 @@ def cmd_map(args: argparse.Namespace) -> int:
     plot = _check_plot(args.plot)
     part = _part(args.part)
     _check_h(part, s.h)
-    ranges = edge_ranges(part, s)
+    ranges = edge_ranges(part, s, r_search_max=FLIP_SEARCH_MAX_M)
     rmin = r_min_all(part, s)
     edges = []
     for i, er in ranges.items():
@@ -288,7 +290,13 @@ def cmd_map(args: argparse.Namespace) -> int:
         rs = np.linspace(rmin[i] + GRID_MARGIN_M, hi, args.samples)  # at R_clear a vertex sits on the pivot
         res = throw_map(part, np.full(len(rs), i), rs, s)
         samples = [
-            {"r": float(r), "edge1": int(e), "r1": None if not v else float(r1), "kind": str(k) if v else None}
+            # an undefined throw (it fails to settle or leaves the map's domain): edge1, r1, kind null
+            {
+                "r": float(r),
+                "edge1": int(e) if v else None,
+                "r1": float(r1) if v else None,
+                "kind": str(k) if v else None,
+            }
             for r, e, r1, k, v in zip(rs, res.edge1, res.r1_m, res.kind, res.valid, strict=True)
         ]
         edges.append(
@@ -312,10 +320,19 @@ def cmd_map(args: argparse.Namespace) -> int:
         lines = [f"part {p['part']}"]
         for e in p["edges"]:
             n_jog = sum(1 for q in e["samples"] if q["kind"] == "jog")
-            lines.append(
-                f"edge {e['edge']}: R_grasp {e['r_grasp']:.4f} m, R_flip {e['r_flip']:.4f} m, "
-                f"R_max {e['r_max']:.4f} m; {n_jog}/{len(e['samples'])} samples jog"
-            )
+            n_bad = sum(1 for q in e["samples"] if q["kind"] is None)
+            head = f"edge {e['edge']}: R_grasp {e['r_grasp']:.4f} m, R_min {e['r_min']:.4f} m, "
+            if e["r_flip"] is None or not math.isfinite(e["r_flip"]):
+                head += (
+                    f"no flip at this release rate (none up to R = {FLIP_SEARCH_MAX_M:g} m), so no R_max; "
+                    f"samples up to 2 R_min"
+                )
+            else:
+                head += f"R_flip {e['r_flip']:.4f} m, R_max {e['r_max']:.4f} m"
+            tail = f"; {n_jog}/{len(e['samples'])} samples jog"
+            if n_bad:
+                tail += f", {n_bad} undefined (the map finds no settled landing)"
+            lines.append(head + tail)
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)

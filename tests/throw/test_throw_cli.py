@@ -94,3 +94,19 @@ def test_bad_input_through_the_console_script():
     )
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "unstable" in r.stderr
+
+
+def test_map_at_a_slow_release_rate_says_there_is_no_flip(capsys):
+    # 0.2 rad/s: R_flip ~ 1/theta_dot^2 lies beyond the 5 m search on edges 1 and 2
+    argv = ["throw", "map", "1jag-triangle", "--theta-dot", "0.2", "--samples", "3"]
+    p = _json(capsys, [*argv, "--json"])
+    no_flip = [e for e in p["edges"] if e["r_flip"] is None]
+    assert no_flip and all(e["r_max"] is None for e in no_flip)
+    for e in p["edges"]:
+        for q in e["samples"]:  # an undefined sample is null throughout, never a sentinel edge
+            assert (q["kind"] is None) == (q["edge1"] is None) == (q["r1"] is None)
+            assert q["edge1"] is None or q["edge1"] >= 0
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "nan" not in text
+    assert text.count("no flip at this release rate") == len(no_flip)
