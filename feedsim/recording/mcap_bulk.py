@@ -245,9 +245,8 @@ class BulkWriter(Writer):
         head["log_time"] = log_times
         head["sequence"] = sequences
         head["publish_time"] = publish_times
-        heads = head.tobytes()
         records: list[bytes] = [b""] * (2 * m)  # header, body, header, body...
-        records[0::2] = [heads[k : k + _HEADER_BYTES] for k in range(0, len(heads), _HEADER_BYTES)]
+        records[0::2] = head.view(f"V{_HEADER_BYTES}").tolist()  # one bytes object per header, made in C
         records[1::2] = payloads
         rec_len = _HEADER_BYTES + lengths
         offsets = cb.count + np.cumsum(rec_len) - rec_len

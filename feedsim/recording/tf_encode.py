@@ -140,16 +140,22 @@ def encode_frame_transforms(
         return bytes([tag]) + _varint(len(b)) + b
 
     parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
-    out: list[bytes] = [b""] * T
+    if len(layout_ids) == 1:  # the usual case: every frame laid out alike
+        tmpl, runs = _layout(next(iter(layout_ids)), parent_field, child_fields)
+        return _fill(tmpl, runs, row)
+    out = np.empty(T, object)
     for g, key in enumerate(layout_ids):
         tmpl, runs = _layout(key, parent_field, child_fields)
-        rows = np.flatnonzero(which == g) if len(layout_ids) > 1 else np.arange(T)
-        mine = row[rows] if len(layout_ids) > 1 else row
-        block = np.empty((len(rows), len(tmpl)), np.uint8)
-        block[:] = np.frombuffer(tmpl, np.uint8)
-        for d, s, n in runs:  # a few slices per body (a double, a varint), whatever the frame count
-            block[:, d : d + n] = mine[:, s : s + n]
-        size, data = len(tmpl), block.tobytes()
-        for k, r in enumerate(rows.tolist()):
-            out[r] = data[k * size : (k + 1) * size]
-    return out
+        rows = np.flatnonzero(which == g)
+        out[rows] = _fill(tmpl, runs, row[rows])
+    return out.tolist()
+
+
+def _fill(tmpl: bytes, runs: list[tuple[int, int, int]], rows: np.ndarray) -> list[bytes]:
+    """Template ``tmpl`` filled from each row of ``rows`` (see :func:`_layout`), one ``bytes`` per row."""
+    block = np.empty((len(rows), len(tmpl)), np.uint8)
+    block[:] = np.frombuffer(tmpl, np.uint8)
+    for d, s, n in runs:  # a few slices per body (a double, a varint), whatever the frame count
+        block[:, d : d + n] = rows[:, s : s + n]
+    # one bytes object per row, made in C (a void item is its raw bytes, trailing zeros included)
+    return block.view(f"V{len(tmpl)}").ravel().tolist()

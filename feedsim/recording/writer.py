@@ -31,7 +31,6 @@ import functools
 import itertools
 import json
 import math
-import operator
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -285,10 +284,13 @@ class Recorder:
         times = np.empty(len(kinds), np.int64)
         times[is_tf] = tf_ns[k : k + nt]
         times[~is_tf] = m_ns[j : j + nm]
-        both = tf_payloads[k : k + nt] + m_payloads[j : j + nm]
-        if nt and nm:
-            order = np.where(is_tf, np.cumsum(is_tf) - 1, nt + np.cumsum(~is_tf) - 1).tolist()
-            both = [both[order[0]]] if len(order) == 1 else list(operator.itemgetter(*order)(both))
+        if nt and nm:  # interleaved in the order they were recorded
+            both = np.empty(len(kinds), object)
+            both[is_tf] = tf_payloads[k : k + nt]
+            both[~is_tf] = m_payloads[j : j + nm]
+            both = both.tolist()
+        else:
+            both = tf_payloads[k : k + nt] if nt else m_payloads[j : j + nm]
         self._writer.add_messages(channels, times, both)
         return k + nt, j + nm
 
