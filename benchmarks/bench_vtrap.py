@@ -156,7 +156,8 @@ def main() -> None:
     ap.add_argument("--prisms", type=int, nargs="*", default=[16, 50, 100, 200])
     ap.add_argument("--crossings", type=int, default=2, help="runs per pose of the crossing throughput (0: skip)")
     ap.add_argument("--cross-part", default="box")
-    ap.add_argument("--cross-trap", type=float, nargs=2, default=[0.6283, 2.5827], metavar=("ALPHA", "BETA"))
+    # the box's designed trap on the model's 1-degree track (vtrap design box: dynamic_trap)
+    ap.add_argument("--cross-trap", type=float, nargs=2, default=[0.6370, 2.6084], metavar=("ALPHA", "BETA"))
     ap.add_argument("--dynamic", nargs="*", default=["box", "wedge"], help="parts to time the dynamic choice on")
     ap.add_argument("--validate", nargs="*", default=[], help="parts: 20 crossings per pose of the dynamic trap")
     args = ap.parse_args()
@@ -199,7 +200,10 @@ def main() -> None:
                 f"{c['crossings']} crossings in {c['wall_s']:.1f} s = {c['crossings_per_s']:.2f} crossings/s; "
                 f"{c['agree']}/{c['crossings']} met the quasi-static prediction"
             )
-        print(f"  2 workers / 1 worker: {res[2]['crossings_per_s'] / res[1]['crossings_per_s']:.2f}x")
+        print(
+            f"  2 workers / 1 worker: {res[2]['crossings_per_s'] / res[1]['crossings_per_s']:.2f}x "
+            f"(on {os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.1f})"
+        )
     if args.validate:
         import tempfile
 
