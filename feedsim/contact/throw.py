@@ -12,7 +12,7 @@ every throw (``slip_m``, ``bounce_m`` of the first impact; ``docs/throw.md`` has
   (the vertex left at ~0.07 m/s after a 1.1 m/s impact), which raised the post-impact rate 13 %
   above the sticking impact and made the triangle double-flip (``docs/throw.md``); now 0.4-0.5 mm
   and +4 %.  Damping ratios 4-10 absorb no better (+3.7 %) but make the actuated release at the
-  servo's stop erratic (up to +-7 % release rate).
+  servo's stop erratic (-5 .. +12 % release rate).
 - **No slip**: a high friction coefficient (mu = 1.0, above the grasp's mu_min and the impact's
   tangential-to-normal impulse ratio), the elliptic cone, ``impratio = 20`` (a stiffer friction
   constraint than the normal one, so tangential slip during the short impact is small) and the
