@@ -31,8 +31,13 @@ Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15]
 from __future__ import annotations
 
 import argparse
+import functools
 import os
+import re
 import resource
+import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -121,12 +126,62 @@ def _same_content(a: Path, b: Path) -> bool:
             and {k: v[1].tolist() for k, v in ra.metrics.items()} == {k: v[1].tolist() for k, v in rb.metrics.items()})
 
 
+def _callgrind_child(mode: str, duration: float, part: str) -> None:
+    """Under callgrind: one runner (``mode`` runner) or recorded run (Recorder made, setup, run,
+    commit) inside ``functools.reduce``, the only code callgrind counts (--toggle-collect)."""
+    with tempfile.TemporaryDirectory() as tmpdir:
+        tmp = Path(tmpdir)
+        scene, _ = _scene(tmp, part)
+        nstep = int(round(duration / scene.model.opt.timestep))
+
+        def once(_a: object = None, _b: object = None) -> None:
+            if mode == "runner":
+                runner(scene, nstep, None)
+            else:
+                with Recorder(tmp / "cg.mcap") as rec:
+                    runner(scene, nstep, rec)
+
+        once()  # warm: lazy imports, caches
+        functools.reduce(once, [0], None)
+
+
+def callgrind_ratio(duration: float, part: str) -> None:
+    """Instructions (callgrind) of a recorded run over a runner run, each with its setup; both
+    measured in parallel child processes.  Deterministic: unaffected by the machine's load."""
+    if shutil.which("valgrind") is None:
+        print("  callgrind: valgrind not found, skipped")
+        return
+    procs = {}
+    for mode in ("runner", "recorded"):
+        cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=functools_reduce", "--callgrind-out-file=/dev/null",
+               sys.executable, __file__, "--callgrind-child", mode, "--duration", str(duration),
+               "--part", part]  # fmt: skip
+        env = {**os.environ, "PYTHONHASHSEED": "0"}
+        procs[mode] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    counts = {}
+    for mode, proc in procs.items():
+        err = proc.communicate()[1]
+        found = re.findall(r"Collected\s*:\s*(\d+)", err)
+        if proc.returncode != 0 or not found:
+            print(f"  callgrind: the {mode} child failed (exit {proc.returncode})")
+            return
+        counts[mode] = int(found[-1])
+    ratio = counts["recorded"] / counts["runner"]
+    print(f"  callgrind instructions (setup + run + commit): runner {counts['runner'] / 1e6:.1f} M, recorded "
+          f"{counts['recorded'] / 1e6:.1f} M -> recorded / runner = {ratio:.4f}  (goal <= 1.1)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per rollout")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--part", default="l-block")
+    ap.add_argument("--callgrind", action="store_true", help="also count instructions with valgrind (minutes)")
+    ap.add_argument("--callgrind-child", choices=("runner", "recorded"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.callgrind_child:
+        _callgrind_child(args.callgrind_child, args.duration, args.part)
+        return
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         scene, full_wall = _scene(tmp, args.part)
@@ -187,6 +242,14 @@ def main() -> None:
         print(f"    {n:8s} CPU best (setup + run + commit) {ratio:.3f} | recorder setup {setup_cpu * 1e3:5.2f} ms CPU")
     print(f"  (physics per 100 Hz frame: {best(t_bare, 1) / frames * 1e6:.1f} us CPU; the ratios fall as models get "
           "heavier or steps smaller)")
+    rows = t_rec["bulk"]
+    head = best(rows, 1) / best(t_run, 1)
+    with_setup = min(x[1] + x[3] for x in rows) / min(x[1] + x[3] for x in t_run)
+    verdict = "met" if max(head, with_setup) <= 1.1 else "NOT met"
+    print(f"RESULT recorded / runner (default Recorder, CPU time, best of {args.repeats}): run + commit {head:.3f}, "
+          f"setup + run + commit {with_setup:.3f}  (goal <= 1.1: {verdict}; load average {load:.1f})")
+    if args.callgrind:
+        callgrind_ratio(args.duration, args.part)
 
 
 if __name__ == "__main__":

@@ -126,10 +126,11 @@ def _add_shape(entity: SceneEntity, s: GeomShape) -> None:
         )
 
 
-def scene_update(model: mujoco.MjModel, t_ns: int = 0) -> SceneUpdate:
-    """The model's drawable geometry: one entity per body, frame-locked to it."""
+def scene_update(model: mujoco.MjModel, t_ns: int = 0, shapes: list[GeomShape] | None = None) -> SceneUpdate:
+    """The model's drawable geometry: one entity per body, frame-locked to it (``shapes``: the
+    model's :func:`~feedsim.recording.geometry.drawable_geoms` when the caller has them)."""
     entities: dict[str, SceneEntity] = {}
-    for s in drawable_geoms(model):
+    for s in drawable_geoms(model) if shapes is None else shapes:
         frame = WORLD_FRAME if s.body == "world" else s.body
         ent = entities.get(frame)
         if ent is None:

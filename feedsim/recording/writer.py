@@ -342,11 +342,12 @@ class Recorder:
         self._do_json(topics.METADATA, topics.METADATA_SCHEMA, 0, record)
         self._writer.add_metadata("feedsim", {k: json.dumps(jsonable(v), sort_keys=True) for k, v in record.items()})
 
-    def _do_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes]) -> None:
+    def _do_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes], shapes: list[GeomShape]) -> None:
         self._writer.add_attachment(0, 0, topics.MODEL_ATTACHMENT, "application/xml", xml.encode())
         for name in sorted(assets):
             self._writer.add_attachment(0, 0, topics.ASSET_PREFIX + name, "application/octet-stream", assets[name])
-        self._write(self._proto_channel(topics.SCENE, SceneUpdate), 0, scene_update(model).SerializeToString())
+        scene = scene_update(model, shapes=shapes).SerializeToString()
+        self._write(self._proto_channel(topics.SCENE, SceneUpdate), 0, scene)
 
     def _do_tf(self, t_ns: int, xpos: np.ndarray, xquat: np.ndarray) -> None:
         sec, nsec = divmod(t_ns, 1_000_000_000)
@@ -378,17 +379,18 @@ class Recorder:
         """Attach the compiled MJCF and its assets, and write the ``/scene`` geometry."""
         if self._tf_msg is not None:
             raise RuntimeError("a recording holds one model; attach_model() was already called")
-        self._tf_msg = tf_template(body_names(model))
-        self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
-        for shape in drawable_geoms(model):
-            self._body_shapes.setdefault(shape.body, []).append(shape)
         self._tf_names = body_names(model)
+        self._tf_msg = tf_template(self._tf_names)
+        self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
+        shapes = drawable_geoms(model)
+        for shape in shapes:
+            self._body_shapes.setdefault(shape.body, []).append(shape)
         # Frames as MuJoCo has them, appended to bytearrays (world body included: one memcpy of each
         # whole array through the buffer protocol costs a fraction of a NumPy item assignment);
         # times in a list, as float s (ns computed at the write, vectorised).
         self._tf_pos, self._tf_quat = bytearray(), bytearray()
         self._tf_shapes = ((model.nbody, 3), (model.nbody, 4))
-        self._submit(self._do_model, model, xml, dict(assets))
+        self._submit(self._do_model, model, xml, dict(assets), shapes)
 
     def write_tf(self, t_s: float, data: mujoco.MjData) -> None:
         """Write every body's world pose (``data.xpos``/``data.xquat``) at simulated time ``t_s``."""
