@@ -94,14 +94,25 @@ def test_centre_cone_sheds_a_part():
 
 
 @pytest.mark.slow
-def test_fed_pose_crosses_the_bowl_trap_on_its_straight_wall():
-    """The fed pose (3) comes along the round wall, over the lead-in onto the straight insert, hugs it
-    across the trap and stays on the track (measured on the 1-degree track: past the trap's zone at
-    9.0 s; 14 s allowed).  Without the lead-in the insert's 16-degree kink pushed it 8 mm off the wall
-    and it fell at the apex."""
-    plant, trap = _bowl_with_part(3)
+def test_fed_pose_crosses_the_bowl_trap_on_its_polished_straight_wall():
+    """The fed pose (3), started on the round wall 12 degrees before the trap's zone, comes over the lead-in
+    onto the straight insert, turns onto it (yaw to the chord from -37 degrees to within 1 at the apex, C
+    7.4 mm off it; half-width 7.5 mm) and stays on the track (measured on the 1-degree track with the
+    polished insert, mu 0.2: past the trap's zone at ~8.5 s; 14 s allowed)."""
+    plant, trap = _bowl_with_part(3, before_deg=12.0)
     zone, _ = _zone_after(plant, trap, 14.0)
     assert zone == "past_trap"
+
+
+@pytest.mark.slow
+def test_unpolished_insert_spins_the_fed_pose_into_the_pit():
+    """Why the insert is polished: with the track's mu 0.4 on the insert and lead-in, on the 1-degree track
+    the fed pose's nose catches on the lead-in, it keeps its round-wall heading (yaw -20 to -30 degrees to
+    the chord), spins nose-out and falls through the trap (measured: gone at 4.4 s; 8 s allowed).  On a
+    3-degree track the tilt pulls it flat against the insert and it crosses unpolished."""
+    plant, trap = _bowl_with_part(3, before_deg=12.0, insert_mu=0.4)
+    zone, _ = _zone_after(plant, trap, 8.0)
+    assert zone in ("pit", "centre")
 
 
 def test_bowl_feed_short_run_accounts_for_every_part():
