@@ -1,4 +1,4 @@
-"""Number parsing for the command line: argparse ``type=`` factories with one wording for every family.
+"""argparse helpers shared by every command family: number parsers with one wording, and registration.
 
 Each factory returns a callable ``parse(text) -> value`` for ``add_argument(type=...)``; a bad value
 raises :class:`argparse.ArgumentTypeError`, which the root parser reports as one line naming the
@@ -16,14 +16,19 @@ The messages, one per way a value can be wrong:
 - ``must be 3, 4 or 6, got '1'`` (a fixed set of integers, optionally each with its meaning);
 - ``expected two numbers A,B, got '0.01'`` and ``need A < B, got '2,1'`` (``A,B`` ranges).
 
-This module imports only the standard library, so ``feedsim --help`` stays light.
+Registration (the steps every family repeats): :func:`family` adds ``feedsim NAME SUBCOMMAND``;
+:func:`command` adds one sub-command with its handler and ``--json``; :func:`add_numbers` adds number
+options from a table of ``(flag, parse, default, metavar, help)`` rows.
+
+Only the standard library and :mod:`feedsim.errors` are imported here, so ``feedsim --help`` stays light.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 from feedsim.errors import InputError
@@ -195,7 +200,7 @@ def within(flag: str, x: float, lo: float | None = None, hi: float | None = None
     return x
 
 
-# -- registration: the two steps every command family repeats ------------------------------------------
+# -- registration: the steps every command family repeats ------------------------------------------------
 REQUIRED = object()
 """An :func:`add_numbers` default: the option must be given."""
 
@@ -221,3 +226,28 @@ def family(subparsers: argparse._SubParsersAction, name: str, *, help: str, desc
     sub = parser.add_subparsers(dest=f"{name}_command", metavar="SUBCOMMAND", parser_class=type(parser))
     sub.required = True
     return sub
+
+
+@contextmanager
+def command(
+    sub: argparse._SubParsersAction,
+    name: str,
+    func: Callable[[argparse.Namespace], int],
+    *,
+    help: str,
+    description: str | None = None,
+    json: bool = True,
+    **parser_options: Any,
+) -> Iterator[argparse.ArgumentParser]:
+    """``with command(sub, "modes", cmd_modes, help=...) as p:`` adds the sub-command, yields its parser for
+    the options, then adds ``--json`` (last in the help, with ``json``) and sets ``func`` as its handler.
+
+    ``parser_options`` go to ``add_parser`` (``usage``, ``epilog``...).
+    """
+    p = sub.add_parser(name, help=help, description=description, **parser_options)
+    yield p
+    if json:
+        from feedsim.cli.output import add_json_flag  # numpy: only when a family registers
+
+        add_json_flag(p)
+    p.set_defaults(func=func)

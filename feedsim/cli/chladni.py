@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from feedsim.cli.args import REQUIRED, add_numbers, family, finite, integer, numbers, one_of, parse
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import REQUIRED, add_numbers, command, family, finite, integer, numbers, one_of, parse
+from feedsim.cli.output import emit
 from feedsim.errors import InputError
 
 _PLATE_OPTS = (
@@ -47,35 +47,37 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "and averaged force field, and note sequences that move several parts at once.",
     )
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "modes",
+        cmd_modes,
         help="free vibration modes: frequencies (Hz) and node lines (m, plate frame)",
         description="Free transverse vibration modes of the plate in ascending frequency (Rayleigh-Ritz with beam "
         "functions), each with its node lines as polylines [[x, y], ...] in metres.",
-    )
-    _add_plate_options(p)
-    add_numbers(p, ("--count", integer(1, 40), 10, "K", "number of modes (1..40, default 10)"))
-    add_json_flag(p)
-    p.set_defaults(func=cmd_modes)
+    ) as p:
+        _add_plate_options(p)
+        add_numbers(p, ("--count", integer(1, 40), 10, "K", "number of modes (1..40, default 10)"))
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "figure",
+        cmd_figure,
         help="Chladni figure: the forced response's node lines and averaged force field, to PNG or SVG",
         description="Draw the forced response at --freq: deflection, node lines and the averaged force "
         "f = -kappa nu grad|W|^2 over the plate.",
-    )
-    _add_plate_options(p)
-    add_numbers(p, ("--freq", finite(), REQUIRED, "HZ", "drive frequency (Hz, 0 < HZ <= 2000)"))
-    p.add_argument("--out", required=True, metavar="FIG.png|svg", help="output image")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_figure)
+    ) as p:
+        _add_plate_options(p)
+        add_numbers(p, ("--freq", finite(), REQUIRED, "HZ", "drive frequency (Hz, 0 < HZ <= 2000)"))
+        p.add_argument("--out", required=True, metavar="FIG.png|svg", help="output image")
 
     _register_notes(sub)
 
 
 def _register_notes(sub) -> None:
-    p = sub.add_parser(
+    with command(
+        sub,
         "notes",
+        cmd_notes,
         help="note sequence that moves N parts to N targets (path tracker, 256-note library of set-up 2)",
         description="Plan a sequence of notes (drive frequency, duration) from a library of 256 averaged fields of "
         "set-up 2 (8..800 Hz, each at unit peak force density) that moves every part's centre along the straight "
@@ -84,13 +86,15 @@ def _register_notes(sub) -> None:
         "of every note (each field vanishes on it and pulls towards it), so a part reaches the hinge but is never "
         "taken across: a path that crosses it ends with stop_reason 'stalled' (the summed distance to the targets "
         "has not shrunk by 0.5 mm over 50 notes), not after --max-notes.",
-    )
-    p.add_argument("--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files")
-    p.add_argument("--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)")
-    p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
-    add_numbers(p, ("--max-notes", integer(1, 2000), 400, "N", "most notes to play (1..2000, default 400)"))
-    add_json_flag(p)
-    p.set_defaults(func=cmd_notes)
+    ) as p:
+        p.add_argument(
+            "--parts", required=True, metavar="P1,P2,...", help="built-in planar part names or JSON part files"
+        )
+        p.add_argument(
+            "--starts", required=True, metavar="x,y;x,y;...", help="start positions of the parts' centres (m)"
+        )
+        p.add_argument("--targets", required=True, metavar="x,y;x,y;...", help="target positions (m)")
+        add_numbers(p, ("--max-notes", integer(1, 2000), 400, "N", "most notes to play (1..2000, default 400)"))
 
 
 def _plate(args: argparse.Namespace):

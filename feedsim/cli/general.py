@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import real, seed
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import command, real, seed
+from feedsim.cli.output import emit
 from feedsim.errors import InputError
 from feedsim.sim.defaults import DEFAULT_TF_RATE_HZ
 
@@ -16,45 +16,43 @@ MIN_TF_RATE_HZ, MAX_TF_RATE_HZ = 0.1, 10_000.0  # ``run --tf-rate`` bounds, fram
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("list", help="list the scenarios")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_list)
+    with command(sub, "list", cmd_list, help="list the scenarios"):
+        pass
 
-    p = sub.add_parser("run", help="run a scenario, write its MCAP recording, print its summary")
-    p.add_argument("scenario", metavar="SCENARIO")
-    p.add_argument("--seed", type=seed(), default=0,
-                   help="random seed in [0, 2^63) (default 0); same seed, same recording")
-    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario parameter (repeatable); `feedsim list` shows them")
-    p.add_argument("--out", type=Path, default=None, metavar="PATH.mcap",
-                   help="recording path (default recordings/<scenario>-seed<N>.mcap)")
-    p.add_argument("--no-record", action="store_true", help="run without writing a recording")
-    p.add_argument("--tf-rate", type=real(MIN_TF_RATE_HZ, MAX_TF_RATE_HZ, unit="Hz"), default=DEFAULT_TF_RATE_HZ,
-                   metavar="HZ", help=f"/tf frame rate in simulated time, {MIN_TF_RATE_HZ:g} to {MAX_TF_RATE_HZ:g} Hz "
-                   f"(default {DEFAULT_TF_RATE_HZ:g} Hz)")
-    p.add_argument("--strict", action="store_true", help=f"exit {STRICT_EXIT} if any check failed")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_run)
+    with command(sub, "run", cmd_run, help="run a scenario, write its MCAP recording, print its summary") as p:
+        p.add_argument("scenario", metavar="SCENARIO")
+        p.add_argument("--seed", type=seed(), default=0,
+                       help="random seed in [0, 2^63) (default 0); same seed, same recording")
+        p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a scenario parameter (repeatable); `feedsim list` shows them")
+        p.add_argument("--out", type=Path, default=None, metavar="PATH.mcap",
+                       help="recording path (default recordings/<scenario>-seed<N>.mcap)")
+        p.add_argument("--no-record", action="store_true", help="run without writing a recording")
+        tf_rate = real(MIN_TF_RATE_HZ, MAX_TF_RATE_HZ, unit="Hz")
+        p.add_argument("--tf-rate", type=tf_rate, default=DEFAULT_TF_RATE_HZ, metavar="HZ",
+                       help=f"/tf frame rate in simulated time, {MIN_TF_RATE_HZ:g} to {MAX_TF_RATE_HZ:g} Hz "
+                       f"(default {DEFAULT_TF_RATE_HZ:g} Hz)")
+        p.add_argument("--strict", action="store_true", help=f"exit {STRICT_EXIT} if any check failed")
 
-    p = sub.add_parser("play", help="replay a recording in Rerun (save an .rrd or spawn the viewer)")
-    p.add_argument("recording", type=Path, metavar="RECORDING.mcap")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a Rerun .rrd file (headless)")
-    g.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
-    p.add_argument("--foxglove-layout", type=Path, metavar="OUT.json",
-                   help="also (or only) write a Foxglove layout for this recording")
-    p.set_defaults(func=cmd_play)
+    play_help = "replay a recording in Rerun (save an .rrd or spawn the viewer)"
+    with command(sub, "play", cmd_play, help=play_help, json=False) as p:
+        p.add_argument("recording", type=Path, metavar="RECORDING.mcap")
+        g = p.add_mutually_exclusive_group()
+        g.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a Rerun .rrd file (headless)")
+        g.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
+        p.add_argument("--foxglove-layout", type=Path, metavar="OUT.json",
+                       help="also (or only) write a Foxglove layout for this recording")
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "parts",
+        cmd_parts,
         help="list the built-in parts, or validate and describe one part",
         description="List the built-in parts, or validate and describe one part (built-in name, planar JSON "
         "part file, or .stl/.obj/.ply mesh).",
         epilog=_limits_epilog(),
-    )
-    p.add_argument("part", nargs="?", metavar="PART", help="a built-in name or a part file to describe")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_parts)
+    ) as p:
+        p.add_argument("part", nargs="?", metavar="PART", help="a built-in name or a part file to describe")
 
 
 def _limits_epilog() -> str:

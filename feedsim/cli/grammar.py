@@ -12,8 +12,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import add_numbers, family, integer
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import add_numbers, command, family, integer
+from feedsim.cli.output import emit
 from feedsim.errors import InputError
 
 MAX_FIELDS = 16  # the search is exponential in the equilibria per operator (Proposition 13)
@@ -30,20 +30,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Finite field operators from orthogonal pairs of squeeze fields, their equilibria, the "
         "transition table by first-order simulation and the breadth-first search for an optimal plan.",
     )
-    p = sub.add_parser(
+    with command(
+        sub,
         "plan",
+        cmd_plan,
         help="optimal plan that poses PART uniquely, or the proof that none exists",
         description='FIELDS.json: {"fields": [{"name": "A", "type": "squeeze", "angle": RAD, '
         '"point": [X, Y]}, ...]} in metres and radians (angle: squeeze-line direction CCW from x).',
-    )
-    p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
-    p.add_argument("--fields", required=True, type=Path, metavar="FIELDS.json", help="the field vocabulary")
-    p.add_argument("--dot", type=Path, metavar="OUT.dot", help="write the state graph (Fig. 20) as Graphviz DOT")
-    p.add_argument("--png", type=Path, metavar="OUT.png", help="draw the state graph (Fig. 20) to PNG or SVG")
-    samples_help = "start positions across the second field's line per first-field equilibrium (default 41, 5..401)"
-    add_numbers(p, ("--samples", integer(5, 401), 41, "N", samples_help))
-    add_json_flag(p)
-    p.set_defaults(func=cmd_plan)
+    ) as p:
+        p.add_argument("part", metavar="PART", help="built-in planar part name or JSON part file")
+        p.add_argument("--fields", required=True, type=Path, metavar="FIELDS.json", help="the field vocabulary")
+        p.add_argument("--dot", type=Path, metavar="OUT.dot", help="write the state graph (Fig. 20) as Graphviz DOT")
+        p.add_argument("--png", type=Path, metavar="OUT.png", help="draw the state graph (Fig. 20) to PNG or SVG")
+        samples_help = "start positions across the second field's line per first-field equilibrium (default 41, 5..401)"
+        add_numbers(p, ("--samples", integer(5, 401), 41, "N", samples_help))
 
 
 def _round(x: float, nd: int = 9) -> float:

@@ -12,8 +12,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import family
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import command, family
+from feedsim.cli.output import emit
 from feedsim.errors import InputError
 
 MODEL_CHOICES = ("field", "gripper")
@@ -28,36 +28,36 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Equilibrium analysis and orienting plans in unit squeeze fields (or a parallel-jaw gripper).",
     )
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "equilibria",
+        cmd_equilibria,
         help="stable and unstable orientations in the squeeze field x = 0",
         description="Orientation equilibria theta (rad CCW from the part's own frame, [0, 2 pi)) in the unit "
         "squeeze field (-sign x, 0), with the offset x (m) of the centre of area from the squeeze line.",
-    )
-    _part_and_model(p)
-    add_json_flag(p)
-    p.set_defaults(func=cmd_equilibria)
+    ) as p:
+        _part_and_model(p)
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "plan",
+        cmd_plan,
         help="shortest squeeze plan that orients the part (Goldberg's algorithm)",
         description="Squeeze-line angles (rad CCW from the x axis, applied in order) that bring every initial "
         "orientation to one orientation up to part and field symmetry, each with its angular margin (rad).",
-    )
-    _part_and_model(p)
-    add_json_flag(p)
-    p.set_defaults(func=cmd_plan)
+    ) as p:
+        _part_and_model(p)
 
-    p = sub.add_parser(
+    with command(
+        sub,
         "plot",
+        cmd_plot,
         help="moment, turn and squeeze functions and the stable poses, to PNG or SVG",
         description="Plot the moment (or diameter), turn and squeeze functions over [0, 2 pi) and the part in "
         "each stable equilibrium.",
-    )
-    _part_and_model(p)
-    p.add_argument("--out", required=True, type=Path, metavar="FILE.png|svg", help="output image")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_plot)
+    ) as p:
+        _part_and_model(p)
+        p.add_argument("--out", required=True, type=Path, metavar="FILE.png|svg", help="output image")
 
 
 def _part_and_model(p: argparse.ArgumentParser) -> None:

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import positive_int
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import command, positive_int
+from feedsim.cli.output import emit
 from feedsim.errors import InputError
 
 USAGE = (
@@ -19,57 +19,60 @@ USAGE = (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    with command(
+        sub,
         "sweep",
+        cmd_sweep,
         help="run a scenario over seeds and parameter grids (Parquet results, resumable); `sweep report` plots them",
         usage=USAGE,
         description="Run every (seed, grid point) of SCENARIO once, in parallel; rows go to a Parquet file. "
         "Running the same command again skips the rows already there.",
-    )
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario name (`feedsim list`), or `report`")
-    p.add_argument("results", nargs="?", metavar="RESULTS.parquet", help="(sweep report only) the results file")
-    p.add_argument("--seeds", metavar="A:B", help="seeds A, A+1, ..., B-1 (half-open)")
-    p.add_argument(
-        "--set",
-        dest="sets",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="parameter value for every run (repeatable)",
-    )
-    p.add_argument(
-        "--grid",
-        action="append",
-        default=[],
-        metavar="KEY=V1,V2,...",
-        help="parameter values to sweep (repeatable; all combinations are run)",
-    )
-    p.add_argument(
-        "--workers", type=positive_int(), default=None, metavar="N", help="worker processes (default: one per core)"
-    )
-    p.add_argument("--executor", choices=("local", "ray"), default="local", help="local process pool (default) or Ray")
-    p.add_argument(
-        "--address",
-        default=None,
-        metavar="ADDR",
-        help="Ray cluster to join (default with --executor ray: start a local one)",
-    )
-    p.add_argument(
-        "--record",
-        choices=("none", "failures", "all"),
-        default="none",
-        help="keep MCAP recordings: none (default), of failed runs, or all (in RESULTS.recordings/ beside the table)",
-    )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=None,
-        metavar="RESULTS.parquet | REPORT.png",
-        help="results table (sweep) or figure (sweep report)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar even on a terminal")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_sweep)
+    ) as p:
+        p.add_argument("scenario", metavar="SCENARIO", help="scenario name (`feedsim list`), or `report`")
+        p.add_argument("results", nargs="?", metavar="RESULTS.parquet", help="(sweep report only) the results file")
+        p.add_argument("--seeds", metavar="A:B", help="seeds A, A+1, ..., B-1 (half-open)")
+        p.add_argument(
+            "--set",
+            dest="sets",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="parameter value for every run (repeatable)",
+        )
+        p.add_argument(
+            "--grid",
+            action="append",
+            default=[],
+            metavar="KEY=V1,V2,...",
+            help="parameter values to sweep (repeatable; all combinations are run)",
+        )
+        p.add_argument(
+            "--workers", type=positive_int(), default=None, metavar="N", help="worker processes (default: one per core)"
+        )
+        p.add_argument(
+            "--executor", choices=("local", "ray"), default="local", help="local process pool (default) or Ray"
+        )
+        p.add_argument(
+            "--address",
+            default=None,
+            metavar="ADDR",
+            help="Ray cluster to join (default with --executor ray: start a local one)",
+        )
+        p.add_argument(
+            "--record",
+            choices=("none", "failures", "all"),
+            default="none",
+            help="keep MCAP recordings: none (default), of failed runs, or all "
+            "(in RESULTS.recordings/ beside the table)",
+        )
+        p.add_argument(
+            "--out",
+            type=Path,
+            default=None,
+            metavar="RESULTS.parquet | REPORT.png",
+            help="results table (sweep) or figure (sweep report)",
+        )
+        p.add_argument("--no-progress", action="store_true", help="no progress bar even on a terminal")
 
 
 def _sweep_text(s: dict[str, Any]) -> str:

@@ -13,8 +13,20 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from feedsim.cli.args import REQUIRED, add_numbers, family, integer, non_negative, one_of, positive, real, seed, within
-from feedsim.cli.output import add_json_flag, emit
+from feedsim.cli.args import (
+    REQUIRED,
+    add_numbers,
+    command,
+    family,
+    integer,
+    non_negative,
+    one_of,
+    positive,
+    real,
+    seed,
+    within,
+)
+from feedsim.cli.output import emit
 
 MAX_HARMONIC = 50  # CLI bound on n1, n2 (the exact integrator's polynomial has degree 2 max(n1, n2))
 CONDIMS = (3, 4, 6)  # part contact dimensionality: sliding; + torsional; + rolling (1 has no friction)
@@ -29,41 +41,47 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``feedsim upm`` and its nested sub-commands."""
     subs = family(subparsers, "upm", help="Universal Planar Manipulator: feeding forces, jets")
 
-    p = subs.add_parser(
+    with command(
+        subs,
         "force",
+        cmd_force,
         help="mean friction on a part at rest for v(t) = cos(n1 t) - b cos(n2 (t - psi))",
         description="Mean Coulomb force (units of mu m g) on a part at rest relative to the world, for "
         "the plate velocity v(t) = cos(n1 t) - b cos(n2 (t - psi)): Theorem 1 where it applies, the exact "
         "mean of sign(v) and, with --sim, the MuJoCo force gauge.",
-    )
-    harmonic, psi = integer(1, MAX_HARMONIC), real(-MAX_ABS_PSI_RAD, MAX_ABS_PSI_RAD, unit="rad")
-    add_numbers(
-        p,
-        ("--n1", harmonic, REQUIRED, "N1", f"first harmonic (1..{MAX_HARMONIC})"),
-        ("--n2", harmonic, REQUIRED, "N2", f"second harmonic (1..{MAX_HARMONIC})"),
-        ("--psi", psi, REQUIRED, "PSI", "phase of the second harmonic, radians"),
-        ("--b", non_negative(), 1.0, "B", "amplitude ratio of the second harmonic, >= 0 (default 1)"),
-        ("--cycles", integer(10, MAX_CYCLES), 10, "N", f"gauge: whole periods averaged (10..{MAX_CYCLES}, default 10)"),
-    )
-    p.add_argument("--sim", action="store_true", help="also measure it with the MuJoCo force gauge")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_force)
+    ) as p:
+        harmonic, psi = integer(1, MAX_HARMONIC), real(-MAX_ABS_PSI_RAD, MAX_ABS_PSI_RAD, unit="rad")
+        add_numbers(
+            p,
+            ("--n1", harmonic, REQUIRED, "N1", f"first harmonic (1..{MAX_HARMONIC})"),
+            ("--n2", harmonic, REQUIRED, "N2", f"second harmonic (1..{MAX_HARMONIC})"),
+            ("--psi", psi, REQUIRED, "PSI", "phase of the second harmonic, radians"),
+            ("--b", non_negative(), 1.0, "B", "amplitude ratio of the second harmonic, >= 0 (default 1)"),
+            (
+                "--cycles",
+                integer(10, MAX_CYCLES),
+                10,
+                "N",
+                f"gauge: whole periods averaged (10..{MAX_CYCLES}, default 10)",
+            ),
+        )
+        p.add_argument("--sim", action="store_true", help="also measure it with the MuJoCo force gauge")
 
-    p = subs.add_parser(
+    with command(
+        subs,
         "jet-map",
+        cmd_jet_map,
         help="Fig. 2: the jet force map measured in MuJoCo beside eq. 2",
         description="Measure the jet's mean force (eq. 4 plate motion) with the MuJoCo force gauge on a "
         "grid of points around the jet centre, and plot it beside the averaged force map of eq. 2.",
-    )
-    p.add_argument("--out", required=True, type=Path, metavar="F.png", help="output image (PNG)")
-    add_numbers(
-        p,
-        ("--rho", positive(unit="m"), 0.05, "RHO", "jet focus scale rho, metres (default 0.05)"),
-        ("--grid", integer(), 5, "K", "K x K measurement points (K >= 5, so at least 25; default 5)"),
-        ("--extent", positive(), 1.0, "E", "grid half-width in units of rho (default 1)"),
-    )
-    add_json_flag(p)
-    p.set_defaults(func=cmd_jet_map)
+    ) as p:
+        p.add_argument("--out", required=True, type=Path, metavar="F.png", help="output image (PNG)")
+        add_numbers(
+            p,
+            ("--rho", positive(unit="m"), 0.05, "RHO", "jet focus scale rho, metres (default 0.05)"),
+            ("--grid", integer(), 5, "K", "K x K measurement points (K >= 5, so at least 25; default 5)"),
+            ("--extent", positive(), 1.0, "E", "grid half-width in units of rho (default 1)"),
+        )
 
     _register_machine_commands(subs)
 
@@ -123,40 +141,40 @@ def _register_machine_commands(subs: argparse._SubParsersAction) -> None:
     """``calibrate`` and ``crosstalk``: the voice-coil model's commands."""
     from feedsim.upm.discs import DISCS
 
-    p = subs.add_parser(
+    with command(
+        subs,
         "calibrate",
+        cmd_calibrate,
         help="fit the four coils' gains and lags from the corner accelerometers (paper §3)",
         description="Give the simulated coils seeded unit-to-unit variation, drive each alone with sinusoids "
         "inside MuJoCo, and fit its gain and current time constant from the two accelerometers.",
-    )
-    noise = non_negative(MAX_ACCEL_NOISE_M_S2, unit="m/s^2")
-    add_numbers(
-        p,
-        ("--seed", seed(), 0, "S", "seed of the coil variation and sensor noise (>= 0)"),
-        ("--spread", non_negative(), 0.15, "X", "coil gain/lag variation, +-fraction (default 0.15)"),
-        ("--noise", noise, 0.2, "A", "accelerometer noise std, m/s^2 (default 0.2)"),
-    )
-    add_json_flag(p)
-    p.set_defaults(func=cmd_calibrate)
+    ) as p:
+        noise = non_negative(MAX_ACCEL_NOISE_M_S2, unit="m/s^2")
+        add_numbers(
+            p,
+            ("--seed", seed(), 0, "S", "seed of the coil variation and sensor noise (>= 0)"),
+            ("--spread", non_negative(), 0.15, "X", "coil gain/lag variation, +-fraction (default 0.15)"),
+            ("--noise", noise, 0.2, "A", "accelerometer noise std, m/s^2 (default 0.2)"),
+        )
 
-    p = subs.add_parser(
+    with command(
+        subs,
         "crosstalk",
+        cmd_crosstalk,
         help="one jet pulse on free discs: MuJoCo vs flat-disc Coulomb, point Coulomb and eq. 2",
         description="Free discs at 0-12 cm from a jet centre; displacement per pulse in MuJoCo beside the "
         "flat-face Coulomb integration, the point-part model and the at-rest map (docs/upm.md).",
-    )
-    p.add_argument("--part", default="penny", choices=sorted(DISCS), help="disc kind (default penny)")
-    # --load-factor None: feedsim.contact.upm.NORMAL_LOAD, read in the handler (that module imports MuJoCo)
-    load = real(1.0, MAX_LOAD_FACTOR)
-    add_numbers(
-        p,
-        ("--amplitude", positive(MAX_AMPLITUDE_M_S, unit="m/s"), 0.15, "D", "jet |d|, m/s (default 0.15)"),
-        ("--load-factor", load, None, "L", "normal-load scaling, 1 = none (default: the UPM contact model's)"),
-        ("--condim", one_of(CONDIMS), 3, "C", "part contact condim: 3, 4 or 6 (default 3)"),
-    )
-    p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
-    add_json_flag(p)
-    p.set_defaults(func=cmd_crosstalk)
+    ) as p:
+        p.add_argument("--part", default="penny", choices=sorted(DISCS), help="disc kind (default penny)")
+        # --load-factor None: feedsim.contact.upm.NORMAL_LOAD, read in the handler (that module imports MuJoCo)
+        load = real(1.0, MAX_LOAD_FACTOR)
+        add_numbers(
+            p,
+            ("--amplitude", positive(MAX_AMPLITUDE_M_S, unit="m/s"), 0.15, "D", "jet |d|, m/s (default 0.15)"),
+            ("--load-factor", load, None, "L", "normal-load scaling, 1 = none (default: the UPM contact model's)"),
+            ("--condim", one_of(CONDIMS), 3, "C", "part contact condim: 3, 4 or 6 (default 3)"),
+        )
+        p.add_argument("--no-multiccd", action="store_true", help="one contact per disc instead of multi-point")
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
