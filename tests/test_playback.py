@@ -139,6 +139,22 @@ def test_blueprint_framing_is_device_driven(recording):
     for name, names in groups.items():
         assert [str(c) for c in series[name].contents] == [f"$origin/{n}" for n in names]
     assert ("TextDocumentView", "checks", "checks") in kinds and ("TextLogView", "events", "events") in kinds
+    assert not any(v.origin == blueprints.SINGLE_METRICS for v in views)  # drop-test: every metric is a time series
+
+    # a metric sampled once (a scenario's final value) goes to a table, not to a plot of one point
+    t_end = float(rec.tf_times_s[-1])
+    rec.metrics["settle_time_s"] = (np.array([t_end]), np.array([0.37]))
+    rec.metrics["part_mass_kg"] = (np.array([t_end]), np.array([0.012]))
+    views = list(_views(blueprints.make_blueprint(rec, shapes).root_container))
+    series = [v for v in views if type(v).__name__ == "TimeSeriesView"]
+    plotted = {str(c).removeprefix("$origin/") for v in series for c in v.contents}
+    assert plotted == {"part_speed_m_s", "part_angular_speed_rad_s"}
+    assert [(type(v).__name__, v.origin) for v in views if v.origin == blueprints.SINGLE_METRICS] == [
+        ("TextDocumentView", blueprints.SINGLE_METRICS)
+    ]
+    table = text.single_metrics_markdown(text.split_metrics(rec.metrics)[1])
+    assert "| part_mass_kg | 0.012 |" in table and "| settle_time_s | 0.37 |" in table
+    assert "part_speed_m_s" not in table
 
 
 def _views(node):

@@ -1,7 +1,8 @@
 """The Rerun blueprint sent with a replayed recording, chosen by the recording's device.
 
 Layout: a 3-D view of ``world`` (left) whose camera frames the device's working area; on the
-right one time-series view per metric group (by unit suffix, :func:`summary.metric_groups`),
+right one time-series view per metric group (by unit suffix, :func:`summary.metric_groups`) of
+the metrics sampled over time, a table of the metrics sampled only once (``single_metrics``),
 the checks table (``checks``), and the event log with the run info (``events``, ``info``).
 
 The camera comes from :data:`FRAMINGS`, a per-device function keyed by the recording's
@@ -25,6 +26,7 @@ from feedsim.recording.reader import Recording
 
 MOVING_TOL_M = 1e-4  # a body that travels less than this over the recording counts as fixed
 MAX_METRIC_VIEWS = 4  # further groups share the last view
+SINGLE_METRICS = "single_metrics"  # entity of the table of metrics sampled once (a TextDocument)
 
 
 @dataclass(frozen=True)
@@ -220,7 +222,8 @@ def make_blueprint(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> r
         line_grid=rrb.LineGrid3D(visible=False),
         background=[38, 40, 46],
     )
-    groups = list(text.metric_groups(rec.metrics).items())
+    series, once = text.split_metrics(rec.metrics)
+    groups = list(text.metric_groups(series).items())
     if len(groups) > MAX_METRIC_VIEWS:
         head, tail = groups[: MAX_METRIC_VIEWS - 1], groups[MAX_METRIC_VIEWS - 1 :]
         groups = [*head, ("more metrics", [n for _, names in tail for n in names])]
@@ -228,12 +231,15 @@ def make_blueprint(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> r
         rrb.TimeSeriesView(name=group, origin="metrics", contents=[f"$origin/{n}" for n in names])
         for group, names in groups
     ]
+    # metrics sampled once (a scenario's final values) as a table beside the checks, not as plots
+    tables = [rrb.TextDocumentView(name="metrics (one sample)", origin=SINGLE_METRICS)] if once else []
     right = [
         *plots,
+        *tables,
         rrb.TextDocumentView(name="checks", origin="checks"),
         rrb.Tabs(rrb.TextLogView(name="events", origin="events"), rrb.TextDocumentView(name="info", origin="info")),
     ]
-    shares = [1.0] * len(plots) + [1.3, 1.0]
+    shares = [1.0] * len(plots) + [0.8] * len(tables) + [1.3, 1.0]
     return rrb.Blueprint(
         rrb.Horizontal(view3d, rrb.Vertical(*right, row_shares=shares), column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),

@@ -10,7 +10,8 @@ ghosts (:mod:`feedsim.playback.predictions`), and the device's blueprint
 Entity layout: ``world/<body>`` carries the body's world pose over time,
 ``world/<body>/<geom>`` the static geom pose in the body and its shape;
 ``world/predicted/<body>/<label>`` the predictions; ``metrics/<name>``, ``events``,
-``checks`` (the checks table) and ``info`` (parameters and final metrics).
+``checks`` (the checks table), ``info`` (parameters and final metrics) and ``single_metrics``
+(a table of the metrics sampled only once, which the blueprint shows instead of plotting them).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import rerun as rr
 from feedsim import outputs
 from feedsim.errors import InputError
 from feedsim.playback import summary as text
-from feedsim.playback.blueprints import make_blueprint
+from feedsim.playback.blueprints import SINGLE_METRICS, make_blueprint
 from feedsim.playback.predictions import log_predictions
 from feedsim.playback.shapes import shape_archetype
 from feedsim.recording.geometry import GeomShape, drawable_geoms, wxyz_to_xyzw
@@ -71,6 +72,10 @@ def log_recording(rec: Recording, stream: rr.RecordingStream, *, blueprint: bool
     stream.log("info", rr.TextDocument(text.info_markdown(rec.metadata, summary), media_type="text/markdown"),
                static=True)
     stream.log("checks", rr.TextDocument(text.checks_markdown(summary), media_type="text/markdown"), static=True)
+    _, once = text.split_metrics(rec.metrics)
+    if once:  # shown as a table (the blueprint plots only metrics with two samples or more)
+        stream.log(SINGLE_METRICS, rr.TextDocument(text.single_metrics_markdown(once), media_type="text/markdown"),
+                   static=True)  # fmt: skip
     model = compile_attached_model(rec)
     body_shapes: dict[str, list[GeomShape]] = {}
     if model is not None:

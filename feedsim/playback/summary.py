@@ -40,6 +40,25 @@ def metric_groups(names) -> dict[str, list[str]]:
     return out
 
 
+def split_metrics(metrics: dict) -> tuple[dict, dict]:
+    """``{name: (times_s, values)}`` split into the time series (two samples or more: plotted)
+    and the metrics sampled once (a final value: shown as a table, a plot of one point says nothing)."""
+    series = {n: tv for n, tv in metrics.items() if len(tv[0]) > 1}
+    once = {n: tv for n, tv in metrics.items() if len(tv[0]) <= 1}
+    return series, once
+
+
+def single_metrics_markdown(once: dict) -> str:
+    """The metrics sampled once as a markdown table: name, value, simulated time of the sample."""
+    lines = ["# metrics (one sample)", "", "| metric | value | at t (s) |", "|---|---|---|"]
+    for name in sorted(once):
+        t, v = once[name]
+        value = fmt(float(v[0])) if len(v) else EMPTY
+        at = fmt(float(t[0])) if len(t) else EMPTY
+        lines.append(f"| {_cell(name)} | {_cell(value)} | {_cell(at)} |")
+    return "\n".join(lines)
+
+
 def fmt(value: Any) -> str:
     """A compact, readable value: 4 significant digits for floats, ``—`` for None/empty."""
     if value is None or value == "" or value == []:
