@@ -28,6 +28,7 @@ Alphas are sampled (every ``alpha_step``); at each sampled alpha the values are 
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,9 @@ from feedsim.bowl.poses import FloorFeatures, TrackPose, gravity_projected, star
 
 BETA_TOL_RAD = 1e-9  # bisection bracket on beta: the stated error bound of every critical beta
 BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall downstream)
+ALPHA_TOL_RAD = 1e-5  # default: every end of a cell of Sigma located to within this many radians of alpha
+MAX_REFINE_SOLVES = 400  # at most this many extra alphas solved to locate the ends (then left undecided)
+SLIVER_FACTOR = 1.0  # a strip whose Sigma is narrower than the curves rise over alpha_tol is not split
 
 
 @dataclass(frozen=True, eq=False)
@@ -377,6 +381,7 @@ class Design:
     preps: list[PreparedPose]
     slope_rad: float = 0.0
     tilt_rad: float = 0.0
+    sigma: SigmaIntervals | None = None
 
     def fed_pose(self, alpha: float) -> int | None:
         """P^s(alpha) at the nearest sampled alpha (None where Sigma is empty there)."""
@@ -437,6 +442,7 @@ def design(
     all_curves: bool = False,
     slope_rad: float = 0.0,
     tilt_rad: float = 0.0,
+    alpha_tol_rad: float | None = ALPHA_TOL_RAD,
 ) -> Design:
     """Sample Sigma over ``alpha_range`` (spacing <= ``alpha_step_rad``).
 
@@ -457,9 +463,187 @@ def design(
         sol, crit[:, j] = solve_alpha(preps, float(a), beta_range, all_curves=all_curves)
         if sol is not None:
             sols.append(sol)
+    sigma = None
+    if alpha_tol_rad is not None and len(alphas) > 1:
+        sigma = sigma_intervals(preps, alphas, crit, beta_range, alpha_tol_rad=alpha_tol_rad)
     return Design(
-        alphas, crit, sols, (float(beta_range[0]), float(beta_range[1])), preps, float(slope_rad), float(tilt_rad)
+        alphas,
+        crit,
+        sols,
+        (float(beta_range[0]), float(beta_range[1])),
+        preps,
+        float(slope_rad),
+        float(tilt_rad),
+        sigma,
     )
+
+
+# --- Sigma between the sampled alphas ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SigmaCell:
+    """An alpha-interval of Sigma that feeds one pose, proven between the sampled alphas.
+
+    Every alpha in [alpha_from, alpha_to] has a non-empty Sigma(alpha) (wider than 2
+    :data:`BETA_TOL_RAD`) feeding ``pose``.  The cell's true ends lie within ``alpha_error_rad`` outside
+    these (an undecided strip of at most that width, or the end of the alpha range: error 0 there).
+    ``beta_common``: a beta range that feeds ``pose`` for every alpha of the interval (None when the
+    curves move more than the cell is wide over it).
+    """
+
+    pose: int
+    alpha_from: float
+    alpha_to: float
+    alpha_error_from_rad: float
+    alpha_error_to_rad: float
+    beta_common: tuple[float, float] | None
+
+
+@dataclass(frozen=True)
+class SigmaIntervals:
+    """Sigma over the whole alpha range, with its proven bound (see :func:`sigma_intervals`).
+
+    Attributes:
+        cells: the cells, sorted by alpha.
+        undecided: (alpha_from, alpha_to) strips where the samples cannot decide (each narrower than
+            ``alpha_tol_rad`` unless the solve budget ran out: then listed as they are).
+        alpha_tol_rad: the tolerance the ends were located to.
+        beta_bracket_rad: the largest change of the top or the runner-up critical beta across one
+            decided strip: between two solved alphas Sigma(alpha)'s ends are known to within it.
+        solves: alphas solved beyond the grid.
+        alphas: every solved alpha (grid and refinement), sorted.
+    """
+
+    cells: list[SigmaCell]
+    undecided: list[tuple[float, float]]
+    alpha_tol_rad: float
+    beta_bracket_rad: float
+    solves: int
+    alphas: np.ndarray
+
+
+def _top_two(crit: np.ndarray) -> tuple[int, float, float]:
+    """(index of the top curve, its critical beta, the largest of the others); NaN (pruned) counts -inf."""
+    vals = np.where(np.isnan(crit), -np.inf, crit)
+    top = int(np.argmax(vals))
+    second = float(np.max(np.delete(vals, top))) if len(vals) > 1 else -np.inf
+    return top, float(vals[top]), second
+
+
+def sigma_intervals(
+    preps: list[PreparedPose],
+    alphas: np.ndarray,
+    critical: np.ndarray,
+    beta_range: tuple[float, float],
+    *,
+    alpha_tol_rad: float = ALPHA_TOL_RAD,
+    max_solves: int = MAX_REFINE_SOLVES,
+) -> SigmaIntervals:
+    """Sigma as alpha-intervals from the sampled critical betas, refined where the samples disagree.
+
+    The bound.  For a fixed apex, T(alpha', beta, x0) lies inside T(alpha, beta, x0) when
+    alpha' > alpha, and a placement's safety is "C_i not over the trap, or in the convex hull of the
+    floor features outside it" (``unsafe_intervals`` computes exactly that, see ``docs/bowl.md``): the
+    smaller trap leaves a superset of the floor, so every placement safe for (alpha, beta) is safe
+    for (alpha', beta).  Hence F_i^c is non-decreasing in alpha, and between solved alphas a < b
+    every F_i^c(alpha) lies in [F_i^c(a), F_i^c(b)].  A strip [a, b] is therefore decided when
+
+    * the top pose i at a satisfies F_i^c(a) >= max(max_{k != i} F_k^c(b) + 2 tol, beta_0, b + tol):
+      every alpha in it feeds i, and [that max, F_i^c(a)] feeds i at every alpha of it; or
+    * F^s(b) + tol <= max(second(a), beta_0, a) + 2 tol: Sigma is empty (or narrower than 2 tol) there,
+
+    (tol = :data:`BETA_TOL_RAD`, the computed critical betas' bracket), else it is halved and the
+    midpoint solved, down to ``alpha_tol_rad``.  Cheap: only the strips where the fed pose changes or a
+    cell opens or closes are refined (about log2(step / alpha_tol_rad) solves each).
+
+    Args:
+        preps, alphas, critical, beta_range: as in :class:`Design` (alphas sorted ascending).
+        alpha_tol_rad: undecided strips are split until narrower than this.
+        max_solves: budget of extra alphas; strips still undecided when it is spent are reported.
+    """
+    b0 = float(beta_range[0])
+    tol = BETA_TOL_RAD
+    samples: dict[float, tuple[int, float, float]] = {float(a): _top_two(critical[:, j]) for j, a in enumerate(alphas)}
+
+    def m_other(s: tuple[int, float, float], i: int) -> float:
+        return s[2] if s[0] == i else s[1]
+
+    decided: list[tuple[float, float, int | None, tuple[float, float] | None]] = []
+    undecided: list[tuple[float, float]] = []
+    bracket = 0.0
+    solves = 0
+    # widest strips first, so that a spent budget leaves the strips it could not split evenly wide
+    heap = [(-(float(b) - float(a)), float(a), float(b)) for a, b in zip(alphas[:-1], alphas[1:], strict=True)]
+    heapq.heapify(heap)
+    while heap:
+        _, a, b = heapq.heappop(heap)
+        sa, sb = samples[a], samples[b]
+        i = sa[0]
+        lo = max(m_other(sb, i) + 2 * tol, b0, b + tol)
+        if np.isfinite(sa[1]) and sa[1] >= lo:
+            decided.append((a, b, int(preps[i].pose.id), (lo, sa[1])))
+            bracket = max(bracket, sb[1] - sa[1], m_other(sb, i) - sa[2])
+            continue
+        if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol:
+            decided.append((a, b, None, None))
+            continue
+        # a sliver: Sigma at both ends narrower than the curves rise over alpha_tol (they rise together:
+        # no split down to alpha_tol can separate them); left undecided rather than refined to no end
+        width = max(sa[1] - max(sa[2], b0, a), sb[1] - max(sb[2], b0, b), 0.0)
+        rise = max(sb[1] - sa[1], sb[2] - sa[2], 0.0) / (b - a)
+        sliver = width < SLIVER_FACTOR * rise * alpha_tol_rad
+        if b - a <= alpha_tol_rad or solves >= max_solves or sliver:
+            undecided.append((a, b))
+            continue
+        m = 0.5 * (a + b)
+        _, crit = solve_alpha(preps, m, beta_range)
+        samples[m] = _top_two(crit)
+        solves += 1
+        heapq.heappush(heap, (-(m - a), a, m))
+        heapq.heappush(heap, (-(b - m), m, b))
+    decided.sort()
+    merged_u: list[tuple[float, float]] = []
+    for u0, u1 in sorted(undecided):
+        if merged_u and merged_u[-1][1] == u0:
+            merged_u[-1] = (merged_u[-1][0], u1)
+        else:
+            merged_u.append((u0, u1))
+    undecided = merged_u
+    a_first, a_last = float(alphas[0]), float(alphas[-1])
+    cells: list[SigmaCell] = []
+    runs: list[list] = []
+    for a, b, pose, box in decided:
+        if pose is None:
+            continue
+        if runs and runs[-1][0] == pose and runs[-1][2] == a:
+            r = runs[-1]
+            r[2] = b
+            r[3] = None if r[3] is None else (max(r[3][0], box[0]), min(r[3][1], box[1]))
+            if r[3] is not None and r[3][0] > r[3][1]:
+                r[3] = None
+        else:
+            runs.append([pose, a, b, box])
+
+    def gap(x: float, side: int) -> float:
+        """Width of the undecided strip touching x on ``side`` (-1 below, +1 above), 0 if none."""
+        for u0, u1 in undecided:
+            if (side < 0 and u1 == x) or (side > 0 and u0 == x):
+                return u1 - u0
+        return 0.0
+
+    for pose, a, b, box in runs:
+        cells.append(
+            SigmaCell(
+                pose,
+                a,
+                b,
+                0.0 if a == a_first else gap(a, -1),
+                0.0 if b == a_last else gap(b, +1),
+                None if box is None else (float(box[0]), float(box[1])),
+            )
+        )
+    return SigmaIntervals(cells, undecided, float(alpha_tol_rad), float(bracket), solves, np.array(sorted(samples)))
 
 
 def check(
