@@ -284,8 +284,11 @@ def cmd_design(args: argparse.Namespace) -> int:
         "beta_range": list(br),
         "alpha_step_rad": float(d.alphas[1] - d.alphas[0]) if len(d.alphas) > 1 else 0.0,
         "beta_tolerance_rad": traps.BETA_TOL_RAD,
-        "exactness": "critical betas exact to beta_tolerance_rad at every sampled alpha (event sweep over "
-        "placements, bisection on beta); Sigma is reported at the sampled alphas only",
+        "exactness": "critical betas exact to beta_tolerance_rad at every solved alpha (event sweep over "
+        "placements, bisection on beta); between solved alphas every F_i^c lies between its neighbours' "
+        "values (non-decreasing in alpha), so sigma.cells are proven alpha-intervals whose ends are "
+        "located to alpha_error_*_rad and Sigma's beta ends are known to sigma.beta_bracket_rad",
+        "sigma": _sigma_json(d.sigma),
         "hopping": None,
         "robust_trap": None,
     }
@@ -379,10 +382,37 @@ def cmd_design(args: argparse.Namespace) -> int:
         lines = [f"{p['part']}: {len(p['poses'])} stable track poses, width {p['width'] * 1e3:.1f} mm"]
         if not p["solutions"]:
             lines.append("no V-trap feeds this part" + (" with hopping" if p["hopping"] else ""))
-        for pose in p["fed_poses"]:
-            rows = [s for s in p["solutions"] if s["pose"] == pose]
-            a = np.rad2deg([r["alpha"] for r in rows])
-            lines.append(f"pose {pose}: fed for {len(rows)} sampled alphas in {a.min():.2f}..{a.max():.2f} deg")
+        sg = p.get("sigma")
+        if sg is not None and not p["hopping"]:
+            for c in sg["cells"]:
+                lines.append(
+                    f"pose {c['pose']}: fed for every alpha in {c['alpha_from']:.6f}..{c['alpha_to']:.6f} rad "
+                    f"({math.degrees(c['alpha_from']):.3f}..{math.degrees(c['alpha_to']):.3f} deg)"
+                )
+            err = max([max(c["alpha_error_from_rad"], c["alpha_error_to_rad"]) for c in sg["cells"]], default=0.0)
+            und = sum(b - a for a, b in sg["undecided"])
+            lines.append(
+                f"bound: cell ends exact to {err:.1e} rad of alpha ({len(sg['undecided'])} undecided strips, "
+                f"{und:.1e} rad in all); between solved alphas Sigma's beta ends known to "
+                f"{sg['beta_bracket_rad']:.1e} rad, at solved alphas to {p['beta_tolerance_rad']:.0e} rad"
+            )
+        else:
+            for pose in p["fed_poses"]:
+                rows = [s for s in p["solutions"] if s["pose"] == pose]
+                a = np.rad2deg([r["alpha"] for r in rows])
+                lines.append(f"pose {pose}: fed for {len(rows)} sampled alphas in {a.min():.2f}..{a.max():.2f} deg")
+        rec = p.get("dynamic_trap")
+        if rec:
+            lines.append(
+                f"recommended trap: T({rec['alpha']:.4f}, {rec['beta']:.4f}) rad feeds pose {rec['pose']} "
+                f"(dynamic_trap; rejections {'all' if rec['reliable'] else 'not all'} reliable)"
+            )
+        elif p.get("robust_trap"):
+            rec = p["robust_trap"]
+            lines.append(
+                f"recommended trap: T({rec['alpha']:.4f}, {rec['beta']:.4f}) rad feeds pose {rec['pose']} "
+                "(robust_trap, quasi-static)"
+            )
         ht = (p.get("hop_trap") or {}).get("trap")
         if p.get("hop_trap") is not None:
             if ht is None:
@@ -396,6 +426,29 @@ def cmd_design(args: argparse.Namespace) -> int:
 
     emit(payload, as_json=args.json, text=text)
     return 0
+
+
+def _sigma_json(s) -> dict | None:
+    """``sigma``: the quasi-static Sigma as proven alpha-intervals (``traps.sigma_intervals``)."""
+    if s is None:
+        return None
+    return {
+        "cells": [
+            {
+                "pose": c.pose,
+                "alpha_from": c.alpha_from,
+                "alpha_to": c.alpha_to,
+                "alpha_error_from_rad": c.alpha_error_from_rad,
+                "alpha_error_to_rad": c.alpha_error_to_rad,
+                "beta_common": None if c.beta_common is None else list(c.beta_common),
+            }
+            for c in s.cells
+        ],
+        "undecided": [list(u) for u in s.undecided],
+        "alpha_tolerance_rad": s.alpha_tol_rad,
+        "beta_bracket_rad": s.beta_bracket_rad,
+        "refine_solves": s.solves,
+    }
 
 
 def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0, tilt: float) -> dict | None:
