@@ -90,3 +90,16 @@ def test_help_does_not_import_mujoco():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert r.stdout.strip() == "[]", r.stdout + r.stderr
+
+
+def test_a_comma_list_starting_with_a_minus_is_taken_as_the_option_value():
+    # argparse alone rejects `--h-range -0.005,0.01` ("expected one argument"): the list looks like an option.
+    from feedsim.cli import build_parser
+    from feedsim.cli.args import attach_negative_lists
+
+    argv = ["throw", "design", "1jag-triangle", "--edge", "1", "--h-range", "-0.005,0.01"]
+    assert attach_negative_lists(argv)[-1] == "--h-range=-0.005,0.01"
+    args = build_parser().parse_args(attach_negative_lists(argv))
+    assert args.h_range == pytest.approx((-0.005, 0.01), abs=0.0)  # parsed exactly, no rounding involved
+    # a lone negative number, a short option and a positional stay as they were
+    assert attach_negative_lists(["--x", "-1", "-v", "-1,2"]) == ["--x", "-1", "-v", "-1,2"]

@@ -60,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``feedsim`` console script; returns the exit status."""
     os.environ.setdefault("MUJOCO_GL", "egl")
+    from feedsim.cli.args import attach_negative_lists
     from feedsim.cli.output import one_line, quiet_libraries
     from feedsim.outputs import cleanup_pending, sigterm_unwinds
 
@@ -68,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         # warnings stay off stderr, which gets exactly one line on failure.
         with sigterm_unwinds(), quiet_libraries():
             parser = build_parser()
-            args = parser.parse_args(argv)
+            args = parser.parse_args(attach_negative_lists(sys.argv[1:] if argv is None else argv))
             return int(args.func(args) or 0)
     except InputError as exc:
         print(f"error: {one_line(exc)}", file=sys.stderr)

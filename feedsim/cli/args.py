@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any
@@ -182,6 +183,25 @@ def pair(lo: float | None = None, hi: float | None = None, **ends: Any) -> Calla
         return a, b
 
     return parse_pair
+
+
+_NEGATIVE_LIST = re.compile(r"^-(\d|\.\d)[^,]*(,[^,]+)+$")
+
+
+def attach_negative_lists(argv: Sequence[str]) -> list[str]:
+    """Write ``--opt -1,2`` as ``--opt=-1,2`` so argparse takes a list starting with a minus as the value.
+
+    argparse reads a lone negative number as a value, but a comma list such as ``-0.005,0.01``
+    looks like an option to it ("expected one argument"). Only a ``--long`` option without ``=``
+    followed by such a list is joined; everything else is passed through unchanged.
+    """
+    out: list[str] = []
+    for tok in argv:
+        if out and _NEGATIVE_LIST.match(tok) and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={tok}"
+        else:
+            out.append(tok)
+    return out
 
 
 def parse(flag: str, text, parser: Callable[[str], object]):
