@@ -551,7 +551,8 @@ def sigma_intervals(
 
     * the top pose i at a satisfies F_i^c(a) >= max(max_{k != i} F_k^c(b) + 2 tol, beta_0, b + tol):
       every alpha in it feeds i, and [that max, F_i^c(a)] feeds i at every alpha of it; or
-    * F^s(b) + tol <= max(second(a), beta_0, a) + 2 tol: Sigma is empty (or narrower than 2 tol) there,
+    * F^s(b) + tol <= max(second(a), beta_0, a) + 2 tol, or a >= beta_1: Sigma is empty (or narrower
+      than 2 tol) there,
 
     (tol = :data:`BETA_TOL_RAD`, the computed critical betas' bracket), else it is halved and the
     midpoint solved, down to ``alpha_tol_rad``.  Cheap: only the strips where the fed pose changes or a
@@ -563,6 +564,7 @@ def sigma_intervals(
         max_solves: budget of extra alphas; strips still undecided when it is spent are reported.
     """
     b0 = float(beta_range[0])
+    cap = min(float(beta_range[1]), BETA_MAX_RAD)
     tol = BETA_TOL_RAD
     samples: dict[float, tuple[int, float, float]] = {float(a): _top_two(critical[:, j]) for j, a in enumerate(alphas)}
 
@@ -585,7 +587,8 @@ def sigma_intervals(
             decided.append((a, b, int(preps[i].pose.id), (lo, sa[1])))
             bracket = max(bracket, sb[1] - sa[1], m_other(sb, i) - sa[2])
             continue
-        if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol:
+        # empty: F^s(alpha) <= F^s(b) + tol, second(alpha) >= second(a); and no beta <= cap exceeds alpha >= cap
+        if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol or a >= cap:
             decided.append((a, b, None, None))
             continue
         # a sliver: Sigma at both ends narrower than the curves rise over alpha_tol (they rise together:
