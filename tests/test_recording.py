@@ -300,3 +300,36 @@ def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size, bat
         w.finish()
         files.append(fh.getvalue())
     assert files[0] == files[1]
+
+
+def test_bulk_metrics_encoder_writes_what_metrics_json_writes():
+    """_metrics_payloads (one orjson call over a NumPy array per name set, one template) gives
+    byte for byte metrics_json of each sample: mixed name sets in any order, non-finite values
+    (null), ints and NumPy scalars, names that need escaping (quotes, %, newline, non-ASCII),
+    floats whose text needs an exponent; and every payload is JSON that reads back exactly."""
+    import json
+
+    from feedsim.recording.writer import _metrics_payloads, metrics_json
+
+    rng = np.random.default_rng(3)
+    name_sets = [("part_speed_m_s", "part_angular_speed_rad_s"), ("x_m",), ('odd "name" %s %%', "tab\tnew\nline", "µ_m"),
+                 ()]  # fmt: skip
+    specials = [0.0, -0.0, 1e-5, 1.5e-7, 1e16, 1e22, 5e-324, 1.7976931348623157e308, np.nan, np.inf, -np.inf, 3, True]
+    times, samples = [], []
+    for i in range(400):
+        names = name_sets[int(rng.integers(len(name_sets)))]
+        vals = [rng.normal() * 10.0 ** int(rng.integers(-12, 12)) for _ in names]
+        if i % 7 == 0 and names:
+            vals[0] = specials[i // 7 % len(specials)]
+        if i % 11 == 0 and names:
+            vals[-1] = np.float32(vals[-1])
+        times.append(i * 0.01 if i % 13 else float(i))
+        samples.append(dict(zip(names, vals, strict=True)))
+    got = _metrics_payloads(times, samples)
+    assert got == [metrics_json(t, s) for t, s in zip(times, samples, strict=True)]
+    for t, s, payload in zip(times, samples, got, strict=True):
+        back = json.loads(payload)
+        assert back["t_s"] == t and list(back["values"]) == list(s)
+        for name, v in s.items():
+            v = float(v)
+            assert back["values"][name] == (v if np.isfinite(v) else None)

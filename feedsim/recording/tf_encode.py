@@ -33,26 +33,24 @@ def _varint(n: int) -> bytes:
     return bytes(out)
 
 
+_VARINT_STARTS = 1 << (7 * np.arange(_MAX_VARINT))  # the smallest value of each varint length 1..5
+
+
 def _varint_bytes(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``v`` (...,) non-negative integers -> bytes (..., 5) uint8 and their count (...,) (0 for v = 0)."""
     v = v.astype(np.int64)
-    if np.any(v < 0) or np.any(v >= 1 << (7 * _MAX_VARINT)):
+    if v.size and (v.min() < 0 or v.max() >= 1 << (7 * _MAX_VARINT)):
         raise ValueError("timestamp out of the encodable range")
-    shifts = 7 * np.arange(_MAX_VARINT)
-    groups = (v[..., None] >> shifts) & 0x7F
-    nbytes = np.zeros(v.shape, np.int64)
-    for k in range(_MAX_VARINT):
-        nbytes += v >= (1 << (7 * k))
+    groups = (v[..., None] >> (7 * np.arange(_MAX_VARINT))) & 0x7F
+    nbytes = np.searchsorted(_VARINT_STARTS, v, side="right")  # how many of the starts v reaches
     more = np.arange(_MAX_VARINT) < (nbytes[..., None] - 1)
     return (groups | (more << 7)).astype(np.uint8), nbytes
 
 
 @functools.lru_cache(maxsize=1024)
-def _layout(
-    key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]
-) -> tuple[bytes, list[tuple[int, int, int]]]:
-    """One layout's template, and its variable bytes as runs ``(dst, src, length)``: template
-    bytes ``dst...`` are a frame's row bytes ``src...``.
+def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) -> tuple[bytes, np.ndarray, np.ndarray]:
+    """One layout's template, and its variable bytes as index arrays ``dst``, ``src``: template
+    byte ``dst[i]`` is a frame's row byte ``src[i]`` (read-only int arrays, one gather per layout).
 
     ``key`` = (seconds varint length, nanoseconds varint length, 7N presence flags), one byte
     each.  Sources index a frame's row ``[7N doubles as 8 bytes each | seconds varint (5) |
@@ -91,13 +89,9 @@ def _layout(
         dst += [base + d for d, _ in var]
         src += [s for _, s in var]
         out += head + body
-    runs: list[list[int]] = []
-    for d, s in zip(dst, src, strict=True):
-        if runs and runs[-1][0] + runs[-1][2] == d and runs[-1][1] + runs[-1][2] == s:
-            runs[-1][2] += 1
-        else:
-            runs.append([d, s, 1])
-    return bytes(out), [(d, s, n) for d, s, n in runs]
+    dst_a, src_a = np.array(dst, np.intp), np.array(src, np.intp)
+    dst_a.flags.writeable = src_a.flags.writeable = False
+    return bytes(out), dst_a, src_a
 
 
 def encode_frame_transforms(
@@ -140,22 +134,19 @@ def encode_frame_transforms(
         return bytes([tag]) + _varint(len(b)) + b
 
     parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
-    if len(layout_ids) == 1:  # the usual case: every frame laid out alike
-        tmpl, runs = _layout(next(iter(layout_ids)), parent_field, child_fields)
-        return _fill(tmpl, runs, row)
+    if len(layout_ids) == 1:  # every frame laid out alike
+        return _fill(*_layout(next(iter(layout_ids)), parent_field, child_fields), row)
     out = np.empty(T, object)
     for g, key in enumerate(layout_ids):
-        tmpl, runs = _layout(key, parent_field, child_fields)
         rows = np.flatnonzero(which == g)
-        out[rows] = _fill(tmpl, runs, row[rows])
+        out[rows] = _fill(*_layout(key, parent_field, child_fields), row[rows])
     return out.tolist()
 
 
-def _fill(tmpl: bytes, runs: list[tuple[int, int, int]], rows: np.ndarray) -> list[bytes]:
+def _fill(tmpl: bytes, dst: np.ndarray, src: np.ndarray, rows: np.ndarray) -> list[bytes]:
     """Template ``tmpl`` filled from each row of ``rows`` (see :func:`_layout`), one ``bytes`` per row."""
     block = np.empty((len(rows), len(tmpl)), np.uint8)
     block[:] = np.frombuffer(tmpl, np.uint8)
-    for d, s, n in runs:  # a few slices per body (a double, a varint), whatever the frame count
-        block[:, d : d + n] = rows[:, s : s + n]
+    block[:, dst] = rows[:, src]  # every double and varint byte of every frame, one gather
     # one bytes object per row, made in C (a void item is its raw bytes, trailing zeros included)
     return block.view(f"V{len(tmpl)}").ravel().tolist()
