@@ -235,10 +235,10 @@ def cmd_cycle(args: argparse.Namespace) -> int:
     if plot is not None:
         from feedsim.throw.plots import plot_cycle
 
-        overlay, state = None, None
-        if args.sim:  # the last simulated initial state (the largest R) beside its analytic run
-            k = int(np.flatnonzero(ls.r0_m >= np.median(ls.r0_m))[-1])
-            overlay, state = {"edges": arrays["edges"][:, -1], "radii": arrays["radii"][:, -1]}, k
+        # the run drawn, with or without --sim: the first state --sim throws (compare_cycle throws states
+        # spread over the grid's upper half in R, starting with its first), so the title's start is the same
+        state = int(np.flatnonzero(ls.r0_m >= np.median(ls.r0_m))[0])
+        overlay = {"edges": arrays["edges"][:, 0], "radii": arrays["radii"][:, 0]} if args.sim else None
         plot_cycle(part, s, ls, plot, state=state, sim=overlay)
         payload["plot"] = str(plot)
 
@@ -339,10 +339,21 @@ def cmd_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def _json_safe(x: Any) -> Any:
+    """numpy scalars and tuples in a search record as plain JSON values."""
+    if isinstance(x, dict):
+        return {str(k): _json_safe(v) for k, v in x.items() if k != "prefix"}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if hasattr(x, "item"):
+        return x.item()
+    return x
+
+
 def cmd_design(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from feedsim.throw.design import DEFAULT_H_RANGE_M, DEFAULT_THETA_DOT_RANGE, design_schedule, design_throw
+    from feedsim.throw.design import DEFAULT_H_RANGE_M, DEFAULT_THETA_DOT_RANGE, design_throw, search_schedule
     from feedsim.throw.throwmap import DEFAULT_MU, PAPER_G, ThrowSettings
 
     g = PAPER_G if args.g is None else args.g
@@ -363,12 +374,17 @@ def cmd_design(args: argparse.Namespace) -> int:
         payload["kind"] = "fixed"
         h, rates = result.h, np.full(int(result.throws), result.theta_dot)
     else:
-        sched = design_schedule(part, args.edge, theta_dot_range=td_range, h_range=h_range, g=g, mu=mu)
+        sched, attempts = search_schedule(part, args.edge, theta_dot_range=td_range, h_range=h_range, g=g, mu=mu)
+        payload["schedule_search"] = [_json_safe(a) for a in attempts]
         if sched is None:
             payload["kind"] = "none"
+            last = {}
+            for a in attempts:  # the attempt that got furthest: the belief search, else the last funnel
+                if a.get("stage") in ("belief_search", "funnel", "verification") or not last:
+                    last = a
             payload["reason"] += (
-                "; no gather-ramp-funnel rate schedule in the bounds brings every state of the grid "
-                f"to edge {args.edge} either"
+                "; no rate schedule in the bounds brings every state of the grid "
+                f"to edge {args.edge} either (furthest attempt: {last.get('stage')}: {last.get('why')})"
             )
             h, rates = None, None
         else:
@@ -401,7 +417,13 @@ def cmd_design(args: argparse.Namespace) -> int:
     def text(p: dict[str, Any]) -> str:
         head = f"part {p['part']}, edge {p['edge']}: "
         if p["kind"] == "none":
-            lines = [head + f"no design in the bounds ({p['reason']})"]
+            lines = [head + f"no design in the bounds ({p['reason']})", "schedule attempts:"]
+            for a in p.get("schedule_search", []):
+                td = a.get("gather_theta_dot")
+                where = f"h {a['h']:.4f} m" if "h" in a else ""
+                if td is not None:
+                    where += f", gather {td:.3f} rad/s, slow {a['slow_theta_dot']:.3f} rad/s"
+                lines.append(f"  {where}: stopped at {a.get('stage')}: {a.get('why')}")
         elif p["kind"] == "fixed":
             lines = [
                 head + f"fixed setting theta_dot {p['theta_dot']:.4f} rad/s, h {p['h']:.5f} m: every initial "

@@ -24,57 +24,87 @@ def _save(fig, path: Path) -> Path:
     return Path(path)
 
 
+# converged / not converged in the basin: black and hollow, never an edge's colour
+_CONVERGED = {"color": "k", "marker": "D", "s": 20}
+_NOT_CONVERGED = {"facecolors": "none", "edgecolors": "k", "marker": "D", "s": 20, "linewidths": 0.9}
+
+
 def plot_cycle(part: ThrowPart, s, ls, path: Path, *, state: int | None = None, sim: dict | None = None) -> Path:
     """Fig. 5 (R against throw number for one initial state, coloured by edge) beside the basin (Figs. 6-7).
 
-    ``sim``: optional ``{"edges": (T+1,), "radii": (T+1,)}`` of a MuJoCo run to overlay (crosses).
+    ``state``: index into ``ls``'s initial states of the run drawn (default: the largest R).
+    ``sim``: optional ``{"edges": (T+1,), "radii": (T+1,)}`` of a MuJoCo run *from that same initial
+    state*; it is drawn as crosses, with the analytic map's prediction of every throw from MuJoCo's
+    state before it (open circles, the throw-by-throw comparison) and the analytic run from the same
+    start (dots) over the same number of throws.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from feedsim.throw.throwmap import throw_map
+
     tr = ls.trajectory
     k = int(np.argmax(ls.r0_m)) if state is None else state
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5.2), gridspec_kw={"width_ratios": [1.35, 1]})
     e, r = tr.edges[:, k], tr.r_m[:, k]
+    if sim is not None:
+        se, sr = np.asarray(sim["edges"]), np.asarray(sim["radii"])
+        if se[0] != e[0] or not np.isclose(sr[0], r[0], rtol=0, atol=1e-12):
+            raise ValueError(f"sim run starts at ({se[0]}, {sr[0]}), the analytic run at ({e[0]}, {r[0]})")
+        ok = se >= 0
+        n_sim = int(np.flatnonzero(ok)[-1]) if ok.any() else 0
+        e, r = e[: n_sim + 1], r[: n_sim + 1]  # the analytic run over the simulated throws
     n = np.arange(len(e))
     a1.plot(n, 100 * r, "-", lw=0.4, color="0.75", zorder=0)  # throw order (the sawtooth of Fig. 5)
     for i in part.stable_edges:
         m = e == i
-        a1.plot(n[m], 100 * r[m], "o", ms=3, color=_COLORS[i % 8], label=f"edge {i} (analytic)")
+        a1.plot(n[m], 100 * r[m], "o", ms=3, color=_COLORS[i % 8], label=f"edge {i}")
     if sim is not None:
-        se, sr = np.asarray(sim["edges"]), np.asarray(sim["radii"])
+        ns = np.arange(len(se))
         for i in part.stable_edges:
             m = se == i
-            a1.plot(np.arange(len(se))[m], 100 * sr[m], "x", ms=5, color=_COLORS[i % 8])
-        a1.plot([], [], "kx", label="MuJoCo")
+            a1.plot(ns[m], 100 * sr[m], "x", ms=6, mew=1.2, color=_COLORS[i % 8])
+        # throw by throw: the map from MuJoCo's state before each throw
+        prev = np.flatnonzero(ok[:-1] & ok[1:])
+        pred = throw_map(part, se[prev], sr[prev], s)
+        for i in part.stable_edges:
+            m = pred.valid & (pred.edge1 == i)
+            a1.plot(prev[m] + 1, 100 * pred.r1_m[m], "o", ms=8, mfc="none", mew=0.9, color=_COLORS[i % 8])
+        miss = pred.valid & (pred.edge1 != se[prev + 1])
+        a1.plot([], [], "o", ms=3, color="0.3", label="analytic run from the same start")
+        a1.plot([], [], "x", ms=6, color="0.3", label="MuJoCo")
+        a1.plot([], [], "o", ms=8, mfc="none", color="0.3", label="map from MuJoCo's previous state")
+        sub = f"{int(np.sum(~miss[pred.valid]))}/{int(pred.valid.sum())} throws on the predicted edge"
+    else:
+        sub = "analytic"
     a1.set_xlabel("throw number")
     a1.set_ylabel("R (cm)")
     cyc = " -> ".join(map(str, ls.cycle)) if ls.cycle else "none"
     a1.set_title(
-        f"{part.name}: from ({tr.edges[0, k]}, {100 * tr.r_m[0, k]:.1f} cm); cycle {cyc}, "
-        f"{ls.throws_per_cycle:.1f} throws"
+        f"{part.name} from ({e[0]}, {100 * r[0]:.1f} cm): analytic cycle {cyc}, {ls.throws_per_cycle:.1f} throws\n"
+        f"{sub}; colour: edge",
+        fontsize=10,
     )
-    a1.legend(fontsize=8)
-    # basin: initial states (diamonds) coloured by convergence, the cycle's R bands per edge
-    for i in part.stable_edges:
-        m = ls.edge0 == i
-        a2.scatter(
-            100 * ls.r0_m[m & ls.converged], np.full((m & ls.converged).sum(), i), marker="D", s=18, color="tab:green"
+    a1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=3, frameon=False)
+    # basin: initial states (diamonds) black where they reach the cycle, hollow where not; the cycle's
+    # R band per edge as a bar in that edge's colour
+    conv, y = ls.converged, ls.edge0.astype(float)
+    a2.scatter(100 * ls.r0_m[conv], y[conv], label=f"reaches the cycle ({int(conv.sum())})", **_CONVERGED)
+    a2.scatter(100 * ls.r0_m[~conv], y[~conv], label=f"does not ({int((~conv).sum())})", **_NOT_CONVERGED)
+    for i, (lo, hi) in sorted(ls.thickness_m.items()):
+        a2.plot(
+            [100 * lo, 100 * hi], [i + 0.25, i + 0.25], "-", lw=5, color=_COLORS[i % 8], label=f"cycle band, edge {i}"
         )
-        a2.scatter(
-            100 * ls.r0_m[m & ~ls.converged], np.full((m & ~ls.converged).sum(), i), marker="D", s=18, color="tab:red"
-        )
-    for i, (lo, hi) in ls.thickness_m.items():
-        a2.plot([100 * lo, 100 * hi], [i + 0.15, i + 0.15], "-", lw=4, color=_COLORS[i % 8])
     a2.set_yticks(part.stable_edges)
+    a2.set_ylim(min(part.stable_edges) - 0.5, max(part.stable_edges) + 0.6)
     a2.set_xlabel("initial R (cm)")
     a2.set_ylabel("initial edge")
     a2.set_title(
-        f"basin: {100 * ls.converged_fraction:.0f} % of {len(ls.r0_m)} states reach the cycle "
-        "(green); bars: cycle bands"
+        f"basin: {100 * ls.converged_fraction:.0f} % of {len(ls.r0_m)} initial states reach the cycle", fontsize=10
     )
+    a2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
     fig.tight_layout()
     out = _save(fig, path)
     plt.close(fig)
@@ -82,32 +112,58 @@ def plot_cycle(part: ThrowPart, s, ls, path: Path, *, state: int | None = None, 
 
 
 def plot_map(part: ThrowPart, s, payload: dict[str, Any], path: Path) -> Path:
-    """The jog/flip map R -> R1 per stable edge (the ``feedsim throw map`` payload), with R_flip, R_max."""
+    """The jog/flip map per stable edge (the ``feedsim throw map`` payload): dR = R1 - R against R.
+
+    Jogs (dR > 0, small: circles in the edge's colour) and flips (dR < 0: triangles in the landing
+    edge's colour) are both visible on a mm axis, which R1 against R (jogs on the identity line) hides.
+    Vertical lines: R_grasp (Prop. 3.3), R_min = max(R_grasp, R_clear) where larger, R_flip, R_max.
+    """
+    import math
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     edges = payload["edges"]
-    fig, axes = plt.subplots(1, len(edges), figsize=(4 * len(edges), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(edges), figsize=(4.2 * len(edges), 4.6), squeeze=False, sharey=True)
     for ax, e in zip(axes[0], edges, strict=True):
         r = np.array([q["r"] for q in e["samples"]])
         r1 = np.array([np.nan if q["r1"] is None else q["r1"] for q in e["samples"]])
         kind = [q["kind"] for q in e["samples"]]
         to = [q["edge1"] for q in e["samples"]]
+        dr = 1000 * (r1 - r)
         jog = np.array([k == "jog" for k in kind])
-        ax.plot(100 * r, 100 * r, "k:", lw=0.8, label="R1 = R")
-        ax.plot(100 * r[jog], 100 * r1[jog], "o", ms=3, color=_COLORS[e["edge"] % 8], label="jog")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.plot(100 * r[jog], dr[jog], "o", ms=3.5, color=_COLORS[e["edge"] % 8], label=f"jog (stays on {e['edge']})")
         for j in sorted({t for t, k in zip(to, kind, strict=True) if k == "flip"}):
             m = np.array([(k == "flip") and t == j for t, k in zip(to, kind, strict=True)])
-            ax.plot(100 * r[m], 100 * r1[m], "^", ms=4, color=_COLORS[j % 8], label=f"flip to {j}")
-        ax.axvline(100 * e["r_flip"], color="gray", lw=0.8)
-        ax.axvline(100 * e["r_max"], color="gray", lw=0.8, ls="--")
-        ax.set_title(f"edge {e['edge']}: R_flip {100 * e['r_flip']:.1f}, R_max {100 * e['r_max']:.1f} cm", fontsize=9)
+            ax.plot(100 * r[m], dr[m], "^", ms=5, color=_COLORS[j % 8], label=f"flip to {j}")
+        bad = np.array([k is None for k in kind])
+        if bad.any():
+            ax.plot(100 * r[bad], np.zeros(bad.sum()), "x", ms=5, color="0.5", label="undefined")
+
+        lines = [("R_grasp", e["r_grasp"], {"color": "k", "ls": ":"})]
+        if e["r_min"] > e["r_grasp"] + 1e-9:
+            lines.append(("R_min", e["r_min"], {"color": "0.5", "ls": ":"}))
+        lines += [
+            ("R_flip", e["r_flip"], {"color": "k", "ls": "--"}),
+            ("R_max", e["r_max"], {"color": "k", "ls": "-."}),
+        ]
+        for label, x, style in lines:
+            if x is not None and math.isfinite(x):
+                ax.axvline(100 * x, lw=1.0, label=f"{label} {100 * x:.1f} cm", **style)
+        if e["r_flip"] is None or not math.isfinite(e["r_flip"]):
+            ax.text(0.5, 0.5, "no flip at this release rate", transform=ax.transAxes, ha="center", fontsize=9)
+        ax.set_title(f"thrown from edge {e['edge']}", fontsize=10)
         ax.set_xlabel("R (cm)")
-        ax.set_ylabel("R1 (cm)")
-        ax.legend(fontsize=7)
-    fig.suptitle(f"{part.name}: throw map (h = {1000 * s.h:.2f} mm, theta_dot = {s.theta_dot:.3f} rad/s)")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.14), ncol=2, frameon=False)
+    axes[0][0].set_ylabel("dR = R1 - R (mm)")
+    fig.suptitle(
+        f"{part.name}: throw map, landing radius change per throw "
+        f"(h = {1000 * s.h:.2f} mm, theta_dot = {s.theta_dot:.3f} rad/s)",
+        fontsize=11,
+    )
     fig.tight_layout()
     out = _save(fig, path)
     plt.close(fig)
@@ -125,14 +181,12 @@ def plot_sim_basin(part: ThrowPart, rows: list[dict], path: Path, *, analytic_cy
     fig, ax = plt.subplots(figsize=(8.5, 3.8))
     ok = [r for r in rows if r.get("check.cycle_edge_sequence.passed")]
     bad = [r for r in rows if not r.get("check.cycle_edge_sequence.passed")]
-    for group, color, label in ((ok, "tab:green", "reaches the cycle"), (bad, "tab:red", "does not")):
+    for group, style, label in ((ok, _CONVERGED, "reaches the cycle"), (bad, _NOT_CONVERGED, "does not")):
         ax.scatter(
             [100 * r["metric.initial_r_m"] for r in group],
             [r["metric.initial_edge"] for r in group],
-            marker="D",
-            s=22,
-            color=color,
             label=f"{label} ({len(group)})",
+            **style,
         )
     ax.set_yticks(part.stable_edges)
     ax.set_xlabel("initial R (cm)")

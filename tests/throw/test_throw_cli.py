@@ -96,10 +96,11 @@ def test_bad_input_through_the_console_script():
     assert r.stderr.count("\n") == 1 and "unstable" in r.stderr
 
 
-def test_map_at_a_slow_release_rate_says_there_is_no_flip(capsys):
+def test_map_at_a_slow_release_rate_says_there_is_no_flip(capsys, tmp_path):
     # 0.2 rad/s: R_flip ~ 1/theta_dot^2 lies beyond the 5 m search on edges 1 and 2
     argv = ["throw", "map", "1jag-triangle", "--theta-dot", "0.2", "--samples", "3"]
-    p = _json(capsys, [*argv, "--json"])
+    p = _json(capsys, [*argv, "--json", "--plot", str(tmp_path / "slow.png")])
+    assert (tmp_path / "slow.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the plot copes with no R_flip
     no_flip = [e for e in p["edges"] if e["r_flip"] is None]
     assert no_flip and all(e["r_max"] is None for e in no_flip)
     for e in p["edges"]:

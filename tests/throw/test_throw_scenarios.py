@@ -42,26 +42,13 @@ def test_checks_fail_when_the_prediction_disagrees(tmp_path, monkeypatch):
     assert s["passed"] is False
 
 
-def test_cycle_sim_flag(capsys):
-    assert (
-        main(
-            [
-                "throw",
-                "cycle",
-                "1jag-triangle",
-                "--grid",
-                "3",
-                "--sim",
-                "--sim-states",
-                "2",
-                "--sim-throws",
-                "3",
-                "--json",
-            ]
-        )
-        == 0
-    )
+def test_cycle_sim_flag(capsys, tmp_path):
+    # --plot draws the first simulated state's MuJoCo run beside the map from the same start (the plot
+    # refuses a run that starts elsewhere), so this also checks the plotted start state
+    argv = ["throw", "cycle", "1jag-triangle", "--grid", "3", "--sim", "--sim-states", "2", "--sim-throws", "3"]
+    assert main([*argv, "--plot", str(tmp_path / "c.png"), "--json"]) == 0
     p = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "c.png").stat().st_size > 0
     sim = p["sim"]
     assert sim["throws"] == 6
     assert sim["same_edge_fraction"] == 1.0
