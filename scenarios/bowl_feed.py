@@ -127,6 +127,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     pending: dict[str, tuple[int, str, float]] = {}
     passages: list[dict] = []
     delivered: list[dict] = []
+    crossed: set[str] = set()  # parts on the track past the trap after a recorded passage
     returned: Counter = Counter()
     fell_off: list[float] = []  # theta (rad) where a part left the track sideways (not into the pit)
     climbs: list[tuple[float, float]] = []  # (advance along the wall m, time s) of on-helix samples
@@ -183,18 +184,21 @@ def run(ctx: RunContext) -> ScenarioResult:
                     {"part": name, "pose": pid, "predicted": fate, "simulated": resolved, "t_s": t, "dt_s": t - t_in}
                 )
                 sim.event("trap", f"{name} pose {pid}: predicted {fate}, simulated {resolved}")
+                if resolved == "passed":
+                    crossed.add(name)
             put_back = None
             if zone == "pit" and p.return_chute:
                 put_back = "pit"
             elif zone == "past_trap" and th > th_top:
                 _, Rf = helix.track_frame(track, th)
                 pid, _ = _pose_of(part, poses, Rf.T @ bowl_R.T @ plant.data.body(name).xmat.reshape(3, 3))
-                delivered.append({"part": name, "pose": pid, "t_s": t})
+                delivered.append({"part": name, "pose": pid, "t_s": t, "via_trap": name in crossed})
                 sim.event("delivered", f"{name} delivered in pose {pid}")
                 put_back = "top"
             if put_back is not None:
                 returned[put_back] += 1
                 pending.pop(name, None)
+                crossed.discard(name)
                 plant.place(name, bowl_o + bowl_R @ return_pose(), random_quat())
                 last[name] = ("drop", np.zeros(3))
                 history[name].clear()
@@ -265,6 +269,13 @@ def run(ctx: RunContext) -> ScenarioResult:
                 oriented == len(delivered),
             )
         )
+        bypass = [d for d in delivered if not d["via_trap"]]
+        if bypass:
+            notes.append(
+                f"{len(bypass)} delivered without a recorded trap passage (never seen on the helix just before"
+                " the trap: came onto the track at or past it): "
+                + ", ".join(f"{d['part']} pose {d['pose']} at {d['t_s']:.1f} s" for d in bypass)
+            )
     else:
         notes.append(f"no part reached the top of the track within {p.duration_s:g} s")
     return ScenarioResult(
@@ -272,6 +283,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             "delivered": len(delivered),
             "delivered_oriented": oriented,
             "delivered_wrong_pose": len(delivered) - oriented,
+            "delivered_bypassing_trap": sum(not d["via_trap"] for d in delivered),
             "oriented_per_min": oriented * 60.0 / p.duration_s,
             "first_delivery_s": min((d["t_s"] for d in delivered), default=float("nan")),
             "trap_passages": len(passages),
