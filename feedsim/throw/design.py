@@ -484,31 +484,55 @@ class ScheduleDesign:
 
 
 def _try_schedule(part, edge, h, td_hi, td_slow, td_range, g, mu, n_r, noise, copies, r_top):
+    """One gather-ramp-hold-funnel attempt: ``(schedule or None, attempt record)``.
+
+    The record says where the attempt stopped (``stage``: gather, ramp, hold, flip_order, funnel or
+    done) and why, with numbers; ``prefix`` (the gather, ramp and hold phases) is kept for the belief
+    search when only the funnel failed.
+    """
+    rec: dict[str, Any] = {"h": h, "gather_theta_dot": td_hi, "slow_theta_dot": td_slow}
     e0, r0 = domain_grid(part, h, mu, n_r, r_top)
     ens = _Ensemble(part, e0, r0, h, g, mu, noise, copies, r_top)
     phases = []
     n_g = 0
     while n_g < GATHER_MAX:
+        prev_e, prev_r = ens.e.copy(), ens.r.copy()
         ens.step(td_hi)
         n_g += 1
         if ens.failed:
-            return None
+            bad = np.flatnonzero(ens.e < 0)
+            k = int(bad[np.argmax(prev_r[bad])])
+            rec.update(
+                stage="gather",
+                why=f"gather throw {n_g} at {td_hi:.4f} rad/s: {len(bad)} of {len(ens.e)} ensemble states fail "
+                f"(off the arm's reach {r_top:.2f} m or undefined), e.g. from edge {int(prev_e[k])} at "
+                f"R {prev_r[k]:.3f} m",
+            )
+            return None, rec
         if np.all(ens.flips >= GATHER_FLIPS):
             break
     else:
-        return None
+        rec.update(stage="gather", why=f"some states flipped fewer than {GATHER_FLIPS} times in {GATHER_MAX} throws")
+        return None, rec
     phases.append(Phase("gather", td_hi, td_hi, n_g))
     for td in np.linspace(td_hi, td_slow, RAMP_THROWS):
         ens.step(td)
     phases.append(Phase("ramp", td_hi, td_slow, RAMP_THROWS))
+    if ens.failed:
+        rec.update(stage="ramp", why=f"{int(np.sum(ens.e < 0))} ensemble states fail during the ramp")
+        return None, rec
     for _ in range(HOLD_THROWS):
         ens.step(td_slow)
     if ens.failed:
-        return None
+        rec.update(stage="hold", why=f"{int(np.sum(ens.e < 0))} ensemble states fail during the hold")
+        return None, rec
     phases.append(Phase("hold", td_slow, td_slow, HOLD_THROWS))
+    rec["prefix"] = tuple(phases)
+    rec["after_hold"] = {int(k): int(np.sum(ens.e == k)) for k in np.unique(ens.e)}
     nxt = _flip_order(part, ens.e[: ens.n], ens.r[: ens.n], h, td_slow, g, mu)
     if edge not in set(nxt) | set(nxt.values()):
-        return None
+        rec.update(stage="flip_order", why=f"edge {edge} is not on the slow rate's cycle (flips {nxt})")
+        return None, rec
     # funnel rates near the slow rate (flip thresholds scale as 1/theta_dot^2: +-30 % spans them)
     rates = np.arange(max(td_range[0], 0.7 * td_slow), min(td_range[1], 1.3 * td_slow) + 1e-12, RATE_STEP)
     counts = np.bincount(ens.e, minlength=part.n_edges)
@@ -520,13 +544,100 @@ def _try_schedule(part, edge, h, td_hi, td_slow, td_range, g, mu, n_r, noise, co
                 break
             step = _funnel_step(ens, nxt, goal, rates)
             if step is None:
-                return None
+                where = {int(k): int(np.sum(ens.e == k)) for k in np.unique(ens.e)}
+                rec.update(
+                    stage="funnel",
+                    why=f"after {len(phases) - 3} funnel throws towards edge {goal} no rate in "
+                    f"{rates[0]:.3f}-{rates[-1]:.3f} rad/s brings every state closer along the flips {nxt} "
+                    f"(states per edge {where})",
+                )
+                return None, rec
             _, td, win = step
             ens.step(td)
             phases.append(Phase(f"funnel to edge {goal}", td, td, 1, win))
         if _distance(nxt, goal, ens.e).max() != 0:
-            return None
-    return Schedule(h, tuple(phases))
+            rec.update(stage="funnel", why=f"{FUNNEL_MAX} funnel throws did not bring every state onto edge {goal}")
+            return None, rec
+    rec.update(stage="done", why="")
+    return Schedule(h, tuple(phases)), rec
+
+
+BELIEF_RATE_STEP = math.radians(2.0)  # rad/s: rate grid of the belief search
+BELIEF_CELL_M = 0.002  # m: cell width of the belief search
+BELIEF_EXPANSIONS = 1500  # beliefs expanded at most per search stage
+
+
+def _belief_funnel(part, edge, h, prefix, td_range, g, mu, noise, r_top, max_expansions):
+    """The funnel by a search over beliefs (:mod:`feedsim.throw.belief`) after ``prefix`` (phases).
+
+    The whole domain (every stable edge, R_min + 5 mm .. ``r_top``) is thrown through the prefix as
+    intervals with the exact map, widened by ``noise`` and cut into cells; then a best-first search
+    over rate sequences (every rate of the grid in bounds) with +-``noise`` landing errors per throw.
+    Returns ``(funnel phases or None, record)``.
+    """
+    from feedsim.throw.belief import CellMap, funnel_search, propagate_intervals
+    from feedsim.throw.throwmap import GRID_MARGIN_M, r_min_all
+
+    rmin = r_min_all(part, ThrowSettings(h=h, mu=mu))
+    st = np.array(part.stable_edges)
+    pre = np.concatenate([p.rates() for p in prefix])
+    out = propagate_intervals(
+        part, st, rmin[st] + GRID_MARGIN_M, np.full(len(st), r_top), h, pre, g=g, mu=mu, r_top=r_top
+    )
+    rec: dict[str, Any] = {"method": "belief_search", "h": h, "prefix_throws": len(pre)}
+    if out is None:
+        rec.update(stage="prefix", why="a state of the exact interval belief fails during the prefix")
+        return None, rec
+    lo_r = math.ceil(td_range[0] / BELIEF_RATE_STEP) * BELIEF_RATE_STEP
+    rates = np.arange(lo_r, td_range[1] + 1e-9, BELIEF_RATE_STEP)
+    cm = CellMap(part, h, rates, cell_m=BELIEF_CELL_M, noise_m=noise, r_top=r_top, g=g, mu=mu)
+    b0 = cm.from_intervals(*out, pad_m=noise)
+    rec["belief_after_prefix"] = [[e, lo, hi] for e, lo, hi in cm.intervals(b0)]
+    res = funnel_search(cm, b0, edge, max_expansions=max_expansions)
+    rec["expansions"] = res.expansions
+    if res.rates is None:
+        rec.update(
+            stage="belief_search",
+            why=f"no rate sequence found ({res.expansions} beliefs expanded, rates every "
+            f"{math.degrees(BELIEF_RATE_STEP):.0f} deg/s, +-{1000 * noise:.1f} mm landing error per throw); closest "
+            "belief "
+            + " ".join(f"{e}:[{a:.3f},{b:.3f}]" for e, a, b in res.best)
+            + " after the rates "
+            + ", ".join(f"{x:.3f}" for x in res.best_rates)
+            + " rad/s",
+            closest_belief=[[e, a, b] for e, a, b in res.best],
+            closest_score=list(res.best_score),
+        )
+        return None, rec
+    phases = []
+    for k, td in enumerate(res.rates):
+        win = _window(cm, b0, res.rates, k, edge)
+        phases.append(Phase(f"funnel to edge {edge} (search)", float(td), float(td), 1, win))
+    rec.update(stage="done", why="")
+    return tuple(phases), rec
+
+
+def _window(cm, b0, seq, k, edge):
+    """Rates (rad/s, on the search grid) around ``seq[k]`` for which the whole sequence still ends on ``edge``."""
+    rates = cm.rates
+    q0 = int(np.argmin(np.abs(rates - seq[k])))
+
+    def works(q):
+        b = b0
+        for j, td in enumerate(seq):
+            qq = q if j == k else int(np.argmin(np.abs(rates - td)))
+            b = cm.successors(b)[qq]
+            if b[cm.FAIL]:
+                return False
+        return cm.edges_of(b) == [edge]
+
+    lo = q0
+    while lo - 1 >= 0 and works(lo - 1):
+        lo -= 1
+    hi = q0
+    while hi + 1 < len(rates) and works(hi + 1):
+        hi += 1
+    return float(rates[lo]), float(rates[hi])
 
 
 def design_schedule(
@@ -543,22 +654,72 @@ def design_schedule(
     verify_r: int = 100,
     r_top: float = ARM_REACH_M,
     slow_rates: tuple[float, ...] = SLOW_RATES,
+    belief_search: bool = True,
+    belief_expansions: int = BELIEF_EXPANSIONS,
 ) -> ScheduleDesign | None:
+    """:func:`search_schedule`'s design only (None where none works in the bounds)."""
+    return search_schedule(
+        part,
+        edge,
+        theta_dot_range=theta_dot_range,
+        h_range=h_range,
+        g=g,
+        mu=mu,
+        n_r=n_r,
+        noise_m=noise_m,
+        copies=copies,
+        verify_r=verify_r,
+        r_top=r_top,
+        slow_rates=slow_rates,
+        belief_search=belief_search,
+        belief_expansions=belief_expansions,
+    )[0]
+
+
+GATHER_STEP = math.radians(10.0)  # rad/s: the gather rate steps down by this until no state runs off the arm
+
+
+def search_schedule(
+    part: ThrowPart,
+    edge: int,
+    *,
+    theta_dot_range: tuple[float, float] = DEFAULT_THETA_DOT_RANGE,
+    h_range: tuple[float, float] = DEFAULT_H_RANGE_M,
+    g: float = -2.2,
+    mu: float = 1.0,
+    n_r: int = 40,
+    noise_m: float = ROBUST_NOISE_M,
+    copies: int = 2,
+    verify_r: int = 100,
+    r_top: float = ARM_REACH_M,
+    slow_rates: tuple[float, ...] = SLOW_RATES,
+    belief_search: bool = True,
+    belief_expansions: int = BELIEF_EXPANSIONS,
+) -> tuple[ScheduleDesign | None, list[dict[str, Any]]]:
     """Search a rate schedule (see the comment above) that ends every initial state on ``edge``.
 
     Offsets tried: -5 mm and -2.5 mm (clipped into ``h_range`` and above -d_min: Prop. 4.3 wants
-    0 > h > -d_min); slow rates: ``slow_rates`` inside ``theta_dot_range`` whose R_max stays on the
-    arm.  The shortest schedule that works is verified on a ``verify_r``-radii grid.
-    Returns None where none works in the bounds.
+    0 > h > -d_min; h is the catch surface's place, fixed for a design: ``models/1jag`` builds it into
+    the scene); slow rates: ``slow_rates`` inside ``theta_dot_range`` whose R_max stays on the arm.
+    The gather rate is the fastest rate in bounds, stepped down by 10 deg/s while a gather throw sends
+    a state off the arm.  Where the greedy funnel fails after a good prefix, a best-first search over
+    beliefs (:func:`_belief_funnel`) looks for the funnel instead (once per offset: it costs a cell map
+    of ~0.3 M throws).  The first schedule that works is verified on a ``verify_r``-radii grid, exact
+    and with +-``noise_m`` random landing errors; it is accepted only if all of that grid ends on the
+    edge.  Returns ``(design or None, attempts)``: one record per attempt, saying where and why it
+    stopped (``stage``, ``why``).
     """
     part.check_edge(edge)
     hs = sorted({float(np.clip(x, h_range[0], min(h_range[1], -1e-4))) for x in (-0.005, -0.0025)})
     hs = [h for h in hs if h + part.d_min > 0.5e-3 and h < 0]
-    td_hi = float(theta_dot_range[1])
-    best: Schedule | None = None
+    attempts: list[dict[str, Any]] = []
+    if not hs:
+        attempts.append({"stage": "bounds", "why": f"no offset in h {h_range} with -d_min {-part.d_min:.4f} m < h < 0"})
     for h in hs:
+        gathers = list(np.arange(float(theta_dot_range[1]), float(theta_dot_range[0]) + 1e-9, -GATHER_STEP))
+        searched = False
         for td_slow in slow_rates:
-            if not theta_dot_range[0] <= td_slow < td_hi:
+            if not theta_dot_range[0] <= td_slow < theta_dot_range[1]:
                 continue
             try:
                 ranges = edge_ranges(part, ThrowSettings(h=h, theta_dot=td_slow, g=g, mu=mu), n=100)
@@ -566,14 +727,46 @@ def design_schedule(
                 continue
             r_max = max((er.r_max for er in ranges.values() if math.isfinite(er.r_max)), default=math.inf)
             if not r_max < r_top:  # the slow cycle would run off the arm
+                attempts.append(
+                    {"h": h, "slow_theta_dot": td_slow, "stage": "bounds", "why": f"R_max {r_max:.3f} m beyond the arm"}
+                )
                 continue
-            best = _try_schedule(part, edge, h, td_hi, td_slow, theta_dot_range, g, mu, n_r, noise_m, copies, r_top)
-            if best is not None:  # the first that works: the largest |h| (fastest gather), slowest rate
-                break
-        if best is not None:
-            break
-    if best is None:
-        return None
+            sched, rec = None, {}
+            while gathers and gathers[0] > td_slow:
+                sched, rec = _try_schedule(
+                    part, edge, h, gathers[0], td_slow, theta_dot_range, g, mu, n_r, noise_m, copies, r_top
+                )
+                attempts.append({k: v for k, v in rec.items() if k != "prefix"})
+                if rec["stage"] != "gather":
+                    break
+                gathers.pop(0)  # this gather rate throws a state off the arm: a slower one
+            if sched is None and rec.get("stage") in ("funnel", "flip_order") and belief_search and not searched:
+                searched = True
+                funnel, brec = _belief_funnel(
+                    part, edge, h, rec["prefix"], theta_dot_range, g, mu, noise_m, r_top, belief_expansions
+                )
+                brec.update(gather_theta_dot=rec["gather_theta_dot"], slow_theta_dot=td_slow)
+                attempts.append(brec)
+                if funnel is not None:
+                    sched = Schedule(h, tuple(rec["prefix"]) + funnel)
+            if sched is not None:
+                design = _verify(part, edge, sched, g, mu, noise_m, verify_r, r_top)
+                if design.converged_fraction == 1.0 and design.robust_fraction == 1.0:
+                    return design, attempts
+                attempts.append(
+                    {
+                        "h": h,
+                        "slow_theta_dot": td_slow,
+                        "stage": "verification",
+                        "why": f"the schedule ends {100 * design.converged_fraction:.1f} % (exact) / "
+                        f"{100 * design.robust_fraction:.1f} % (+-{1000 * noise_m:.1f} mm) of the {verify_r}-radii "
+                        f"grid on edge {edge}",
+                    }
+                )
+    return None, attempts
+
+
+def _verify(part, edge, best: Schedule, g, mu, noise_m, verify_r, r_top) -> ScheduleDesign:
     e0, r0 = domain_grid(part, best.h, mu, verify_r, r_top)
     rates = best.rates()
     nominal = run_schedule(part, e0, r0, best.h, rates, g=g, mu=mu, r_top=r_top)[0][-1]
