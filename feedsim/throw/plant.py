@@ -784,7 +784,10 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
         tp = load_throw_part(p["part"])
         s = ThrowSettings(h=p["h_m"], theta_dot=p["theta_dot"]).check()
         e_all, r_all = initial_grid(tp, s, 50)
-        k = int(ctx.rng.integers(len(r_all)))
+        if basin:  # seeds 0..N-1 throw N distinct grid states in a fixed shuffled order (no repeats)
+            k = int(np.random.default_rng(0).permutation(len(r_all))[ctx.seed % len(r_all)])
+        else:
+            k = int(ctx.rng.integers(len(r_all)))
         e0, r0 = int(e_all[k]), float(r_all[k])
         root = build_scene(tp, h=s.h, start=(r0, s.h + float(tp.d[e0]), float(tp.psi_rest[e0])))
         sim = ctx.simulate(root)
