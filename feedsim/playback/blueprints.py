@@ -239,7 +239,8 @@ def make_blueprint(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> r
         rrb.TextDocumentView(name="checks", origin="checks"),
         rrb.Tabs(rrb.TextLogView(name="events", origin="events"), rrb.TextDocumentView(name="info", origin="info")),
     ]
-    shares = [1.0] * len(plots) + [0.8] * len(tables) + [1.3, 1.0]
+    # the table's height grows with its rows (title bar, header, a line each; 3 rows: 0.9 of a plot)
+    shares = [1.0] * len(plots) + [min(0.3 + 0.2 * len(once), 2.0)] * len(tables) + [1.3, 1.0]
     return rrb.Blueprint(
         rrb.Horizontal(view3d, rrb.Vertical(*right, row_shares=shares), column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),

@@ -49,8 +49,9 @@ def split_metrics(metrics: dict) -> tuple[dict, dict]:
 
 
 def single_metrics_markdown(once: dict) -> str:
-    """The metrics sampled once as a markdown table: name, value, simulated time of the sample."""
-    lines = ["# metrics (one sample)", "", "| metric | value | at t (s) |", "|---|---|---|"]
+    """The metrics sampled once as a markdown table: name, value, simulated time of the sample
+    (no heading: the view's title names it, and the rows get the room)."""
+    lines = ["| metric | value | at t (s) |", "|---|---|---|"]
     for name in sorted(once):
         t, v = once[name]
         value = fmt(float(v[0])) if len(v) else EMPTY

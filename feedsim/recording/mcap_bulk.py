@@ -181,17 +181,19 @@ class BulkWriter(Writer):
         channel_ids = np.asarray(channel_ids, np.int64)
         log_times = np.asarray(log_times, np.int64)
         publish_times = log_times if publish_times is None else np.asarray(publish_times, np.int64)
-        sequences = np.zeros(m, np.int64) if sequences is None else np.asarray(sequences, np.int64)
+        sequences = None if sequences is None else np.asarray(sequences, np.int64)  # None: all 0
         if not self._batched:
-            for row in zip(channel_ids.tolist(), log_times.tolist(), payloads, publish_times.tolist(),
-                           sequences.tolist(), strict=True):  # fmt: skip
+            seqs = [0] * m if sequences is None else sequences.tolist()
+            for row in zip(channel_ids.tolist(), log_times.tolist(), payloads, publish_times.tolist(), seqs,
+                           strict=True):  # fmt: skip
                 super().add_message(*row)
             return
         stats = self._Writer__statistics
         lo, hi = int(log_times.min()), int(log_times.max())
         stats.message_start_time = lo if stats.message_count == 0 else min(stats.message_start_time, lo)
         stats.message_end_time = max(stats.message_end_time, hi)
-        for c, n in zip(*(a.tolist() for a in _first_seen(channel_ids)), strict=True):
+        channels = _first_seen(channel_ids)
+        for c, n in zip(*(a.tolist() for a in channels), strict=True):
             stats.channel_message_counts[c] += n
         stats.message_count += m
 
@@ -205,8 +207,9 @@ class BulkWriter(Writer):
             ends = cb.count + np.cumsum(rec_len[i:])
             over = np.flatnonzero(ends > limit)
             j = i + int(over[0]) + 1 if over.size else m
-            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], sequences[i:j], payloads[i:j],
-                         lengths[i:j])  # fmt: skip
+            seq = None if sequences is None else sequences[i:j]
+            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], seq, payloads[i:j], lengths[i:j],
+                         channels[0] if j - i == m else None)  # fmt: skip
             self._Writer__maybe_finalize_chunk()
             i = j
 
@@ -232,25 +235,27 @@ class BulkWriter(Writer):
 
     @staticmethod
     def _append(
-        cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray, sequences: np.ndarray,
-        payloads: list[bytes], lengths: np.ndarray,
+        cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray,
+        sequences: np.ndarray | None, payloads: list[bytes], lengths: np.ndarray, distinct: np.ndarray | None = None,
     ) -> None:  # fmt: skip
         """Messages (arrays (M,), and the M bodies) into chunk builder ``cb``: records,
-        message-index entries, start and end times."""
+        message-index entries, start and end times.  ``sequences`` None: all 0; ``distinct``: the
+        channel ids in order of first appearance, when the caller has them."""
         m = len(lengths)
         head = np.zeros(m, _HEADER)
         head["opcode"] = Opcode.MESSAGE
         head["length"] = _HEADER_BYTES - 9 + lengths  # the record body: all but opcode and length
         head["channel_id"] = channel_ids
         head["log_time"] = log_times
-        head["sequence"] = sequences
+        if sequences is not None:
+            head["sequence"] = sequences
         head["publish_time"] = publish_times
         records: list[bytes] = [b""] * (2 * m)  # header, body, header, body...
         records[0::2] = head.view(f"V{_HEADER_BYTES}").tolist()  # one bytes object per header, made in C
         records[1::2] = payloads
         rec_len = _HEADER_BYTES + lengths
         offsets = cb.count + np.cumsum(rec_len) - rec_len
-        for c, _ in zip(*_first_seen(channel_ids), strict=True):
+        for c in _first_seen(channel_ids)[0] if distinct is None else distinct:
             index = cb.message_indices.get(int(c))
             if index is None:
                 index = cb.message_indices[int(c)] = _ArrayMessageIndex(int(c))

@@ -129,6 +129,8 @@ def _metrics_payloads(times: list, samples: list[dict]) -> list[bytes]:
         template = b'{"t_s":%b,"values":{' + fields + b"}}"
         # orjson escapes newlines in names, so no line holds one but the separators
         lines = (b"\n".join([template] * len(idx)) % tuple(tokens)).split(b"\n")
+        if len(groups) == 1:
+            return lines
         for i, line in zip(idx, lines, strict=True):
             out[i] = line
     return out
