@@ -45,8 +45,10 @@ def test_map_grid_sample_through_the_sweep_engine(tmp_path):
 
 
 def test_basin_sample_through_the_sweep_engine(tmp_path):
-    # two seeds of `feedsim sweep 1jag-basin --seeds 0:50` (the two with the shortest runs, ~100 throws)
-    res = _sweep(tmp_path, "1jag-basin", range(0, 3, 2))
+    # seeds 21 and 27 of `feedsim sweep 1jag-basin --seeds 0:50`: (1, 0.719 m) and (2, 0.604 m), two of the
+    # shortest runs (79 throws: a short transient plus 8 cycles); the slow test runs all 50
+    res = _sweep(tmp_path, "1jag-basin", range(21, 28, 6))
+    assert [(r["metric.initial_edge"], round(r["metric.initial_r_m"], 3)) for r in res.rows] == [(1, 0.719), (2, 0.604)]
     for r in res.rows:
         assert r["check.cycle_edge_sequence.passed"]  # the MuJoCo arm reaches the analytic cycle 1 -> 0 -> 2
         assert r["check.throws_per_cycle.passed"]  # throws per cycle within 1 of the analytic value
@@ -64,7 +66,8 @@ def test_map_full_grid_through_the_sweep_engine(tmp_path, part, states):
 @pytest.mark.slow
 def test_basin_fifty_states_reach_the_analytic_cycle(tmp_path):
     res = _sweep(tmp_path, "1jag-basin", range(50), workers=2)
-    assert len(res.rows) == 50
+    starts = {(r["metric.initial_edge"], r["metric.initial_r_m"]) for r in res.rows}
+    assert len(starts) == 50  # 50 distinct initial states (the seeds index a shuffle of the grid)
     # >= 50 initial states converge to the analytic cycle on the MuJoCo arm (Figs. 6-7)
     assert all(r["check.cycle_edge_sequence.passed"] for r in res.rows)
     assert all(r["metric.same_edge_fraction"] >= SAME_EDGE_GOAL for r in res.rows)
