@@ -43,9 +43,10 @@ def part_zone(data: mujoco.MjData, name: str, track: BowlTrack, trap: helix.Heli
 
 TRAP_WALL_MU = 0.2
 """Friction of the polished straight insert and its lead-in (:func:`polish_trap_wall`).  Measured on the
-1-degree track (l-block fed pose started on the round wall 12 degrees before the trap's zone; docs/bowl.md):
-at the track's mu 0.4 its nose catches on the lead-in and the chord and the part spins into the pit; at
-0.2 and 0.1 it turns onto the chord and crosses."""
+1-degree track (l-block fed pose on the round wall 12 degrees before the trap's zone; docs/bowl.md): at
+the track's mu 0.4 it keeps its round-wall heading on the lead-in, spins nose-out and falls into the
+pit; at 0.1, 0.2 and 0.3 it turns onto the chord and crosses (from 20 degrees upstream it crosses at
+0.2 and 0.4 alike)."""
 
 
 def polish_trap_wall(root: mjcf.RootElement, track: BowlTrack, mu: float = TRAP_WALL_MU) -> int:

@@ -98,7 +98,7 @@ def test_fed_pose_crosses_the_bowl_trap_on_its_polished_straight_wall():
     """The fed pose (3), started on the round wall 12 degrees before the trap's zone, comes over the lead-in
     onto the straight insert, turns onto it (yaw to the chord from -37 degrees to within 1 at the apex, C
     7.4 mm off it; half-width 7.5 mm) and stays on the track (measured on the 1-degree track with the
-    polished insert, mu 0.2: past the trap's zone at ~8.5 s; 14 s allowed)."""
+    polished insert, mu 0.2: past the trap's zone at ~8.5 s; 14 s allowed; also at mu 0.1 and 0.3)."""
     plant, trap = _bowl_with_part(3, before_deg=12.0)
     zone, _ = _zone_after(plant, trap, 14.0)
     assert zone == "past_trap"
@@ -106,10 +106,11 @@ def test_fed_pose_crosses_the_bowl_trap_on_its_polished_straight_wall():
 
 @pytest.mark.slow
 def test_unpolished_insert_spins_the_fed_pose_into_the_pit():
-    """Why the insert is polished: with the track's mu 0.4 on the insert and lead-in, on the 1-degree track
-    the fed pose's nose catches on the lead-in, it keeps its round-wall heading (yaw -20 to -30 degrees to
-    the chord), spins nose-out and falls through the trap (measured: gone at 4.4 s; 8 s allowed).  On a
-    3-degree track the tilt pulls it flat against the insert and it crosses unpolished."""
+    """Why the insert is polished: from the same start with the track's mu 0.4 on the insert and lead-in,
+    on the 1-degree track the fed pose keeps its round-wall heading (yaw -20 to -30 degrees to the chord)
+    on the lead-in, spins nose-out and falls through the trap (measured: gone at 4.4 s; 8 s allowed).  The
+    evidence is one start of three (docs/bowl.md): from 20 degrees upstream it crosses at mu 0.2 and 0.4
+    alike, from 6 degrees it falls at both (it is still off the wall where the lead-in recedes)."""
     plant, trap = _bowl_with_part(3, before_deg=12.0, insert_mu=0.4)
     zone, _ = _zone_after(plant, trap, 8.0)
     assert zone in ("pit", "centre")
