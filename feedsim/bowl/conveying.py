@@ -57,16 +57,24 @@ class ConveyResult:
     """Steady state of the point-mass model, arrays of the broadcast input shape.
 
     Attributes:
-        motion: ``stick``, ``slide`` or ``hop`` (object array of str).
+        motion: ``stick``, ``slide``, ``hop``, ``runaway`` (no steady state: the slope is steeper
+            than the friction angle, |tan theta| > mu, and the part slides away down it whatever the
+            drive) or ``free`` (mu = 0 on a level track: no tangential force, the drive does not convey
+            the part) (object array of str).
         form: finer motion form (Gaberson's classes): ``stick``, ``forward-slide``,
             ``backward-slide``, ``forward-backward-slide``, ``hop`` (flight, then no sliding),
-            ``hop-slide`` (flight and sliding in contact).
-        speed_m_s: mean conveying speed relative to the track, up the track positive, m/s.
-        jump_m: d_j, the part's displacement relative to the track during one flight, m (0 if no flight).
-        slide_m: d_s, the forward slide relative to the track while in contact per cycle, m.
-        back_slide_m: backward slide in contact per cycle, m (>= 0).
-        flight_fraction: fraction of the period in flight.
-        converged: the last two measured cycles' speeds agree to 1e-3 relative (or 1e-6 m/s).
+            ``hop-slide`` (flight and sliding in contact); ``runaway-downhill`` or ``frictionless``.
+        speed_m_s: mean conveying speed relative to the track, up the track positive, m/s (NaN for
+            ``runaway`` and ``free``: no steady speed exists).
+        jump_m: d_j, the part's displacement relative to the track during one flight, m (0 if no flight;
+            NaN for ``runaway`` and ``free``).
+        slide_m: d_s, the forward slide relative to the track while in contact per cycle, m (NaN likewise).
+        back_slide_m: backward slide in contact per cycle, m (>= 0; NaN likewise).
+        flight_fraction: fraction of the time in flight (NaN for ``runaway`` and ``free``: not integrated).
+        converged: the last two measurement windows' speeds agree to 1e-3 relative (or 1e-6 m/s);
+            False for ``runaway`` and ``free``.
+        window_cycles: the measurement window, periods: long enough to hold a whole flight (a flight
+            can last several periods at high frequency), so every statistic is a mean over whole flights.
     """
 
     motion: np.ndarray
@@ -77,6 +85,44 @@ class ConveyResult:
     back_slide_m: np.ndarray
     flight_fraction: np.ndarray
     converged: np.ndarray
+    window_cycles: int = 1
+
+
+def runaway(slope_rad, mu) -> np.ndarray:
+    """True where no periodic steady state exists: |tan theta| > mu.
+
+    Over one period the friction impulse is at most mu times the normal impulse (continuous contact
+    and landings alike), and in a periodic normal motion the normal impulse per period is
+    g cos(theta) T (the track's acceleration averages to zero); gravity's impulse along the track is
+    g sin(theta) T.  If |sin theta| > mu cos theta the part's velocity relative to the track
+    therefore changes by at least (g |sin theta| - mu g cos theta) T every period, down the slope,
+    whatever the drive: it slides away.  mu = 0 on a slope is the limit of this.
+    """
+    th, mu_ = np.broadcast_arrays(np.asarray(slope_rad, dtype=float), np.asarray(mu, dtype=float))
+    return np.abs(np.tan(th)) > mu_
+
+
+def frictionless(slope_rad, mu) -> np.ndarray:
+    """True for mu = 0 on a level track: no tangential force at all, so the drive cannot convey the
+    part (it keeps whatever speed it had; there is no steady conveying speed)."""
+    th, mu_ = np.broadcast_arrays(np.asarray(slope_rad, dtype=float), np.asarray(mu, dtype=float))
+    return (mu_ == 0.0) & (th == 0.0)
+
+
+def flight_window_cycles(accel_g, freq_hz, angle_rad, slope_rad) -> np.ndarray:
+    """Periods that one flight can last at most (1 where the part never leaves the track), plus one.
+
+    Relative to the track the part in flight has h'' = -g cos theta - A sin psi sin(omega t) from
+    h = h' = 0 at take-off, so h(tau) <= -g cos theta tau^2 / 2 + V tau + 2 D with V = A sin psi / omega,
+    D = A sin psi / omega^2: it has landed by tau = (V + sqrt(V^2 + 4 g cos theta D)) / (g cos theta).
+    """
+    a, f, psi, th = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (accel_g, freq_hz, angle_rad, slope_rad)))
+    omega = 2 * np.pi * f
+    an = a * G * np.sin(psi)
+    gn = G * np.cos(th)
+    v, d = an / omega, an / omega**2
+    tau = (v + np.sqrt(v * v + 4 * gn * d)) / gn
+    return np.where(an > gn, 1 + np.ceil(tau * f), 1).astype(int)
 
 
 def steady_state(
@@ -92,6 +138,11 @@ def steady_state(
 ) -> ConveyResult:
     """Periodic steady state of a point part for every drive setting (inputs broadcast together).
 
+    Statistics are measured over a window of whole periods that holds the longest possible flight
+    (:func:`flight_window_cycles`; one period unless the part hops for longer than a period), and the
+    run stops once two consecutive windows agree.  Settings with no steady state (:func:`runaway`,
+    :func:`frictionless`) are not integrated: their motion says why, their speeds are NaN.
+
     Args:
         accel_g: amplitude of the track's acceleration along its vibration line, units of g.
         freq_hz: vibration frequency, Hz.
@@ -99,7 +150,7 @@ def steady_state(
         slope_rad: track incline, radians (positive: the part climbs).
         mu: Coulomb friction coefficient (static = kinetic).
         steps_per_cycle: integration steps per period.
-        max_cycles: at most this many periods (stops earlier once two consecutive cycles agree).
+        max_cycles: at most this many measurement windows (stops earlier once two consecutive agree).
         impact: ``coulomb`` or ``smooth`` landing (see the module docstring).
     """
     if impact not in ("coulomb", "smooth"):
@@ -108,6 +159,10 @@ def steady_state(
     shape = arrs[0].shape
     a_g, f, psi, th, mu_ = (a.ravel() for a in arrs)
     n = a_g.size
+    run_away = runaway(th, mu_)
+    free = frictionless(th, mu_)
+    no_steady = run_away | free
+    win = int(np.max(flight_window_cycles(a_g, f, psi, th), initial=1))
     A = a_g * G
     omega = 2 * np.pi * f
     dt = 1.0 / (f * steps_per_cycle)
@@ -117,13 +172,13 @@ def steady_state(
     h = np.zeros(n)  # normal gap
     hv = np.zeros(n)  # normal relative velocity
     fly = np.zeros(n, dtype=bool)
-    prev_speed = np.full(n, np.nan)
-    rows = {k: np.zeros(n) for k in ("disp", "jump", "slide", "back", "flight", "flights", "slid")}
+    keys = ("disp", "jump", "slide", "back", "flight", "flights", "slid")
+    hist: list[dict[str, np.ndarray]] = []
     converged = np.zeros(n, dtype=bool)
     c_impact = 1.0 if impact == "coulomb" else 0.0
-    for cycle in range(max_cycles):
-        acc = {k: np.zeros(n) for k in rows}
-        jump_now = np.zeros(n)
+    jump_now = np.zeros(n)
+    for cycle in range(0 if np.all(no_steady) else max_cycles * win):
+        acc = {k: np.zeros(n) for k in keys}
         for k in range(steps_per_cycle):
             s = np.sin(omega * (k + 0.5) * dt)
             a_u = au_amp * s
@@ -146,6 +201,7 @@ def steady_state(
             # kinetic friction cannot reverse the slip within a step: stick at zero
             crossed = ~fly & (v != 0.0) & (np.sign(v_new) != np.sign(v))
             v_new = np.where(crossed, 0.0, v_new)
+            v_new = np.where(no_steady, 0.0, v_new)  # not integrated (no steady state)
             dx = 0.5 * (v + v_new) * dt
             acc["disp"] += dx
             acc["flight"] += fly
@@ -165,21 +221,25 @@ def steady_state(
                 fly = fly & ~land
                 h = np.where(land, 0.0, h)
                 hv = np.where(land, 0.0, hv)
-        speed = acc["disp"] * f
-        done = np.abs(speed - prev_speed) <= np.maximum(1e-3 * np.abs(speed), 1e-6)
-        converged = done
-        prev_speed = speed
-        rows = acc
-        if cycle >= 4 and np.all(done):
+        hist.append(acc)
+        hist = hist[-2 * win :]
+        if len(hist) < 2 * win:
+            continue
+        speed = sum(c["disp"] for c in hist[win:]) * f / win
+        before = sum(c["disp"] for c in hist[:win]) * f / win
+        converged = np.abs(speed - before) <= np.maximum(1e-3 * np.abs(speed), 1e-6)
+        if cycle >= max(4, 2 * win) and np.all(converged | no_steady):
             break
+    rows = {k: sum((c[k] for c in hist[-win:]), np.zeros(n)) for k in keys}
     flights = rows["flights"]
     jump = np.where(flights > 0, rows["jump"] / np.maximum(flights, 1), 0.0)
-    flight_frac = rows["flight"] / steps_per_cycle
+    flight_frac = rows["flight"] / (steps_per_cycle * win)
     hop = flight_frac > 0
     slid = rows["slid"] > 0
     fwd = rows["slide"] > 1e-12
     back = rows["back"] > 1e-12
     motion = np.where(hop, "hop", np.where(slid, "slide", "stick")).astype(object)
+    motion = np.where(run_away, "runaway", np.where(free, "free", motion)).astype(object)
     form = np.where(
         hop,
         np.where(slid, "hop-slide", "hop"),
@@ -189,15 +249,18 @@ def steady_state(
             np.where(fwd, "forward-slide", np.where(back, "backward-slide", "stick")),
         ),
     ).astype(object)
+    form = np.where(run_away, "runaway-downhill", np.where(free, "frictionless", form)).astype(object)
+    nan = np.where(no_steady, np.nan, 1.0)
     return ConveyResult(
         motion.reshape(shape),
         form.reshape(shape),
-        (rows["disp"] * f).reshape(shape),
-        jump.reshape(shape),
-        (rows["slide"] * hop).reshape(shape),
-        rows["back"].reshape(shape),
-        flight_frac.reshape(shape),
-        converged.reshape(shape),
+        (rows["disp"] * f / win * nan).reshape(shape),
+        (jump * nan).reshape(shape),
+        (rows["slide"] / win * hop * nan).reshape(shape),
+        (rows["back"] / win * nan).reshape(shape),
+        (flight_frac * nan).reshape(shape),
+        (converged & ~no_steady).reshape(shape),
+        win,
     )
 
 

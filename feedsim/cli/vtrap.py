@@ -171,15 +171,33 @@ def cmd_convey(args: argparse.Namespace) -> int:
     a, f, psi, th, mu = parse_drive(args)
     r = conveying.steady_state(a, f, psi, th, mu)
     t = conveying.thresholds_g(psi, th, mu)
+
+    def num(x) -> float | None:  # NaN (no steady state) -> null
+        return float(x) if np.isfinite(x) else None
+
+    motion = str(r.motion)
+    note = None
+    if motion == "runaway":
+        down = "back down the track (-x)" if th > 0 else "down the slope (+x, the track's direction)"
+        note = (
+            f"no steady speed: the slope ({math.degrees(abs(th)):.2f} deg) is steeper than the friction angle "
+            f"atan(mu) = {math.degrees(math.atan(mu)):.2f} deg, so the part slides away {down} whatever the drive"
+        )
+    elif motion == "free":
+        note = "no conveying: mu = 0 gives no tangential force, the part keeps its own speed whatever the drive"
+    elif not bool(r.converged):
+        note = f"the steady state did not converge in {80 * r.window_cycles} periods: the speed is the last window's"
     payload: dict[str, Any] = {
-        "motion": str(r.motion),
+        "motion": motion,
         "form": str(r.form),
-        "speed_m_s": float(r.speed_m_s),
-        "jump_m": float(r.jump_m),
-        "slide_m": float(r.slide_m),
-        "flight_fraction": float(r.flight_fraction),
+        "speed_m_s": num(r.speed_m_s),
+        "jump_m": num(r.jump_m),
+        "slide_m": num(r.slide_m),
+        "flight_fraction": num(r.flight_fraction),
         "thresholds_g": {k: float(v) for k, v in t.items()},
         "converged": bool(r.converged),
+        "window_cycles": int(r.window_cycles),
+        "note": note,
         "sim": None,
     }
     if getattr(args, "sim", False):
@@ -189,11 +207,17 @@ def cmd_convey(args: argparse.Namespace) -> int:
         payload["sim"] = {k: m[k] for k in ("speed_m_s", "jump_m", "slide_m", "motion")}
 
     def text(p: dict[str, Any]) -> str:
-        lines = [
-            f"motion {p['motion']} ({p['form']}): {p['speed_m_s'] * 1e3:.2f} mm/s up the track, "
-            f"jump {p['jump_m'] * 1e3:.3f} mm, slide {p['slide_m'] * 1e3:.3f} mm",
-            "thresholds (g): " + ", ".join(f"{k} {v:.3f}" for k, v in p["thresholds_g"].items()),
-        ]
+        if p["speed_m_s"] is None:
+            lines = [f"motion {p['motion']}: {p['note']}"]
+        else:
+            lines = [
+                f"motion {p['motion']} ({p['form']}): {p['speed_m_s'] * 1e3:.2f} mm/s up the track, "
+                f"jump {p['jump_m'] * 1e3:.3f} mm, slide {p['slide_m'] * 1e3:.3f} mm, "
+                f"{100 * p['flight_fraction']:.1f} % of the time in flight"
+            ]
+            if p["note"]:
+                lines.append(p["note"])
+        lines.append("thresholds (g): " + ", ".join(f"{k} {v:.3f}" for k, v in p["thresholds_g"].items()))
         if p["sim"]:
             lines.append(f"MuJoCo: {p['sim']['speed_m_s'] * 1e3:.2f} mm/s, jump {p['sim']['jump_m'] * 1e3:.3f} mm")
         return "\n".join(lines)
