@@ -34,18 +34,68 @@ from feedsim.throw.part import ThrowPart
 from feedsim.throw.throwmap import GRID_MARGIN_M, ThrowSettings, r_min_all, throw_map
 
 
-def _branch_segments(src: np.ndarray, r0: np.ndarray, res) -> tuple[np.ndarray, ...]:
-    """Per sample and per same-branch neighbour pair: (source id, edge1, R1 lo, R1 hi); ``ok`` per sample."""
-    ok = res.valid
-    key = np.where(ok, res.edge1 * 1000 + np.round(res.rotation_rad * 100).astype(int), -1)
-    same = (src[1:] == src[:-1]) & (key[1:] == key[:-1]) & ok[1:] & ok[:-1]
+def _key(res, ok: np.ndarray) -> np.ndarray:
+    """Branch of the map per sample: landing edge and net rotation (-1 where the throw fails)."""
+    return np.where(ok, res.edge1 * 1000 + np.round(res.rotation_rad * 100).astype(int), -1)
+
+
+def _segments(
+    part: ThrowPart, src: np.ndarray, e: np.ndarray, r: np.ndarray, s: ThrowSettings, rmin: np.ndarray, r_top: float
+) -> tuple[np.ndarray, ...]:
+    """Throw the sorted samples ``(e, r)`` (grouped by source ``src``) and return their image segments.
+
+    Two neighbouring samples of one source on the same branch are joined by the segment between their
+    landings.  Where the branch changes between neighbours, the boundary is bisected (12 halvings) and
+    each side's segment reaches the landing of the last state found on its side: near R_flip the
+    landing moves fast with R (slopes of 2-3), so joining only at the samples would miss states.
+    Returns ``(source, edge1, lo, hi, ok)`` per segment; ``ok`` False for a failed sample.
+    """
+    res = throw_map(part, e, r, s, r_min=rmin)
+    ok = res.valid & (res.r1_m <= r_top)
+    key = _key(res, ok)
     r1 = np.where(ok, res.r1_m, 0.0)
-    lo = np.concatenate([r1, np.minimum(r1[:-1], r1[1:])[same]])
-    hi = np.concatenate([r1, np.maximum(r1[:-1], r1[1:])[same]])
-    e1 = np.concatenate([res.edge1, res.edge1[:-1][same]])
-    s = np.concatenate([src, src[:-1][same]])
-    okk = np.concatenate([ok, np.ones(int(same.sum()), dtype=bool)])
-    return s, e1, lo, hi, okk
+    nb = src[1:] == src[:-1]
+    same = nb & (key[1:] == key[:-1]) & ok[1:] & ok[:-1]
+    out_s = [src, src[:-1][same]]
+    out_e = [res.edge1, res.edge1[:-1][same]]
+    out_lo = [r1, np.minimum(r1[:-1], r1[1:])[same]]
+    out_hi = [r1, np.maximum(r1[:-1], r1[1:])[same]]
+    out_ok = [ok, np.ones(int(same.sum()), dtype=bool)]
+    cut = np.flatnonzero(nb & ~same & ok[1:] & ok[:-1])
+    if cut.size:
+        a, b = r[cut].copy(), r[cut + 1].copy()
+        ka, kb = key[cut], key[cut + 1]
+        ra, rb = r1[cut].copy(), r1[cut + 1].copy()
+        ec = e[cut]
+        for _ in range(12):
+            mid = 0.5 * (a + b)
+            m = throw_map(part, ec, mid, s, r_min=rmin)
+            mok = m.valid & (m.r1_m <= r_top)
+            km = _key(m, mok)
+            left, right = km == ka, km == kb
+            a, ra = np.where(left, mid, a), np.where(left, m.r1_m, ra)
+            b, rb = np.where(right, mid, b), np.where(right, m.r1_m, rb)
+            if not np.all(left | right):  # a third branch (or a failure) in between: keep it as a failure
+                third = ~(left | right)
+                out_s.append(src[cut][third])
+                out_e.append(np.where(mok, m.edge1, -1)[third])
+                out_lo.append(np.where(mok, m.r1_m, 0.0)[third])
+                out_hi.append(np.where(mok, m.r1_m, 0.0)[third])
+                out_ok.append(mok[third])
+                b = np.where(third, mid, b)  # follow the near side; the third branch is added as a point
+        for side_r, base in ((ra, cut), (rb, cut + 1)):
+            out_s.append(src[base])
+            out_e.append(res.edge1[base])
+            out_lo.append(np.minimum(side_r, r1[base]))
+            out_hi.append(np.maximum(side_r, r1[base]))
+            out_ok.append(np.ones(len(base), dtype=bool))
+    return (
+        np.concatenate(out_s),
+        np.concatenate(out_e),
+        np.concatenate(out_lo),
+        np.concatenate(out_hi),
+        np.concatenate(out_ok),
+    )
 
 
 def _merge(e: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -90,10 +140,10 @@ def propagate_intervals(
         ns = np.maximum(2, np.ceil((b - a) / delta_m).astype(int) + 1)
         src = np.repeat(np.arange(len(e)), ns)
         r = np.concatenate([np.linspace(x, y, n) for x, y, n in zip(a, b, ns, strict=True)])
-        res = throw_map(part, e[src], r, ThrowSettings(h=h, theta_dot=float(td), g=g, mu=mu), r_min=rmin)
-        if not np.all(res.valid) or np.any(res.r1_m > r_top):
+        st = ThrowSettings(h=h, theta_dot=float(td), g=g, mu=mu)
+        _, e1, l1, h1, ok = _segments(part, src, e[src], r, st, rmin, r_top)
+        if not np.all(ok):
             return None
-        _, e1, l1, h1, _ = _branch_segments(src, r, res)
         e, a, b = _merge(e1, l1, h1)
     return e, a, b
 
@@ -145,10 +195,8 @@ class CellMap:
         e = self.cell_edge[src]
         rows, cols = [np.full(nq, self.FAIL)], [np.arange(nq) * n1 + self.FAIL]  # failure is absorbing
         for q, td in enumerate(self.rates):
-            res = throw_map(part, e, r, ThrowSettings(h=h, theta_dot=float(td), g=g, mu=mu), r_min=self.rmin)
-            res_ok = res.valid & (res.r1_m <= r_top)
-            res = type(res)(res.edge1, res.r1_m, res.jog, res_ok, res.rotation_rad)
-            s, e1, l1, h1, ok = _branch_segments(src, r, res)
+            st = ThrowSettings(h=h, theta_dot=float(td), g=g, mu=mu)
+            s, e1, l1, h1, ok = _segments(part, src, e, r, st, self.rmin, r_top)
             rows.append(s[~ok])
             cols.append(np.full(int((~ok).sum()), q * n1 + self.FAIL))
             s, e1, l1, h1 = s[ok], e1[ok], l1[ok], h1[ok]
