@@ -15,17 +15,21 @@ Measures, in one run on the same machine:
               bulk-sdk no thread: poses and metrics copied into buffers per frame, /tf and
                        metrics encoded in bulk at commit, then written through foxglove-sdk
                        one message per call (feedsim.recording.backends.BulkSdkRecorder)
-              bulk     the default Recorder (kept): the same buffering and bulk encoding, and
-                       the Message records of all messages built at once with NumPy into the
-                       mcap package's writer (feedsim.recording.mcap_bulk.BulkWriter); its
-                       bytes equal the thread's
+              bulk     the default Recorder (kept): the same buffering and bulk encoding (/tf
+                       vectorised, metrics by orjson over NumPy arrays), and the Message records
+                       of all messages built at once with NumPy into the mcap package's writer
+                       (feedsim.recording.mcap_bulk.BulkWriter, zstd level 1); its bytes equal
+                       the thread's
 and prints runner/bare (goal <= 1.2) and recorded/runner per candidate (goal <= 1.1), plus
 whether each candidate writes the same channels and payloads as the thread and the same
-bytes twice for the same seed.
+bytes twice for the same seed.  The last line, RESULT, is the default Recorder's CPU-time ratio
+(best of the repeats), run + commit and with the per-file setup counted, and the machine's load.
+--callgrind adds the instruction ratio (valgrind, two child processes, minutes; independent of
+the load): setup + run + commit of a recorded run over a runner run.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
-Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15]
+Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15] [--callgrind]
 """
 
 from __future__ import annotations

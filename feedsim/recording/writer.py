@@ -6,20 +6,22 @@ the ``with`` block without committing) deletes it, so an interrupted or failed
 run never leaves a half-written file at the target path and never clobbers an
 earlier recording there.
 
-While the simulation runs, the recorder only copies each frame's poses into NumPy buffers
-and keeps each metrics sample as a tuple, with the other records in order (a record made while
-nothing is buffered - the metadata, the model, predictions before the run - is written at once).  At
-:meth:`Recorder.commit` (and every :data:`BULK_FRAMES` frames, or :data:`MAX_BUFFERED` records)
-it encodes all buffered ``/tf`` frames at once (:func:`~feedsim.recording.tf_encode.
-encode_frame_transforms`, byte-identical to the protobuf runtime's), all metrics samples with one
-template per name set (byte-identical to ``json.dumps``), and writes the messages in batches of
-NumPy-built records through the ``mcap`` package's writer (:mod:`feedsim.recording.mcap_bulk`).
-No thread competes with the simulation for the GIL.  The file is byte for byte what the same
-records written one by one give (the thread candidate in :mod:`feedsim.recording.backends`);
-``benchmarks/bench_runner.py`` measures the cost against a writer thread, a writer process and
-``foxglove-sdk`` (Rust): on drop-test about 7 us of CPU per 100 Hz frame (best of 15, 1.08x the
-runner; callgrind: 76k instructions a frame, 1.07x the runner's), over a third of it ``repr`` of
-the metrics' floats (what ``json.dumps`` writes) and an eighth zstd.  All log times are
+While the simulation runs, the recorder only copies each frame's poses into byte buffers (one
+memcpy of ``xpos`` and of ``xquat``) and keeps each metrics sample as a dict, with the other
+records in order (a record made while nothing is buffered - the metadata, the model,
+predictions before the run - is written at once).  At :meth:`Recorder.commit` (and every
+:data:`BULK_FRAMES` frames, or :data:`MAX_BUFFERED` records) it encodes all buffered ``/tf``
+frames at once (:func:`~feedsim.recording.tf_encode.encode_frame_transforms`, byte-identical to
+the protobuf runtime's), all metrics samples with one ``orjson`` call over a NumPy array per
+name set (byte-identical to :func:`metrics_json`), and writes the messages in batches of
+NumPy-built records through the ``mcap`` package's writer (:mod:`feedsim.recording.mcap_bulk`,
+zstd level :data:`ZSTD_LEVEL`).  No thread competes with the simulation for the GIL.  The file
+is byte for byte what the same records written one by one give (the thread candidate in
+:mod:`feedsim.recording.backends`).  ``benchmarks/bench_runner.py`` measures the cost against a
+writer thread, a writer process and ``foxglove-sdk`` (Rust); figures in
+``docs/recording-format.md`` (*Recording cost*).  What is left is mostly fixed per file, not per
+frame: NumPy calls at the commit, the MCAP summary, zstd, the ``fsync`` of
+:mod:`feedsim.outputs`, and the setup (metadata, model attachment, ``/scene``).  All log times are
 simulated time (ns), never wall-clock time, and nothing depends on timing, so the same scenario
 and seed give a byte-identical file.
 """
