@@ -10,9 +10,11 @@ the part then rolls without slipping about that vertex, a pendulum under gravity
 vertex strikes the arm.  Rolling between impacts is solved exactly by energy conservation (no
 time stepping): a vertex pivot with angular rate ``omega`` reaches the next edge in its
 direction of rotation unless the centre of mass cannot climb over the pivot, in which case it
-swings back to the other neighbouring edge.  The part has settled when it lies flat on a stable
-edge with too little kinetic energy to roll over either vertex of that edge (every later rocking
-impact only removes energy).
+swings back to the other neighbouring edge.  A roll fast enough that the pivot would have to pull,
+with the free part's pivot point accelerating away from the arm, leaves the pivot instead: free
+flight (time search) to the next vertex impact, sticking as well.  The part has settled when it
+lies flat on a stable edge with too little kinetic energy to roll over either vertex of that edge
+(every later rocking impact only removes energy).
 """
 
 from __future__ import annotations
@@ -238,12 +240,13 @@ def _separates(nf: np.ndarray, w2: np.ndarray, a_y: np.ndarray, ga: float) -> np
 
 
 def _liftoff(a: np.ndarray, ww: np.ndarray, inertia: np.ndarray, delta: np.ndarray, rho2: float, ga: float):
-    """First rotation along a roll of ``delta`` (rad, signed) at which the pivot would have to pull.
+    """First rotation along a roll of ``delta`` (rad, signed) at which the part leaves its pivot.
 
-    ``a``: ``(N, 2)`` pivot -> centre of mass at the start; ``ww``: ``(N,)`` rate magnitude at the
-    start (its sign is ``sign(delta)``).  The arm cannot pull, so there the part leaves the pivot and
-    flies.  Returns ``lift`` ``(N,)`` bool and ``d_lift`` ``(N,)`` the rotation at lift-off (rad).
-    The normal force is tested at ``_LIFT_SAMPLES`` points, then bisected to ~1e-13 rad.
+    ``a``: ``(N, 2)`` pivot -> centre of mass at the start; ``ww``: ``(N,)`` rate at the start (its
+    magnitude is used; the motion is in the direction of ``delta``).  The arm cannot pull, so where
+    :func:`_separates` holds the part leaves the pivot and flies.  Returns ``lift`` ``(N,)`` bool and
+    ``d_lift`` ``(N,)`` the rotation at lift-off (rad).  The condition is tested at ``_LIFT_SAMPLES``
+    points along the roll, then bisected to ~1e-13 rad.
     """
     n = len(delta)
     f = np.linspace(0.0, 1.0, _LIFT_SAMPLES)[None, :]
