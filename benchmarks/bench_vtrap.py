@@ -86,10 +86,11 @@ def bench_design(n: int, kind: str = "random") -> dict:
     per_eval = (time.perf_counter() - t0) / k
     span = np.mean([B_RANGE[1] - a for a in d.alphas])
     grid_s = per_eval * n_alpha * len(on) * span / 2e-9
-    # brute baseline: shapely placement sweep, 0.5 degree beta grid
+    # brute baseline: shapely placement sweep, 0.5 degree beta grid.  A sweep stops at the first unsafe
+    # placement, so the cost per trap varies by orders of magnitude: sample at least 8 traps and 1 s.
     kb = 0
     t0 = time.perf_counter()
-    while kb < 8:
+    while kb < 8 or time.perf_counter() - t0 < 1.0:
         p = on[rng.integers(len(on))]
         a = float(rng.uniform(*A_RANGE))
         trap_passes(p.features.geometry(), p.c, a, float(rng.uniform(a, B_RANGE[1])), 1000)
