@@ -112,34 +112,33 @@ def encode_frame_transforms(
     T, N = positions.shape[:2]
     if T == 0:
         return []
-    sec, nsec = np.divmod(t_ns, 1_000_000_000)
-    sec_b, sec_n = _varint_bytes(sec)
-    ns_b, ns_n = _varint_bytes(nsec)
+    varint_b, varint_n = _varint_bytes(np.stack(np.divmod(t_ns, 1_000_000_000), axis=1))  # (T, 2, 5), (T, 2)
     vals = np.empty((T, N, _FIELDS), "<f8")
     vals[..., :3] = positions
     vals[..., 3:6] = quats_wxyz[..., 1:]
     vals[..., 6] = quats_wxyz[..., 0]
     vals = vals.reshape(T, N * _FIELDS)
-    present = vals.view(np.uint64) != 0
-    row = np.concatenate([vals.view(np.uint8), sec_b, ns_b], axis=1)  # (T, 56N + 10)
-    keys = np.concatenate([sec_n[:, None], ns_n[:, None], present], axis=1).astype(np.uint8)
-    # Frames in a row mostly share their layout: look up each run's layout once.
-    starts = np.flatnonzero(np.concatenate([[True], (keys[1:] != keys[:-1]).any(axis=1)]))
-    layout_ids: dict[bytes, int] = {}
-    run_ids = [layout_ids.setdefault(k, len(layout_ids)) for k in map(bytes, keys[starts])]
-    which = np.repeat(run_ids, np.diff(np.append(starts, T)))
+    # (T, 56N + 10): the doubles' bytes, then the seconds' and the nanoseconds' varint bytes
+    row = np.concatenate([vals.view(np.uint8), varint_b.reshape(T, 2 * _MAX_VARINT)], axis=1)
+    keys = np.concatenate([varint_n, vals.view(np.uint64) != 0], axis=1).astype(np.uint8)
+    # One layout per distinct key (a handful: t = 0, whole seconds, the nanoseconds' varint length)
+    distinct, inverse = np.unique(keys.view(f"V{keys.shape[1]}").ravel(), return_inverse=True)
 
     def field(tag: int, s: str) -> bytes:
         b = s.encode()
         return bytes([tag]) + _varint(len(b)) + b
 
     parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
-    if len(layout_ids) == 1:  # every frame laid out alike
-        return _fill(*_layout(next(iter(layout_ids)), parent_field, child_fields), row)
+    layouts = [_layout(k, parent_field, child_fields) for k in distinct.tolist()]
+    if len(layouts) == 1:  # every frame laid out alike
+        return _fill(*layouts[0], row)
+    order = np.argsort(inverse, kind="stable")  # the frames of layout 0, then of layout 1...
+    bounds = np.searchsorted(inverse[order], np.arange(len(layouts) + 1)).tolist()
+    encoded: list[bytes] = []
+    for g, layout in enumerate(layouts):
+        encoded += _fill(*layout, row[order[bounds[g] : bounds[g + 1]]])
     out = np.empty(T, object)
-    for g, key in enumerate(layout_ids):
-        rows = np.flatnonzero(which == g)
-        out[rows] = _fill(*_layout(key, parent_field, child_fields), row[rows])
+    out[order] = encoded
     return out.tolist()
 
 
