@@ -304,11 +304,12 @@ def gravity_projected(pose: TrackPose, slope_rad: float, tilt_rad: float) -> Tra
 
     The paper projects C along the floor normal; on the real track (climbing at ``slope_rad``, tilted
     ``tilt_rad`` towards the wall so that the wall contact is stable) the weight's line of action meets
-    the floor at C_xy + h (g_x, g_y) / |g_z| (h = C's height), up to h tan(tilt) = 0.65 mm towards the
-    wall and h tan(slope) = 0.4 mm down the track for a 12.5 mm high C on the 3-degree, 1.8-degree
-    bowl track.  A part is quasi-statically stable iff that point lies in its support, so the design on
-    the tilted track uses it as C_i (``docs/bowl.md``, "Design on the tilted track").  The returned pose
-    has the same id, features and transform; only ``com``'s x, y move (its height stays).  With zero
+    the floor at C_xy + h (g_x, g_y) / |g_z| (h = C's height): for a 12.5 mm high C, h tan(tilt) =
+    0.22 mm towards the wall on the model's 1-degree tilt (0.65 mm on the earlier 3 degrees) and
+    h tan(slope) = 0.4 mm down the track on its 1.8-degree slope.  A part is quasi-statically stable
+    iff that point lies in its support, so the design on the tilted track uses it as C_i
+    (``docs/bowl.md``, "Design on the tilted track").  The returned pose has the same id, features and
+    transform; only ``com``'s x, y move (its height stays).  With zero
     slope and tilt it is ``pose`` itself.
     """
     if slope_rad == 0.0 and tilt_rad == 0.0:
