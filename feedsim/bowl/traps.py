@@ -41,7 +41,7 @@ BETA_TOL_RAD = 1e-9  # bisection bracket on beta: the stated error bound of ever
 BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall downstream)
 ALPHA_TOL_RAD = 1e-5  # default: every end of a cell of Sigma located to within this many radians of alpha
 MAX_REFINE_SOLVES = 400  # at most this many extra alphas solved to locate the ends (then left undecided)
-SLIVER_FACTOR = 1.0  # a strip whose Sigma is narrower than the curves rise over alpha_tol is not split
+SLIVER_STRIPS = 64  # a strip needing more sub-strips than this to separate its curves is not split
 
 
 @dataclass(frozen=True, eq=False)
@@ -591,11 +591,12 @@ def sigma_intervals(
         if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol or a >= cap:
             decided.append((a, b, None, None))
             continue
-        # a sliver: Sigma at both ends narrower than the curves rise over alpha_tol (they rise together:
-        # no split down to alpha_tol can separate them); left undecided rather than refined to no end
+        # a sliver: Sigma at both ends narrower than the curves rise over (b - a) / SLIVER_STRIPS (or over
+        # alpha_tol): deciding it would take more sub-strips than that (the curves rise together, nearly
+        # tied); left undecided rather than refined at a cost out of proportion
         width = max(sa[1] - max(sa[2], b0, a), sb[1] - max(sb[2], b0, b), 0.0)
         rise = max(sb[1] - sa[1], sb[2] - sa[2], 0.0) / (b - a)
-        sliver = width < SLIVER_FACTOR * rise * alpha_tol_rad
+        sliver = width < rise * max(alpha_tol_rad, (b - a) / SLIVER_STRIPS)
         if b - a <= alpha_tol_rad or solves >= max_solves or sliver:
             undecided.append((a, b))
             continue

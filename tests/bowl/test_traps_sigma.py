@@ -141,3 +141,23 @@ def test_sigma_empty_and_undecided_alphas():
             sol, _ = traps.solve_alpha(d.preps, a, d.beta_range)
             assert sol is not None and sol.pose == c.pose
     assert n >= 20  # the empty part of the range was sampled
+
+
+def test_cli_reports_sigma_cells_and_bound(capsys):
+    """``vtrap design --json``'s sigma agrees with its sampled solutions; the text states the bound."""
+    import json
+
+    from feedsim.cli import main
+
+    argv = ["vtrap", "design", "l-block", "--alpha-range", "0.35,0.8", "--dynamic-alphas", "0"]
+    assert main([*argv, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    s = d["sigma"]
+    assert s["alpha_tolerance_rad"] == traps.ALPHA_TOL_RAD and s["cells"]
+    for sol in d["solutions"]:  # every sampled solution lies in a cell of its pose or an undecided strip
+        cells = [c for c in s["cells"] if c["alpha_from"] <= sol["alpha"] <= c["alpha_to"]]
+        und = [u for u in s["undecided"] if u[0] <= sol["alpha"] <= u[1]]
+        assert [c["pose"] for c in cells] == [sol["pose"]] or und, sol
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "bound: cell ends exact to" in text and "recommended trap: T(" in text
