@@ -253,7 +253,11 @@ def cmd_cycle(args: argparse.Namespace) -> int:
                 f"reached from {100 * p['converged_fraction']:.0f} % of {p['initial_states']} states"
             )
         else:
-            lines.append("no cycle found")
+            esc = int(ls.trajectory.escaped.sum())
+            lines.append(
+                f"no cycle found from {p['initial_states']} states within {int(ls.throws.max())} throws"
+                + (f" ({esc} left the map's domain: a throw it leaves undefined)" if esc else "")
+            )
         if p["sim"] is not None:
             sim = p["sim"]
             cyc = (
