@@ -489,7 +489,8 @@ class SigmaCell:
     :data:`BETA_TOL_RAD`) feeding ``pose``.  The cell's true ends lie within ``alpha_error_rad`` outside
     these (an undecided strip of at most that width, or the end of the alpha range: error 0 there).
     ``beta_common``: a beta range that feeds ``pose`` for every alpha of the interval (None when the
-    curves move more than the cell is wide over it).
+    curves move more than the cell is wide over it).  ``beta_bracket_rad``: the largest move of the
+    cell's beta ends across one of its strips (between solved alphas they are known to within it).
     """
 
     pose: int
@@ -498,6 +499,7 @@ class SigmaCell:
     alpha_error_from_rad: float
     alpha_error_to_rad: float
     beta_common: tuple[float, float] | None
+    beta_bracket_rad: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -571,7 +573,7 @@ def sigma_intervals(
     def m_other(s: tuple[int, float, float], i: int) -> float:
         return s[2] if s[0] == i else s[1]
 
-    decided: list[tuple[float, float, int | None, tuple[float, float] | None]] = []
+    decided: list[tuple[float, float, int | None, tuple[float, float] | None, float]] = []
     undecided: list[tuple[float, float]] = []
     bracket = 0.0
     solves = 0
@@ -584,12 +586,13 @@ def sigma_intervals(
         i = sa[0]
         lo = max(m_other(sb, i) + 2 * tol, b0, b + tol)
         if np.isfinite(sa[1]) and sa[1] >= lo:
-            decided.append((a, b, int(preps[i].pose.id), (lo, sa[1])))
-            bracket = max(bracket, sb[1] - sa[1], m_other(sb, i) - sa[2])
+            br = max(sb[1] - sa[1], m_other(sb, i) - sa[2], 0.0)
+            decided.append((a, b, int(preps[i].pose.id), (lo, sa[1]), br))
+            bracket = max(bracket, br)
             continue
         # empty: F^s(alpha) <= F^s(b) + tol, second(alpha) >= second(a); and no beta <= cap exceeds alpha >= cap
         if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol or a >= cap:
-            decided.append((a, b, None, None))
+            decided.append((a, b, None, None, 0.0))
             continue
         # a sliver: Sigma at both ends narrower than the curves rise over (b - a) / SLIVER_STRIPS (or over
         # alpha_tol): deciding it would take more sub-strips than that (the curves rise together, nearly
@@ -617,17 +620,18 @@ def sigma_intervals(
     a_first, a_last = float(alphas[0]), float(alphas[-1])
     cells: list[SigmaCell] = []
     runs: list[list] = []
-    for a, b, pose, box in decided:
+    for a, b, pose, box, br in decided:
         if pose is None:
             continue
         if runs and runs[-1][0] == pose and runs[-1][2] == a:
             r = runs[-1]
             r[2] = b
+            r[4] = max(r[4], br)
             r[3] = None if r[3] is None else (max(r[3][0], box[0]), min(r[3][1], box[1]))
             if r[3] is not None and r[3][0] > r[3][1]:
                 r[3] = None
         else:
-            runs.append([pose, a, b, box])
+            runs.append([pose, a, b, box, br])
 
     def gap(x: float, side: int) -> float:
         """Width of the undecided strip touching x on ``side`` (-1 below, +1 above), 0 if none."""
@@ -636,7 +640,7 @@ def sigma_intervals(
                 return u1 - u0
         return 0.0
 
-    for pose, a, b, box in runs:
+    for pose, a, b, box, br in runs:
         cells.append(
             SigmaCell(
                 pose,
@@ -645,6 +649,7 @@ def sigma_intervals(
                 0.0 if a == a_first else gap(a, -1),
                 0.0 if b == a_last else gap(b, +1),
                 None if box is None else (float(box[0]), float(box[1])),
+                float(br),
             )
         )
     return SigmaIntervals(cells, undecided, float(alpha_tol_rad), float(bracket), solves, np.array(sorted(samples)))

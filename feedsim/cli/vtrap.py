@@ -465,6 +465,7 @@ def _sigma_json(s) -> dict | None:
                 "alpha_error_from_rad": c.alpha_error_from_rad,
                 "alpha_error_to_rad": c.alpha_error_to_rad,
                 "beta_common": None if c.beta_common is None else list(c.beta_common),
+                "beta_bracket_rad": c.beta_bracket_rad,
             }
             for c in s.cells
         ],
