@@ -115,7 +115,12 @@ def run(ctx: RunContext) -> ScenarioResult:
             "fails here"
         )
     if res["fate"] == "stuck":
-        notes.append(f"pose {idx} neither crossed nor fell within {p.max_time_s:g} s (caught at the trap edge?)")
+        where = (
+            f"hung in the trap, floor normal turned {res['tilt_rad']:.2f} rad"
+            if res["tilt_rad"] > 0.2
+            else "caught at the trap edge?"
+        )
+        notes.append(f"pose {idx} neither crossed nor fell within {p.max_time_s:g} s ({where})")
     if res["fate"] != predicted and res["fate"] != "reoriented":
         notes.append(
             f"pose {idx}: predicted {predicted}, simulated {res['fate']} (quasi-static design vs vibrating track)"

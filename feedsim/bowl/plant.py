@@ -484,6 +484,10 @@ class Crossing:
         trap: the trap.
         x_start_m, x_finish_m: C_i's track x at the start and where it counts as across.
         phase_s: the drive's start time (the seed's phase).
+        x_clear_m: where C must be for a part in any pose to be clear of the trap: the trap's most
+            downstream point plus the part's largest distance from C, plus 4 mm (a part that crossed
+            x_finish_m with another face down is only counted ``reoriented`` there: turned over, its
+            new footprint can still lie over the gap).
     """
 
     root: mjcf.RootElement
@@ -492,6 +496,7 @@ class Crossing:
     x_start_m: float
     x_finish_m: float
     phase_s: float
+    x_clear_m: float = float("nan")
 
 
 def trap_scene(
@@ -532,15 +537,20 @@ def trap_scene(
         track=track, drive=drive, slope_rad=track.slope_rad, length_m=length, trap=trap, regime=BOWL_TRACK
     )
     add_posed_part(root, part, pose, "part", track=track, slope_rad=track.slope_rad, x_m=x0, yaw_jitter_rad=yaw)
-    return Crossing(root, drive, trap, float(x0), float(finish), float(phase_t))
+    x_far = max(trap.x_apex_m, trap.x_apex_m - w / np.tan(trap.beta))  # the right edge's end at y = w
+    reach = float(np.max(np.linalg.norm(np.asarray(part.mesh.vertices) - np.asarray(part.com), axis=1)))
+    return Crossing(root, drive, trap, float(x0), float(finish), float(phase_t), float(x_far + reach + 0.004))
 
 
 def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12.0) -> dict:
     """Drive ``plant`` (built from ``crossing.root``) until the part passes, falls or time runs out.
 
-    Fates: ``passed`` (C_i past the trap, on the track, floor face still down), ``reoriented``
-    (past the trap or left on the track with another face down: not rejected although the trap
-    unsettled it), ``rejected`` (fell through the trap, C_i 10 mm below the floor), ``stuck``.
+    Fates: ``passed`` (C_i past ``x_finish_m``, on the track, floor face still down), ``reoriented``
+    (another face down and clear of the whole trap, ``x_clear_m``: not rejected although the trap
+    unsettled it), ``rejected`` (fell through the trap, C_i 10 mm below the floor), ``stuck`` (none of
+    these within ``max_time_s``).  A part past ``x_finish_m`` with another face down is followed on:
+    turned over, its footprint can still lie over the gap (the chamfered peg standing on its chamfer
+    tips forwards past ``x_finish_m`` and falls through 0.5 s later; ``docs/bowl.md``).
 
     Returns:
         ``{"fate", "time_s" (drive time), "x_m" (C_i's track x at the fate), "tilt_rad" (turn of
@@ -571,12 +581,12 @@ def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12
         if p[2] < -0.01:
             fate = "rejected"
             break
-        if p[0] > crossing.x_finish_m:
-            fate = "passed" if tilt < 0.2 else "reoriented"
+        if p[0] > crossing.x_finish_m and tilt < 0.2:
+            fate = "passed"
             break
-    else:
-        if tilt > 0.2:
+        if tilt >= 0.2 and p[0] > (crossing.x_clear_m if np.isfinite(crossing.x_clear_m) else crossing.x_finish_m):
             fate = "reoriented"
+            break
     return {
         "fate": fate,
         "time_s": steps * dt,

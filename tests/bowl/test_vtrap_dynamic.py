@@ -178,8 +178,8 @@ def test_peg_designed_trap_20_runs_per_pose(capsys, tmp_path):
     and 3, mirror images whose floor facets differ by the 2 mm chamfer, and under the fed pose's
     wall-contact cap no trap rejects the mirror reliably (``reliable: false``, unreliable pose 3, a 0.12 mm
     stretch).  Asserted: the fed pose passes >= 19/20 (measured 20/20), no pose the criterion calls a
-    reliable rejection ever passes in its start pose (some stay on the track reoriented: the paper's second
-    idealisation), and the one unreliable pose is the mirror (it crossed 20/20)."""
+    reliable rejection ever passes in its start pose (some stay on the track reoriented or hang in the
+    trap: the paper's second idealisation), and the one unreliable pose is the mirror (it crossed 20/20)."""
     pytest.importorskip("mujoco")
     t, out = _check_sim(capsys, "chamfered-peg", 20, tmp_path)
     assert not t["reliable"] and t["unreliable_poses"] == [3]
@@ -188,7 +188,7 @@ def test_peg_designed_trap_20_runs_per_pose(capsys, tmp_path):
         if r["id"] == t["pose"]:
             assert s["passed"] >= 19, r
         elif r["rejection_reliable"]:
-            assert s["passed"] == 0 and s["rejected"] + s["reoriented"] == 20, r
+            assert s["passed"] == 0 and s["errors"] == 0, r  # fell, or stayed on the track in another pose
 
 
 def test_trap_space_plot_marks_the_designed_trap(tmp_path):
