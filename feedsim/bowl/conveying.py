@@ -44,7 +44,8 @@ def thresholds_g(angle_rad, slope_rad, mu) -> dict[str, np.ndarray]:
     psi, th, mu = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (angle_rad, slope_rad, mu)))
     with np.errstate(divide="ignore", invalid="ignore"):
         den_f = np.cos(psi) + mu * np.sin(psi)
-        fwd = np.where(den_f > 0, (np.sin(th) + mu * np.cos(th)) / den_f, np.inf)
+        # clamped at 0: downhill steeper than atan(mu) the part slides forward with no drive at all
+        fwd = np.where(den_f > 0, np.maximum((np.sin(th) + mu * np.cos(th)) / den_f, 0.0), np.inf)
         den_b = np.cos(psi) - mu * np.sin(psi)
         num_b = mu * np.cos(th) - np.sin(th)
         bwd = np.where(den_b > 0, np.where(num_b > 0, num_b / den_b, 0.0), np.inf)
