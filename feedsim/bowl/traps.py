@@ -384,7 +384,10 @@ class Design:
     sigma: SigmaIntervals | None = None
 
     def fed_pose(self, alpha: float) -> int | None:
-        """P^s(alpha) at the nearest sampled alpha (None where Sigma is empty there)."""
+        """P^s(alpha): the pose of Sigma's proven cell holding ``alpha`` (None where Sigma is proven empty
+        there); inside an undecided strip, or without ``sigma``, at the nearest sampled alpha."""
+        if self.sigma is not None and not any(u0 <= alpha <= u1 for u0, u1 in self.sigma.undecided):
+            return next((c.pose for c in self.sigma.cells if c.alpha_from <= alpha <= c.alpha_to), None)
         i = int(np.argmin(np.abs(self.alphas - alpha)))
         for s in self.solutions:
             if s.alpha == self.alphas[i]:

@@ -97,7 +97,7 @@ def test_sigma_between_samples(name):
         alpha = float(rng.uniform(cell.alpha_from, cell.alpha_to))
         assert round(alpha, 15) not in grid
         sol, crit = traps.solve_alpha(d.preps, alpha, d.beta_range, all_curves=True)
-        assert sol is not None and sol.pose == cell.pose, (alpha, cell)
+        assert sol is not None and sol.pose == cell.pose == d.fed_pose(alpha), (alpha, cell)
         j = int(np.searchsorted(solved, alpha))
         a, b = float(solved[j - 1]), float(solved[j])
         _, ca = traps.solve_alpha(d.preps, a, d.beta_range, all_curves=True)
@@ -133,7 +133,7 @@ def test_sigma_empty_and_undecided_alphas():
         if any(lo <= alpha <= hi for lo, hi in covered):
             continue
         sol, _ = traps.solve_alpha(d.preps, float(alpha), d.beta_range)
-        assert sol is None, alpha
+        assert sol is None and d.fed_pose(float(alpha)) is None, alpha
         n += 1
     # the fed pose changes at each cell end: the solve just inside each end agrees with the cell
     for c in s.cells:
