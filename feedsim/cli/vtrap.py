@@ -34,7 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "design",
         help="every stable track pose and the V-traps (alpha, beta) that feed exactly one of them",
         description="Track poses of a polyhedral part and the solution set Sigma of V-traps that reject "
-        "every pose but one (Goemans & van der Stappen), sampled in alpha; optionally with hopping "
+        "every pose but one (Goemans & van der Stappen), solved on an alpha grid and proven between "
+        "its samples as alpha-intervals with a stated bound; optionally with hopping "
         "parts (--jump, --slide: section 4).",
     )
     p.add_argument("part", metavar="PART", help="built-in 3-D part name or a .stl/.obj/.ply file (metres)")
