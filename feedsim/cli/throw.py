@@ -382,14 +382,23 @@ def cmd_design(args: argparse.Namespace) -> int:
         payload["schedule_search"] = [_json_safe(a) for a in attempts]
         if sched is None:
             payload["kind"] = "none"
-            last = {}
-            for a in attempts:  # the attempt that got furthest: the belief search, else the last funnel
-                if a.get("stage") in ("belief_search", "funnel", "verification") or not last:
-                    last = a
+            rank = {"verification": 4, "belief_search": 3, "funnel": 2, "flip_order": 1}
+            last = max(attempts, key=lambda a: rank.get(a.get("stage"), 0), default={})  # the furthest attempt
             payload["reason"] += (
-                "; no rate schedule in the bounds brings every state of the grid "
+                "; no rate schedule found in the bounds brings every state of the grid "
                 f"to edge {args.edge} either (furthest attempt: {last.get('stage')}: {last.get('why')})"
             )
+            two = [a["two_band"] for a in attempts if "two_band" in a]
+            if two:
+                tb = max(two, key=lambda t: t["ratio"] - t["r_flip_ratio_min"])  # the closest to merging
+                payload["obstruction"] = tb
+                x, hub = tb["other_edge"], tb["hub_edge"]
+                payload["reason"] += (
+                    f"; every greedy funnel that gets to two edges stalls with edge {x}'s states behind edge "
+                    f"{hub}'s: for them to flip while edge {hub} jogs, min R_{x} / max R_{hub} must reach "
+                    f"R_flip^{x} / R_flip^{hub} = {tb['r_flip_ratio_min']:.3f}-{tb['r_flip_ratio_max']:.3f} at the "
+                    f"funnel's rates; at best it is {tb['ratio']:.3f} ({len(two)} attempts)"
+                )
             h, rates = None, None
         else:
             payload["kind"] = "rate_schedule"

@@ -545,6 +545,8 @@ def _try_schedule(part, edge, h, td_hi, td_slow, td_range, g, mu, n_r, noise, co
             step = _funnel_step(ens, nxt, goal, rates)
             if step is None:
                 where = {int(k): int(np.sum(ens.e == k)) for k in np.unique(ens.e)}
+                if len(where) == 2:
+                    rec["two_band"] = _two_band(part, ens.e, ens.r, h, rates, g, mu)
                 rec.update(
                     stage="funnel",
                     why=f"after {len(phases) - 3} funnel throws towards edge {goal} no rate in "
@@ -560,6 +562,44 @@ def _try_schedule(part, edge, h, td_hi, td_slow, td_range, g, mu, n_r, noise, co
             return None, rec
     rec.update(stage="done", why="")
     return Schedule(h, tuple(phases)), rec
+
+
+_R_FLIP_CACHE: dict[tuple, dict[int, float]] = {}
+
+
+def _two_band(part, e, r, h, rates, g, mu) -> dict[str, Any]:
+    """Why a belief on two edges does not merge: the hub H (most states) jogs, the other edge X must flip.
+
+    For one throw at rate u to take X's states off X while H's stay on H (a jog), every state of X must
+    be at R >= R_flip^X(u) and every state of H below R_flip^H(u), so min R_X / max R_H must reach
+    R_flip^X(u) / R_flip^H(u).  Returns both sides: ``ratio`` (m/m, the ensemble's) and the range of
+    ``r_flip_ratio`` over the funnel's rates (sampled every 5 deg/s), and the rates' range.
+    """
+    counts = {int(k): int(np.sum(e == k)) for k in np.unique(e)}
+    hub = max(counts, key=counts.get)
+    x = min(counts, key=counts.get)
+    ratios = []
+    for u in np.arange(rates[0], rates[-1] + 1e-9, math.radians(5.0)):
+        key = (part.name, h, round(float(u), 9), g, mu)
+        if key not in _R_FLIP_CACHE:
+            try:
+                er = edge_ranges(part, ThrowSettings(h=h, theta_dot=float(u), g=g, mu=mu), n=100)
+                _R_FLIP_CACHE[key] = {i: v.r_flip for i, v in er.items()}
+            except ValueError:
+                _R_FLIP_CACHE[key] = {}
+        fl = _R_FLIP_CACHE[key]
+        if x in fl and hub in fl and math.isfinite(fl[x]) and math.isfinite(fl[hub]):
+            ratios.append(fl[x] / fl[hub])
+    return {
+        "hub_edge": hub,
+        "other_edge": x,
+        "r_other_min": float(r[e == x].min()),
+        "r_hub_max": float(r[e == hub].max()),
+        "ratio": float(r[e == x].min() / r[e == hub].max()),
+        "r_flip_ratio_min": float(min(ratios)) if ratios else math.nan,
+        "r_flip_ratio_max": float(max(ratios)) if ratios else math.nan,
+        "theta_dot_range": [float(rates[0]), float(rates[-1])],
+    }
 
 
 BELIEF_RATE_STEP = math.radians(2.0)  # rad/s: rate grid of the belief search
