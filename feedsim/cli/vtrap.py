@@ -549,6 +549,33 @@ def sim_counts(
 
 
 # -- check -----------------------------------------------------------------------------------------------
+UNSAFE_KINDS = ("forward", "backward", "topple_a", "topple_b")  # docs/cli.md's order
+
+
+def _unsafe_kinds(rows: list[dict], poses, width: float, alpha: float, beta: float) -> None:
+    """Rewrite each ``unsafe`` interval's ``kind`` in place to one of :data:`UNSAFE_KINDS` and add ``kinds``.
+
+    ``traps.check`` merges touching unsafe stretches of different kinds into one interval whose kind
+    joins them ("backward+topple_b+forward").  ``kind`` becomes the kind at the interval's ``x0_to``
+    end: the part travels +x, so the apex position x0 (C_i at x = 0) decreases as it meets the trap and
+    that end is the placement that rejects first.  ``kinds``: every kind in the interval, each once, in
+    :data:`UNSAFE_KINDS` order.
+    """
+    from feedsim.bowl import traps
+
+    by_id = {p.id: p for p in poses}
+    for r in rows:
+        for u in r["unsafe"]:
+            parts = u["kind"].split("+")
+            u["kinds"] = [k for k in UNSAFE_KINDS if k in parts] or parts
+            if len(set(parts)) == 1:
+                u["kind"] = parts[0]
+                continue
+            a, b = u["x0_from"], u["x0_to"]
+            state = traps.placement_state(traps.prepare(by_id[r["id"]], width), alpha, beta, b - 1e-6 * (b - a))
+            u["kind"] = state if state in UNSAFE_KINDS else parts[-1]
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     from feedsim.bowl import traps
 
@@ -573,6 +600,7 @@ def cmd_check(args: argparse.Namespace) -> int:
             check_writable(args.out, what="--out", suffixes=(".parquet",))
     part, poses = load_poses(args.part, args.com)
     rows = traps.check(poses, width, alpha, beta)
+    _unsafe_kinds(rows, poses, width, alpha, beta)
     from feedsim.bowl.hopping import dynamic_check
 
     dyn = dynamic_check(part, poses, width, alpha, beta, tilt_rad=tilt)
