@@ -36,6 +36,8 @@ from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 STUCK_WINDOW_S = 5.0  # a part on the track that moved less than STUCK_MOVE_M in this long is stuck
 STUCK_MOVE_M = 0.003
 SAMPLE_S = 0.25  # bookkeeping interval (simulated time)
+DROP_R_MIN_M = 0.06  # drop spots start beyond the 30-degree centre cone (50 mm)
+DROP_HEIGHT_M = 0.075  # C over the cone at a drop: the lowest point of a 30 mm-radius part clears 40 mm tall parts
 
 
 def _check_part(spec: str) -> str:
@@ -108,19 +110,45 @@ def run(ctx: RunContext) -> ScenarioResult:
         q = rng.normal(size=4)
         return q / np.linalg.norm(q)
 
+    # the hopper: parts wait outside the bowl, weightless (gravcomp), until their feed time
     for i, n in enumerate(names):
-        r, a = rng.uniform(0.02, 0.11), rng.uniform(0, 2 * np.pi)
-        add_part(root, part, name=n, pos=[r * np.cos(a), r * np.sin(a), 0.05 + 0.03 * i], quat_wxyz=random_quat())
+        body = add_part(root, part, name=n, pos=[2.0 + 0.1 * i, 2.0, 0.5])
+        body.gravcomp = 1.0
     sim = ctx.simulate(compile_scene(root))
     drive = Drive(p.accel_g, p.freq_hz, p.angle_rad)
     plant = HelixBowlPlant(sim, drive=drive, track=track)
     plant.start_drive()
     v_theory = _helix_speed_theory(p, track)
+    # drop spots: on the cone clear of the track's inner edge by the part's plan radius and 5 mm (a part
+    # dropped further out can land across the shelf past the trap), C DROP_HEIGHT_M over the cone (its
+    # lowest point above any resting part)
+    verts = np.asarray(part.mesh.vertices) - part.com
+    r_out = R - track.width_m - float(np.max(np.linalg.norm(verts, axis=1))) - 0.005
+    if r_out <= DROP_R_MIN_M:
+        from feedsim.errors import InputError
+
+        raise InputError(
+            f"part {p.part!r} is too large for the bowl's drop zone"
+            f" (radius about C > {R - track.width_m - DROP_R_MIN_M - 0.005:.3f} m)"
+        )
 
     def return_pose() -> np.ndarray:
-        """Bowl-frame drop point of the return chute: 30 mm over a seeded spot of the outer cone."""
-        r, a = rng.uniform(0.06, 0.14), rng.uniform(0, 2 * np.pi)
-        return np.array([r * np.cos(a), r * np.sin(a), (R - r) * np.tan(BOTTOM_CONE_RAD) + 0.03])
+        """Bowl-frame drop point of the hopper and the return chute: a seeded spot of the cone."""
+        r, a = rng.uniform(DROP_R_MIN_M, r_out), rng.uniform(0, 2 * np.pi)
+        return np.array([r * np.cos(a), r * np.sin(a), (R - r) * np.tan(BOTTOM_CONE_RAD) + DROP_HEIGHT_M])
+
+    hopper = list(names)  # parts not yet fed, in feed order
+
+    def feed(t: float) -> None:
+        """Drop the hopper's parts whose feed time (index x feed_interval_s) has come."""
+        bowl_R = plant.data.body("bowl").xmat.reshape(3, 3)
+        bowl_o = plant.data.body("bowl").xpos
+        while hopper and names.index(hopper[0]) * p.feed_interval_s <= t + 1e-9:
+            name = hopper.pop(0)
+            plant.model.body_gravcomp[plant.model.body(name).id] = 0.0
+            plant.place(name, bowl_o + bowl_R @ return_pose(), random_quat())
+
+    feed(0.0)
 
     lo, hi = helix.trap_span(track, trap)
     th_top = helix.ramp_end(track) - np.deg2rad(4)
@@ -145,6 +173,8 @@ def run(ctx: RunContext) -> ScenarioResult:
         bowl_R = plant.data.body("bowl").xmat.reshape(3, 3)
         bowl_o = plant.data.body("bowl").xpos
         for name in names:
+            if name in hopper:
+                continue
             x = bowl_R.T @ (plant.data.body(name).xipos - bowl_o)
             r, th = float(np.hypot(x[0], x[1])), float(np.arctan2(x[1], x[0]) % (2 * np.pi))
             zone = helix.zone_of(track, trap, r, th, float(x[2]))
@@ -202,6 +232,7 @@ def run(ctx: RunContext) -> ScenarioResult:
                 plant.place(name, bowl_o + bowl_R @ return_pose(), random_quat())
                 last[name] = ("drop", np.zeros(3))
                 history[name].clear()
+        feed(t)
         mujoco.mj_forward(plant.model, plant.data)
 
     # where every part is at the end, and which are stuck on the track
@@ -209,7 +240,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     final = Counter()
     stuck: list[str] = []
     for name in names:
-        zone, x = last[name]
+        zone, x = last.get(name, ("hopper" if name in hopper else "drop", np.zeros(3)))
         final[zone] += 1
         recent = [xx for tt, xx in history[name] if tt >= t_end - STUCK_WINDOW_S - 1e-9]
         if zone in ("helix", "trap", "past_trap") and history[name] and history[name][0][0] <= t_end - STUCK_WINDOW_S:
@@ -225,7 +256,7 @@ def run(ctx: RunContext) -> ScenarioResult:
         f" track tilt {np.rad2deg(track.tilt_rad):.2f} deg",
         "rejections the dynamic topple criterion calls unreliable at this drive and tilt: "
         + (", ".join(f"pose {i} (tip ratio {dyn[i]['tip_ratio']:.2f})" for i in unreliable) or "none"),
-        "parts at the end: " + ", ".join(f"{k} {final[k]}" for k in (*helix.ZONES, "drop") if final[k]),
+        "parts at the end: " + ", ".join(f"{k} {final[k]}" for k in (*helix.ZONES, "drop", "hopper") if final[k]),
         f"stuck on the track (moved < {STUCK_MOVE_M * 1e3:g} mm in {STUCK_WINDOW_S:g} s): "
         + (", ".join(stuck) or "none"),
         f"climbing speed on the helix: {v_sim * 1e3:.1f} mm/s measured, {v_theory * 1e3:.1f} mm/s point-mass theory",
@@ -294,7 +325,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             "fell_off_track": len(fell_off),
             "unreliable_rejections": len(unreliable),
             "stuck_on_track": len(stuck),
-            **{f"final_{k}": final[k] for k in helix.ZONES},
+            **{f"final_{k}": final[k] for k in (*helix.ZONES, "drop", "hopper")},
             "helix_speed_m_s": v_sim,
             "helix_speed_theory_m_s": v_theory,
         },
@@ -310,6 +341,15 @@ SCENARIO = Scenario(
     params=(
         Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=_check_part),
         Param("n_parts", int, 20, help="parts dropped into the bowl", minimum=1, maximum=40),
+        Param(
+            "feed_interval_s",
+            float,
+            0.5,
+            unit="s",
+            help="the hopper drops one part every this long onto the cone (0: all at the start)",
+            minimum=0.0,
+            maximum=10.0,
+        ),
         Param(
             "return_chute",
             int,

@@ -117,13 +117,15 @@ def test_unpolished_insert_spins_the_fed_pose_into_the_pit():
 
 
 def test_bowl_feed_short_run_accounts_for_every_part():
-    """A shortened seeded bowl-feed (4 l-blocks, 3 s): the scenario runs end to end, every part is in
-    exactly one zone at the end, and no check fails."""
+    """A shortened seeded bowl-feed (4 l-blocks fed 0.5 s apart, 3 s): the scenario runs end to end, every
+    part is in exactly one zone at the end (or just dropped back by the return chute), the hopper is empty,
+    and no check fails."""
     s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "4", "duration_s": "3"}, record=False)
     m = s["metrics"]
     from feedsim.bowl.helix import ZONES
 
-    assert sum(m[f"final_{z}"] for z in ZONES) == 4
+    assert sum(m[f"final_{z}"] for z in (*ZONES, "drop")) == 4
+    assert m["final_hopper"] == 0
     assert all(c["passed"] for c in s["checks"]), s["checks"]
     assert m["delivered_wrong_pose"] == 0
 
