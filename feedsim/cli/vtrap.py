@@ -99,8 +99,8 @@ def _register_sim_flags(p: argparse.ArgumentParser) -> None:
     if importlib.util.find_spec("mujoco") is None:  # the MuJoCo side
         return
     p.add_argument("--sim", action="store_true", help="also cross the trap in MuJoCo from every pose (feedsim sweep)")
-    p.add_argument("--runs", default="3", metavar="N", help="--sim: seeded runs per pose (default 3)")
-    p.add_argument("--workers", default="1", metavar="N", help="--sim: sweep worker processes (default 1)")
+    p.add_argument("--runs", default=None, metavar="N", help="--sim: seeded runs per pose (default 3)")
+    p.add_argument("--workers", default=None, metavar="N", help="--sim: sweep worker processes (default 1)")
     p.add_argument(
         "--out", default=None, type=Path, metavar="RESULTS.parquet", help="--sim: keep the sweep's results table here"
     )
@@ -586,12 +586,15 @@ def cmd_check(args: argparse.Namespace) -> int:
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
     sim = bool(getattr(args, "sim", False))
+    for flag in ("runs", "workers", "out"):
+        if not sim and getattr(args, flag, None) is not None:
+            raise InputError(f"--{flag}: only with --sim (it sets the MuJoCo crossings)")
     runs = 0
     if sim:
-        runs = parse("--runs", args.runs, positive_int(200))
+        runs = parse("--runs", "3" if args.runs is None else args.runs, positive_int(200))
     workers = 1
     if sim:
-        workers = parse("--workers", args.workers, positive_int(64))
+        workers = parse("--workers", "1" if args.workers is None else args.workers, positive_int(64))
         if args.com is not None:
             raise InputError("--sim: the bowl-trap scenario takes the part's own centre of mass (drop --com)")
         if args.out is not None:

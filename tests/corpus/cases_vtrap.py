@@ -98,6 +98,16 @@ CASES: list[tuple[str, list[str], str]] = [
         [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--sim", "--out", "{tmp}/r.csv"],
         "--out",
     ),
+    (
+        "check-runs-without-sim",
+        [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--runs", "5"],
+        "--runs: only with --sim",
+    ),
+    (
+        "check-out-without-sim",
+        [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--out", "{tmp}/r.parquet"],
+        "--out: only",
+    ),
     ("check-sim-with-com", [*CHECK, "box", "--alpha", "1", "--beta", "2.6", "--sim", "--com", "0,0,0"], "--com"),
     ("run-bowl-convey-mu-nan", ["run", "bowl-convey", "--no-record", "--set", "mu=nan"], "mu"),
     ("run-bowl-feed-no-parts", ["run", "bowl-feed", "--no-record", "--set", "n_parts=0"], "n_parts"),
