@@ -108,7 +108,7 @@ def test_fed_pose_crosses_the_bowl_trap_on_its_polished_straight_wall():
 def test_unpolished_insert_spins_the_fed_pose_into_the_pit():
     """Why the insert is polished: from the same start with the track's mu 0.4 on the insert and lead-in,
     on the 1-degree track the fed pose keeps its round-wall heading (yaw -20 to -30 degrees to the chord)
-    on the lead-in, spins nose-out and falls through the trap (measured: gone at 4.4 s; 8 s allowed).  The
+    on the lead-in, spins nose-out and falls through the trap (measured: gone by 4.6 s; 8 s allowed).  The
     evidence is one start of three (docs/bowl.md): from 20 degrees upstream it crosses at mu 0.2 and 0.4
     alike, from 6 degrees it falls at both (it is still off the wall where the lead-in recedes)."""
     plant, trap = _bowl_with_part(3, before_deg=12.0, insert_mu=0.4)
