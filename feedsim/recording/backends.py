@@ -1,9 +1,12 @@
 """The other recording-cost candidates measured by ``benchmarks/bench_runner.py``, against the
 default :class:`~feedsim.recording.writer.Recorder` (buffer in NumPy, encode vectorised and
-write through ``foxglove-sdk`` at commit, no thread).  All write the same channels and payloads.
+write NumPy-built records through the ``mcap`` package's writer at commit, no thread).  All
+write the same channels and payloads.
 
-* :class:`ThreadRecorder` - the recorder before issue 8: per-record encoding (protobuf runtime,
-  ``json``) and the ``mcap`` package's writer on a background thread fed batches of records.
+* :class:`ThreadRecorder` - the recorder's design before issue 8: per-record encoding (protobuf
+  runtime, :func:`~feedsim.recording.writer.metrics_json`) and the ``mcap`` package's writer
+  (``add_message`` per message, the default's zstd level) on a background thread fed batches of
+  records.
 * :class:`ProcessRecorder` - the thread's encoding code in a forked writer process fed batches
   of records (NumPy pose arrays, metric dicts) through a pipe: no GIL shared with the
   simulation.  The child runs the very ``_do_*`` methods the thread runs, in the same order, so
