@@ -11,7 +11,7 @@ import trimesh
 
 from feedsim.errors import InputError
 from feedsim.jsonable import one_line
-from feedsim.parts3d.limits import MAX_FACES, MAX_MESH_FILE_BYTES
+from feedsim.parts3d.limits import MAX_FACES, MAX_MESH_FILE_BYTES, MAX_PART_EXTENT_M
 from feedsim.parts3d.part import Part3D, make_part
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
@@ -118,6 +118,29 @@ def _declared_faces(path: Path, size: int) -> int | None:
     return None
 
 
+def _stl_truncation(path: Path, size: int) -> str | None:
+    """Why a binary STL cannot be whole (its size disagrees with its triangle count), or None.
+
+    A binary STL is an 80-byte header, a uint32 triangle count N and N 50-byte records: 84 + 50 N
+    bytes.  A file that starts with ``solid`` and reads as text is ASCII STL (checked after parsing).
+    """
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(512)
+    except OSError:
+        return None
+    if head[:5].lower() == b"solid" and (b"facet" in head or size < 84 or b"\x00" not in head):
+        return None  # ASCII STL
+    if size < 84:
+        return f"{size} bytes, shorter than a binary STL's 84-byte header"
+    count = int.from_bytes(head[80:84], "little")
+    if size < 84 + 50 * count:  # trailing bytes are tolerated (some exporters pad)
+        return (
+            f"its header declares {count} triangles (84 + 50 x {count} = {84 + 50 * count} bytes), the file has {size}"
+        )
+    return None
+
+
 def load_mesh_file(path: Path) -> trimesh.Trimesh:
     """Read a mesh file as one triangle mesh (scenes are concatenated).
 
@@ -138,31 +161,51 @@ def load_mesh_file(path: Path) -> trimesh.Trimesh:
     except OSError as exc:
         raise InputError(f"part file {path}: cannot read ({exc.strerror or type(exc).__name__})") from None
     if size > MAX_MESH_FILE_BYTES:
-        raise InputError(f"part file {path}: {size} bytes; mesh files are limited to {MAX_MESH_FILE_BYTES} bytes "
-                         "(see docs/cli.md, Limits)")
+        raise InputError(
+            f"part file {path}: {size} bytes; mesh files are limited to {MAX_MESH_FILE_BYTES} bytes "
+            "(see docs/cli.md, Limits)"
+        )
     if size == 0:
         raise InputError(f"part file {path}: empty file")
     declared = _declared_faces(path, size)
     if declared is not None and declared > MAX_FACES:
-        raise InputError(f"part file {path}: {declared} faces; meshes are limited to {MAX_FACES} faces "
-                         "(see docs/cli.md, Limits; simplify the mesh first)")
+        raise InputError(
+            f"part file {path}: {declared} faces; meshes are limited to {MAX_FACES} faces "
+            "(see docs/cli.md, Limits; simplify the mesh first)"
+        )
+    suffix = path.suffix.lower()
+    if suffix == ".stl":
+        why = _stl_truncation(path, size)
+        if why is not None:
+            raise InputError(f"part file {path}: cannot be read as STL (truncated or corrupt): {why}")
     try:
         raw = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # noqa: BLE001 - trimesh raises many types for bad files
         raise InputError(f"part file {path}: cannot read mesh ({type(exc).__name__}: {one_line(exc)})") from None
     if not isinstance(raw, trimesh.Trimesh) or len(raw.faces) == 0:
-        raise InputError(f"part file {path}: contains no triangles")
+        fmt = suffix.lstrip(".").upper()
+        raise InputError(
+            f"part file {path}: cannot be read as {fmt} (truncated or corrupt): no complete triangle in it"
+        )
     if not np.all(np.isfinite(raw.vertices)):
         raise InputError(f"part file {path}: mesh has non-finite vertex coordinates (NaN or infinity)")
     if len(raw.faces) > MAX_FACES:
-        raise InputError(f"part file {path}: {len(raw.faces)} faces; meshes are limited to {MAX_FACES} faces "
-                         "(see docs/cli.md, Limits; simplify the mesh first)")
+        raise InputError(
+            f"part file {path}: {len(raw.faces)} faces; meshes are limited to {MAX_FACES} faces "
+            "(see docs/cli.md, Limits; simplify the mesh first)"
+        )
     try:
         loaded = trimesh.Trimesh(raw.vertices, raw.faces, process=True)
     except Exception as exc:  # noqa: BLE001
         raise InputError(f"part file {path}: malformed mesh ({type(exc).__name__}: {one_line(exc)})") from None
     if len(loaded.faces) == 0:
         raise InputError(f"part file {path}: contains no triangles (all faces degenerate)")
+    extent = float(np.max(loaded.extents))
+    if extent > MAX_PART_EXTENT_M:
+        raise InputError(
+            f"part file {path}: part is {extent:.4g} m across: is the mesh in millimetres? feedsim expects metres "
+            f"(parts up to {MAX_PART_EXTENT_M:g} m; see docs/cli.md, Limits)"
+        )
     return loaded
 
 

@@ -22,3 +22,4 @@ MAX_FACES = 400_000
 COACD_MAX_FACES = 50_000
 MIN_PRINCIPAL_INERTIA_KG_M2 = 1e-15  # MuJoCo's mjMINVAL
 MIN_MASS_KG = 1e-15  # MuJoCo's mjMINVAL
+MAX_PART_EXTENT_M = 1.0  # largest bounding-box side: feeder parts are mm to cm; 20 "m" is a mesh in millimetres
