@@ -742,12 +742,12 @@ def search_schedule(
     0 > h > -d_min; h is the catch surface's place, fixed for a design: ``models/1jag`` builds it into
     the scene); slow rates: ``slow_rates`` inside ``theta_dot_range`` whose R_max stays on the arm.
     The gather rate is the fastest rate in bounds, stepped down by 10 deg/s while a gather throw sends
-    a state off the arm.  Where the greedy funnel fails after a good prefix, a best-first search over
-    beliefs (:func:`_belief_funnel`) looks for the funnel instead (once per offset: it costs a cell map
-    of ~0.3 M throws).  The first schedule that works is verified on a ``verify_r``-radii grid, exact
-    and with +-``noise_m`` random landing errors; it is accepted only if all of that grid ends on the
-    edge.  Returns ``(design or None, attempts)``: one record per attempt, saying where and why it
-    stopped (``stage``, ``why``).
+    a state off the arm.  Where every greedy funnel fails, a best-first search over beliefs
+    (:func:`_belief_funnel`) looks for the funnel instead, once per offset from its first stalled
+    prefix (it costs a cell map of ~0.3 M throws).  The first schedule that works is verified on a
+    ``verify_r``-radii grid, exact and with +-``noise_m`` random landing errors; it is accepted only
+    if all of that grid ends on the edge.  Returns ``(design or None, attempts)``: one record per
+    attempt, saying where and why it stopped (``stage``, ``why``).
     """
     part.check_edge(edge)
     hs = sorted({float(np.clip(x, h_range[0], min(h_range[1], -1e-4))) for x in (-0.005, -0.0025)})
@@ -755,9 +755,9 @@ def search_schedule(
     attempts: list[dict[str, Any]] = []
     if not hs:
         attempts.append({"stage": "bounds", "why": f"no offset in h {h_range} with -d_min {-part.d_min:.4f} m < h < 0"})
+    stalled: dict[float, dict[str, Any]] = {}
     for h in hs:
         gathers = list(np.arange(float(theta_dot_range[1]), float(theta_dot_range[0]) + 1e-9, -GATHER_STEP))
-        searched = False
         for td_slow in slow_rates:
             if not theta_dot_range[0] <= td_slow < theta_dot_range[1]:
                 continue
@@ -780,30 +780,43 @@ def search_schedule(
                 if rec["stage"] != "gather":
                     break
                 gathers.pop(0)  # this gather rate throws a state off the arm: a slower one
-            if sched is None and rec.get("stage") in ("funnel", "flip_order") and belief_search and not searched:
-                searched = True
-                funnel, brec = _belief_funnel(
-                    part, edge, h, rec["prefix"], theta_dot_range, g, mu, noise_m, r_top, belief_expansions
-                )
-                brec.update(gather_theta_dot=rec["gather_theta_dot"], slow_theta_dot=td_slow)
-                attempts.append(brec)
-                if funnel is not None:
-                    sched = Schedule(h, tuple(rec["prefix"]) + funnel)
+            if sched is None and rec.get("stage") in ("funnel", "flip_order") and h not in stalled:
+                stalled[h] = rec
             if sched is not None:
-                design = _verify(part, edge, sched, g, mu, noise_m, verify_r, r_top)
-                if design.converged_fraction == 1.0 and design.robust_fraction == 1.0:
+                design = _accept(part, edge, sched, g, mu, noise_m, verify_r, r_top, attempts, td_slow)
+                if design is not None:
                     return design, attempts
-                attempts.append(
-                    {
-                        "h": h,
-                        "slow_theta_dot": td_slow,
-                        "stage": "verification",
-                        "why": f"the schedule ends {100 * design.converged_fraction:.1f} % (exact) / "
-                        f"{100 * design.robust_fraction:.1f} % (+-{1000 * noise_m:.1f} mm) of the {verify_r}-radii "
-                        f"grid on edge {edge}",
-                    }
-                )
+    # every greedy funnel failed: the belief search, once per offset, from its first stalled prefix
+    for h, rec in stalled.items() if belief_search else ():
+        funnel, brec = _belief_funnel(
+            part, edge, h, rec["prefix"], theta_dot_range, g, mu, noise_m, r_top, belief_expansions
+        )
+        brec.update(gather_theta_dot=rec["gather_theta_dot"], slow_theta_dot=rec["slow_theta_dot"])
+        attempts.append(brec)
+        if funnel is not None:
+            sched = Schedule(h, tuple(rec["prefix"]) + funnel)
+            design = _accept(part, edge, sched, g, mu, noise_m, verify_r, r_top, attempts, rec["slow_theta_dot"])
+            if design is not None:
+                return design, attempts
     return None, attempts
+
+
+def _accept(part, edge, sched, g, mu, noise_m, verify_r, r_top, attempts, td_slow) -> ScheduleDesign | None:
+    """The verified design if all of the verification grid (exact and noisy) ends on ``edge``, else a record."""
+    design = _verify(part, edge, sched, g, mu, noise_m, verify_r, r_top)
+    if design.converged_fraction == 1.0 and design.robust_fraction == 1.0:
+        return design
+    attempts.append(
+        {
+            "h": sched.h,
+            "slow_theta_dot": td_slow,
+            "stage": "verification",
+            "why": f"the schedule ends {100 * design.converged_fraction:.1f} % (exact) / "
+            f"{100 * design.robust_fraction:.1f} % (+-{1000 * noise_m:.1f} mm) of the {verify_r}-radii "
+            f"grid on edge {edge}",
+        }
+    )
+    return None
 
 
 def _verify(part, edge, best: Schedule, g, mu, noise_m, verify_r, r_top) -> ScheduleDesign:
