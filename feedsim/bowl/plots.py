@@ -1,5 +1,6 @@
-"""Figures of the V-trap design (matplotlib, Agg): the trap space (the paper's Fig. 6) and each fed
-pose drawn over its best trap.  Angles are drawn in degrees, lengths in millimetres."""
+"""Figures of the V-trap design (matplotlib, Agg): the trap space (the paper's Fig. 6) and every
+pose drawn over the designed trap (or each fed pose over its widest trap).  Angles are drawn in
+degrees, lengths in millimetres."""
 
 from __future__ import annotations
 
@@ -111,8 +112,37 @@ def _draw_features(ax, prep: PreparedPose, color) -> None:
     ax.plot(*(prep.c * 1e3), "r+", ms=10, mew=2)
 
 
-def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
-    """Each fed pose's floor features over its best trap, the apex placed where C_i is over the gap."""
+def shown_placement(prep: PreparedPose, alpha: float, beta: float) -> tuple[float, str]:
+    """The apex position x0 (m, C_i at x = 0) at which the pose is drawn over T(alpha, beta), and its state.
+
+    A pose the trap rejects: the middle of its longest unsafe interval (``traps.unsafe_intervals``),
+    state as :func:`feedsim.bowl.traps.placement_state` there; a pose it passes: C_i midway across
+    the gap (state ``safe``); a pose not on the track: the same, state ``off_track``.
+    """
+    from feedsim.bowl import traps
+
+    c = prep.c
+    x_mid = float(c[0] + c[1] * 0.5 * (1 / np.tan(alpha) + 1 / np.tan(beta)))
+    if not prep.on_track:
+        return x_mid, "off_track"
+    iv = [(a, b) for a, b, _ in traps.unsafe_intervals(prep, alpha, beta) if b > a]
+    if not iv:
+        return x_mid, "safe"
+    a, b = max(iv, key=lambda ab: ab[1] - ab[0])
+    x0 = 0.5 * (a + b)
+    return x0, traps.placement_state(prep, alpha, beta, x0)
+
+
+def plot_poses_over_traps(
+    design: Design, path: Path, title: str, trap: tuple[int, float, float, str] | None = None
+) -> None:
+    """Every pose's floor features over one trap, or (``trap`` None) each fed pose over its widest trap.
+
+    Args:
+        trap: (fed pose, alpha, beta, name) of the designed trap (``vtrap design``'s recommendation):
+            every pose is drawn over it at the apex placement of :func:`shown_placement`, which each
+            panel states (x0 in mm with C_i at x = 0, and the placement's state).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -121,21 +151,26 @@ def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
 
     from feedsim.outputs import save_figure
 
-    best = best_traps(design)
     preps = {p.pose.id: p for p in design.preps}
-    k = max(1, len(best))
+    if trap is None:
+        panels = sorted(best_traps(design).items())
+    else:
+        panels = [(pid, (trap[1], trap[2])) for pid in sorted(preps)]
+    k = max(1, len(panels))
     ncol = min(3, k)
     nrow = int(np.ceil(k / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.6 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.7 * nrow), squeeze=False)
     cols = _colors(len(design.preps))
     for ax in axes.ravel():
         ax.set_visible(False)
-    for ax, (pose, (a, b)) in zip(axes.ravel(), sorted(best.items()), strict=False):
+    for ax, (pose, (a, b)) in zip(axes.ravel(), panels, strict=False):
         ax.set_visible(True)
         prep = preps[pose]
         w = prep.width_m * 1e3
         c = prep.c
-        x0 = c[0] + c[1] * 0.5 * (1 / np.tan(a) + 1 / np.tan(b))  # C midway across the gap
+        x0, state = shown_placement(prep, a, b)
+        if trap is None:  # the widest trap: shown with C_i midway across the gap
+            x0, state = float(c[0] + c[1] * 0.5 * (1 / np.tan(a) + 1 / np.tan(b))), "safe"
         apex = np.array([x0 * 1e3, 0.0])
         ax.axhspan(0, w, color="0.9")
         cone = [
@@ -146,13 +181,23 @@ def plot_poses_over_traps(design: Design, path: Path, title: str) -> None:
         ax.add_patch(MplPolygon(cone, closed=True, fc="0.35", ec="none", alpha=0.6))
         _draw_features(ax, prep, cols[pose])
         ax.axhline(0, color="k", lw=2)
+        ax.plot(*apex, "kv", ms=7)
         span = max(prep.scale * 1e3, w)
         ax.set_xlim(c[0] * 1e3 - span, c[0] * 1e3 + span)
         ax.set_ylim(-3, w + 3)
         ax.set_aspect("equal")
-        ax.set_title(f"pose {pose}: alpha {np.rad2deg(a):.1f}, beta {np.rad2deg(b):.1f} deg", fontsize=9)
+        if trap is None:
+            head = f"pose {pose}: alpha {np.rad2deg(a):.1f}, beta {np.rad2deg(b):.1f} deg"
+        else:
+            verdict = {"safe": "passes", "off_track": "not on the track"}.get(state, f"rejected ({state})")
+            head = f"pose {pose}{' (fed)' if pose == trap[0] else ''}: {verdict}"
+        ax.set_title(f"{head}\napex x0 = {x0 * 1e3:+.1f} mm (C at x = 0)", fontsize=9)
         ax.set_xlabel("x (mm), parts travel +x")
         ax.set_ylabel("y (mm), wall at 0")
+    if trap is not None:
+        deg = f"({np.rad2deg(trap[1]):.1f}, {np.rad2deg(trap[2]):.1f}) deg"
+        title = f"{title}\n{trap[3]} T({trap[1]:.4f}, {trap[2]:.4f}) rad = {deg}"
+        title += "\ndark: the trap's gap, light: the floor left, +: centre of mass, v: the apex"
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)

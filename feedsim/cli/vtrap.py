@@ -400,7 +400,14 @@ def cmd_design(args: argparse.Namespace) -> int:
     if args.poses_plot is not None:
         from feedsim.bowl.plots import plot_poses_over_traps
 
-        plot_poses_over_traps(d, args.poses_plot, f"{part.name}: fed poses over their widest trap")
+        rec, name = payload.get("dynamic_trap"), "dynamic_trap"  # the recommended trap, as the text says
+        if not rec:
+            rec, name = payload.get("robust_trap"), "robust_trap"
+        if rec:
+            trap = (rec["pose"], rec["alpha"], rec["beta"], f"recommended trap ({name})")
+            plot_poses_over_traps(d, args.poses_plot, f"{part.name}: every pose over the designed trap", trap)
+        else:
+            plot_poses_over_traps(d, args.poses_plot, f"{part.name}: no trap feeds one pose")
         payload["poses_plot"] = str(args.poses_plot)
 
     def text(p: dict[str, Any]) -> str:
