@@ -204,7 +204,23 @@ def plot_poses_over_traps(
     plt.close(fig)
 
 
-def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str) -> None:
+DISAGREE_REL = 0.15  # the conveying goal (speed within 15 %): points beyond it are marked on the figure
+
+
+def _err_label(r: dict) -> str:
+    e = r.get("speed_error_rel")
+    txt = "" if e is None else f"{100 * e:+.0f} %"
+    if r["sim"]["motion"] != r["theory"]["motion"]:
+        txt += f"\nsim {r['sim']['motion']} / theory {r['theory']['motion']}"
+    return txt
+
+
+def _disagrees(r: dict) -> bool:
+    e = r.get("speed_error_rel")
+    return (e is not None and abs(e) > DISAGREE_REL) or r["sim"]["motion"] != r["theory"]["motion"]
+
+
+def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str, settings: list[dict] | None = None) -> None:
     """Mean conveying speed and jump distance against drive amplitude: theory curves beside MuJoCo points.
 
     Args:
@@ -212,6 +228,10 @@ def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str) -> Non
             ``speed_m_s``, ``jump_m``).
         curve: dense theory: ``accel_g``, ``speed_coulomb``, ``speed_smooth``, ``jump_coulomb`` arrays,
             and the ``thresholds`` dict (units of g).
+        settings: ``bowl convey-study``'s rows (``sim``, ``theory``, ``speed_error_rel``, drive): where
+            given, every setting whose speed differs by more than :data:`DISAGREE_REL` or whose motion
+            form differs is marked with its error on the amplitude panel, and the settings off that
+            curve (other frequency or slope) get a third panel, theory beside MuJoCo, each labelled.
     """
     import matplotlib
 
@@ -220,12 +240,40 @@ def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str) -> Non
 
     from feedsim.outputs import save_figure
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    on_curve, off_curve = [], []
+    f0 = rows[0]["freq_hz"] if rows else None
+    for r in settings or []:
+        same = r["freq_hz"] == f0 and r["slope_rad"] == 0.0
+        (on_curve if same else off_curve).append(r)
+    n = 3 if off_curve else 2
+    fig, axes = plt.subplots(1, n, figsize=(5.6 * n, 4.8), squeeze=False)
+    ax, bx = axes[0, 0], axes[0, 1]
     a = curve["accel_g"]
     ax.plot(a, curve["speed_coulomb"] * 1e3, "C0-", label="theory, Coulomb landing")
     ax.plot(a, curve["speed_smooth"] * 1e3, "C0--", lw=1, label="theory, frictionless landing")
     am = np.array([r["accel_g_measured"] for r in rows])
     ax.plot(am, [r["speed_m_s"] * 1e3 for r in rows], "C3o", label="MuJoCo (straight track)")
+    bad = [r for r in on_curve if _disagrees(r)]
+    if bad:
+        ax.plot(
+            [r["accel_g_measured"] for r in bad],
+            [r["sim"]["speed_m_s"] * 1e3 for r in bad],
+            "o",
+            mfc="none",
+            mec="k",
+            ms=12,
+            mew=1.5,
+            label=f"MuJoCo off the theory by > {100 * DISAGREE_REL:.0f} %",
+        )
+        for r in bad:
+            ax.annotate(
+                _err_label(r),
+                (r["accel_g_measured"], r["sim"]["speed_m_s"] * 1e3),
+                textcoords="offset points",
+                xytext=(-34, 8),
+                fontsize=8,
+                color="C3",
+            )
     bx.plot(a, curve["jump_coulomb"] * 1e3, "C0-", label="theory d_j")
     bx.plot(am, [r["jump_m"] * 1e3 for r in rows], "C3o", label="MuJoCo d_j")
     for axis in (ax, bx):
@@ -235,9 +283,45 @@ def plot_conveying(rows: list[dict], curve: dict, path: Path, title: str) -> Non
                 axis.axvline(t[key], color="0.4", ls=style, lw=1, label=f"{key.replace('_', ' ')} {t[key]:.2f} g")
         axis.set_xlabel("track acceleration amplitude along the vibration line (g)")
         axis.grid(alpha=0.3)
-        axis.legend(fontsize=8)
+        axis.legend(fontsize=8, loc="upper left")
     ax.set_ylabel("mean conveying speed (mm/s)")
     bx.set_ylabel("jump distance per flight d_j (mm)")
+    if f0 is not None:
+        for axis in (ax, bx):
+            axis.set_title(f"{f0:.0f} Hz, level track: against the amplitude", fontsize=9)
+    if off_curve:
+        cx = axes[0, 2]
+        xs = np.arange(len(off_curve))
+        cx.plot(xs - 0.12, [r["theory"]["speed_m_s"] * 1e3 for r in off_curve], "C0s", label="theory (Coulomb)")
+        cx.plot(xs + 0.12, [r["sim"]["speed_m_s"] * 1e3 for r in off_curve], "C3o", label="MuJoCo")
+        for x, r in zip(xs, off_curve, strict=True):
+            hi = max(r["theory"]["speed_m_s"], r["sim"]["speed_m_s"]) * 1e3
+            color = "C3" if _disagrees(r) else "0.3"
+            cx.annotate(
+                _err_label(r),
+                (x, hi),
+                textcoords="offset points",
+                xytext=(0, 8),
+                ha="center",
+                fontsize=8,
+                color=color,
+                fontweight="bold" if _disagrees(r) else "normal",
+            )
+        cx.set_xticks(
+            xs,
+            [
+                f"{r['accel_g_measured']:.1f} g, {r['freq_hz']:.0f} Hz\nslope {np.rad2deg(r['slope_rad']):.0f} deg"
+                for r in off_curve
+            ],
+            fontsize=8,
+        )
+        top = max(max(r["theory"]["speed_m_s"], r["sim"]["speed_m_s"]) for r in off_curve) * 1e3
+        cx.set_ylim(0, 1.35 * top)
+        cx.set_xlim(-0.6, len(off_curve) - 0.4)
+        cx.set_ylabel("mean conveying speed (mm/s)")
+        cx.set_title(f"the other settings (red: off by > {100 * DISAGREE_REL:.0f} % or another motion)", fontsize=9)
+        cx.grid(alpha=0.3, axis="y")
+        cx.legend(fontsize=8, loc="upper left")
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path, dpi=110)

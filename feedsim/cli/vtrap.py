@@ -730,7 +730,7 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
         "thresholds": {k: float(v) for k, v in conveying.thresholds_g(STUDY_PSI_RAD, 0.0, STUDY_MU).items()},
     }
     plot_rows = [m for m in measured if m["freq_hz"] == 30.0 and m["slope_rad"] == 0.0]
-    plot_conveying(plot_rows, curve, args.out, "straight track, 30 Hz, psi 20 deg, mu 0.4, level: theory vs MuJoCo")
+    plot_conveying(plot_rows, curve, args.out, "straight track, psi 20 deg, mu 0.4: theory vs MuJoCo", settings=rows)
     payload = {
         "out": str(args.out),
         "settings": rows,
