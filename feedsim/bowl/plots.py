@@ -29,7 +29,8 @@ def _colors(n: int):
     import matplotlib
 
     cmap = matplotlib.colormaps["tab20"]
-    return [cmap(i % 20) for i in range(n)]
+    hues = [i for i in range(20) if i not in (14, 15)]  # tab20's two greys read as the trap's gap or floor
+    return [cmap(hues[i % len(hues)]) for i in range(n)]
 
 
 def plot_trap_space(
