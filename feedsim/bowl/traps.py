@@ -223,10 +223,14 @@ def _neg_pieces(q0, q1, q2, lo, hi, eps):
     m = 0.5 * (lo + hi)
     cuts = [lo, hi]
     if abs(q2) > 0:
-        disc = q1 * q1 - 4 * q2 * (q0 + eps)
+        # Roots in the cancellation-free form (q = -(q1 + sign(q1) r) / 2; roots q / q2 and c / q): a
+        # criterion that is linear up to float noise (q2 ~ 1e-32) keeps its real root -c / q1 instead of
+        # losing it to cancellation in -q1 + r, which put the cut at the strip's midpoint.
+        c0 = q0 + eps
+        disc = q1 * q1 - 4 * q2 * c0
         if disc >= 0:
-            r = np.sqrt(disc)
-            cuts += [m + (-q1 - r) / (2 * q2), m + (-q1 + r) / (2 * q2)]
+            q = -0.5 * (q1 + np.copysign(np.sqrt(disc), q1))
+            cuts += [m + q / q2, m + c0 / q] if q != 0 else [m]
     elif abs(q1) > 0:
         cuts.append(m - (q0 + eps) / q1)
     cuts = sorted(x for x in cuts if lo <= x <= hi)

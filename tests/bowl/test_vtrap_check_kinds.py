@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
 from vtrap_brute import placement_safe
 
 from feedsim.bowl import traps
@@ -38,12 +37,6 @@ def test_check_kind_is_one_documented_kind_met_first(capsys):
     assert merged >= 1  # this trap has merged intervals (poses 4 and 6): the case the rewrite is for
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="traps._neg_pieces: q2 ~ 1e-32 (a linear topple criterion) takes the quadratic formula, whose "
-    "cancelling root lands on the strip's midpoint: l-block pose 4 at T(1, 2) is reported topple_b from "
-    "x0 = -6.95 mm, the shapely brute force finds it safe up to -3.7 mm (traps.py is not this test's owner's)",
-)
 def test_check_unsafe_intervals_match_brute_force(capsys):
     alpha, beta, width = 1.0, 2.0, 0.045
     poses = track_poses(load_part3d("l-block"))
@@ -56,3 +49,12 @@ def test_check_unsafe_intervals_match_brute_force(capsys):
             g = prep.features.geometry()
             # every placement strictly inside a reported unsafe interval is unsafe (grid: 1/400 of it)
             assert not any(placement_safe(g, prep.c, alpha, beta, float(x)) for x in xs), (p.id, a, b)
+        # and the placements between reported intervals are safe: the l-block's pose 4 was once reported
+        # unsafe from -6.95 mm where it is safe up to -3.70 mm (a lost root of a linear topple test)
+        iv = traps.unsafe_intervals(prep, alpha, beta)
+        xs = np.linspace(-0.06, 0.06, 1201)  # 0.1 mm grid over the track's whole reach
+        inside = np.zeros(xs.shape, bool)
+        for a, b, _ in iv:
+            inside |= (xs >= a - 1e-9) & (xs <= b + 1e-9)  # 1e-9 m: the intervals' end tolerance
+        g = prep.features.geometry()
+        assert all(placement_safe(g, prep.c, alpha, beta, float(x)) for x in xs[~inside]), p.id
