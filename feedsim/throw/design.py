@@ -642,9 +642,11 @@ def _belief_funnel(part, edge, h, prefix, td_range, g, mu, noise, r_top, max_exp
             f"{math.degrees(BELIEF_RATE_STEP):.0f} deg/s, +-{1000 * noise:.1f} mm landing error per throw); closest "
             "belief "
             + " ".join(f"{e}:[{a:.3f},{b:.3f}]" for e, a, b in res.best)
-            + " after the rates "
-            + ", ".join(f"{x:.3f}" for x in res.best_rates)
-            + " rad/s",
+            + (
+                " after the rates " + ", ".join(f"{x:.3f}" for x in res.best_rates) + " rad/s"
+                if res.best_rates
+                else " (the belief after the prefix: no throw brought it closer)"
+            ),
             closest_belief=[[e, a, b] for e, a, b in res.best],
             closest_score=list(res.best_score),
         )
