@@ -127,18 +127,22 @@ class Simulation:
     def metrics(self, **values: float) -> None:
         """Record several scalars sampled at the current simulated time (one message)."""
         if self.recorder is not None:
-            self.recorder.write_metrics(self.time_s, values)
+            self.recorder.write_metrics(float(self.data.time), values)
             self.metric_names.update(values)
 
     # -- stepping -----------------------------------------------------------------
     def _frame(self) -> None:
-        self._monitor.check(self.model, self.data)
-        if self.recorder is not None:
-            self.recorder.write_tf(self.time_s, self.data)
+        d = self.data
+        self._monitor.check(self.model, d)
+        rec = self.recorder
+        if rec is not None:  # per frame: the time read once, the recorder called directly
+            t_s = float(d.time)
+            rec.write_tf(t_s, d)
             for fn in self._frame_metrics:
-                values = fn(self.model, self.data)
+                values = fn(self.model, d)
                 if values:
-                    self.metrics(**values)
+                    rec.write_metrics(t_s, values)
+                    self.metric_names.update(values)
 
     def _advance(self, n: int) -> None:
         """Step ``n`` times (n <= steps to the next frame), hooks first each step."""
