@@ -346,8 +346,9 @@ SCENARIO = Scenario(
             float,
             0.5,
             unit="s",
-            help="the hopper drops one part every this long onto the cone (0: all at the start)",
-            minimum=0.0,
+            help="the hopper drops one part every this long onto the cone (at least the 0.25 s bookkeeping"
+            " step: one drop per step, so two parts are never dropped at once)",
+            minimum=SAMPLE_S,
             maximum=10.0,
         ),
         Param(
