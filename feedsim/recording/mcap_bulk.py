@@ -23,6 +23,7 @@ file, at the per-message cost).
 from __future__ import annotations
 
 import struct
+import threading
 import zlib
 from collections.abc import Sequence
 from typing import Any
@@ -45,6 +46,21 @@ _PRIVATE = ("_Writer__chunk_builder", "_Writer__statistics", "_Writer__chunk_siz
 # what the chunk compression at a chosen zstd level (BulkWriter's zstd_level) also reads
 _PRIVATE_CHUNK = ("_Writer__compression", "_Writer__enable_crcs", "_Writer__flush", "_Writer__stream",
                   "_Writer__record_builder", "_Writer__index_types", "_Writer__chunk_indices")  # fmt: skip
+
+
+_COMPRESSORS = threading.local()  # per thread (a ZstdCompressor is not for concurrent use): level -> compressor
+
+
+def _compressor(level: int) -> zstandard.ZstdCompressor:
+    """This thread's zstd compressor at ``level``, made once: making one (its context) costs about
+    as much as compressing a drop-test chunk, and ``compress`` writes the same frame either way."""
+    cache = getattr(_COMPRESSORS, "by_level", None)
+    if cache is None:
+        cache = _COMPRESSORS.by_level = {}
+    comp = cache.get(level)
+    if comp is None:
+        comp = cache[level] = zstandard.ZstdCompressor(level=level)
+    return comp
 
 
 class _ArrayMessageIndex:
@@ -100,7 +116,7 @@ class BulkWriter(Writer):
         self._zstd = None
         if (zstd_level is not None and self._batched and all(hasattr(self, name) for name in _PRIVATE_CHUNK)
                 and self._Writer__compression == CompressionType.ZSTD):  # fmt: skip
-            self._zstd = zstandard.ZstdCompressor(level=zstd_level)
+            self._zstd = _compressor(zstd_level)
 
     def _Writer__finalize_chunk(self) -> None:  # noqa: N802 - overrides Writer.__finalize_chunk
         """The library's chunk finalisation (mcap 1.x ``Writer.__finalize_chunk``), compressing
