@@ -136,7 +136,7 @@ def test_bowl_feed_full_run():
     polished insert; 20 min of wall time on the loaded machine): parts reach the trap (18 passages
     measured), no resolved passage disagrees with its prediction, and nothing leaves the bowl in a wrong
     pose or without crossing the trap (0 and 0 measured).  The climbing speed on the helix lies between
-    0.9 and 1.45 times the point-mass theory: measured +23 to +38 % in the current bowl's ten 60 s runs (8
+    0.9 and 1.45 times the point-mass theory: measured +19 to +38 % in this bowl's twelve 60 s runs (10
     on 1 degree, 2 on 3; the straight track's MuJoCo speed at this drive and tilt is itself +14 %, and the
     advance is counted at the wall, R dtheta, 4-11 % more than the parts' own path).  No oriented delivery
     is asserted: the fed pose is 0-7 % of arrivals and this seed's minute had none (docs/bowl.md)."""
