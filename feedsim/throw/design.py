@@ -682,40 +682,9 @@ def _window(cm, b0, seq, k, edge):
     return float(rates[lo]), float(rates[hi])
 
 
-def design_schedule(
-    part: ThrowPart,
-    edge: int,
-    *,
-    theta_dot_range: tuple[float, float] = DEFAULT_THETA_DOT_RANGE,
-    h_range: tuple[float, float] = DEFAULT_H_RANGE_M,
-    g: float = -2.2,
-    mu: float = 1.0,
-    n_r: int = 40,
-    noise_m: float = ROBUST_NOISE_M,
-    copies: int = 2,
-    verify_r: int = 100,
-    r_top: float = ARM_REACH_M,
-    slow_rates: tuple[float, ...] = SLOW_RATES,
-    belief_search: bool = True,
-    belief_expansions: int = BELIEF_EXPANSIONS,
-) -> ScheduleDesign | None:
-    """:func:`search_schedule`'s design only (None where none works in the bounds)."""
-    return search_schedule(
-        part,
-        edge,
-        theta_dot_range=theta_dot_range,
-        h_range=h_range,
-        g=g,
-        mu=mu,
-        n_r=n_r,
-        noise_m=noise_m,
-        copies=copies,
-        verify_r=verify_r,
-        r_top=r_top,
-        slow_rates=slow_rates,
-        belief_search=belief_search,
-        belief_expansions=belief_expansions,
-    )[0]
+def design_schedule(part: ThrowPart, edge: int, **options: Any) -> ScheduleDesign | None:
+    """:func:`search_schedule`'s design only (None where none works in the bounds); same keyword options."""
+    return search_schedule(part, edge, **options)[0]
 
 
 GATHER_STEP = math.radians(10.0)  # rad/s: the gather rate steps down by this until no state runs off the arm
