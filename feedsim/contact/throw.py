@@ -18,8 +18,8 @@ every throw (``slip_m``, ``bounce_m`` of the first impact; ``docs/throw.md`` has
   constraint than the normal one, so tangential slip during the short impact is small) and the
   noslip post-solver (20 iterations) that removes the residual creep of a part resting on the
   arm (MuJoCo 4.0.1 measured 169 um/s at defaults for a box on a 3 deg slope).
-- **Timestep** 0.25 ms: an impact lasts a few contact time constants; ~16 steps per time
-  constant resolve it.
+- **Timestep** 0.25 ms: an impact lasts a few contact time constants; 4 steps per (1 ms) time
+  constant resolve it (MuJoCo asks for at least 2).
 
 Numerical devices: none beyond the noslip post-pass (a documented MuJoCo option, applied here
 and only to this device's scenes; its cost is in ``benchmarks/bench_throw.py``).
