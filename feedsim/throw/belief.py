@@ -31,7 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from feedsim.throw.part import ThrowPart
-from feedsim.throw.throwmap import GRID_MARGIN_M, ThrowSettings, r_min_all, throw_map
+from feedsim.throw.throwmap import ARM_REACH_M, GRID_MARGIN_M, ThrowSettings, r_min_all, throw_map
 
 
 def _key(res, ok: np.ndarray) -> np.ndarray:
@@ -126,7 +126,7 @@ def propagate_intervals(
     *,
     g: float = -2.2,
     mu: float = 1.0,
-    r_top: float = 0.8,
+    r_top: float = ARM_REACH_M,
     delta_m: float = 0.0005,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Throw the belief ``(edges, lo, hi)`` (``(K,)`` each, m) once per entry of ``rates`` (rad/s).
@@ -166,7 +166,7 @@ class CellMap:
         cell_m: float = 0.002,
         samples: int = 3,
         noise_m: float = 0.002,
-        r_top: float = 0.8,
+        r_top: float = ARM_REACH_M,
         g: float = -2.2,
         mu: float = 1.0,
     ) -> None:

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from feedsim.throw.part import ThrowPart
-from feedsim.throw.throwmap import ThrowSettings, edge_ranges, initial_grid, iterate
+from feedsim.throw.throwmap import ARM_REACH_M, ThrowSettings, edge_ranges, initial_grid, iterate
 
 DEFAULT_THETA_DOT_RANGE = (math.radians(20.0), math.radians(160.0))  # rad/s: a light direct-drive arm
 DEFAULT_H_RANGE_M = (-0.005, 0.02)  # m: surface offsets a spacer under the foam can give
@@ -206,7 +206,6 @@ def design_throw(
 # of the ensemble ends on edge i.
 # ---------------------------------------------------------------------------------------------
 
-ARM_REACH_M = 0.80  # m: largest centre-of-mass radius on the 0.9 m arm of models/1jag (a cm part stays on it)
 ROBUST_NOISE_M = 0.002  # m: landing error per throw in the robust ensemble (MuJoCo's p95 |dR1| 0.1-2.8 mm)
 GATHER_FLIPS = 3  # flips every state has made before the ramp
 GATHER_MAX = 400  # throws at most in the gather phase

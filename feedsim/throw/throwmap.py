@@ -23,6 +23,7 @@ PAPER_H_M = -0.0025  # §5: offset of the arm surface, m
 PAPER_THETA_DOT = math.radians(80.0)  # §5: release rate, rad/s
 PAPER_G = -2.2  # §5: gravity along the tilted table, m/s^2
 DEFAULT_MU = 1.0  # arm-part friction (high-friction foam); the paper gives only the minimum needed
+ARM_REACH_M = 0.80  # m: largest centre-of-mass radius on the 0.9 m arm of models/1jag (a cm part stays on it)
 GRID_MARGIN_M = 0.005  # initial grids start 5 mm inside the domain: near R_clear the part stubs its toe
 
 
