@@ -94,10 +94,10 @@ def bare(scene: CompiledScene, nstep: int) -> tuple[float, float]:
     return _since(t0)
 
 
-def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple[float, float, float, float]:
-    """(wall s, CPU s) of the run and its commit, then (wall s, CPU s) of the setup before it
-    (MjData and the first mj_forward; with a recorder also its metadata, the model attachment,
-    /scene and the first frame, which a recorder may write at once)."""
+def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple[float, ...]:
+    """(wall s, CPU s) of the run, of the commit (0 without a recorder) and of the setup before
+    the run (MjData and the first mj_forward; with a recorder also its metadata, the model
+    attachment and the first frame, whatever a recorder does with them at once)."""
     t_setup = _clock()
     if recorder is not None:
         recorder.write_metadata({"scenario": "bench", "seed": 7, "parameters": {}})
@@ -114,9 +114,11 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple
     t0 = _clock()
     sim.run(nstep * sim.timestep_s, until=at_rest)
     sim.event("done")
+    run = _since(t0)
+    t1 = _clock()
     if recorder is not None:
         recorder.commit()  # a writer process is reaped here: its CPU time counts
-    return (*_since(t0), *setup)
+    return (*run, *_since(t1), *setup)
 
 
 CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk-sdk": BulkSdkRecorder,
@@ -175,40 +177,65 @@ def callgrind_ratio(duration: float, part: str) -> None:
           f"{counts['recorded'] / 1e6:.1f} M -> recorded / runner = {ratio:.4f}  (goal <= 1.1)")
 
 
+def _stats(rows: list[tuple[float, ...]], before: list[tuple[float, ...]]) -> dict[str, float]:
+    """Ratios of one candidate's repeats ``rows`` (runner tuples) over the runner runs measured
+    just before each (``before``, as many): for CPU (c) and wall (w) time, run + commit (rc) and
+    setup + run + commit (src); best of the repeats over best of the same number of runner runs,
+    and the median over repeats of each repeat's ratio to its own runner run (paired)."""
+    out: dict[str, float] = {}
+    for k, clock in ((1, "c"), (0, "w")):
+        rc = [x[k] + x[2 + k] for x in rows]
+        src = [x[k] + x[2 + k] + x[4 + k] for x in rows]
+        base_rc = [x[k] for x in before]
+        base_src = [x[k] + x[4 + k] for x in before]
+        out[f"{clock}_rc_best"] = min(rc) / min(base_rc)
+        out[f"{clock}_src_best"] = min(src) / min(base_src)
+        out[f"{clock}_rc_paired"] = float(np.median(np.divide(rc, base_rc)))
+        out[f"{clock}_src_paired"] = float(np.median(np.divide(src, base_src)))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per rollout")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--part", default="l-block")
+    ap.add_argument("--only", default=",".join(CANDIDATES), help="comma-separated candidates (default: all)")
     ap.add_argument("--callgrind", action="store_true", help="also count instructions with valgrind (minutes)")
     ap.add_argument("--callgrind-child", choices=("runner", "recorded"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.callgrind_child:
         _callgrind_child(args.callgrind_child, args.duration, args.part)
         return
+    names = [n for n in args.only.split(",") if n]
+    if not names or any(n not in CANDIDATES for n in names):
+        ap.error(f"--only: choose from {', '.join(CANDIDATES)}")
+    if "thread" not in names:
+        names.insert(0, "thread")  # the reference for 'same channels and payloads'
+    load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)
         scene, full_wall = _scene(tmp, args.part)
         nstep = int(round(args.duration / scene.model.opt.timestep))
-        t_bare, t_run = [], []  # (wall s, CPU s) per repeat
-        t_rec: dict[str, list[tuple[float, float]]] = {k: [] for k in CANDIDATES}
-        paired: dict[str, list[float]] = {k: [] for k in CANDIDATES}  # CPU: candidate / the runner just before it
+        t_bare, t_run = [], []  # (wall s, CPU s) per repeat; runner tuples
+        t_rec: dict[str, list[tuple[float, ...]]] = {k: [] for k in names}
+        t_before: dict[str, list[tuple[float, ...]]] = {k: [] for k in names}  # the runner run just before
         for i in range(args.repeats):
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
-            for name, cls in CANDIDATES.items():
+            for name in names:
                 before = runner(scene, nstep, None)
                 t_run.append(before)
                 t_open = _clock()
-                with cls(tmp / f"{name}{i}.mcap") as rec:  # the file, its header (a process: the fork)
+                with CANDIDATES[name](tmp / f"{name}{i}.mcap") as rec:  # the temporary file (a process: the fork)
                     opened = _since(t_open)
                     run = runner(scene, nstep, rec)
-                    t_rec[name].append((run[0], run[1], run[2] + opened[0], run[3] + opened[1]))
-                paired[name].append(run[1] / before[1])
-        same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in CANDIDATES}
-        identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in CANDIDATES}
-        as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in CANDIDATES}
-        sizes = {n: (tmp / f"{n}0.mcap").stat().st_size for n in CANDIDATES}
+                    t_rec[name].append((*run[:4], run[4] + opened[0], run[5] + opened[1]))
+                t_before[name].append(before)
+        same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in names}
+        identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in names}
+        as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in names}
+        sizes = {n: (tmp / f"{n}0.mcap").stat().st_size for n in names}
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     frames = nstep // int(round(0.01 / scene.model.opt.timestep))
 
@@ -218,40 +245,56 @@ def main() -> None:
     def median(rows, k):
         return float(np.median([x[k] for x in rows]))
 
-    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, {frames} frames, best and "
-          f"median of {args.repeats} interleaved repeats, {os.cpu_count()} CPUs, load average {load:.1f} at the end")
+    print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, {frames} frames, "
+          f"{args.repeats} interleaved repeats, {os.cpu_count()} CPUs, load average {load0:.1f} at the start, "
+          f"{load:.1f} at the end")
+    print("  CPU time: this process's and its reaped children's, all threads (what the work costs, whatever else")
+    print("  the machine runs); wall time: what a user waits (a writer thread or process may overlap the run).")
     print(f"  full run_scenario (setup + settle + recording): {full_wall * 1e3:8.1f} ms wall")
     for label, rows in (("bare mj_step loop", t_bare), ("feedsim runner, no recording", t_run)):
         print(f"  {label:29s}: wall best {best(rows, 0) * 1e3:7.1f} ms median {median(rows, 0) * 1e3:7.1f} ms; "
               f"CPU best {best(rows, 1) * 1e3:7.1f} ms median {median(rows, 1) * 1e3:7.1f} ms")
     print(f"  runner overhead  runner / bare = wall {best(t_run, 0) / best(t_bare, 0):.3f}, "
           f"CPU {best(t_run, 1) / best(t_bare, 1):.3f}  (goal <= 1.2)")
-    print("  recording, recorded / runner per candidate (goal <= 1.1), run + commit; CPU includes a writer process's;")
-    print("  paired: median over repeats of (candidate / the runner measured just before it):")
-    for n in CANDIDATES:
-        rows = t_rec[n]
-        print(f"    {n:8s} wall best {best(rows, 0) / best(t_run, 0):.3f} "
-              f"median {median(rows, 0) / median(t_run, 0):.3f}"
-              f" | CPU best {best(rows, 1) / best(t_run, 1):.3f} median {median(rows, 1) / median(t_run, 1):.3f}"
-              f" paired median {float(np.median(paired[n])):.3f}"
-              f" | {(best(rows, 1) - best(t_run, 1)) / frames * 1e6:6.1f} us CPU/frame | {sizes[n] / 1024:.0f} KiB"
-              f" | same channels+payloads as thread: {same[n]}, same bytes per seed: {identical[n]},"
-              f" bytes == thread's: {as_thread[n]}")
-    print("  the same with each run's setup counted (metadata, model attachment, /scene: once per file; a recorder")
-    print("  that writes them at once pays for them here, a thread or process partly overlaps them with the run):")
-    for n in CANDIDATES:
-        rows = t_rec[n]
-        setup_cpu = min(x[3] for x in rows) - min(x[3] for x in t_run)
-        ratio = min(x[1] + x[3] for x in rows) / min(x[1] + x[3] for x in t_run)
-        print(f"    {n:8s} CPU best (setup + run + commit) {ratio:.3f} | recorder setup {setup_cpu * 1e3:5.2f} ms CPU")
+    print("  recording cost per phase, CPU ms, median over repeats (setup and run: minus the runner run just before):")
+    print("    setup = the recorder made (temporary file), metadata, model attachment, first frame;")
+    print("    run = the recorder's per-frame work and its effect on the physics; commit = encoding, MCAP, fsync")
+    for n in names:
+        rows, before = t_rec[n], t_before[n]
+        d_setup = float(np.median([r[5] - b[5] for r, b in zip(rows, before, strict=True)]))
+        d_run = float(np.median([r[1] - b[1] for r, b in zip(rows, before, strict=True)]))
+        commit = median(rows, 3)
+        print(f"    {n:8s} setup {d_setup * 1e3:5.2f} | run {d_run * 1e3:5.2f} | commit {commit * 1e3:5.2f} | sum "
+              f"{(d_setup + d_run + commit) * 1e3:5.2f} ms against a runner run of {median(before, 1) * 1e3:5.1f} ms"
+              f" (+ setup {median(before, 5) * 1e3:4.2f})")
+    print("  recorded / runner per candidate (goal <= 1.1); 'best': best of the repeats over the best of the same")
+    print("  number of runner runs (those just before them); 'paired': median over repeats of (candidate / the runner")
+    print("  run just before it).  run + commit, then setup + run + commit (what `feedsim run` pays):")
+    stats = {n: _stats(t_rec[n], t_before[n]) for n in names}
+    for n in names:
+        st = stats[n]
+        print(f"    {n:8s} CPU run+commit best {st['c_rc_best']:.3f} paired {st['c_rc_paired']:.3f}"
+              f" | setup+run+commit best {st['c_src_best']:.3f} paired {st['c_src_paired']:.3f}"
+              f" || wall run+commit best {st['w_rc_best']:.3f} paired {st['w_rc_paired']:.3f}"
+              f" | setup+run+commit best {st['w_src_best']:.3f} paired {st['w_src_paired']:.3f}")
+    for n in names:
+        print(f"    {n:8s} {sizes[n] / 1024:.0f} KiB | same channels+payloads as thread: {same[n]}, same bytes per "
+              f"seed: {identical[n]}, bytes == thread's: {as_thread[n]}")
     print(f"  (physics per 100 Hz frame: {best(t_bare, 1) / frames * 1e6:.1f} us CPU; the ratios fall as models get "
           "heavier or steps smaller)")
-    rows = t_rec["bulk"]
-    head = best(rows, 1) / best(t_run, 1)
-    with_setup = min(x[1] + x[3] for x in rows) / min(x[1] + x[3] for x in t_run)
-    verdict = "met" if max(head, with_setup) <= 1.1 else "NOT met"
-    print(f"RESULT recorded / runner (default Recorder, CPU time, best of {args.repeats}): run + commit {head:.3f}, "
-          f"setup + run + commit {with_setup:.3f}  (goal <= 1.1: {verdict}; load average {load:.1f})")
+    if "bulk" in names:
+        st = stats["bulk"]
+        rows = t_rec["bulk"]
+        # the statistic of the earlier versions of this benchmark: best of the repeats over the best of
+        # every runner run of the session (more runner runs than repeats: biased against the recorder)
+        legacy = min(x[1] + x[3] + x[5] for x in rows) / min(x[1] + x[5] for x in t_run)
+        head = max(st["c_src_best"], st["c_src_paired"])
+        verdict = "met" if head <= 1.1 else "NOT met"
+        print(f"RESULT recorded / runner (default Recorder, CPU time, {args.repeats} repeats): setup + run + commit "
+              f"best {st['c_src_best']:.3f} paired median {st['c_src_paired']:.3f} (vs the best of all {len(t_run)} "
+              f"runner runs {legacy:.3f}); run + commit best {st['c_rc_best']:.3f} paired {st['c_rc_paired']:.3f}; "
+              f"wall setup + run + commit paired {st['w_src_paired']:.3f}  (goal <= 1.1 with the setup, the larger "
+              f"of best and paired: {verdict}; load average {load0:.1f} -> {load:.1f})")
     if args.callgrind:
         callgrind_ratio(args.duration, args.part)
 

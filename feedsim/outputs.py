@@ -25,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import stat
 import tempfile
 import threading
 from collections.abc import Iterable, Iterator
@@ -66,6 +67,7 @@ def check_writable(
     what: str = "--out",
     suffixes: Iterable[str] | None = None,
     create_parent: bool | None = None,
+    probe: bool = True,
 ) -> Path:
     """Check that a file can be written at ``path``; return it as a :class:`Path`.
 
@@ -79,6 +81,9 @@ def check_writable(
         suffixes: allowed file suffixes (e.g. ``(".mcap",)``), case-insensitive.
         create_parent: create a missing parent folder.  None (default): only inside
             feedsim's own folders (``recordings/``, the cache).
+        probe: create the temporary probe file.  False only where the caller creates its
+            own temporary file in that folder at once (:func:`begin`): that file is the probe,
+            and failing to create it raises the same :class:`InputError`.
 
     Raises:
         InputError: wrong suffix, the target is a directory or not a regular file, the
@@ -92,12 +97,14 @@ def check_writable(
         allowed = tuple(s.lower() for s in suffixes)
         if path.suffix.lower() not in allowed:
             raise InputError(f"{where}: expected a {' or '.join(allowed)} file")
-    if path.is_dir():
+    st = _stat_mode(path)  # one stat, following links (what is_dir, exists and is_file each did)
+    if st is not None and stat.S_ISDIR(st):
         raise InputError(f"{where}: is a directory")
-    if path.exists() and not path.is_file():
+    if st is not None and not stat.S_ISREG(st):
         raise InputError(f"{where}: exists and is not a regular file")
     parent = path.parent
-    if not parent.exists():
+    parent_st = _stat_mode(parent)
+    if parent_st is None:
         if parent.is_symlink():
             raise InputError(f"{where}: folder {parent} is a broken link")
         if create_parent is None:
@@ -108,16 +115,51 @@ def check_writable(
             parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise InputError(f"{where}: cannot create folder {parent} ({_reason(exc)})") from None
-    elif not parent.is_dir():
+    elif not stat.S_ISDIR(parent_st):
         raise InputError(f"{where}: {parent} is not a folder")
+    if not probe:
+        return path
     try:
-        fd, probe = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".probe")
+        fd, probe_path = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".probe")
     except OSError as exc:
         raise InputError(f"{where}: cannot write in {parent} ({_reason(exc)})") from None
     os.close(fd)
     with contextlib.suppress(OSError):
-        os.unlink(probe)
+        os.unlink(probe_path)
     return path
+
+
+_MISSING_ERRNOS = (errno.ENOENT, errno.ENOTDIR, errno.EBADF, errno.ELOOP)  # what pathlib reads as "no such file"
+
+
+def _stat_mode(path: Path) -> int | None:
+    """``st_mode`` of ``path`` (links followed), or None where there is none (pathlib's
+    ``exists()`` False: missing, a broken link, a file as a folder); other errors raise."""
+    try:
+        return os.stat(path).st_mode
+    except OSError as exc:
+        if exc.errno in _MISSING_ERRNOS:
+            return None
+        raise
+    except ValueError:  # a path that cannot exist (pathlib's exists() says False)
+        return None
+
+
+_TEMP_FLAGS = os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+
+
+def _create_temp(target: Path) -> tuple[int, Path]:
+    """Create ``.<name>.<random>.tmp`` beside ``target`` (``mkstemp``'s flags: exclusive, no
+    link followed) with mode ``0o666``, which the kernel reduces by the umask as for any
+    ``open()`` (so :func:`file_mode`, atomically, with no ``umask`` calls).  Returns (fd, path)."""
+    folder = os.fspath(target.parent)
+    for _ in range(100):  # tempfile.TMP_MAX tries, as mkstemp
+        tmp = os.path.join(folder, f".{target.name}.{os.urandom(6).hex()}.tmp")
+        try:
+            return os.open(tmp, _TEMP_FLAGS, 0o666), Path(tmp)
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no unused temporary file name")
 
 
 class PendingFile:
@@ -133,15 +175,13 @@ class PendingFile:
         self.target = target
         self.what = what
         try:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+            fd, self.tmp_path = _create_temp(target)
         except OSError as exc:
             raise InputError(f"{what} {target}: cannot write in {target.parent} ({_reason(exc)})") from None
-        self.tmp_path = Path(tmp)
         with _LOCK:
             _PENDING.add(self.tmp_path)
         self.done = False
         try:
-            os.fchmod(fd, file_mode())
             if mode is None:
                 os.close(fd)
                 self.file: IO[Any] | None = None
@@ -196,8 +236,8 @@ def begin(path: Path | str, mode: str | None = "wb", *, what: str = "--out", che
     creates feedsim's own default folders).
     """
     path = Path(path)
-    if check:
-        check_writable(path, what=what)
+    if check:  # no probe file: the temporary file made next, in the same folder, is the probe
+        check_writable(path, what=what, probe=False)
     return PendingFile(path, mode, what)
 
 

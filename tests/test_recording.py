@@ -88,6 +88,40 @@ def test_failed_run_leaves_no_file_and_keeps_old_one(tmp_path):
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
 
 
+@pytest.mark.parametrize(("mask", "mode"), [(0o022, 0o644), (0o027, 0o640)])
+def test_recording_is_one_temporary_file_with_the_umask_mode_then_the_target(tmp_path, monkeypatch, mask, mode):
+    """While writing, the folder holds the recording's temporary file only, and making it is the
+    write check (no probe file made and removed first: mkstemp, which the probe uses, is not
+    called); the file has the mode ``open()`` gives under the umask; a target that is a folder,
+    or in a missing folder, is refused up front."""
+    import os
+    import tempfile
+
+    def no_probe(*args, **kwargs):
+        raise AssertionError("a probe file was made")
+
+    old = os.umask(mask)
+    try:
+        path = tmp_path / "r.mcap"
+        with monkeypatch.context() as m:
+            m.setattr(tempfile, "mkstemp", no_probe)
+            rec = Recorder(path)
+        with rec:
+            rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
+            during = list(tmp_path.iterdir())
+            assert len(during) == 1 and during[0].name.startswith(".r.mcap.") and during[0].suffix == ".tmp"
+            assert during[0].stat().st_mode & 0o777 == mode
+            rec.commit()
+        assert list(tmp_path.iterdir()) == [path] and path.stat().st_mode & 0o777 == mode
+    finally:
+        os.umask(old)
+    with pytest.raises(InputError, match="is a directory"):
+        Recorder(tmp_path)
+    with pytest.raises(InputError, match="does not exist"):
+        Recorder(tmp_path / "missing" / "r.mcap")
+    assert list(tmp_path.iterdir()) == [path]
+
+
 def test_same_seed_same_tf_payloads_and_other_seed_differs(tmp_path):
     a = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "a.mcap")["recording"])
     b = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "b.mcap")["recording"])

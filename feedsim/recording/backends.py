@@ -32,7 +32,7 @@ from typing import Any
 
 from mcap.writer import CompressionType, Writer
 
-from feedsim.recording.foxglove import sim_time_ns, tf_template
+from feedsim.recording.foxglove import sim_time_ns
 from feedsim.recording.geometry import body_names
 from feedsim.recording.mcap_bulk import BulkWriter
 from feedsim.recording.mcap_sdk import SdkMcapWriter
@@ -94,7 +94,7 @@ class ThreadRecorder(Recorder):
         self._thread.join()
 
     def write_tf(self, t_s: float, data: Any) -> None:
-        if self._tf_msg is None:
+        if self._tf_names is None:
             raise RuntimeError("attach_model() must be called before write_tf()")
         self._submit(self._do_tf, sim_time_ns(t_s), data.xpos[1:].copy(), data.xquat[1:].copy())
 
@@ -151,13 +151,12 @@ class ProcessRecorder(ThreadRecorder):
         self._tx = os.fdopen(write_fd, "wb")
 
     def attach_model(self, model: Any, xml: str, assets: dict[str, bytes]) -> None:
-        if self._tf_msg is None:  # the child fills its own copy of the /tf template
+        if self._tf_names is None:  # the child fills its own copy of the /tf template
             self._submit(self._do_tf_template, body_names(model))
         super().attach_model(model, xml, assets)
 
     def _do_tf_template(self, names: list[str]) -> None:
-        self._tf_msg = tf_template(names)
-        self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
+        self._tf_names = names  # the child's: forked before attach_model (made at its first frame)
 
     def _submit(self, fn: Any, *args: Any) -> None:
         if self._done:

@@ -95,7 +95,14 @@ class _ArrayMessageIndex:
 
 
 def _first_seen(ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct values of ``ids`` in order of first appearance, and how often each occurs."""
+    """The distinct values of ``ids`` (channel ids, >= 0) in order of first appearance, and how
+    often each occurs."""
+    counts = np.bincount(ids)  # a batch holds a few channels: no sort of the whole batch
+    values = np.flatnonzero(counts)
+    if len(values) <= 4:
+        first = [int(np.argmax(ids == v)) for v in values.tolist()]
+        order = np.argsort(first, kind="stable")
+        return values[order], counts[values[order]]
     values, first, counts = np.unique(ids, return_index=True, return_counts=True)
     order = np.argsort(first, kind="stable")
     return values[order], counts[order]

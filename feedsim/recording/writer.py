@@ -184,7 +184,8 @@ class Recorder:
         self._fh = self._pending.file
         self._writer: Any = None  # the MCAP writer, made by _start_worker (in the worker's process)
         self._channels: dict[str, int] = {}
-        self._tf_msg: FrameTransforms | None = None
+        self._tf_names: list[str] | None = None  # the /tf child frames (set by attach_model)
+        self._tf_msg: FrameTransforms | None = None  # the protobuf runtime's /tf message (_tf_template)
         self._tf_fields: list[tuple] = []  # (timestamp, translation, rotation) sub-messages of _tf_msg
         self._body_shapes: dict[str, list[GeomShape]] = {}  # drawable geoms per body, for prediction ghosts
         self._done = False
@@ -298,12 +299,21 @@ class Recorder:
         self._writer.add_messages(channels, times, both)
         return k + nt, j + nm
 
+    def _tf_template(self) -> list[tuple]:
+        """The /tf message for the protobuf runtime (:func:`tf_template`), made at its first use
+        (only the per-record writers and the vectorised encoder's fallback use it); returns
+        its (timestamp, translation, rotation) sub-messages, filled in place per frame."""
+        if self._tf_msg is None:
+            self._tf_msg = tf_template(self._tf_names)
+            self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
+        return self._tf_fields
+
     def _tf_payload(self, t_ns: int, pos: np.ndarray, quat: np.ndarray) -> bytes:
         """One frame ((N, 3) positions, (N, 4) wxyz quaternions) serialised by the protobuf runtime
         (the template filled in place)."""
         sec, nsec = divmod(t_ns, 1_000_000_000)
         pos, quat = pos.tolist(), quat.tolist()
-        for (stamp, tr, rot), p, q in zip(self._tf_fields, pos, quat, strict=True):
+        for (stamp, tr, rot), p, q in zip(self._tf_template(), pos, quat, strict=True):
             stamp.seconds, stamp.nanos = sec, nsec
             tr.x, tr.y, tr.z = p
             rot.w, rot.x, rot.y, rot.z = q
@@ -355,7 +365,7 @@ class Recorder:
 
     def _do_tf(self, t_ns: int, xpos: np.ndarray, xquat: np.ndarray) -> None:
         sec, nsec = divmod(t_ns, 1_000_000_000)
-        for (stamp, tr, rot), p, q in zip(self._tf_fields, xpos.tolist(), xquat.tolist(), strict=True):
+        for (stamp, tr, rot), p, q in zip(self._tf_template(), xpos.tolist(), xquat.tolist(), strict=True):
             stamp.seconds, stamp.nanos = sec, nsec
             tr.x, tr.y, tr.z = p
             rot.w, rot.x, rot.y, rot.z = q
@@ -381,11 +391,9 @@ class Recorder:
 
     def attach_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes]) -> None:
         """Attach the compiled MJCF and its assets, and write the ``/scene`` geometry."""
-        if self._tf_msg is not None:
+        if self._tf_names is not None:
             raise RuntimeError("a recording holds one model; attach_model() was already called")
         self._tf_names = body_names(model)
-        self._tf_msg = tf_template(self._tf_names)
-        self._tf_fields = [(t.timestamp, t.translation, t.rotation) for t in self._tf_msg.transforms]
         shapes = drawable_geoms(model)
         for shape in shapes:
             self._body_shapes.setdefault(shape.body, []).append(shape)
@@ -410,7 +418,7 @@ class Recorder:
 
     def _bind_tf(self, data: mujoco.MjData) -> None:
         """Check ``data`` and keep live views of its ``xpos`` and ``xquat`` for :meth:`write_tf`."""
-        if self._tf_msg is None:
+        if self._tf_names is None:
             raise RuntimeError("attach_model() must be called before write_tf()")
         if self._done:
             raise RuntimeError("recording already closed")
