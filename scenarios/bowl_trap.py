@@ -5,7 +5,9 @@ Prediction (pure, ``feedsim.bowl.traps``): T(alpha, beta) passes the pose iff ev
 placement.  The time of either fate is predicted from the conveying theory's mean speed
 (``feedsim.bowl.conveying``) for the track's drive.  Simulation: MuJoCo conveys the part, in that
 pose, from just upstream of the trap (the seed picks the pose as seed mod k unless ``pose`` is set,
-and draws a start offset, a 1-degree yaw jitter and the drive's phase).
+and draws a start offset, a 1-degree yaw jitter and the drive's phase).  The drive is the straight
+track's trap drive (2.5 g, 20 Hz, 20 degrees) unless ``accel_g``/``freq_hz`` are set; ``width_m`` the
+track width (default the bowl model's 45 mm).
 
 Checks: the simulated fate equals the predicted one.  A part that stays on the track in another pose
 (``reoriented``) breaks the paper's idealisation that rejected parts always leave the track; the
@@ -45,10 +47,16 @@ def _check_part(spec: str) -> str:
     return spec
 
 
+def _drive(p: Params):
+    """The track drive of a run: the trap drive with ``accel_g``/``freq_hz`` (g, Hz) as set."""
+    from feedsim.bowl.plant import TRAP_DRIVE, Drive
+
+    return Drive(float(p.accel_g), float(p.freq_hz), TRAP_DRIVE.angle_rad)
+
+
 def setup(p: Params) -> TrapSetup:
     from feedsim.bowl import conveying
     from feedsim.bowl.hopping import dynamic_check
-    from feedsim.bowl.plant import TRAP_DRIVE
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
     from feedsim.bowl.traps import check
@@ -58,11 +66,11 @@ def setup(p: Params) -> TrapSetup:
         raise InputError(f"bowl-trap: need alpha < beta, got alpha {p.alpha:g}, beta {p.beta:g}")
     part = load_part3d(p.part)
     poses = track_poses(part)
-    rows = check(poses, TRACK.width_m, p.alpha, p.beta)
-    d = TRAP_DRIVE
+    rows = check(poses, p.width_m, p.alpha, p.beta)
+    d = _drive(p)
     speed = float(conveying.steady_state(d.accel_g, d.freq_hz, d.angle_rad, TRACK.slope_rad, TRACK.mu).speed_m_s)
     drive = (d.accel_g, d.freq_hz, d.angle_rad)
-    dyn = dynamic_check(part, poses, TRACK.width_m, p.alpha, p.beta, speed_m_s=speed, drive=drive, tilt_rad=p.tilt_rad)
+    dyn = dynamic_check(part, poses, p.width_m, p.alpha, p.beta, speed_m_s=speed, drive=drive, tilt_rad=p.tilt_rad)
     return TrapSetup(
         part,
         poses,
@@ -75,7 +83,7 @@ def setup(p: Params) -> TrapSetup:
 
 
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.bowl.plant import BowlPlant, Trap, frame_rotation, run_crossing, trap_scene
+    from feedsim.bowl.plant import BowlPlant, Trap, classify_pose, frame_rotation, run_crossing, trap_scene
     from feedsim.bowl.track import TRACK
     from feedsim.sim.scene import compile_scene
 
@@ -87,8 +95,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     idx = ctx.seed % k if p.pose < 0 else p.pose
     pose = prep.poses[idx]
     trap = Trap(p.alpha, p.beta, 0.0)
-    track = replace(TRACK, tilt_rad=p.tilt_rad)
-    crossing = trap_scene(prep.part, pose, trap, seed=int(ctx.rng.integers(2**31)), track=track)
+    track = replace(TRACK, tilt_rad=p.tilt_rad, width_m=p.width_m)
+    crossing = trap_scene(prep.part, pose, trap, seed=int(ctx.rng.integers(2**31)), track=track, drive=_drive(p))
     sim = ctx.simulate(compile_scene(crossing.root))
     plant = BowlPlant(sim, drive=crossing.drive)
 
@@ -106,13 +114,18 @@ def run(ctx: RunContext) -> ScenarioResult:
     sim.event("start", f"{prep.part.name} pose {idx} at x = {crossing.x_start_m * 1e3:.1f} mm", pose=idx)
     res = run_crossing(plant, crossing, max_time_s=p.max_time_s)
     sim.event("fate", f"{res['fate']} at x = {res['x_m'] * 1e3:.1f} mm", fate=res["fate"])
+    # the pose it rides on where it stayed on the track (-1: none of the poses, or it fell)
+    final = classify_pose(prep.part, prep.poses, res["R_track_part"]) if res["fate"] != "rejected" else None
+    final_id = -1 if final is None else int(final)
 
     notes = []
     if res["fate"] == "reoriented":
+        into = f"pose {final_id}" if final_id >= 0 else "no stable track pose"
+        fed = "" if final_id < 0 or not prep.passes[final_id] else ", the pose this trap feeds"
         notes.append(
-            f"pose {idx} was unsettled by the trap but stayed on the track in another pose (floor normal turned "
-            f"{res['tilt_rad']:.2f} rad): the paper's idealisation that rejected parts always leave the track "
-            "fails here"
+            f"pose {idx} was unsettled by the trap but stayed on the track in another pose ({into}{fed}; floor "
+            f"normal turned {res['tilt_rad']:.2f} rad): the paper's idealisation that rejected parts always "
+            "leave the track fails here"
         )
     if res["fate"] == "stuck":
         where = (
@@ -146,6 +159,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             "stable_pose_count": k,
             "tip_ratio": ratio,
             "rejection_reliable": dyn.get("rejection_reliable"),
+            "final_pose": final_id,
         },
         checks=checks,
         notes=notes,
@@ -173,11 +187,16 @@ SCENARIO = Scenario(
             minimum=0.0,
             maximum=0.2,
         ),
+        # the straight track's trap drive (feedsim.bowl.plant.TRAP_DRIVE: 2.5 g, 20 Hz, sliding); a slower
+        # drive gives a shallow topple more time (docs/bowl.md, the chamfered peg)
+        Param("accel_g", float, 2.5, unit="g", help="drive acceleration amplitude", minimum=0.1, maximum=10.0),
+        Param("freq_hz", float, 20.0, unit="Hz", help="drive frequency", minimum=5.0, maximum=200.0),
+        Param("width_m", float, TRACK.width_m, unit="m", help="track width", minimum=0.005, maximum=0.2),
         Param(
             "max_time_s", float, 12.0, unit="s", help="give up after this much drive time", minimum=1.0, maximum=120.0
         ),
     ),
     run=run,
     setup=setup,
-    setup_params=("part", "alpha", "beta", "tilt_rad"),
+    setup_params=("part", "alpha", "beta", "tilt_rad", "accel_g", "freq_hz", "width_m"),
 )

@@ -542,6 +542,48 @@ def trap_scene(
     return Crossing(root, drive, trap, float(x0), float(finish), float(phase_t), float(x_far + reach + 0.004))
 
 
+def _footprint(R: np.ndarray, verts_c: np.ndarray, tol_m: float) -> tuple[np.ndarray, float]:
+    """(floor-contact vertices' (x, y) relative to C, (k, 2); C's height) of the part turned by ``R``."""
+    w = verts_c @ np.asarray(R).T
+    zmin = float(w[:, 2].min())
+    return w[w[:, 2] <= zmin + tol_m, :2], -zmin
+
+
+def classify_pose(
+    part: Part3D,
+    poses: list[TrackPose],
+    R_track_part: np.ndarray,
+    *,
+    max_yaw_rad: float = float(np.deg2rad(60.0)),
+    tol_m: float = 0.001,
+) -> int | None:
+    """The track pose a part resting with orientation ``R_track_part`` ((3, 3), part frame -> track frame) is in.
+
+    Matched by its footprint: the vertices within ``tol_m`` of its lowest point, relative to C, and C's
+    height, against each pose's, turned about the vertical by at most ``max_yaw_rad`` (the part keeps its
+    rough heading along the track: the chamfered peg lying chamfer first and chamfer last are the same
+    footprint turned by pi, poses 1 and 3).  The best pose whose footprint matches to ``tol_m``
+    (Hausdorff distance of the vertex sets, metres) and whose C height matches to ``tol_m``; None if none
+    does (the part is not resting on a face, or the poses' list lacks it).
+    """
+    verts = np.asarray(part.mesh.vertices, float) - np.asarray(part.com, float)
+    fp, h = _footprint(R_track_part, verts, tol_m)
+    yaws = np.linspace(-max_yaw_rad, max_yaw_rad, 2 * int(np.ceil(np.rad2deg(max_yaw_rad))) + 1)
+    best: tuple[float, int] | None = None
+    for pose in poses:
+        fq, hq = _footprint(pose.transform[:3, :3], verts, tol_m)
+        if abs(hq - h) > tol_m:
+            continue
+        for yaw in yaws:
+            c, sn = np.cos(yaw), np.sin(yaw)
+            rot = fq @ np.array([[c, sn], [-sn, c]])
+            d = np.linalg.norm(rot[:, None, :] - fp[None, :, :], axis=2)
+            dist = float(max(d.min(axis=0).max(), d.min(axis=1).max()))
+            if dist <= tol_m and (best is None or dist < best[0]):
+                best = (dist, int(pose.id))
+    return None if best is None else best[1]
+
+
 def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12.0) -> dict:
     """Drive ``plant`` (built from ``crossing.root``) until the part passes, falls or time runs out.
 
@@ -554,7 +596,9 @@ def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12
 
     Returns:
         ``{"fate", "time_s" (drive time), "x_m" (C_i's track x at the fate), "tilt_rad" (turn of
-        the floor normal from the start pose), "wall_s", "steps"}``.
+        the floor normal from the start pose), "R_track_part" ((3, 3) the part's final orientation, part
+        frame -> track frame: :func:`classify_pose` names the pose a reoriented part rides on in),
+        "wall_s", "steps"}``.
     """
     import time
 
@@ -587,11 +631,14 @@ def run_crossing(plant: BowlPlant, crossing: Crossing, *, max_time_s: float = 12
         if tilt >= 0.2 and p[0] > (crossing.x_clear_m if np.isfinite(crossing.x_clear_m) else crossing.x_finish_m):
             fate = "reoriented"
             break
+    Rq = np.zeros(9)
+    mujoco.mju_quat2Mat(Rq, plant.part_in_track("part")[1])
     return {
         "fate": fate,
         "time_s": steps * dt,
         "x_m": x_fate,
         "tilt_rad": tilt,
+        "R_track_part": Rq.reshape(3, 3),
         "wall_s": time.perf_counter() - t0,
         "steps": steps,
         "x_start_m": crossing.x_start_m,

@@ -692,3 +692,84 @@ def check(
             }
         )
     return out
+
+
+# --- poses a V-trap can barely tell apart ---------------------------------------------------------------
+@dataclass(frozen=True)
+class TranslatedPair:
+    """Two poses whose floor features, relative to C, differ by a shift along the track.
+
+    With C_i = (x_i, y), C_j = (x_j, y) at the same distance from the wall, ``offset_m`` = d:
+    F_j - C_j = F_i - C_i + (d, 0) (clipped features, metres).  A trap placement of pose j at apex x0 is
+    the placement of pose i at x0 - (x_j - x_i) - d with C_i replaced by the point d behind it, because a
+    trap's cone is invariant under shifts along the wall.  So wherever pose i keeps C_i over the convex
+    hull H of its remaining floor (safe over the trap, or with C_i not over it and C_i on its own floor
+    features, ``c_on_features_i``), C_j is at most |d| outside pose j's remaining hull: at every trap
+    that passes pose i, pose j's rejection is a topple with overhang <= |d|, and vice versa
+    (``c_on_features_j``).  ``overhang_bound_m`` = |d|.  ``same_height``: C is as high in both poses, so
+    projecting it along gravity on the tilted track (:func:`feedsim.bowl.poses.gravity_projected`) moves
+    both alike and the bound holds for that test too.
+    """
+
+    poses: tuple[int, int]
+    offset_m: float
+    c_on_features: tuple[bool, bool]
+    same_height: bool = True
+
+    @property
+    def overhang_bound_m(self) -> float:
+        return abs(self.offset_m)
+
+    def bound_holds_when_fed(self, pose: int) -> bool:
+        """The bound on the other pose's overhang holds at every trap that passes ``pose``."""
+        return bool(self.c_on_features[self.poses.index(pose)]) if pose in self.poses else False
+
+    def as_dict(self) -> dict:
+        """JSON form (``vtrap design --json`` field ``translated_poses``)."""
+        return {
+            "poses": list(self.poses),
+            "offset_m": self.offset_m,
+            "overhang_bound_m": self.overhang_bound_m,
+            "bound_holds_when_fed": [p for p in self.poses if self.bound_holds_when_fed(p)],
+            "same_height": self.same_height,
+        }
+
+
+def _unique_rows(v: np.ndarray, tol: float) -> np.ndarray:
+    """The rows of ``v`` ((n, 2)) with duplicates within the ``tol`` grid dropped (the first kept, unrounded)."""
+    _, idx = np.unique(np.round(v / tol).astype(np.int64), axis=0, return_index=True)
+    return v[np.sort(idx)]
+
+
+def translated_pairs(preps: list[PreparedPose], rel_tol: float = 1e-7) -> list[TranslatedPair]:
+    """Every pair of on-track poses whose clipped floor features, seen from C, are one shift along the
+    track apart (:class:`TranslatedPair`; shift 0, congruent poses, excluded).  Tolerance ``rel_tol`` of
+    the features' size: matched vertex sets, Hausdorff distance and area of the shifted features."""
+    import shapely.affinity
+
+    out = []
+    ok = [p for p in preps if p.on_track and len(p.verts)]
+    for a in range(len(ok)):
+        for b in range(a + 1, len(ok)):
+            pi, pj = ok[a], ok[b]
+            tol = rel_tol * max(pi.scale, pj.scale)
+            if abs(pi.c[1] - pj.c[1]) > tol:
+                continue
+            vi, vj = (_unique_rows(p.verts - p.c, tol) for p in (pi, pj))
+            if len(vi) != len(vj):
+                continue
+            d = float(vj[:, 0].mean() - vi[:, 0].mean())
+            if abs(d) <= 10 * tol or abs(vj[:, 1].mean() - vi[:, 1].mean()) > 10 * tol:
+                continue
+            moved = vi + np.array([d, 0.0])
+            near = np.min(np.linalg.norm(moved[:, None, :] - vj[None, :, :], axis=2), axis=1)
+            if near.max() > 10 * tol:
+                continue
+            gi = shapely.affinity.translate(pi.features.geometry(), d + pj.c[0] - pi.c[0], pj.c[1] - pi.c[1])
+            gj = pj.features.geometry()
+            if gi.hausdorff_distance(gj) > 10 * tol or abs(gi.area - gj.area) > 10 * tol * max(pi.scale, 1e-9):
+                continue
+            on = tuple(bool(p.features.geometry().buffer(tol).covers(sg.Point(p.c))) for p in (pi, pj))
+            same_h = abs(float(pi.pose.com[2]) - float(pj.pose.com[2])) <= tol
+            out.append(TranslatedPair((int(pi.pose.id), int(pj.pose.id)), d, on, same_h))
+    return out

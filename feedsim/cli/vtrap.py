@@ -61,6 +61,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="N",
         help="alphas of Sigma scored by the dynamic topple criterion for dynamic_trap (0: skip; default 18)",
     )
+    p.add_argument(
+        "--fed-wall-gap",
+        default=None,
+        metavar="M",
+        help="dynamic_trap: the fed pose must still pass this far off the wall, m (default 0.0005)",
+    )
+    p.add_argument(
+        "--fed-yaw",
+        default=None,
+        metavar="RAD",
+        help="dynamic_trap: ... and turned by +-RAD about its wall contact (default 1 deg = 0.01745)",
+    )
     p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
     p.add_argument(
         "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
@@ -91,6 +103,13 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tilt", default=None, metavar="RAD", help="track tilt towards the wall, rad (default: the bowl model's 1 deg)"
     )
+    p.add_argument(
+        "--accel-g",
+        default=None,
+        metavar="A",
+        help="trap drive amplitude along the vibration line, g (default 2.5: the straight track's trap drive)",
+    )
+    p.add_argument("--freq", default=None, metavar="HZ", help="trap drive frequency, Hz (default 20)")
 
 
 def _register_sim_flags(p: argparse.ArgumentParser) -> None:
@@ -251,6 +270,27 @@ def parse_tilt(text: str | None) -> float:
     return parse("--tilt", text, non_negative(0.2, unit="rad"))
 
 
+DEFAULT_FED_WALL_GAP_M = 0.0005  # the fed pose's cap: 0.5 mm off the wall (validated, docs/bowl.md)
+DEFAULT_FED_YAW_RAD = float(np.deg2rad(1.0))  # ... and turned 1 degree
+
+
+def parse_trap_drive(args: argparse.Namespace) -> tuple[float, float, float]:
+    """``--accel-g``, ``--freq`` of ``vtrap design/check``: the trap drive (accel_g, freq_hz, angle_rad).
+
+    Defaults: the straight track's trap drive (2.5 g, 20 Hz, 20 degrees); the angle is fixed.  Bounds
+    as the ``bowl-trap`` scenario's: 0.1 <= A <= 10 g, 5 <= HZ <= 200 Hz.
+    """
+    from feedsim.bowl.hopping import TRAP_DRIVE
+
+    a = TRAP_DRIVE[0] if args.accel_g is None else parse("--accel-g", args.accel_g, positive())
+    if not 0.1 <= a <= 10.0:
+        raise InputError(f"--accel-g: expected 0.1..10 g for the trap drive, got {a:g}")
+    f = TRAP_DRIVE[1] if args.freq is None else parse("--freq", args.freq, positive())
+    if not 5.0 <= f <= 200.0:
+        raise InputError(f"--freq: expected 5..200 Hz for the trap drive, got {f:g}")
+    return float(a), float(f), TRAP_DRIVE[2]
+
+
 def parse_width(text: str | None) -> float:
     from feedsim.bowl.track import DEFAULT_WIDTH_M
 
@@ -293,6 +333,15 @@ def cmd_design(args: argparse.Namespace) -> int:
     from feedsim.outputs import check_writable
 
     n_dyn = parse("--dynamic-alphas", args.dynamic_alphas, integer(0, 200))  # 0: skip
+    drive = parse_trap_drive(args)
+    gap = (
+        DEFAULT_FED_WALL_GAP_M
+        if args.fed_wall_gap is None
+        else parse("--fed-wall-gap", args.fed_wall_gap, non_negative(0.01, unit="m"))
+    )
+    yaw = (
+        DEFAULT_FED_YAW_RAD if args.fed_yaw is None else parse("--fed-yaw", args.fed_yaw, non_negative(0.2, unit="rad"))
+    )
     for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
         if out is not None:
             check_writable(out, what=flag, suffixes=(".png",))
@@ -314,6 +363,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         "values (non-decreasing in alpha), so sigma.cells are proven alpha-intervals whose ends are "
         "located to alpha_error_*_rad and Sigma's beta ends are known to sigma.beta_bracket_rad",
         "sigma": _sigma_json(d.sigma),
+        "translated_poses": [tp.as_dict() for tp in traps.translated_pairs(d.preps)],
         "hopping": None,
         "robust_trap": None,
     }
@@ -329,20 +379,18 @@ def cmd_design(args: argparse.Namespace) -> int:
         }
     payload["dynamic_trap"] = None
     if n_dyn:
-        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, tilt=tilt)
+        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw)
+        _mark_translated(payload["dynamic_trap"], payload["translated_poses"])
     if getattr(args, "sim_hop", False):
         from feedsim.bowl import plant as bplant
 
-        meas = bplant.measure_hop_distances(part, poses)
+        sim_drive = bplant.Drive(*drive)
+        meas = bplant.measure_hop_distances(part, poses, drive=sim_drive)
         dj = {pid: m["jump_eff_m"] for pid, m in meas.items()}
         ds = {pid: m["slide_eff_m"] for pid, m in meas.items()}
         hop = hopping.most_robust(d, jump_m=dj, slide_m=ds)
         payload["hop_trap"] = {
-            "drive": {
-                "accel_g": bplant.TRAP_DRIVE.accel_g,
-                "freq_hz": bplant.TRAP_DRIVE.freq_hz,
-                "angle_rad": bplant.TRAP_DRIVE.angle_rad,
-            },
+            "drive": {"accel_g": sim_drive.accel_g, "freq_hz": sim_drive.freq_hz, "angle_rad": sim_drive.angle_rad},
             "measured": {
                 str(pid): {k: m[k] for k in ("motion", "advance_m", "forward_m", "jump_m", "slide_m", "jump_eff_m")}
                 for pid, m in meas.items()
@@ -361,8 +409,9 @@ def cmd_design(args: argparse.Namespace) -> int:
         if n_dyn:
             speeds = {pid: max(m["speed_m_s"], 1e-6) for pid, m in meas.items()}
             payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(
-                d, part, n_dyn, speed=speeds, jump=dj, slide=ds, tilt=tilt
+                d, part, n_dyn, speed=speeds, jump=dj, slide=ds, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw
             )
+            _mark_translated(payload["hop_trap"]["dynamic_trap"], payload["translated_poses"])
     if jump is not None:
         jv = []
         for s in d.solutions:
@@ -433,12 +482,28 @@ def cmd_design(args: argparse.Namespace) -> int:
                 rows = [s for s in p["solutions"] if s["pose"] == pose]
                 a = np.rad2deg([r["alpha"] for r in rows])
                 lines.append(f"pose {pose}: fed for {len(rows)} sampled alphas in {a.min():.2f}..{a.max():.2f} deg")
+        for tp in p.get("translated_poses") or []:
+            i, j = tp["poses"]
+            lines.append(
+                f"poses {i} and {j}: the same floor features shifted {abs(tp['offset_m']) * 1e3:.3f} mm along the "
+                f"track (seen from C): a trap that passes "
+                + (" or ".join(f"pose {k}" for k in tp["bound_holds_when_fed"]) or "either (C off its floor)")
+                + f" leaves the other at most {tp['overhang_bound_m'] * 1e3:.3f} mm outside its support"
+            )
         rec = p.get("dynamic_trap")
         if rec:
             lines.append(
                 f"recommended trap: T({rec['alpha']:.4f}, {rec['beta']:.4f}) rad feeds pose {rec['pose']} "
                 f"(dynamic_trap; rejections {'all' if rec['reliable'] else 'not all'} reliable)"
             )
+            for t in rec.get("translated_unreliable") or []:
+                lines.append(
+                    f"  pose {t['pose']} (unreliable, tip ratio {t['tip_ratio']:.2g}) is the fed pose shifted "
+                    f"{abs(t['offset_m']) * 1e3:.3f} mm: no V-trap passing pose {rec['pose']} tips it over by more "
+                    f"than {t['overhang_bound_m'] * 1e3:.3f} mm (here {t['overhang_m'] * 1e3:.3f} mm over a "
+                    f"{t['stretch_m'] * 1e3:.3f} mm stretch; the fed pose's cap {rec['fed_wall_gap_m'] * 1e3:.2g} mm "
+                    f"off the wall, turned {math.degrees(rec['fed_yaw_rad']):.2g} deg, takes the rest)"
+                )
         elif p.get("robust_trap"):
             rec = p["robust_trap"]
             lines.append(
@@ -458,6 +523,33 @@ def cmd_design(args: argparse.Namespace) -> int:
 
     emit(payload, as_json=args.json, text=text)
     return 0
+
+
+def _mark_translated(rec: dict | None, pairs: list[dict]) -> None:
+    """``dynamic_trap.translated_unreliable``: its unreliable rejected poses that are the fed pose shifted
+    along the track (``translated_poses``), each with the proven bound on its overhang at any trap passing
+    the fed pose and the overhang and stretch the trap leaves it."""
+    if rec is None:
+        return
+    out = []
+    for tp in pairs:
+        if rec["pose"] not in tp["poses"] or rec["pose"] not in tp["bound_holds_when_fed"]:
+            continue
+        other = tp["poses"][1 - tp["poses"].index(rec["pose"])]
+        if other not in rec["unreliable_poses"]:
+            continue
+        rj = rec["rejections"][str(other)]
+        out.append(
+            {
+                "pose": other,
+                "offset_m": tp["offset_m"],
+                "overhang_bound_m": tp["overhang_bound_m"],
+                "overhang_m": rj["overhang_m"],
+                "stretch_m": rj["stretch_m"],
+                "tip_ratio": rj["tip_ratio"],
+            }
+        )
+    rec["translated_unreliable"] = out
 
 
 def _sigma_json(s) -> dict | None:
@@ -484,20 +576,36 @@ def _sigma_json(s) -> dict | None:
     }
 
 
-def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0, tilt: float) -> dict | None:
+def _dynamic_trap(
+    d,
+    part,
+    n_alphas: int,
+    *,
+    speed=None,
+    jump=0.0,
+    slide=0.0,
+    tilt: float,
+    drive: tuple[float, float, float] | None = None,
+    wall_gap: float = DEFAULT_FED_WALL_GAP_M,
+    yaw: float = DEFAULT_FED_YAW_RAD,
+) -> dict | None:
     """``dynamic_trap``: the trap of Sigma with the largest robustness margin (``hopping.robust_dynamic``)
-    at the straight track's trap drive, on the tilted track; ``speed`` None: the conveying theory's."""
+    under ``drive`` ((accel_g, freq_hz, angle_rad); None: the straight track's trap drive), on the tilted
+    track, the fed pose capped ``wall_gap`` m off the wall and turned +-``yaw`` rad; ``speed`` None: the
+    conveying theory's at that drive."""
     from feedsim.bowl import conveying, hopping
     from feedsim.bowl.track import TRACK
 
-    a_g, f_hz, ang = hopping.TRAP_DRIVE
+    a_g, f_hz, ang = hopping.TRAP_DRIVE if drive is None else drive
     theory = float(conveying.steady_state(a_g, f_hz, ang, TRACK.slope_rad, TRACK.mu).speed_m_s)
     v = theory if speed is None else speed
     r = hopping.robust_dynamic(
         d,
         part,
         speed_m_s=v,
-        drive=hopping.TRAP_DRIVE,
+        drive=(a_g, f_hz, ang),
+        wall_gap_m=wall_gap,
+        yaw_rad=yaw,
         slope_rad=TRACK.slope_rad,
         tilt_rad=tilt,
         jump_m=jump,
@@ -510,6 +618,8 @@ def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0, ti
         **r.as_dict(),
         "speed_m_s": v if speed is None else {str(k): x for k, x in sorted(v.items())},
         "drive": {"accel_g": a_g, "freq_hz": f_hz, "angle_rad": ang},
+        "fed_wall_gap_m": wall_gap,
+        "fed_yaw_rad": yaw,
         "slope_rad": TRACK.slope_rad,
         "tilt_rad": tilt,
         "tip_angle_rad": hopping.TIP_ANGLE_RAD,
@@ -517,9 +627,22 @@ def _dynamic_trap(d, part, n_alphas: int, *, speed=None, jump=0.0, slide=0.0, ti
 
 
 def sim_counts(
-    part_spec: str, n_poses: int, alpha: float, beta: float, *, runs: int, workers: int, out, tilt: float | None = None
+    part_spec: str,
+    n_poses: int,
+    alpha: float,
+    beta: float,
+    *,
+    runs: int,
+    workers: int,
+    out,
+    tilt: float | None = None,
+    drive: tuple[float, float] | None = None,
+    width: float | None = None,
 ) -> dict:
     """``vtrap check --sim``: ``runs`` seeded ``bowl-trap`` crossings per pose through the sweep engine.
+
+    ``tilt`` (rad), ``drive`` ((accel_g, freq_hz)) and ``width`` (m): the scenario's ``tilt_rad``,
+    ``accel_g``/``freq_hz`` and ``width_m``; None keeps its default (the model's track, the trap drive).
 
     Returns per pose id the fate counts (passed, rejected, reoriented, stuck, errors) and the sweep's
     ``summary`` under key ``"sweep"``.
@@ -536,7 +659,9 @@ def sim_counts(
             range(0, runs),
             out=path,
             sets={"part": part_spec, "alpha": repr(alpha), "beta": repr(beta)}
-            | ({} if tilt is None else {"tilt_rad": repr(tilt)}),
+            | ({} if tilt is None else {"tilt_rad": repr(tilt)})
+            | ({} if drive is None else {"accel_g": repr(float(drive[0])), "freq_hz": repr(float(drive[1]))})
+            | ({} if width is None else {"width_m": repr(float(width))}),
             grid={"pose": [str(i) for i in range(n_poses)]},
             workers=workers,
             progress=False,
@@ -551,6 +676,12 @@ def sim_counts(
             continue
         fate = decode(row.get("check.fate.simulated"))
         c[fate] = c.get(fate, 0) + 1
+        if fate in ("reoriented", "stuck"):  # the pose it stayed on the track in (-1: none; absent: older rows)
+            final = row.get("metric.final_pose")
+            key = "reoriented_into" if fate == "reoriented" else "stuck_in"
+            into = c.setdefault(key, {})
+            name = "unknown" if final is None else ("none" if int(final) < 0 else str(int(final)))
+            into[name] = into.get(name, 0) + 1
     counts["sweep"] = {k: res.summary[k] for k in ("runs", "passed", "failed", "errors", "workers", "wall_time_s")}
     return counts
 
@@ -590,6 +721,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     alpha = parse("--alpha", args.alpha, finite())
     beta = parse("--beta", args.beta, finite())
     tilt = parse_tilt(args.tilt)
+    drive = parse_trap_drive(args)
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
     sim = bool(getattr(args, "sim", False))
@@ -613,7 +745,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     _unsafe_kinds(rows, poses, width, alpha, beta)
     from feedsim.bowl.hopping import dynamic_check
 
-    dyn = dynamic_check(part, poses, width, alpha, beta, tilt_rad=tilt)
+    dyn = dynamic_check(part, poses, width, alpha, beta, tilt_rad=tilt, drive=drive)
     for r in rows:
         r.update(dyn[r["id"]])
     payload: dict[str, Any] = {
@@ -622,22 +754,29 @@ def cmd_check(args: argparse.Namespace) -> int:
         "beta": beta,
         "width": width,
         "tilt_rad": tilt,
+        "drive": {"accel_g": drive[0], "freq_hz": drive[1], "angle_rad": drive[2]},
         "poses": rows,
     }
     payload["fed_pose"] = (
         rows[[r["passes"] for r in rows].index(True)]["id"] if sum(r["passes"] for r in rows) == 1 else None
     )
     if sim:
-        from feedsim.bowl import plant as validation
+        from feedsim.bowl.hopping import TRAP_DRIVE
         from feedsim.bowl.track import DEFAULT_WIDTH_M
 
-        if abs(width - DEFAULT_WIDTH_M) > 1e-12:
-            results = validation.cross_trap_all(part, poses, alpha, beta, width_m=width, runs=runs)
-        else:
-            results = sim_counts(
-                args.part, len(poses), alpha, beta, runs=runs, workers=workers, out=args.out, tilt=tilt
-            )
-            payload["sweep"] = results.pop("sweep")
+        results = sim_counts(
+            args.part,
+            len(poses),
+            alpha,
+            beta,
+            runs=runs,
+            workers=workers,
+            out=args.out,
+            tilt=tilt,
+            drive=None if drive == TRAP_DRIVE else drive[:2],
+            width=None if abs(width - DEFAULT_WIDTH_M) <= 1e-12 else width,
+        )
+        payload["sweep"] = results.pop("sweep")
         for r in rows:
             r["sim"] = results.get(r["id"])
 
@@ -653,6 +792,11 @@ def cmd_check(args: argparse.Namespace) -> int:
                 extra += f"   sim: {sm['passed']}/{sm['runs']} passed, {sm['rejected']} rejected"
                 if sm.get("reoriented"):
                     extra += f", {sm['reoriented']} stayed on the track reoriented"
+                    into = sm.get("reoriented_into") or {}
+                    if into:
+                        extra += " (into " + ", ".join(f"pose {k}: {n}" for k, n in sorted(into.items())) + ")"
+                if sm.get("stuck"):
+                    extra += f", {sm['stuck']} stuck"
             lines.append(f"  pose {r['id']}: {s}{extra}")
         return "\n".join(lines)
 
