@@ -27,11 +27,18 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
+
+if TYPE_CHECKING:
+    from feedsim.bowl.hopping import DynamicTrap
+    from feedsim.bowl.poses import TrackPose
+    from feedsim.bowl.track import BowlTrack
+    from feedsim.parts3d.part import Part3D
 
 STUCK_WINDOW_S = 5.0  # a part on the track that moved less than STUCK_MOVE_M in this long is stuck
 STUCK_MOVE_M = 0.003
@@ -60,6 +67,31 @@ def _pose_of(part, poses, R_rel: np.ndarray) -> tuple[int, float]:
     return best
 
 
+DESIGN_ALPHA_RANGE = (float(np.deg2rad(20.0)), float(np.deg2rad(160.0)))  # vtrap design's defaults
+DESIGN_BETA_RANGE = (float(np.deg2rad(20.0)), float(np.deg2rad(175.0)))
+_DESIGNS: dict[tuple, DynamicTrap | None] = {}
+
+
+def designed_trap(
+    part: Part3D, poses: list[TrackPose], track: BowlTrack, drive: tuple[float, float, float]
+) -> DynamicTrap | None:
+    """The part's designed trap on this track: ``vtrap design PART``'s ``dynamic_trap``, computed here
+    by the same code (:func:`feedsim.bowl.traps.design` over Sigma, 0.25-degree alpha grid, then
+    :func:`feedsim.bowl.hopping.robust_dynamic` at the conveying theory's speed under ``drive``
+    (accel g, Hz, rad) on the track's slope and tilt).  A :class:`feedsim.bowl.hopping.DynamicTrap`
+    (alpha, beta rad; fed pose), or None when Sigma is empty.  Cached per part, track and drive."""
+    from feedsim.bowl import conveying, hopping, traps
+
+    key = (part.digest, track.width_m, track.slope_rad, track.tilt_rad, track.mu, tuple(drive))
+    if key not in _DESIGNS:
+        d = traps.design(poses, track.width_m, DESIGN_ALPHA_RANGE, DESIGN_BETA_RANGE)
+        v = float(np.asarray(conveying.steady_state(*drive, track.slope_rad, track.mu).speed_m_s))
+        _DESIGNS[key] = hopping.robust_dynamic(
+            d, part, speed_m_s=v, drive=tuple(drive), slope_rad=track.slope_rad, tilt_rad=track.tilt_rad
+        )
+    return _DESIGNS[key]
+
+
 def _helix_speed_theory(p, track) -> float:
     """Point-mass conveying speed (m/s) on the helix at the wall: the bowl's drive there is
     ``accel_g`` along a line ``angle_rad`` above the track, whose slope is the helix angle."""
@@ -80,26 +112,39 @@ def run(ctx: RunContext) -> ScenarioResult:
     from feedsim.bowl.track import TRACK
     from feedsim.bowl.traps import check
     from feedsim.contact.bowl import BOWL_TRACK
+    from feedsim.errors import InputError
     from feedsim.parts3d import load_part3d
     from feedsim.sim.scene import add_part, compile_scene
 
     p = ctx.params
-    if not p.alpha < p.beta:
-        from feedsim.errors import InputError
-
-        raise InputError(f"alpha ({p.alpha:g}) must be smaller than beta ({p.beta:g})")
     track = replace(TRACK, tilt_rad=p.tilt_rad)
     part = load_part3d(p.part)
     poses = track_poses(part)
-    rows = check(poses, track.width_m, p.alpha, p.beta)
+    if (p.alpha == 0.0) != (p.beta == 0.0):
+        raise InputError("alpha and beta: set both (a trap) or neither (0, 0: the part's designed trap)")
+    if p.alpha == 0.0:
+        dt = designed_trap(part, poses, track, (p.accel_g, p.freq_hz, p.angle_rad))
+        if dt is None:
+            raise InputError(f"part {p.part!r}: no V-trap on this track feeds exactly one pose (Sigma is empty)")
+        alpha, beta = float(dt.alpha), float(dt.beta)
+        trap_source = (
+            f"designed (vtrap design's dynamic_trap at this drive and tilt: fed pose {dt.pose},"
+            f" rejections {'all' if dt.reliable else 'not all'} reliable)"
+        )
+    else:
+        alpha, beta = float(p.alpha), float(p.beta)
+        trap_source = "set by the caller"
+    if not 0.05 <= alpha < beta:
+        raise InputError(f"alpha ({alpha:g}) must be >= 0.05 and smaller than beta ({beta:g})")
+    rows = check(poses, track.width_m, alpha, beta)
     passes = {r["id"]: r["passes"] for r in rows}
     fed = [i for i, ok in passes.items() if ok]
     # the dynamic topple criterion at this drive and tilt (docs/bowl.md): which rejections it calls reliable
     dyn = dynamic_check(
-        part, poses, track.width_m, p.alpha, p.beta, drive=(p.accel_g, p.freq_hz, p.angle_rad), tilt_rad=track.tilt_rad
+        part, poses, track.width_m, alpha, beta, drive=(p.accel_g, p.freq_hz, p.angle_rad), tilt_rad=track.tilt_rad
     )
     unreliable = sorted(i for i, d in dyn.items() if not passes[i] and d.get("rejection_reliable") is False)
-    trap = helix.HelixTrap(p.trap_theta, p.alpha, p.beta)
+    trap = helix.HelixTrap(p.trap_theta, alpha, beta, apex_x_m=p.trap_apex_m)
     root = build_bowl(track=track, trap=trap, regime=BOWL_TRACK)
     polish_trap_wall(root, track, p.insert_mu)
     rng = ctx.rng
@@ -125,8 +170,6 @@ def run(ctx: RunContext) -> ScenarioResult:
     verts = np.asarray(part.mesh.vertices) - part.com
     r_out = R - track.width_m - float(np.max(np.linalg.norm(verts, axis=1))) - 0.005
     if r_out <= DROP_R_MIN_M:
-        from feedsim.errors import InputError
-
         raise InputError(
             f"part {p.part!r} is too large for the bowl's drop zone"
             f" (radius about C > {R - track.width_m - DROP_R_MIN_M - 0.005:.3f} m)"
@@ -245,14 +288,26 @@ def run(ctx: RunContext) -> ScenarioResult:
         recent = [xx for tt, xx in history[name] if tt >= t_end - STUCK_WINDOW_S - 1e-9]
         if zone in ("helix", "trap", "past_trap") and history[name] and history[name][0][0] <= t_end - STUCK_WINDOW_S:
             if max(np.linalg.norm(xx - x) for xx in recent) < STUCK_MOVE_M:
-                th = float(np.rad2deg(np.arctan2(x[1], x[0]) % (2 * np.pi)))
-                stuck.append(f"{name} ({zone}, {th:.0f} deg)")
+                th_r = float(np.arctan2(x[1], x[0]) % (2 * np.pi))
+                r_p = float(np.hypot(x[0], x[1]))
+                dz = float(x[2] - helix.surface_z(track, np.array(min(r_p, R)), np.array(th_r)))
+                stuck.append(
+                    f"{name} ({zone}, {np.rad2deg(th_r):.0f} deg, {(R - r_p) * 1e3:.0f} mm in from the wall,"
+                    f" C {dz * 1e3:+.0f} mm over the surface)"
+                )
     oriented = sum(1 for d in delivered if d["pose"] in fed)
     resolved = [e for e in passages if e["simulated"] in ("passed", "rejected")]
+    # the rate, factored: parts reaching the trap x the fed pose's share of them x the share of those passing
+    minutes = p.duration_s / 60.0
+    arrivals = [e["pose"] for e in passages] + [v[0] for v in pending.values()]  # identified at the trap
+    fed_arr = [e for e in passages if e["pose"] in fed]
+    fed_passed = sum(e["simulated"] == "passed" for e in fed_arr)
+    fed_pending = sum(v[0] in fed for v in pending.values())
+    in_transit = len(crossed)  # passed the trap, not yet at the top
     v_sim = sum(a for a, _ in climbs) / max(sum(b for _, b in climbs), 1e-9)
     checks = []
     notes = [
-        f"fed pose(s) {fed}; trap T({p.alpha:.4f}, {p.beta:.4f}) at {np.rad2deg(p.trap_theta):.0f} deg,"
+        f"fed pose(s) {fed}; trap T({alpha:.4f}, {beta:.4f}) {trap_source} at {np.rad2deg(p.trap_theta):.0f} deg,"
         f" track tilt {np.rad2deg(track.tilt_rad):.2f} deg",
         "rejections the dynamic topple criterion calls unreliable at this drive and tilt: "
         + (", ".join(f"pose {i} (tip ratio {dyn[i]['tip_ratio']:.2f})" for i in unreliable) or "none"),
@@ -269,6 +324,24 @@ def run(ctx: RunContext) -> ScenarioResult:
             or "none"
         ),
     ]
+    if arrivals:
+        n_fed = len(fed_arr) + fed_pending
+        notes.append(
+            f"rate: {len(arrivals)} parts reached the trap ({len(arrivals) / minutes:.1f}/min)"
+            f" x fed-pose share {n_fed}/{len(arrivals)}"
+            + (f" x passed {fed_passed}/{len(fed_arr)}" if fed_arr else "")
+            + (f" ({fed_pending} fed still at the trap)" if fed_pending else "")
+            + f" = {fed_passed / minutes:.2f} oriented/min through the trap; delivered at the top {oriented}"
+            f" ({oriented / minutes:.2f}/min), {in_transit} past the trap still on the track at the end"
+        )
+        share = Counter(arrivals)
+        notes.append(
+            "arrivals at the trap by pose (share): "
+            + ", ".join(
+                f"pose {k}{'*' if k in fed else ''} {v} ({v / len(arrivals):.0%})" for k, v in sorted(share.items())
+            )
+            + " (* fed)"
+        )
     if fell_off:
         notes.append(
             f"{len(fell_off)} parts fell off the track's inner edge (not into the pit) at "
@@ -287,6 +360,19 @@ def run(ctx: RunContext) -> ScenarioResult:
         )
     else:
         notes.append(f"no part crossed the trap within {p.duration_s:g} s")
+    # stricter: a part that left the track's inner edge at the trap (not into the pit) did not pass
+    # either, so a fed pose lost that way disagrees and a wrong pose leaving that way agrees
+    left = [e for e in passages if e["simulated"] == "fell_off"]
+    if left:
+        checks.append(
+            Check(
+                "trap_fates_with_losses",
+                [e["predicted"] for e in passages],
+                ["passed" if e["simulated"] == "passed" else "rejected" for e in passages],
+                "equal for every passage, a part that fell off the track in the trap's zone counted as not passed",
+                all((e["predicted"] == "passed") == (e["simulated"] == "passed") for e in passages),
+            )
+        )
     for e in passages:
         if e["simulated"] in ("passed", "rejected") and e["predicted"] != e["simulated"]:
             notes.append(f"disagreement: {e['part']} pose {e['pose']} predicted {e['predicted']}, {e['simulated']}")
@@ -316,6 +402,17 @@ def run(ctx: RunContext) -> ScenarioResult:
             "delivered_wrong_pose": len(delivered) - oriented,
             "delivered_bypassing_trap": sum(not d["via_trap"] for d in delivered),
             "oriented_per_min": oriented * 60.0 / p.duration_s,
+            "trap_alpha_rad": alpha,
+            "trap_beta_rad": beta,
+            "fed_pose": fed[0] if len(fed) == 1 else -1,
+            "arrivals_at_trap": len(arrivals),
+            "arrivals_per_min": len(arrivals) / minutes,
+            "fed_pose_arrivals": len(fed_arr) + fed_pending,
+            "fed_pose_share": (len(fed_arr) + fed_pending) / max(len(arrivals), 1),
+            "fed_pose_passed": fed_passed,
+            "fed_pose_lost": sum(e["simulated"] != "passed" for e in fed_arr),
+            "oriented_through_trap_per_min": fed_passed / minutes,
+            "passed_in_transit_at_end": in_transit,
             "first_delivery_s": min((d["t_s"] for d in delivered), default=float("nan")),
             "trap_passages": len(passages),
             "trap_passed": sum(e["simulated"] == "passed" for e in passages),
@@ -339,7 +436,7 @@ SCENARIO = Scenario(
     device="bowl",
     description="parts dropped into the vibrating helical bowl climb through a V-trap; oriented parts per minute",
     params=(
-        Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=_check_part),
+        Param("part", str, "hex-prism", help="built-in 3-D part name or a mesh file", check=_check_part),
         Param("n_parts", int, 20, help="parts dropped into the bowl", minimum=1, maximum=40),
         Param(
             "feed_interval_s",
@@ -378,10 +475,27 @@ SCENARIO = Scenario(
             minimum=0.0,
             maximum=float(np.deg2rad(5.0)),
         ),
-        # the l-block's designed trap on the 1-degree track (vtrap design l-block --tilt 0.01745: dynamic_trap,
-        # 160/160 rejections, 20/20 fed on the straight track; docs/bowl.md).  On 3 degrees: T(0.7287, 2.8031)
-        Param("alpha", float, 0.6370, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
-        Param("beta", float, 2.7979, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),
+        # 0, 0: the part's designed trap, computed at the start of the run (designed_trap: vtrap design's
+        # dynamic_trap; l-block on the 1-degree track T(0.6370, 2.7979), 160/160 rejections and 20/20 fed
+        # on the straight track; docs/bowl.md)
+        Param(
+            "alpha",
+            float,
+            0.0,
+            unit="rad",
+            help="left trap edge angle (0, with beta 0: the part's designed trap, vtrap design's dynamic_trap)",
+            minimum=0.0,
+            maximum=3.09,
+        ),
+        Param(
+            "beta",
+            float,
+            0.0,
+            unit="rad",
+            help="right trap edge angle (> alpha; 0, with alpha 0: the part's designed trap)",
+            minimum=0.0,
+            maximum=3.09,
+        ),
         Param(
             "trap_theta",
             float,
@@ -390,6 +504,16 @@ SCENARIO = Scenario(
             help="trap apex angle along the helix (270 deg: where the track is a shelf, rejects drop clear)",
             minimum=1.0,
             maximum=5.5,
+        ),
+        Param(
+            "trap_apex_m",
+            float,
+            -0.020,
+            unit="m",
+            help="the apex's position along the trap's straight wall insert from its middle (negative: upstream,"
+            " where the bowl's twist presses parts onto the insert; at 0 the drive turns them off it past the apex)",
+            minimum=-0.025,
+            maximum=0.025,
         ),
         Param(
             "accel_g", float, 2.5, unit="g", help="track acceleration amplitude at the wall", minimum=0.0, maximum=6.0

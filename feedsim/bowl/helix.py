@@ -50,23 +50,39 @@ class HelixTrap:
     (1.0 mm for the l-block's 40 mm edge at R = 0.2 m), and the l-block's designed trap T(0.6283,
     2.7705) stops feeding its fed pose beyond ~0.7 mm off the wall (critical beta 2.63 rad at 1 mm:
     ``hopping.fed_pose_margin_beta``; in MuJoCo the fed pose fell into the trap on the round wall).
-    So at the trap the wall is a chord of the circle, ``wall_half_m`` either side of the apex (a
+    So at the trap the wall is a chord of the circle, ``wall_half_m`` either side of its middle (a
     straight wall insert), and the V is cut relative to it: the trap frame has x along the chord,
-    y inwards from it, the apex at its middle.  ``wall_half_m = 0``: the apex on the round wall.
+    y inwards from it, the apex at chord position ``apex_x_m`` from the chord's middle (0: at the
+    middle; negative: upstream of it).  The bowl's twist conveys along circles, so on the chord the
+    drive points into the wall by asin(-x / R) upstream of the middle and away from it downstream
+    (16 degrees at the insert's ends): an apex upstream of the middle keeps the drive pressing parts
+    onto the insert while they cross the pit.  ``theta_rad`` is the apex's angle either way.
+    ``wall_half_m = 0``: the apex on the round wall.
     """
 
     theta_rad: float
     alpha: float
     beta: float
     wall_half_m: float = TRAP_WALL_HALF_M
+    apex_x_m: float = 0.0
+
+
+def chord_middle_theta(track: BowlTrack, trap: HelixTrap) -> float:
+    """Angle (rad) of the straight insert's middle (the foot of the chord from the bowl axis): the
+    apex's angle ``trap.theta_rad`` less the angle its offset ``apex_x_m`` along the chord subtends."""
+    d = np.arcsin(trap.wall_half_m / track.radius_m)
+    return float(trap.theta_rad - np.arctan2(trap.apex_x_m, track.radius_m * np.cos(d)))
 
 
 def trap_frame_xy(track: BowlTrack, trap: HelixTrap) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(origin (2,), x axis (2,), y axis (2,)) of the trap frame in the bowl's plan: the apex at the
-    chord's middle, x along the chord (the climbing direction), y inwards (towards the axis)."""
+    """(origin (2,), x axis (2,), y axis (2,)) of the trap frame in the bowl's plan: the apex on the
+    chord (``trap.apex_x_m`` from its middle), x along the chord (the climbing direction), y inwards
+    (towards the axis)."""
     d = np.arcsin(trap.wall_half_m / track.radius_m)
-    u = np.array([np.cos(trap.theta_rad), np.sin(trap.theta_rad)])
-    return track.radius_m * np.cos(d) * u, np.array([-u[1], u[0]]), -u
+    tm = chord_middle_theta(track, trap)
+    u = np.array([np.cos(tm), np.sin(tm)])
+    ex = np.array([-u[1], u[0]])
+    return track.radius_m * np.cos(d) * u + trap.apex_x_m * ex, ex, -u
 
 
 def trap_to_plan(track: BowlTrack, trap: HelixTrap, xy: np.ndarray) -> np.ndarray:
@@ -222,18 +238,21 @@ LEADIN_FROM_M, LEADIN_TO_M, LEADIN_PIECES = -0.085, -0.025, 4
 def trap_leadin_pieces(track: BowlTrack, trap: HelixTrap) -> list[np.ndarray]:
     """Fill the concave corner where the round wall meets the straight insert upstream (a 16-degree
     kink for a 55 mm half-length: measured, the fed pose's front caught on it and the part left the
-    wall by 8 mm, then fell at the apex): a quadratic Bezier wall from the round wall at trap-frame
-    x = LEADIN_FROM_M to the chord at LEADIN_TO_M, its control point the corner, as LEADIN_PIECES
+    wall by 8 mm, then fell at the apex): a quadratic Bezier wall from the round wall at chord
+    position x = LEADIN_FROM_M (from the chord's middle) to the chord at LEADIN_TO_M, its control point
+    the corner, as LEADIN_PIECES
     convex wedges (each the triangle of two curve points and the corner), kinks of ~5 degrees."""
     R = track.radius_m
     d = float(np.arcsin(trap.wall_half_m / R))
     phi1 = float(np.arcsin(LEADIN_FROM_M / R))
-    p1 = np.array([LEADIN_FROM_M, R * np.cos(d) - R * np.cos(phi1)])
-    e = np.array([-trap.wall_half_m, 0.0])
-    q = np.array([LEADIN_TO_M, 0.0])
+    # chord-frame points (x from the chord's middle), then shifted into the trap frame (x from the apex)
+    shift = np.array([trap.apex_x_m, 0.0])
+    p1 = np.array([LEADIN_FROM_M, R * np.cos(d) - R * np.cos(phi1)]) - shift
+    e = np.array([-trap.wall_half_m, 0.0]) - shift
+    q = np.array([LEADIN_TO_M, 0.0]) - shift
     t = np.linspace(0.0, 1.0, LEADIN_PIECES + 1)[:, None]
     curve = (1 - t) ** 2 * p1 + 2 * t * (1 - t) * e + t**2 * q
-    th = trap.theta_rad + np.array([phi1, -d])
+    th = chord_middle_theta(track, trap) + np.array([phi1, -d])
     zs = surface_z(track, np.full(2, R), th)
     zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
     top = track.pitch_m * track.turns + track.wall_height_m
@@ -249,7 +268,8 @@ def trap_wall_piece(track: BowlTrack, trap: HelixTrap, n_arc: int = 12) -> np.nd
     (convex), from the track's underside (the bottom where the ramp is solid) to the wall's top; (k, 3)."""
     R = track.radius_m
     d = float(np.arcsin(trap.wall_half_m / R))
-    th = np.linspace(trap.theta_rad - d, trap.theta_rad + d, n_arc)
+    tm = chord_middle_theta(track, trap)
+    th = np.linspace(tm - d, tm + d, n_arc)
     zs = surface_z(track, np.full(n_arc, R), th)
     zb = -0.001 if float(np.min(zs)) <= SOLID_MAX_M else float(np.min(zs)) - SHELF_DEPTH_M
     top = track.pitch_m * track.turns + track.wall_height_m

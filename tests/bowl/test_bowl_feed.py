@@ -22,11 +22,34 @@ def _track():
     return replace(TRACK, tilt_rad=DEFAULTS["tilt_rad"])
 
 
+def _designed(part_name: str) -> tuple[float, float]:
+    """(alpha, beta) rad of the part's designed trap at bowl-feed's drive and tilt (what bowl-feed uses)."""
+    from feedsim.bowl.poses import track_poses
+    from feedsim.parts3d import load_part3d
+    from scenarios.bowl_feed import designed_trap
+
+    part = load_part3d(part_name)
+    dt = designed_trap(
+        part, track_poses(part), _track(), (BOWL_DRIVE.accel_g, BOWL_DRIVE.freq_hz, BOWL_DRIVE.angle_rad)
+    )
+    return float(dt.alpha), float(dt.beta)
+
+
 def _bowl_with_part(
-    pose_id: int, *, wall_half_m: float | None = None, before_deg: float = 2.0, insert_mu: float | None = None
+    pose_id: int,
+    *,
+    part_name: str = "l-block",
+    wall_half_m: float | None = None,
+    apex_x_m: float = 0.0,
+    theta_deg: float | None = None,
+    before_deg: float = 2.0,
+    insert_mu: float | None = None,
 ):
-    """The bowl with bowl-feed's trap, track tilt and polished insert (``insert_mu``, default bowl-feed's)
-    and one l-block in track pose ``pose_id`` resting on the helix ``before_deg`` upstream of the trap's zone."""
+    """The bowl with the part's designed trap, bowl-feed's track tilt and polished insert (``insert_mu``,
+    default bowl-feed's), the apex ``apex_x_m`` along the insert from its middle (0: the geometry the
+    l-block's single-part tests were measured on; bowl-feed's default is ``trap_apex_m``), and one part
+    in track pose ``pose_id`` resting on the helix at ``theta_deg`` (default ``before_deg`` upstream of
+    the trap's zone)."""
     from feedsim.bowl import bowl_plant, helix
     from feedsim.bowl.poses import track_poses
     from feedsim.contact.bowl import BOWL_TRACK
@@ -34,13 +57,15 @@ def _bowl_with_part(
 
     track = _track()
     kw = {} if wall_half_m is None else {"wall_half_m": wall_half_m}
-    trap = helix.HelixTrap(DEFAULTS["trap_theta"], DEFAULTS["alpha"], DEFAULTS["beta"], **kw)
-    part = load_part3d("l-block")
+    alpha, beta = _designed(part_name)
+    trap = helix.HelixTrap(DEFAULTS["trap_theta"], alpha, beta, apex_x_m=apex_x_m, **kw)
+    part = load_part3d(part_name)
     pose = track_poses(part)[pose_id]
     root = bp.build_bowl(track=track, trap=trap, regime=BOWL_TRACK)
     bowl_plant.polish_trap_wall(root, track, DEFAULTS["insert_mu"] if insert_mu is None else insert_mu)
     lo, _ = helix.trap_span(track, trap)
-    bowl_plant.add_part_on_helix(root, part, pose, "part0", track=track, theta=lo - np.deg2rad(before_deg))
+    theta = lo - np.deg2rad(before_deg) if theta_deg is None else np.deg2rad(theta_deg)
+    bowl_plant.add_part_on_helix(root, part, pose, "part0", track=track, theta=theta)
     plant = bp.HelixBowlPlant.from_root(root, drive=BOWL_DRIVE, track=track)
     plant.start_drive()
     return plant, trap
@@ -117,9 +142,10 @@ def test_unpolished_insert_spins_the_fed_pose_into_the_pit():
 
 
 def test_bowl_feed_short_run_accounts_for_every_part():
-    """A shortened seeded bowl-feed (4 l-blocks fed 0.5 s apart, 3 s): the scenario runs end to end, every
-    part is in exactly one zone at the end (or just dropped back by the return chute), the hopper is empty,
-    and no check fails."""
+    """A shortened seeded bowl-feed (4 parts of the default part fed 0.5 s apart, 3 s, its trap designed at
+    the start): the scenario runs end to end, every part is in exactly one zone at the end (or just dropped
+    back by the return chute), the hopper is empty, no check fails, and the rate's factors are counted
+    from the same passages (arrivals include the parts still at the trap)."""
     s = run_scenario("bowl-feed", seed=0, overrides={"n_parts": "4", "duration_s": "3"}, record=False)
     m = s["metrics"]
     from feedsim.bowl.helix import ZONES
@@ -128,19 +154,23 @@ def test_bowl_feed_short_run_accounts_for_every_part():
     assert m["final_hopper"] == 0
     assert all(c["passed"] for c in s["checks"]), s["checks"]
     assert m["delivered_wrong_pose"] == 0
+    assert m["trap_passages"] <= m["arrivals_at_trap"]
+    assert m["fed_pose_passed"] + m["fed_pose_lost"] <= m["fed_pose_arrivals"] <= m["arrivals_at_trap"]
 
 
 @pytest.mark.slow
 def test_bowl_feed_full_run():
-    """bowl-feed at its defaults (20 l-blocks fed 0.5 s apart, 60 s, seed 0, return chute, 1-degree track,
-    polished insert; 20 min of wall time on the loaded machine): parts reach the trap (18 passages
+    """bowl-feed with the l-block (its default until the hex prism) on the geometry it was measured on (apex
+    at the insert's middle), otherwise the defaults (20 parts fed 0.5 s apart, 60 s, seed 0, return chute,
+    1-degree track, polished insert, the designed trap T(0.6370, 2.7979); 20 min of wall time on the
+    loaded machine): parts reach the trap (18 passages
     measured), no resolved passage disagrees with its prediction, and nothing leaves the bowl in a wrong
     pose or without crossing the trap (0 and 0 measured).  The climbing speed on the helix lies between
     0.9 and 1.45 times the point-mass theory: measured +19 to +38 % in this bowl's twelve 60 s runs (10
     on 1 degree, 2 on 3; the straight track's MuJoCo speed at this drive and tilt is itself +14 %, and the
     advance is counted at the wall, R dtheta, 4-11 % more than the parts' own path).  No oriented delivery
     is asserted: the fed pose is 0-7 % of arrivals and this seed's minute had none (docs/bowl.md)."""
-    s = run_scenario("bowl-feed", seed=0, record=False)
+    s = run_scenario("bowl-feed", seed=0, overrides={"part": "l-block"}, record=False)
     m = s["metrics"]
     assert 0.9 * m["helix_speed_theory_m_s"] <= m["helix_speed_m_s"] <= 1.45 * m["helix_speed_theory_m_s"]
     assert m["trap_passages"] >= 10
