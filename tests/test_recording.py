@@ -367,3 +367,42 @@ def test_bulk_metrics_encoder_writes_what_metrics_json_writes():
         for name, v in s.items():
             v = float(v)
             assert back["values"][name] == (v if np.isfinite(v) else None)
+
+
+def test_mesh_points_as_wire_bytes_match_point3_objects():
+    """/scene (and prediction ghosts) put a mesh's triangle points into the TriangleListPrimitive
+    as wire bytes parsed by upb (feedsim.recording.foxglove._points_field) instead of one Point3
+    object per vertex: the serialised message is the one built from Point3 objects, zero
+    coordinates left out and -0.0 kept alike."""
+    from foxglove_schemas_protobuf.Point3_pb2 import Point3
+    from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
+
+    from feedsim.recording.foxglove import _points_field
+
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(300, 3))
+    pts[rng.random(pts.shape) < 0.2] = 0.0
+    pts[rng.random(pts.shape) < 0.05] = -0.0
+    pts[:3] = [[0.0, 0.0, 0.0], [-0.0, 1e-300, 5e-324], [1e308, -1e308, 0.5]]
+    for n in (0, 1, 300):
+        ref = TriangleListPrimitive(points=[Point3(x=p[0], y=p[1], z=p[2]) for p in pts[:n].tolist()])
+        got = TriangleListPrimitive()
+        got.MergeFromString(_points_field(pts[:n]))
+        assert got.SerializeToString() == ref.SerializeToString()
+    # through scene_update: a mesh part (the drop-test's l-block) and its /scene bytes
+    xml = """<mujoco><asset><mesh name="m" vertex="0 0 0  0.02 0 0  0 -0.0 0.01  0.01 0.01 0.01"/></asset>
+      <worldbody><body name="p"><freejoint/><geom type="mesh" mesh="m"/></body></worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+    from google.protobuf.timestamp_pb2 import Timestamp
+
+    from feedsim.recording.foxglove import _color, _pose, scene_update
+    from feedsim.recording.geometry import drawable_geoms
+
+    (shape,) = drawable_geoms(model)
+    tri = shape.vertices[shape.faces.reshape(-1)]
+    assert tri.shape == (12, 3)  # four faces (MuJoCo moves the mesh to its centre: zeros are tested above)
+    ent = SceneEntity(timestamp=Timestamp(), frame_id="p", id="p", frame_locked=True)
+    ent.triangles.append(TriangleListPrimitive(pose=_pose(shape), points=[Point3(x=p[0], y=p[1], z=p[2])
+                         for p in tri.tolist()], color=_color(shape.rgba)))  # fmt: skip
+    assert scene_update(model).SerializeToString() == SceneUpdate(entities=[ent]).SerializeToString()

@@ -20,7 +20,6 @@ from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
 from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
-from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
@@ -118,12 +117,28 @@ def _add_shape(entity: SceneEntity, s: GeomShape) -> None:
         hy = size[1] if size[1] > 0 else PLANE_HALF_EXTENT_M
         entity.cubes.append(CubePrimitive(pose=pose, size=Vector3(x=2 * hx, y=2 * hy, z=1e-4), color=color))
     elif s.type == "mesh":
-        tri = s.vertices[s.faces.reshape(-1)]
-        entity.triangles.append(
-            TriangleListPrimitive(
-                pose=pose, points=[Point3(x=p[0], y=p[1], z=p[2]) for p in tri.tolist()], color=color
-            )
-        )
+        prim = entity.triangles.add(pose=pose, color=color)
+        prim.MergeFromString(_points_field(s.vertices[s.faces.reshape(-1)]))
+
+
+# TriangleListPrimitive.points (field 2) holding one Point3 {x (1), y (2), z (3): double} per
+# vertex: tag, length (27), then each coordinate's tag and 8 bytes, little-endian
+_POINT = np.dtype([("tag", "u1"), ("len", "u1"), ("tx", "u1"), ("x", "<f8"), ("ty", "u1"), ("y", "<f8"),
+                   ("tz", "u1"), ("z", "<f8")])  # fmt: skip
+_POINT_TAGS = {"tag": 0x12, "len": 27, "tx": 0x09, "ty": 0x11, "tz": 0x19}
+
+
+def _points_field(points: np.ndarray) -> bytes:
+    """The ``points`` of a ``TriangleListPrimitive`` as wire bytes, for ``MergeFromString``: (P, 3)
+    positions, m.  Parsed into the message, they are what ``points=[Point3(...)...]`` gives (a
+    coordinate written as 0.0 is not kept, as in a Point3 built with it; -0.0 is): upb parses
+    the block in C instead of P Point3 objects made in Python (a 10k-triangle mesh: 30k)."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    rec = np.empty(len(pts), _POINT)
+    for name, value in _POINT_TAGS.items():
+        rec[name] = value
+    rec["x"], rec["y"], rec["z"] = pts[:, 0], pts[:, 1], pts[:, 2]
+    return rec.tobytes()
 
 
 def scene_update(model: mujoco.MjModel, t_ns: int = 0, shapes: list[GeomShape] | None = None) -> SceneUpdate:
