@@ -502,7 +502,8 @@ def cmd_design(args: argparse.Namespace) -> int:
                     f"{abs(t['offset_m']) * 1e3:.3f} mm: no V-trap passing pose {rec['pose']} tips it over by more "
                     f"than {t['overhang_bound_m'] * 1e3:.3f} mm (here {t['overhang_m'] * 1e3:.3f} mm over a "
                     f"{t['stretch_m'] * 1e3:.3f} mm stretch; the fed pose's cap {rec['fed_wall_gap_m'] * 1e3:.2g} mm "
-                    f"off the wall, turned {math.degrees(rec['fed_yaw_rad']):.2g} deg, takes the rest)"
+                    f"off the wall, turned {math.degrees(rec['fed_yaw_rad']):.2g} deg, takes the rest: a smaller "
+                    "--fed-wall-gap/--fed-yaw trades the fed pose's margin for it, a slower --accel-g gives it time)"
                 )
         elif p.get("robust_trap"):
             rec = p["robust_trap"]

@@ -19,7 +19,9 @@ W = TRACK.width_m
 SLOW = 1.5  # g: the slower trap drive of the peg's validation (20 Hz; every pose still conveys, docs/bowl.md)
 # `vtrap design chamfered-peg --accel-g 1.5` with the fed pose capped 0.1 mm off the wall, turned 0.25 deg
 SLOW_CAP = ("0.0001", "0.004363")
-SLOW_TRAP = (1.2304571226560024, 2.7334828424685518)  # its dynamic_trap (alpha, beta), rad (a test checks)
+# the validated slow-drive trap (rad): in Sigma at alpha = 80 deg, the fed pose still passes 0.227 mm off the wall
+# or turned 0.90 deg, the mirror's stretch 1.38 mm (docs/bowl.md: 40 runs per pose at 1.5 g met the goal)
+SLOW_TRAP = (1.3963, 2.7473)
 
 
 def _peg():
@@ -132,9 +134,20 @@ def _tip(t: float) -> np.ndarray:
     return np.array([[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]])
 
 
+def test_bowl_trap_drive_and_width_defaults_are_the_trap_drive():
+    """The scenario's new drive and width parameters default to the straight track's trap drive and the
+    model's width, so every earlier sweep (docs/bowl.md) is unchanged by them."""
+    pytest.importorskip("mujoco")
+    from feedsim.bowl.plant import TRAP_DRIVE
+    from feedsim.registry import get_scenario
+
+    d = {p.name: p.default for p in get_scenario("bowl-trap").params}
+    assert (d["accel_g"], d["freq_hz"], d["width_m"]) == (TRAP_DRIVE.accel_g, TRAP_DRIVE.freq_hz, TRACK.width_m)
+
+
 def test_peg_slow_drive_sample():
-    """CI sample (4 seeded crossings, ~3 s): at the designed slow-drive trap, 1.5 g, the mirror falls
-    (2 seeds) and the fed pose passes (2 seeds).  The 20-runs-per-pose validation is the slow test below."""
+    """CI sample (4 seeded crossings, ~3 s): at the slow-drive trap, 1.5 g, the mirror falls (2 seeds) and
+    the fed pose passes (2 seeds).  The 20-runs-per-pose validation is the slow test below."""
     pytest.importorskip("mujoco")
     from feedsim.bowl import plant as bp
 
@@ -148,32 +161,26 @@ def test_peg_slow_drive_sample():
 
 @pytest.mark.slow
 def test_peg_slow_drive_20_runs_per_pose(capsys, tmp_path):
-    """Issue 12's goal for the peg, on the model's track at the slower drive: `vtrap design chamfered-peg
-    --accel-g 1.5 --fed-wall-gap 0.0001 --fed-yaw 0.004363` gives SLOW_TRAP; 20 seeded crossings per pose
-    at 1.5 g, 20 Hz through the sweep engine.  Asserted: the fed pose passes >= 19/20 (measured 20/20),
-    the mirror is rejected 20/20 (measured 20/20; at the default drive and cap it crossed 20/20), and no
-    other pose passes in its start pose or hangs: each falls, or (the peg standing on its chamfered end,
-    which topples on the flat vibrating track too) stays on the track only in the fed pose (measured 7 of
-    20, the rest fell)."""
+    """Issue 12's goal for the peg, on the model's track at the slower drive: 20 seeded crossings per pose
+    of SLOW_TRAP at 1.5 g, 20 Hz through the sweep engine (`vtrap check --sim --accel-g 1.5`).  Asserted:
+    the fed pose passes >= 19/20 (measured 40/40 over seeds 0-39), the mirror is rejected 20/20 (40/40;
+    at the default drive and cap it crossed 20/20), and no other pose passes in its start pose or hangs:
+    each falls, or (the peg standing on its chamfered end, which topples on the flat vibrating track too)
+    stays on the track only in the fed pose (measured 15 of 40, the rest fell)."""
     pytest.importorskip("mujoco")
     from feedsim.cli import main
 
-    drive = ["--accel-g", str(SLOW)]
-    rc = main(
-        ["vtrap", "design", "chamfered-peg", *drive, "--fed-wall-gap", SLOW_CAP[0], "--fed-yaw", SLOW_CAP[1], "--json"]
-    )
-    t = json.loads(capsys.readouterr().out)["dynamic_trap"]
-    assert rc == 0 and (t["alpha"], t["beta"]) == pytest.approx(SLOW_TRAP, abs=1e-9)  # rad: deterministic design
-    argv = ["vtrap", "check", "chamfered-peg", "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), *drive, "--sim"]
+    a, b = SLOW_TRAP
+    argv = ["vtrap", "check", "chamfered-peg", "--alpha", repr(a), "--beta", repr(b), "--accel-g", str(SLOW), "--sim"]
     rc = main([*argv, "--runs", "20", "--out", str(tmp_path / "s.parquet"), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0 and out["drive"]["accel_g"] == SLOW
+    assert rc == 0 and out["drive"]["accel_g"] == SLOW and out["fed_pose"] == 1
     for r in out["poses"]:
         s = r["sim"]
-        if r["id"] == t["pose"]:
+        if r["id"] == out["fed_pose"]:
             assert s["passed"] >= 19, r
             continue
         assert s["passed"] == 0 and s["stuck"] == 0 and s["errors"] == 0, r
-        assert set(s.get("reoriented_into", {})) <= {str(t["pose"])}, r  # never left on the track misfed
+        assert set(s.get("reoriented_into", {})) <= {str(out["fed_pose"])}, r  # never left on the track misfed
         if r["id"] == 3:
             assert s["rejected"] == 20, r
