@@ -9,6 +9,7 @@ import subprocess
 import time
 
 import pyarrow.parquet as pq
+import pytest
 
 from feedsim.validation import run_sweep
 from feedsim.validation.store import journal_path
@@ -103,3 +104,24 @@ def test_sigterm_stops_cleanly_and_keeps_finished_rows(tmp_path, feedsim_cmd):
     resumed = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert json.loads(resumed.stdout)["skipped"] >= len(done)
+
+
+def test_signals_arriving_while_the_pool_is_waited_on_are_raised_after_the_wait():
+    """A SIGTERM or Ctrl-C inside ``_signals_held`` is only noted, then raised as it leaves the block.
+
+    Raised inside ``concurrent.futures.wait`` it could leave a future's lock taken and hang the
+    interpreter at exit (a CI failure of the test above); the block must therefore finish first.
+    """
+    from feedsim.errors import Terminated
+    from feedsim.outputs import sigterm_unwinds
+    from feedsim.validation.executors import _signals_held
+
+    for signum, raised in ((signal.SIGTERM, Terminated), (signal.SIGINT, KeyboardInterrupt)):
+        finished = False
+        with sigterm_unwinds(), pytest.raises(raised):
+            with _signals_held():
+                os.kill(os.getpid(), signum)
+                time.sleep(0.05)  # Python runs signal handlers between bytecodes: it has run by now
+                finished = True
+        assert finished, f"signal {signum} was raised inside the held block"
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
