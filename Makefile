@@ -4,19 +4,26 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+BASE := $(VENV)/.installed-base
 STAMP := $(VENV)/.installed
 
 .PHONY: venv demo test lint bench clean viewer-test
 
-$(STAMP): pyproject.toml
+# feedsim and its runtime dependencies only: what `make demo` needs.
+$(BASE): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e .
+	touch $(BASE)
+
+# plus the test tools and the optional Ray executor (the suite checks Ray against the local pool).
+$(STAMP): $(BASE)
 	$(BIN)/pip install -q -e '.[test,ray]'
 	touch $(STAMP)
 
 venv: $(STAMP)
 
-demo: $(STAMP)
+demo: $(BASE)
 	MUJOCO_GL=egl $(BIN)/feedsim run drop-test --seed 7 --out recordings/drop-test.mcap
 	$(BIN)/feedsim play recordings/drop-test.mcap --save recordings/drop-test.rrd --foxglove-layout recordings/drop-test.foxglove.json
 	@echo "wrote recordings/drop-test.mcap and recordings/drop-test.rrd (view: $(BIN)/rerun recordings/drop-test.rrd; Foxglove: open the .mcap, import recordings/drop-test.foxglove.json)"
