@@ -220,3 +220,18 @@ def test_coacd_cache_entry_that_is_a_directory(tmp_path):
     path.mkdir(parents=True)
     with pytest.raises(InputError, match="exists and is not a file"):
         convex_pieces(part, cache_dir=tmp_path)
+
+
+def test_separate_solids_refused_nested_cavity_accepted():
+    cube = trimesh.creation.box((0.02, 0.02, 0.02))
+    apart = cube.copy()
+    apart.apply_translation((0.1, 0.0, 0.0))
+    with pytest.raises(InputError, match="2 separate solids"):
+        make_part("pair", trimesh.util.concatenate([cube, apart]))
+    # A hollow cube (an inward-facing inner shell) is one rigid body: its mass is the shell's.
+    outer = trimesh.creation.box((0.04, 0.04, 0.04))
+    inner = cube.copy()
+    inner.invert()
+    part = make_part("hollow", trimesh.util.concatenate([outer, inner]))
+    expected_kg = DEFAULT_DENSITY_KG_M3 * (0.04**3 - 0.02**3)
+    assert part.mass_kg == pytest.approx(expected_kg, rel=1e-9)  # exact volumes of two boxes: float rounding only

@@ -126,15 +126,13 @@ def make_part(
 
     Raises:
         InputError: the mesh is empty, not closed, has non-finite vertices or zero
-            volume, or ``com`` lies outside its convex hull.
+            volume, holds separate solids, or ``com`` lies outside its convex hull.
     """
     where = f"part {source}" if source != "builtin" else f"part {name!r}"
     if not np.all(np.isfinite(mesh.vertices)):
         raise InputError(f"{where}: mesh has non-finite vertex coordinates (NaN or infinity)")
     if len(mesh.faces) < 4 or len(mesh.vertices) < 4:
         raise InputError(f"{where}: mesh has {len(mesh.faces)} faces; a solid needs at least 4")
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise InputError(f"{where}: mesh has non-finite vertex coordinates")
     if not mesh.is_watertight:
         raise InputError(f"{where}: mesh is not closed (watertight); mass properties are undefined")
     if not mesh.is_winding_consistent:
@@ -143,6 +141,8 @@ def make_part(
         mesh.invert()
     if not mesh.volume > 1e-15:
         raise InputError(f"{where}: mesh has zero volume")
+    if mesh.body_count > 1:
+        _check_one_body(mesh, where)
     if com is None:
         com_arr = np.asarray(mesh.center_mass, dtype=float)
     else:
@@ -157,6 +157,35 @@ def make_part(
     part = Part3D(name=name, mesh=mesh, com=com_arr, density_kg_m3=float(density_kg_m3), source=source)
     _check_simulatable(part, where)
     return part
+
+
+def _check_one_body(mesh: trimesh.Trimesh, where: str) -> None:
+    """Refuse a mesh of separate solids: every shell must lie within the largest one's hull.
+
+    Nested shells (a part with an internal cavity) are one rigid body; two boxes side by side
+    in one file are two parts, whose "stable poses" and floor features would be those of a
+    rigid pair that no feeder ever sees.
+    """
+    shells = mesh.split(only_watertight=False)
+    outer = max(shells, key=lambda m: abs(m.volume))
+    hull = convex_hull(outer)
+    scale = float(np.linalg.norm(np.ptp(outer.vertices, axis=0)))
+    normals = np.asarray(hull.face_normals)
+    offsets = np.einsum("fj,fj->f", normals, hull.triangles[:, 0])
+    apart = 0
+    for shell in shells:
+        if shell is outer:
+            continue
+        v = np.asarray(shell.vertices, dtype=float)
+        outside = any(
+            np.any(v[i : i + 4096] @ normals.T - offsets > 1e-9 * scale) for i in range(0, len(v), 4096)
+        )
+        apart += bool(outside)
+    if apart:
+        raise InputError(
+            f"{where}: mesh holds {apart + 1} separate solids (shells outside the largest one's hull); "
+            "a part is one rigid body: export one part per file"
+        )
 
 
 def convex_hull(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
