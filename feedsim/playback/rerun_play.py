@@ -60,6 +60,8 @@ def write_foxglove_layout(recording: Path | str, out: Path | str) -> Path:
     """Write a Foxglove layout for ``recording`` to ``out`` (:mod:`feedsim.playback.foxglove_layout`)."""
     from feedsim.playback.foxglove_layout import write_layout
 
+    if Path(out).suffix != ".json":
+        raise InputError(f"--foxglove-layout {out}: Foxglove layouts are .json files")
     outputs.check_writable(Path(out), what="--foxglove-layout")
     rec = read_recording(recording)
     return write_layout(rec, body_shapes_of(compile_attached_model(rec)), out)

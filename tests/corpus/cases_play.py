@@ -16,6 +16,7 @@ CASES: list[tuple[str, list[str], str]] = [
     ("save-unwritable", ["play", "{tmp}/junk.mcap", "--save", "/nonexistent-dir/out.rrd"], "--save"),
     ("layout-unwritable", ["play", "{tmp}/junk.mcap", "--foxglove-layout", "/nonexistent-dir/l.json"],
      "--foxglove-layout"),
+    ("layout-not-json", ["play", "{tmp}/junk.mcap", "--foxglove-layout", "{tmp}/l.txt"], "layouts are .json files"),
     ("layout-of-junk", ["play", "{tmp}/junk.mcap", "--foxglove-layout", "{tmp}/l.json"], "not a readable MCAP file"),
 ]
 
