@@ -218,15 +218,20 @@ def test_benchmark_candidate_writers_write_the_same_recording(tmp_path, monkeypa
     assert {k: v[1].tolist() for k, v in a.metrics.items()} == {k: v[1].tolist() for k, v in b.metrics.items()}
 
 
-def test_vectorised_tf_encoder_matches_the_protobuf_runtime():
+@pytest.mark.parametrize(
+    "names",
+    [["plate", "part", "a_longer_body_name", "x" * 200],  # the last: two-byte varint lengths
+     [f"b{i}" for i in range(9)]],  # over 7 bodies: layouts keyed by byte rows, not one int64
+)  # fmt: skip
+def test_vectorised_tf_encoder_matches_the_protobuf_runtime(names):
     from feedsim.recording.foxglove import tf_template
     from feedsim.recording.tf_encode import encode_frame_transforms
 
     rng = np.random.default_rng(0)
-    names = ["plate", "part", "a_longer_body_name", "x" * 200]  # the last: two-byte varint lengths
+    n = len(names)
     t = np.arange(300) * 10_000_000
     t[5], t[6] = 3_000_000_000, 0  # whole seconds (nanos 0), and t = 0 (empty timestamp)
-    pos, quat = rng.normal(size=(300, 4, 3)), rng.normal(size=(300, 4, 4))
+    pos, quat = rng.normal(size=(300, n, 3)), rng.normal(size=(300, n, 4))
     pos[0], quat[0] = 0.0, [1.0, 0.0, 0.0, 0.0]  # zero fields are left out ...
     pos[1, 0, 1], quat[3, 2, 2] = -0.0, -0.0  # ... but -0.0 is not (its bits are not zero)
     pos[rng.random(pos.shape) < 0.1] = 0.0  # frames of many layouts (the encoder groups them)

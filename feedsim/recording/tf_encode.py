@@ -121,31 +121,84 @@ def encode_frame_transforms(
     # (T, 56N + 10): the doubles' bytes, then the seconds' and the nanoseconds' varint bytes
     row = np.concatenate([vals.view(np.uint8), varint_b.reshape(T, 2 * _MAX_VARINT)], axis=1)
     keys = np.concatenate([varint_n, vals.view(np.uint64) != 0], axis=1).astype(np.uint8)
-    # One layout per distinct key (a handful: t = 0, whole seconds, the nanoseconds' varint length)
-    distinct, inverse = np.unique(keys.view(f"V{keys.shape[1]}").ravel(), return_inverse=True)
+    # One layout per distinct key (a handful: t = 0, whole seconds, the nanoseconds' varint length);
+    # up to 7 bodies the key is one int64 (sorting those is a fraction of sorting the byte rows)
+    if keys.shape[1] <= _INT_KEY_MAX:
+        key_of = keys.astype(np.int64) @ _key_weights(keys.shape[1])
+    else:
+        key_of = keys.view(f"V{keys.shape[1]}").ravel()
+    _, first, inverse = np.unique(key_of, return_index=True, return_inverse=True)
+    parent_field, child_fields = _fields(parent, tuple(children))
+    width = row.shape[1]
+    layouts = [_record_layout(keys[i].tobytes(), parent_field, child_fields, width) for i in first.tolist()]
+    if len(layouts) == 1:  # every frame laid out alike
+        return _fill(*layouts[0], row)
+    order = np.argsort(inverse, kind="stable")  # the frames of layout 0, then of layout 1...
+    bounds = np.searchsorted(inverse[order], np.arange(len(layouts) + 1)).tolist()
+    grouped = row[order]
+    encoded: list[bytes] = []
+    for g, layout in enumerate(layouts):
+        encoded += _fill(*layout, grouped[bounds[g] : bounds[g + 1]])
+    out: list[bytes] = [b""] * T
+    for i, payload in zip(order.tolist(), encoded, strict=True):
+        out[i] = payload
+    return out
+
+
+_INT_KEY_MAX = 2 + 7 * 7  # key bytes (2 varint lengths, 7N presence flags) that fit one int64 key
+
+
+@functools.lru_cache(maxsize=64)
+def _key_weights(width: int) -> np.ndarray:
+    """Weights making a layout key one int64: the two varint lengths (0-5) in 3 bits each, then
+    one bit per presence flag (read-only (width,) int64)."""
+    w = np.empty(width, np.int64)
+    w[0], w[1] = 1, 8
+    w[2:] = np.left_shift(1, 6 + np.arange(width - 2, dtype=np.int64))
+    w.flags.writeable = False
+    return w
+
+
+@functools.lru_cache(maxsize=256)
+def _fields(parent: str, children: tuple[str, ...]) -> tuple[bytes, tuple[bytes, ...]]:
+    """The ``parent_frame_id`` field and each transform's ``child_frame_id`` field, as bytes."""
 
     def field(tag: int, s: str) -> bytes:
         b = s.encode()
         return bytes([tag]) + _varint(len(b)) + b
 
-    parent_field, child_fields = field(0x12, parent), tuple(field(0x1A, c) for c in children)
-    layouts = [_layout(k, parent_field, child_fields) for k in distinct.tolist()]
-    if len(layouts) == 1:  # every frame laid out alike
-        return _fill(*layouts[0], row)
-    order = np.argsort(inverse, kind="stable")  # the frames of layout 0, then of layout 1...
-    bounds = np.searchsorted(inverse[order], np.arange(len(layouts) + 1)).tolist()
-    encoded: list[bytes] = []
-    for g, layout in enumerate(layouts):
-        encoded += _fill(*layout, row[order[bounds[g] : bounds[g + 1]]])
-    out = np.empty(T, object)
-    out[order] = encoded
-    return out.tolist()
+    return field(0x12, parent), tuple(field(0x1A, c) for c in children)
 
 
-def _fill(tmpl: bytes, dst: np.ndarray, src: np.ndarray, rows: np.ndarray) -> list[bytes]:
-    """Template ``tmpl`` filled from each row of ``rows`` (see :func:`_layout`), one ``bytes`` per row."""
-    block = np.empty((len(rows), len(tmpl)), np.uint8)
-    block[:] = np.frombuffer(tmpl, np.uint8)
-    block[:, dst] = rows[:, src]  # every double and varint byte of every frame, one gather
+@functools.lru_cache(maxsize=1024)
+def _record_layout(
+    key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...], width: int
+) -> tuple[np.ndarray, np.dtype, np.dtype]:
+    """:func:`_layout` as two structured dtypes with the same fields: one per run of variable
+    bytes (a double's 8, a varint's), at its offset in the template (``dst``) and in a frame's
+    row of ``width`` bytes (``src``); assigning a ``src`` view to a ``dst`` view copies each run
+    for all frames in one strided loop (not byte by byte).  Returns (template as uint8, dst, src)."""
+    tmpl, dst, src = _layout(key, parent_field, child_fields)
+    runs: list[list[int]] = []  # [template offset, row offset, length]
+    for d, s in zip(dst.tolist(), src.tolist(), strict=True):
+        if runs and runs[-1][0] + runs[-1][2] == d and runs[-1][1] + runs[-1][2] == s:
+            runs[-1][2] += 1
+        else:
+            runs.append([d, s, 1])
+    names = [f"f{i}" for i in range(len(runs))]
+    formats = [f"V{r[2]}" for r in runs]
+    dst_t = np.dtype({"names": names, "formats": formats, "offsets": [r[0] for r in runs], "itemsize": len(tmpl)})
+    src_t = np.dtype({"names": names, "formats": formats, "offsets": [r[1] for r in runs], "itemsize": width})
+    template = np.frombuffer(tmpl, np.uint8)
+    return template, dst_t, src_t
+
+
+def _fill(template: np.ndarray, dst_t: np.dtype, src_t: np.dtype, rows: np.ndarray) -> list[bytes]:
+    """The template filled from each row of ``rows`` (C-contiguous (n, width) uint8; see
+    :func:`_record_layout`), one ``bytes`` per row."""
+    block = np.empty((len(rows), len(template)), np.uint8)
+    block[:] = template
+    if dst_t.names:  # every double and varint byte of every frame: one copy per run of bytes
+        block.view(dst_t)[:, 0] = rows.view(src_t)[:, 0]
     # one bytes object per row, made in C (a void item is its raw bytes, trailing zeros included)
-    return block.view(f"V{len(tmpl)}").ravel().tolist()
+    return block.view(f"V{len(template)}").ravel().tolist()
