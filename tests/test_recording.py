@@ -353,7 +353,8 @@ def test_bulk_metrics_encoder_writes_what_metrics_json_writes():
     rng = np.random.default_rng(3)
     name_sets = [("part_speed_m_s", "part_angular_speed_rad_s"), ("x_m",),
                  ('odd "name" %s %%', "tab\tnew\nline", "µ_m"), ()]  # fmt: skip
-    specials = [0.0, -0.0, 1e-5, 1.5e-7, 1e16, 1e22, 5e-324, 1.7976931348623157e308, np.nan, np.inf, -np.inf, 3, True]
+    specials = [0.0, -0.0, 1e-5, 1.5e-7, 1e16, 1e22, 5e-324, 1.7976931348623157e308, np.nan, np.inf, -np.inf, 3, True,
+                "2.5"]  # the last: a numeric string, which float() (metrics_json) reads
     times, samples = [], []
     for i in range(400):
         names = name_sets[int(rng.integers(len(name_sets)))]

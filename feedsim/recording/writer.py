@@ -28,6 +28,7 @@ and seed give a byte-identical file.
 
 from __future__ import annotations
 
+import array
 import contextlib
 import functools
 import itertools
@@ -100,7 +101,21 @@ def metrics_json(t_s: float, values: dict[str, float]) -> bytes:
     return orjson.dumps({"t_s": float(t_s), "values": {str(k): float(v) for k, v in values.items()}})
 
 
-def _metrics_payloads(times: list, samples: list[dict]) -> list[bytes]:
+def _doubles(values: Any) -> np.ndarray:
+    """``values`` (an iterable of numbers) as a float64 array, as ``np.array(list(values),
+    np.float64)`` gives it: through ``array('d')`` (a C loop over the items, a fraction of what
+    NumPy's conversion of a list costs per item), NumPy's own conversion where that refuses an
+    item (a numeric string...)."""
+    if isinstance(values, np.ndarray):
+        return values.astype(np.float64, copy=False)
+    items = values if isinstance(values, list) else list(values)
+    try:
+        return np.frombuffer(array.array("d", items), np.float64)
+    except (TypeError, ValueError):
+        return np.array(items, np.float64)
+
+
+def _metrics_payloads(times: Any, samples: list[dict]) -> list[bytes]:
     """:func:`metrics_json` of every buffered sample (``times[i]``, ``samples[i]``), byte for byte.
 
     The floats of all samples with the same names are written by one orjson call over a NumPy
@@ -121,11 +136,9 @@ def _metrics_payloads(times: list, samples: list[dict]) -> list[bytes]:
         k = len(names)
         mine = samples if len(idx) == len(samples) else [samples[i] for i in idx]
         vals = np.empty((len(idx), k + 1), np.float64)
-        vals[:, 0] = times if len(idx) == len(times) else [times[i] for i in idx]
+        vals[:, 0] = _doubles(times) if len(idx) == len(times) else [times[i] for i in idx]
         if k:
-            vals[:, 1:] = np.array(list(itertools.chain.from_iterable(map(dict.values, mine))), np.float64).reshape(
-                len(idx), k
-            )
+            vals[:, 1:] = _doubles(itertools.chain.from_iterable(map(dict.values, mine))).reshape(len(idx), k)
         tokens = orjson.dumps(vals.ravel(), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b",")
         fields = b",".join(orjson.dumps(str(n)).replace(b"%", b"%%") + b":%b" for n in names)
         template = b'{"t_s":%b,"values":{' + fields + b"}}"
@@ -211,8 +224,8 @@ class Recorder:
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
         self._kinds = bytearray()  # every buffered record's kind, in order: 0 /tf frame, 1 metrics, 2 other
-        self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
-        self._m_times: list[float] = []  # ... of each buffered metrics sample, s
+        self._tf_times = array.array("d")  # simulated time of each buffered /tf frame, s (doubles)
+        self._m_times = array.array("d")  # ... of each buffered metrics sample, s
         self._m_samples: list[dict] = []  # ... and its values by name
         self._other: list[tuple[Callable[..., None], tuple]] = []  # the other records, (fn, args)
         self._tf_data: Any = None  # the MjData whose xpos, xquat write_tf copies (None: checked first)
@@ -236,8 +249,8 @@ class Recorder:
         order ``add_message`` per record gives)."""
         kinds = np.frombuffer(bytes(self._kinds), np.int8)
         self._kinds = bytearray()
-        times, self._tf_times = self._tf_times, []
-        m_times, self._m_times = self._m_times, []
+        times, self._tf_times = np.frombuffer(self._tf_times, np.float64), array.array("d")
+        m_times, self._m_times = np.frombuffer(self._m_times, np.float64), array.array("d")
         samples, self._m_samples = self._m_samples, []
         other, self._other = self._other, []
         n = len(times)
@@ -399,7 +412,7 @@ class Recorder:
             self._body_shapes.setdefault(shape.body, []).append(shape)
         # Frames as MuJoCo has them, appended to bytearrays (world body included: one memcpy of each
         # whole array through the buffer protocol costs a fraction of a NumPy item assignment);
-        # times in a list, as float s (ns computed at the write, vectorised).
+        # times as doubles in an array('d'), s (ns computed at the write, vectorised).
         self._tf_pos, self._tf_quat = bytearray(), bytearray()
         self._tf_shapes = ((model.nbody, 3), (model.nbody, 4))
         self._submit(self._do_model, model, xml, dict(assets), shapes)
