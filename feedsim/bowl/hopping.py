@@ -570,6 +570,7 @@ def robust_dynamic(
     tilt_rad: float = 0.0,
     alphas: int = 18,
     fractions: tuple[float, ...] = (0.3, 0.55, 0.8, 0.95),
+    min_fed_stability_m: float = 0.0,
 ) -> DynamicTrap | None:
     """Among Sigma's traps, the one with the largest robustness margin on the vibrating track.
 
@@ -589,7 +590,10 @@ def robust_dynamic(
     passes with C_i') is below :data:`TIP_SAFETY`; the smallest tip ratio, counted up to
     :data:`TIP_SAFETY` (beyond, a rejection is reliable and more buys nothing); for poses that pass with
     C_i', how near C_i' comes to leaving the support (the largest smallest signed overhang); the beta
-    margin to the bounds; the alpha margin.  ``part``: the Part3D (its inertia).  None when no candidate is feasible.
+    margin to the bounds; the alpha margin.  ``part``: the Part3D (its inertia).  ``min_fed_stability_m``
+    (> 0): a candidate must also keep the fed pose's centre of mass that far inside its support at every
+    placement (:func:`stability_margin`, both projections; the chamfered peg's fed pose fell in MuJoCo
+    at 1.39 mm and passed at 1.90 mm, ``docs/bowl.md``).  None when no candidate is feasible.
     """
     from feedsim.bowl.poses import gravity_projected
     from feedsim.bowl.traps import design as make_design
@@ -636,6 +640,10 @@ def robust_dynamic(
             b = s.beta_min + f * (hi - s.beta_min)
             jc = check_solution(design, s, jump_m, slide_m, beta=b)
             if not jc.jump_valid:
+                continue
+            if min_fed_stability_m > 0 and (
+                min(stability_margin(q, s.alpha, b) for q in variants[s.pose]) < min_fed_stability_m
+            ):
                 continue
             count += 1
             tips = {}

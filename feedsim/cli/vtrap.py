@@ -73,6 +73,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="RAD",
         help="dynamic_trap: ... and turned by +-RAD about its wall contact (default 1 deg = 0.01745)",
     )
+    p.add_argument(
+        "--fed-margin",
+        default=None,
+        metavar="M",
+        help="dynamic_trap: keep the fed pose's centre of mass at least M inside its support, m (default 0)",
+    )
     p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
     p.add_argument(
         "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
@@ -342,6 +348,7 @@ def cmd_design(args: argparse.Namespace) -> int:
     yaw = (
         DEFAULT_FED_YAW_RAD if args.fed_yaw is None else parse("--fed-yaw", args.fed_yaw, non_negative(0.2, unit="rad"))
     )
+    fed_margin = 0.0 if args.fed_margin is None else parse("--fed-margin", args.fed_margin, non_negative(0.1, unit="m"))
     for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
         if out is not None:
             check_writable(out, what=flag, suffixes=(".png",))
@@ -379,7 +386,9 @@ def cmd_design(args: argparse.Namespace) -> int:
         }
     payload["dynamic_trap"] = None
     if n_dyn:
-        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw)
+        payload["dynamic_trap"] = _dynamic_trap(
+            d, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw, fed_margin=fed_margin
+        )
         _mark_translated(payload["dynamic_trap"], payload["translated_poses"])
     if getattr(args, "sim_hop", False):
         from feedsim.bowl import plant as bplant
@@ -409,7 +418,17 @@ def cmd_design(args: argparse.Namespace) -> int:
         if n_dyn:
             speeds = {pid: max(m["speed_m_s"], 1e-6) for pid, m in meas.items()}
             payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(
-                d, part, n_dyn, speed=speeds, jump=dj, slide=ds, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw
+                d,
+                part,
+                n_dyn,
+                speed=speeds,
+                jump=dj,
+                slide=ds,
+                tilt=tilt,
+                drive=drive,
+                wall_gap=gap,
+                yaw=yaw,
+                fed_margin=fed_margin,
             )
             _mark_translated(payload["hop_trap"]["dynamic_trap"], payload["translated_poses"])
     if jump is not None:
@@ -589,11 +608,12 @@ def _dynamic_trap(
     drive: tuple[float, float, float] | None = None,
     wall_gap: float = DEFAULT_FED_WALL_GAP_M,
     yaw: float = DEFAULT_FED_YAW_RAD,
+    fed_margin: float = 0.0,
 ) -> dict | None:
     """``dynamic_trap``: the trap of Sigma with the largest robustness margin (``hopping.robust_dynamic``)
     under ``drive`` ((accel_g, freq_hz, angle_rad); None: the straight track's trap drive), on the tilted
-    track, the fed pose capped ``wall_gap`` m off the wall and turned +-``yaw`` rad; ``speed`` None: the
-    conveying theory's at that drive."""
+    track, the fed pose capped ``wall_gap`` m off the wall and turned +-``yaw`` rad and (``fed_margin`` > 0)
+    its centre of mass kept that far inside its support; ``speed`` None: the conveying theory's at that drive."""
     from feedsim.bowl import conveying, hopping
     from feedsim.bowl.track import TRACK
 
@@ -607,6 +627,7 @@ def _dynamic_trap(
         drive=(a_g, f_hz, ang),
         wall_gap_m=wall_gap,
         yaw_rad=yaw,
+        min_fed_stability_m=fed_margin,
         slope_rad=TRACK.slope_rad,
         tilt_rad=tilt,
         jump_m=jump,
@@ -621,6 +642,7 @@ def _dynamic_trap(
         "drive": {"accel_g": a_g, "freq_hz": f_hz, "angle_rad": ang},
         "fed_wall_gap_m": wall_gap,
         "fed_yaw_rad": yaw,
+        "fed_margin_m": fed_margin,
         "slope_rad": TRACK.slope_rad,
         "tilt_rad": tilt,
         "tip_angle_rad": hopping.TIP_ANGLE_RAD,

@@ -17,11 +17,11 @@ from feedsim.parts3d.library import load_part3d
 
 W = TRACK.width_m
 SLOW = 1.5  # g: the slower trap drive of the peg's validation (20 Hz; every pose still conveys, docs/bowl.md)
-# `vtrap design chamfered-peg --accel-g 1.5` with the fed pose capped 0.1 mm off the wall, turned 0.25 deg
+# `vtrap design chamfered-peg --accel-g 1.5` with the fed pose capped 0.1 mm off the wall, turned 0.25 deg,
+# its centre of mass kept 1.8 mm inside its support (--fed-margin): docs/bowl.md's validated slow-drive design
 SLOW_CAP = ("0.0001", "0.004363")
-# the validated slow-drive trap (rad): in Sigma at alpha = 80 deg, the fed pose still passes 0.227 mm off the wall
-# or turned 0.90 deg, the mirror's stretch 1.38 mm (docs/bowl.md: 40 runs per pose at 1.5 g met the goal)
-SLOW_TRAP = (1.3963, 2.7473)
+SLOW_MARGIN = "0.0018"
+SLOW_TRAP = (1.3744467859455345, 2.747423050841559)  # its dynamic_trap (alpha, beta), rad (the slow test checks)
 
 
 def _peg():
@@ -70,7 +70,18 @@ def test_fed_cap_trades_the_fed_margin_for_the_mirror(capsys):
     passes the fed pose perturbed by the smaller cap (and not by the default one)."""
     from feedsim.cli import main
 
-    base = ["vtrap", "design", "chamfered-peg", "--alpha-range", "1.1,1.7", "--dynamic-alphas", "6", "--json"]
+    base = [
+        "vtrap",
+        "design",
+        "chamfered-peg",
+        "--alpha-range",
+        "1.2,1.6",
+        "--alpha-step",
+        "0.008",
+        "--dynamic-alphas",
+        "4",
+        "--json",
+    ]
     rc = main([*base, "--accel-g", str(SLOW)])
     wide = json.loads(capsys.readouterr().out)["dynamic_trap"]
     rc2 = main([*base, "--accel-g", str(SLOW), "--fed-wall-gap", SLOW_CAP[0], "--fed-yaw", SLOW_CAP[1]])
@@ -98,6 +109,27 @@ def test_fed_cap_trades_the_fed_margin_for_the_mirror(capsys):
     for t in (wide, narrow):  # the mirror is named, with its proven bound
         (m,) = t["translated_unreliable"]
         assert m["pose"] == 3 and m["overhang_m"] <= m["overhang_bound_m"]
+
+
+def test_fed_margin_floor_is_kept():
+    """``min_fed_stability_m`` (``vtrap design --fed-margin``): the chosen trap keeps the fed pose's centre
+    of mass at least that far inside its support; without it the small cap picks a trap below it."""
+    part, poses = _peg()
+    d = traps.design(poses, W, (1.1, 1.7), (math.radians(20), math.radians(175)), alpha_step_rad=math.radians(0.5))
+    kw = dict(
+        speed_m_s=0.0195,  # m/s: the conveying theory's at 1.5 g, 20 Hz (test_slower_drive_... below)
+        drive=(SLOW, 20.0, math.radians(20.0)),
+        slope_rad=TRACK.slope_rad,
+        tilt_rad=TRACK.tilt_rad,
+        wall_gap_m=1e-4,
+        yaw_rad=math.radians(0.25),
+        alphas=6,
+    )
+    free = hopping.robust_dynamic(d, part, **kw)
+    floor = free.fed_stability_m + 1e-4  # m: above what the free choice keeps
+    held = hopping.robust_dynamic(d, part, min_fed_stability_m=floor, **kw)
+    assert held is not None and held.pose == free.pose == 1
+    assert held.fed_stability_m >= floor > free.fed_stability_m
 
 
 def test_slower_drive_gives_the_mirror_more_time():
@@ -161,26 +193,32 @@ def test_peg_slow_drive_sample():
 
 @pytest.mark.slow
 def test_peg_slow_drive_20_runs_per_pose(capsys, tmp_path):
-    """Issue 12's goal for the peg, on the model's track at the slower drive: 20 seeded crossings per pose
-    of SLOW_TRAP at 1.5 g, 20 Hz through the sweep engine (`vtrap check --sim --accel-g 1.5`).  Asserted:
-    the fed pose passes >= 19/20 (measured 40/40 over seeds 0-39), the mirror is rejected 20/20 (40/40;
-    at the default drive and cap it crossed 20/20), and no other pose passes in its start pose or hangs:
-    each falls, or (the peg standing on its chamfered end, which topples on the flat vibrating track too)
-    stays on the track only in the fed pose (measured 15 of 40, the rest fell)."""
+    """Issue 12's goal for the peg, on the model's track at the slower drive: `vtrap design chamfered-peg
+    --accel-g 1.5 --fed-wall-gap 0.0001 --fed-yaw 0.004363 --fed-margin 0.0018` gives SLOW_TRAP; 20 seeded
+    crossings per pose at 1.5 g, 20 Hz through the sweep engine (`vtrap check --sim --accel-g 1.5`).
+    Asserted: the fed pose passes >= 19/20 (measured 20/20; 39/40 over seeds 0-39), the mirror is rejected
+    20/20 (40/40; at the default drive and cap it crossed 20/20), and no other pose passes in its start
+    pose or hangs: each falls, or (the peg standing on its chamfered end, which topples on the flat
+    vibrating track too) stays on the track only in the fed pose (measured 15 of 40, the rest fell)."""
     pytest.importorskip("mujoco")
     from feedsim.cli import main
 
-    a, b = SLOW_TRAP
-    argv = ["vtrap", "check", "chamfered-peg", "--alpha", repr(a), "--beta", repr(b), "--accel-g", str(SLOW), "--sim"]
+    drive = ["--accel-g", str(SLOW)]
+    cap = ["--fed-wall-gap", SLOW_CAP[0], "--fed-yaw", SLOW_CAP[1], "--fed-margin", SLOW_MARGIN]
+    rc = main(["vtrap", "design", "chamfered-peg", *drive, *cap, "--json"])
+    t = json.loads(capsys.readouterr().out)["dynamic_trap"]
+    assert rc == 0 and (t["alpha"], t["beta"]) == pytest.approx(SLOW_TRAP, abs=1e-9)  # rad: deterministic design
+    assert t["fed_stability_margin_m"] >= float(SLOW_MARGIN) and t["unreliable_poses"] == [3]
+    argv = ["vtrap", "check", "chamfered-peg", "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), *drive, "--sim"]
     rc = main([*argv, "--runs", "20", "--out", str(tmp_path / "s.parquet"), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0 and out["drive"]["accel_g"] == SLOW and out["fed_pose"] == 1
+    assert rc == 0 and out["drive"]["accel_g"] == SLOW and out["fed_pose"] == t["pose"] == 1
     for r in out["poses"]:
         s = r["sim"]
-        if r["id"] == out["fed_pose"]:
+        if r["id"] == t["pose"]:
             assert s["passed"] >= 19, r
             continue
         assert s["passed"] == 0 and s["stuck"] == 0 and s["errors"] == 0, r
-        assert set(s.get("reoriented_into", {})) <= {str(out["fed_pose"])}, r  # never left on the track misfed
+        assert set(s.get("reoriented_into", {})) <= {str(t["pose"])}, r  # never left on the track misfed
         if r["id"] == 3:
             assert s["rejected"] == 20, r
