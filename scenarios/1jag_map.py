@@ -10,6 +10,13 @@ landing state.  Simulation: one impulsive throw (eq. 5's release velocities at t
 edge agrees, |R1 - R1_pred| <= 3 mm (the issue's median goal, held here per throw: the sweep's
 ``abs_error_median`` of ``r1_m`` is the grid's median |dR1|).  Metrics carry the friction ratio the
 analytic catch needs (``mu_needed``; ``inf``: a pivot would unload), the first impact's slip and bounce.
+
+Metrics over time (``/feedsim/metrics``, at every recorded frame, 100 Hz at the default ``/tf``
+rate, from the throw to the end of its settling: one throw, a fraction of a second): ``r_m`` the
+part's R (its centre of mass along the arm, m), ``r_minus_r1_pred_mm`` R - R1_pred (mm: the distance
+still to go to the map's landing R), ``psi_to_landing_rad`` the part's orientation minus the map's
+landing orientation (wrapped to (-pi, pi], rad).  Both end at the landing error the checks compare.
+None when the map cannot predict the throw (``valid`` False) or nothing is recorded.
 """
 
 from __future__ import annotations
@@ -23,11 +30,25 @@ from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 DR1_TOL_M = 0.003  # issue 11, item 4: median |dR1| <= 3 mm
 
 
+def _flight_metrics(qadr: list[int], r1_pred_m: float, psi_pred_rad: float):
+    """A frame-metrics function (:meth:`Simulation.add_frame_metrics`): the part's R (m),
+    R - R1_pred (mm) and its orientation minus the predicted landing one (rad, wrapped to
+    (-pi, pi]) at every recorded frame.  ``qadr``: qpos indices of the part's (x, z, psi)."""
+    ix, _, ipsi = qadr
+
+    def sample(model, data) -> dict[str, float]:
+        x = float(data.qpos[ix])
+        dpsi = math.remainder(float(data.qpos[ipsi]) - psi_pred_rad, 2.0 * math.pi)
+        return {"r_m": x, "r_minus_r1_pred_mm": (x - r1_pred_m) * 1e3, "psi_to_landing_rad": dpsi}
+
+    return sample
+
+
 def run(ctx) -> ScenarioResult:
     from feedsim.throw.flight import throw
     from feedsim.throw.part import load_throw_part
-    from feedsim.throw.plant import ThrowPlant, build_scene, recorded_chain
-    from feedsim.throw.throwmap import ThrowSettings, initial_grid
+    from feedsim.throw.plant import PART_JOINTS, ThrowPlant, build_scene, recorded_chain
+    from feedsim.throw.throwmap import ThrowSettings, initial_grid, throw_map
 
     p = ctx.params
     tp = load_throw_part(p["part"])
@@ -37,7 +58,17 @@ def run(ctx) -> ScenarioResult:
     e0, r0 = int(e_all[k]), float(r_all[k])
     ctx.event("initial_state", f"grid state {k} of {len(r_all)}: edge {e0}, R {r0:.4f} m", edge=e0, r_m=r0, index=k)
     root = build_scene(tp, h=s.h, start=(r0, s.h + float(tp.d[e0]), float(tp.psi_rest[e0])))
-    plant = ThrowPlant(ctx.simulate(root), part=tp, h=s.h)
+    sim = ctx.simulate(root)
+    plant = ThrowPlant(sim, part=tp, h=s.h)
+    pred = throw_map(tp, np.array([e0]), np.array([r0]), s) if ctx.recorder is not None else None
+    if pred is not None and pred.valid[0]:  # the pure map recorded_chain predicts the landing with
+        sim.add_frame_metrics(
+            _flight_metrics(
+                [int(sim.model.joint(n).qposadr[0]) for n in PART_JOINTS],
+                float(pred.r1_m[0]),
+                float(tp.psi_rest[e0] + pred.rotation_rad[0]),
+            )
+        )
     out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, 1)
     need = float(
         throw(tp, np.array([e0]), np.array([r0]), h=s.h, theta_dot=s.theta_dot, g=s.g, friction=True).mu_needed[0]

@@ -27,6 +27,11 @@ Starts: set-up 1 - the region beyond the antinode, x in [0.27, 0.47] m of the pl
 the node at x ~ 0.38..0.41 m attracts (nearer the clamp the field pushes parts to the clamped edge
 x = 0, where |W| is the base motion only: off the plate in MuJoCo); set-up 2 - anywhere at least
 4 cm from the edges: all of it drifts to the hinge axis.
+
+Metrics over time (``/feedsim/metrics``, at 10 Hz of simulated time: every 10th recorded frame):
+``part<i>_node_line_distance_m`` (each part's centre of mass from the nearest node line, m: it falls
+to ~0 as the part drifts onto the line) and ``max_speed_across_node_line_m_s`` (the largest speed
+normal to the nearest node line, m/s: the settle test's quantity).
 """
 
 from __future__ import annotations
@@ -44,6 +49,7 @@ from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
 POS_TOL_M = 2e-3  # MuJoCo vs first order at rest: drag lag (<= 0.5 mm) plus the 1 mm table's bias
 THETA_TOL_RAD = math.radians(2.0)
 DEFAULT_FREQ_HZ = {1: 60.0, 2: 20.0}
+METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
 
 
 def _parts(text: str) -> str:
@@ -126,6 +132,22 @@ def run(ctx: RunContext) -> ScenarioResult:
         normal, _ = across_line_speeds(poses, vel, lines_w)
         return normal <= SETTLE_SPEED_M_S
 
+    frames = 0
+
+    def sample(model, data) -> dict[str, float]:  # frame metrics: distance and speed across the node lines
+        nonlocal frames
+        frames += 1
+        if frames % METRICS_EVERY_FRAMES:
+            return {}
+        q = plant.poses()
+        out = {
+            f"{n}_node_line_distance_m": float(min(distance_to_polyline(q[i : i + 1, :2], ln)[0] for ln in lines_w))
+            for i, n in enumerate(names)
+        }
+        out["max_speed_across_node_line_m_s"] = float(across_line_speeds(q, plant.velocities(), lines_w)[0].max())
+        return out
+
+    sim.add_frame_metrics(sample)  # nothing without a recorder
     r = plant.run_field(field, max_time_s=p.max_time_s, name=f"set-up {p.setup} at {field.freq_hz:g} Hz", rest=on_line)
     final = r.poses
     vel_mj = plant.velocities()

@@ -15,6 +15,13 @@ Checks: after every note MuJoCo agrees with the first-order prediction from the 
 1 deg) and so in its largest distance to the paths; MuJoCo's path-tracking RMS and end distances agree
 with the planner's own first-order forecast of the whole closed loop; every part ends within 2 mm of
 its path's end and the RMS tracking error is at most 3 mm (the goal).
+
+Metrics over time (``/feedsim/metrics``, one sample at the end of every note):
+``part<i>_path_distance_m`` (each part's distance from its path, m: the tracking error, whose RMS and
+maximum are ``tracking_error_rms_m`` and ``tracking_error_max_m``),
+``note_position_error_vs_first_order_m`` and ``note_orientation_error_vs_first_order_rad`` (MuJoCo
+against the note's first-order prediction from the same poses, the largest over the parts: the values
+whose maximum the checks take) and ``note_freq_hz`` (the note just played, Hz).
 """
 
 from __future__ import annotations
@@ -108,6 +115,17 @@ def run(ctx: RunContext) -> ScenarioResult:
         for i, n in enumerate(names):
             ctx.predict_pose(n, r.t_end_s, *plant.body_pose_for(n, pred[i]), label="after_note")
         sim.event("note", f"{f.name} for {tau:.3f} s", freq_hz=float(library.freqs_hz[k]), duration_s=tau)
+        if sim.recorder is not None:
+            dist = {
+                f"{n}_path_distance_m": float(distance_to_polyline(r.poses[i : i + 1, :2], w)[0])
+                for i, (n, w) in enumerate(zip(names, paths, strict=True))
+            }
+            sim.metrics(
+                **dist,
+                note_position_error_vs_first_order_m=step_pos[-1],
+                note_orientation_error_vs_first_order_rad=step_th[-1],
+                note_freq_hz=float(library.freqs_hz[k]),
+            )
         return r.poses
 
     run_ = track_paths(tracker, predictor, paths, measure=measure, **kw)

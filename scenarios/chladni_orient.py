@@ -8,6 +8,13 @@ rotation together: no 2PHASE).  Simulation: MuJoCo from a seeded random pose, ea
 settled.  Checks: the final orientation is the plan's (1 deg, modulo the period), and MuJoCo agrees
 with the first-order prediction after every squeeze.  The final *position* along the last line is
 not unique (section 5.3); only the first-order prediction gives it.
+
+Metrics over time (``/feedsim/metrics``): at 10 Hz of simulated time (every 10th recorded frame),
+``orientation_error_to_plan_rad`` (the part's orientation from the nearest of the plan's final
+orientations, modulo the period, rad: it falls squeeze by squeeze to ~0) and ``field_step`` (the
+squeeze running, from 1); at the end of every squeeze, ``step_position_error_vs_first_order_m`` and
+``step_orientation_error_vs_first_order_rad`` (MuJoCo against that squeeze's first-order prediction:
+the values whose maximum the checks take).
 """
 
 from __future__ import annotations
@@ -27,6 +34,53 @@ from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
 
 THETA_TOL_RAD = math.radians(1.0)
 POS_TOL_M = 1e-3
+
+
+METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
+
+
+class _Metrics:
+    """This run's metrics over time (module docstring), written only to a recording.
+
+    ``sample(poses (n, 3)) -> {name: value}``: the scenario's own per-frame values, taken every
+    :data:`METRICS_EVERY_FRAMES`-th recorded frame with ``field_step`` (the field running, from 1).
+    :meth:`predict_pose` and :meth:`after` go to :func:`~feedsim.chladni.plant.run_vs_first_order`:
+    the first takes each field's first-order prediction on its way to ``ctx.predict_pose`` (the
+    planar pose back from the body pose, :meth:`ChladniPlant.body_pose_for` inverted), the second
+    logs, at the field's end, MuJoCo's largest pose error against it (m; rad modulo ``period``).
+    """
+
+    def __init__(self, ctx: RunContext, plant, period: float, sample, after=None) -> None:
+        self.ctx, self.plant, self.sim, self.period = ctx, plant, plant.sim, float(period)
+        self.step, self._frames, self._sample, self._after = 0, 0, sample, after
+        self._pred: dict[str, list[float]] = {}
+        plant.sim.add_frame_metrics(self._frame)  # nothing without a recorder
+
+    def _frame(self, model, data) -> dict[str, float]:
+        self._frames += 1
+        if self._frames % METRICS_EVERY_FRAMES:
+            return {}
+        return {"field_step": self.step + 1, **self._sample(self.plant.poses())}
+
+    def predict_pose(self, name: str, t_s: float, pos_m, quat_wxyz, label: str = "") -> None:
+        self.ctx.predict_pose(name, t_s, pos_m, quat_wxyz, label=label)
+        th = 2.0 * math.atan2(float(quat_wxyz[3]), float(quat_wxyz[0]))  # yaw_quat(th) inverted
+        c = self.plant.footprints.centre[self.plant.names.index(name)]
+        ct, st = math.cos(th), math.sin(th)
+        self._pred[name] = [pos_m[0] + ct * c[0] - st * c[1], pos_m[1] + st * c[0] + ct * c[1], th]
+
+    def after(self, k: int, f, r) -> None:
+        from feedsim.chladni.plant import pose_error
+
+        self.step = k + 1
+        if self.sim.recorder is not None:
+            dp, dt = pose_error(r.poses, np.array([self._pred[n] for n in self.plant.names]), self.period)
+            self.sim.metrics(
+                step_position_error_vs_first_order_m=float(dp.max()),
+                step_orientation_error_vs_first_order_rad=float(dt.max()),
+            )
+        if self._after is not None:
+            self._after(k, f, r)
 
 
 @dataclass(frozen=True)
@@ -54,17 +108,25 @@ def run(ctx: RunContext) -> ScenarioResult:
     sim = ctx.simulate(build_scene({"part": part}, {"part": q0}))
     plant = ChladniPlant(sim, {"part": part}, field_speed_m_s=p.field_speed_m_s)
     fields = [SqueezeField(a, (0.0, 0.0), name=f"S{k + 1}") for k, a in enumerate(prep.angles)]
+    finals = np.asarray(prep.finals)
+    metrics = _Metrics(
+        ctx,
+        plant,
+        prep.period,
+        lambda q: {"orientation_error_to_plan_rad": float(np.min(orientation_error(q[0, 2], finals, prep.period)))},
+        after=lambda k, f, r: sim.event(
+            "squeeze_done", f"line {f.angle:.4f} rad: settled {r.settled}", pose=r.poses[0].tolist()
+        ),
+    )
     steps = run_vs_first_order(
         plant,
         fields,
         q0[None, :],
         period=prep.period,
         max_time_s=p.max_field_time_s,
-        predict_pose=ctx.predict_pose,
+        predict_pose=metrics.predict_pose,
         label=lambda k, f: f"first_order_{k + 1}",
-        after=lambda k, f, r: sim.event(
-            "squeeze_done", f"line {f.angle:.4f} rad: settled {r.settled}", pose=r.poses[0].tolist()
-        ),
+        after=metrics.after,
     )
     final = plant.poses()[0]
     err = float(np.min(orientation_error(final[2], prep.finals, prep.period)))

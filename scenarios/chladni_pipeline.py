@@ -12,6 +12,15 @@ pose after every field from its own start.  Simulation: MuJoCo, parts waiting of
 of the field) until their cycle, then placed at a seeded random pose in the right-hand input zone.
 Checks: every part ends in the predicted unique pose (1 mm, 1 deg) after its second G, and during
 the shared G the two parts never come closer than the sum of their radii.
+
+Metrics over time (``/feedsim/metrics``): at 10 Hz of simulated time (every 10th recorded frame),
+``field_step`` (the field of the sequence running, from 1) and, for every part ``part<k>``,
+``part<k>_position_error_to_unique_pose_m`` and ``part<k>_orientation_error_to_unique_pose_rad``
+(its distance from the unique pose G B A F G ends in: m, rad modulo the period; null while the part
+is off the plate, waiting or fed out); at the end of every field, ``step_position_error_vs_first_order_m``
+and ``step_orientation_error_vs_first_order_rad`` (the largest over the parts on the plate, against
+each part's first-order prediction: the values whose maximum the checks take) and ``parts_posed``
+(parts fed out in the unique pose so far).
 """
 
 from __future__ import annotations
@@ -37,6 +46,7 @@ CYCLE = "GBAF"
 STRATEGY = ("GB", "BA", "AF", "FG")  # = G B A F G
 WAIT_XY = (0.45, 0.35)  # off the plate (out of the field) while waiting, m
 DONE_XY = (-0.45, -0.35)  # fed out, m
+METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
 
 
 @dataclass(frozen=True)
@@ -95,7 +105,25 @@ def run(ctx: RunContext) -> ScenarioResult:
     finals: dict[str, np.ndarray] = {}
     step_pos, step_th, min_gap = [], [], math.inf
     settled_all = True
+    field_step = 0  # the field running (for the metrics), from 1
+    frames = 0
+
+    def sample(model, data) -> dict[str, float]:  # frame metrics: each part's distance from the unique pose
+        nonlocal frames
+        frames += 1
+        if frames % METRICS_EVERY_FRAMES:
+            return {}
+        dp, dt = pose_error(plant.poses(), prep.final[None, :], res.period)
+        out = {"field_step": field_step}
+        for k, nm in enumerate(names):
+            on = step_of[nm] is not None
+            out[f"{nm}_position_error_to_unique_pose_m"] = float(dp[k]) if on else math.nan
+            out[f"{nm}_orientation_error_to_unique_pose_rad"] = float(dt[k]) if on else math.nan
+        return out
+
+    sim.add_frame_metrics(sample)  # nothing without a recorder
     for i, fname in enumerate(sequence):
+        field_step = i + 1
         if fname == "G" and i // 4 < n:  # before each G of a cycle: the next part enters
             nm = names[i // 4]
             plant.place(nm, starts[i // 4])
@@ -104,6 +132,7 @@ def run(ctx: RunContext) -> ScenarioResult:
         run_k = plant.run_field(vocab[fname], max_time_s=p.max_field_time_s, name=fname)
         settled_all &= run_k.settled
         live = [nm for nm in names if step_of[nm] is not None]
+        first_err = len(step_pos)
         if len(live) == 2:
             a, b = (plant.pose(nm) for nm in live)
             min_gap = min(min_gap, float(np.hypot(*(a[:2] - b[:2]))))
@@ -121,6 +150,11 @@ def run(ctx: RunContext) -> ScenarioResult:
                 sim.event("part_out", f"{nm} posed at {np.round(finals[nm], 5).tolist()}", part=nm)
                 plant.place(nm, (DONE_XY[0] - 0.06 * k, DONE_XY[1], 0.0), active=False)
                 step_of[nm] = None
+        sim.metrics(
+            step_position_error_vs_first_order_m=max(step_pos[first_err:], default=math.nan),
+            step_orientation_error_vs_first_order_rad=max(step_th[first_err:], default=math.nan),
+            parts_posed=len(finals),
+        )
 
     checks: list[Check] = []
     errs_p, errs_t = [], []

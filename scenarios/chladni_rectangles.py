@@ -8,6 +8,15 @@ x = 0), then the operators AB, BA, CD, DC in turn (each field until settled).  C
 orientation is a Table 1 stable orientation; after each operator the pose is the Table 2
 equilibrium that Table 3 predicts from the previous one (1 mm, 1 deg), and after every field the
 pose agrees with the first-order prediction from the same start.
+
+Metrics over time (``/feedsim/metrics``): at 10 Hz of simulated time (every 10th recorded frame),
+``field_step`` (the field running, from 1: S, then two per operator) and, during S,
+``orientation_error_to_stable_rad`` (from the nearest Table 1 stable orientation, rad modulo the
+period), during each operator ``position_error_to_table2_m`` and ``orientation_error_to_table2_rad``
+(from the nearest equilibrium Table 3 predicts for it from the equilibrium the previous operator
+reached: m, rad); at the end of every field, ``step_position_error_vs_first_order_m`` and
+``step_orientation_error_vs_first_order_rad`` (MuJoCo against that field's first-order prediction:
+the values whose maximum the checks take).
 """
 
 from __future__ import annotations
@@ -29,6 +38,53 @@ from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
 POS_TOL_M = 1e-3  # issue 10's goal
 THETA_TOL_RAD = math.radians(1.0)
 OPERATORS = ("AB", "BA", "CD", "DC")
+
+
+METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
+
+
+class _Metrics:
+    """This run's metrics over time (module docstring), written only to a recording.
+
+    ``sample(poses (n, 3)) -> {name: value}``: the scenario's own per-frame values, taken every
+    :data:`METRICS_EVERY_FRAMES`-th recorded frame with ``field_step`` (the field running, from 1).
+    :meth:`predict_pose` and :meth:`after` go to :func:`~feedsim.chladni.plant.run_vs_first_order`:
+    the first takes each field's first-order prediction on its way to ``ctx.predict_pose`` (the
+    planar pose back from the body pose, :meth:`ChladniPlant.body_pose_for` inverted), the second
+    logs, at the field's end, MuJoCo's largest pose error against it (m; rad modulo ``period``).
+    """
+
+    def __init__(self, ctx: RunContext, plant, period: float, sample, after=None) -> None:
+        self.ctx, self.plant, self.sim, self.period = ctx, plant, plant.sim, float(period)
+        self.step, self._frames, self._sample, self._after = 0, 0, sample, after
+        self._pred: dict[str, list[float]] = {}
+        plant.sim.add_frame_metrics(self._frame)  # nothing without a recorder
+
+    def _frame(self, model, data) -> dict[str, float]:
+        self._frames += 1
+        if self._frames % METRICS_EVERY_FRAMES:
+            return {}
+        return {"field_step": self.step + 1, **self._sample(self.plant.poses())}
+
+    def predict_pose(self, name: str, t_s: float, pos_m, quat_wxyz, label: str = "") -> None:
+        self.ctx.predict_pose(name, t_s, pos_m, quat_wxyz, label=label)
+        th = 2.0 * math.atan2(float(quat_wxyz[3]), float(quat_wxyz[0]))  # yaw_quat(th) inverted
+        c = self.plant.footprints.centre[self.plant.names.index(name)]
+        ct, st = math.cos(th), math.sin(th)
+        self._pred[name] = [pos_m[0] + ct * c[0] - st * c[1], pos_m[1] + st * c[0] + ct * c[1], th]
+
+    def after(self, k: int, f, r) -> None:
+        from feedsim.chladni.plant import pose_error
+
+        self.step = k + 1
+        if self.sim.recorder is not None:
+            dp, dt = pose_error(r.poses, np.array([self._pred[n] for n in self.plant.names]), self.period)
+            self.sim.metrics(
+                step_position_error_vs_first_order_m=float(dp.max()),
+                step_orientation_error_vs_first_order_rad=float(dt.max()),
+            )
+        if self._after is not None:
+            self._after(k, f, r)
 
 
 @dataclass(frozen=True)
@@ -59,17 +115,44 @@ def run(ctx: RunContext) -> ScenarioResult:
     plant = ChladniPlant(sim, {"part": part}, field_speed_m_s=p.field_speed_m_s)
     s_field = SqueezeField(math.pi / 2, (0.0, 0.0), name="S")
     fields = [s_field] + [vocab[c] for op in OPERATORS for c in op]
+    # Table 3's prediction for the operator running, from the equilibrium the previous one reached
+    # (as the checks below pick it): its candidates' poses, updated after each operator's second field
+    table = {"state": None, "cands": None}
+
+    def nearest(q: np.ndarray) -> tuple[int, float, float]:  # (index, m, rad) of the nearest candidate
+        c = table["cands"]
+        dp, dt = pose_error(np.repeat(q[:1], len(c), axis=0), c, res.period)
+        b = int(np.argmin(dp / POS_TOL_M + dt / THETA_TOL_RAD))
+        return b, float(dp[b]), float(dt[b])
+
+    def next_operator(k: int, f, r) -> None:
+        sim.event("field_done", f"{f.name}: settled {r.settled} after {r.duration_s:.2f} s", pose=r.poses[0].tolist())
+        if k % 2:  # an operator's first field
+            return
+        i = k // 2  # the operator starting now (k = 0: S ended)
+        if k:  # operator i - 1 done: the next starts from the equilibrium it reached
+            table["state"] = frozenset({sorted(table["state"])[nearest(r.poses)[0]]})
+        if i < len(OPERATORS):
+            table["state"] = res.successor(table["state"], OPERATORS[i])
+            table["cands"] = np.array([res.equilibria[e - 1].pose for e in sorted(table["state"])])
+
+    def sample(q: np.ndarray) -> dict[str, float]:
+        if metrics.step == 0:  # S
+            th = float(np.min(orientation_error(q[0, 2], prep.stable, res.period)))
+            return {"orientation_error_to_stable_rad": th}
+        _, dp, dt = nearest(q)
+        return {"position_error_to_table2_m": dp, "orientation_error_to_table2_rad": dt}
+
+    metrics = _Metrics(ctx, plant, res.period, sample, after=next_operator)
     steps = run_vs_first_order(
         plant,
         fields,
         q0[None, :],
         period=res.period,
         max_time_s=p.max_field_time_s,
-        predict_pose=ctx.predict_pose,
+        predict_pose=metrics.predict_pose,
         label=lambda k, f: f"first_order_{k}_{f.name}",
-        after=lambda k, f, r: sim.event(
-            "field_done", f"{f.name}: settled {r.settled} after {r.duration_s:.2f} s", pose=r.poses[0].tolist()
-        ),
+        after=metrics.after,
     )
     poses = [r.poses[0] for r in steps.runs]
 
