@@ -192,18 +192,20 @@ def test_peg_slow_drive_sample():
 
 
 @pytest.mark.slow
-def test_peg_slow_drive_20_runs_per_pose(capsys, tmp_path):
-    """Issue 12's goal for the peg, on the model's track at the slower drive: `vtrap design chamfered-peg
-    --accel-g 1.5 --fed-wall-gap 0.0001 --fed-yaw 0.004363 --fed-margin 0.0018` gives SLOW_TRAP; 20 seeded
-    crossings per pose at 1.5 g, 20 Hz through the sweep engine (`vtrap check --sim --accel-g 1.5`).
-    Asserted: the fed pose passes >= 19/20 (measured 20/20; 39/40 over seeds 0-39), the mirror is rejected
-    20/20 (40/40; at the default drive and cap it crossed 20/20), and no other pose passes in its start
-    pose or hangs: each falls, or (the peg standing on its chamfered end, which topples on the flat
-    vibrating track too) stays on the track only in the fed pose (measured 15 of 40, the rest fell)."""
+@pytest.mark.parametrize("accel,freq", [(SLOW, 20.0), (2.5, 40.0)])
+def test_peg_slow_drive_20_runs_per_pose(capsys, tmp_path, accel, freq):
+    """Issue 12's goal for the peg, on the model's track at a slower conveying drive (1.5 g at 20 Hz, or
+    the trap drive's 2.5 g at 40 Hz): `vtrap design chamfered-peg --accel-g A --freq F --fed-wall-gap
+    0.0001 --fed-yaw 0.004363 --fed-margin 0.0018` gives SLOW_TRAP at both; 20 seeded crossings per pose
+    at that drive through the sweep engine (`vtrap check --sim`).  Asserted: the fed pose passes >= 19/20
+    (measured 20/20 at both; 39/40 and 40/40 over seeds 0-39), the mirror is rejected 20/20 (40/40 at
+    both; at the default drive and cap it crossed 20/20), and no other pose passes in its start pose or
+    hangs: each falls, or (the peg standing on its chamfered end, which topples on the flat vibrating
+    track too) stays on the track only in the fed pose (measured 15 and 3 of 40, the rest fell)."""
     pytest.importorskip("mujoco")
     from feedsim.cli import main
 
-    drive = ["--accel-g", str(SLOW)]
+    drive = ["--accel-g", str(accel), "--freq", str(freq)]
     cap = ["--fed-wall-gap", SLOW_CAP[0], "--fed-yaw", SLOW_CAP[1], "--fed-margin", SLOW_MARGIN]
     rc = main(["vtrap", "design", "chamfered-peg", *drive, *cap, "--json"])
     t = json.loads(capsys.readouterr().out)["dynamic_trap"]
@@ -212,7 +214,8 @@ def test_peg_slow_drive_20_runs_per_pose(capsys, tmp_path):
     argv = ["vtrap", "check", "chamfered-peg", "--alpha", repr(t["alpha"]), "--beta", repr(t["beta"]), *drive, "--sim"]
     rc = main([*argv, "--runs", "20", "--out", str(tmp_path / "s.parquet"), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0 and out["drive"]["accel_g"] == SLOW and out["fed_pose"] == t["pose"] == 1
+    assert rc == 0 and (out["drive"]["accel_g"], out["drive"]["freq_hz"]) == (accel, freq)
+    assert out["fed_pose"] == t["pose"] == 1
     for r in out["poses"]:
         s = r["sim"]
         if r["id"] == t["pose"]:
