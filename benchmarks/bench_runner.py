@@ -20,16 +20,22 @@ Measures, in one run on the same machine:
                        of all messages built at once with NumPy into the mcap package's writer
                        (feedsim.recording.mcap_bulk.BulkWriter, zstd level 1); its bytes equal
                        the thread's
-and prints runner/bare (goal <= 1.2) and recorded/runner per candidate (goal <= 1.1), plus
-whether each candidate writes the same channels and payloads as the thread and the same
-bytes twice for the same seed.  The last line, RESULT, is the default Recorder's CPU-time ratio
-(best of the repeats), run + commit and with the per-file setup counted, and the machine's load.
+and prints runner/bare (goal <= 1.2); per candidate the recording's cost per phase (setup: the
+recorder made, metadata, model attachment, first frame; run: the per-frame work; commit: encoding,
+MCAP, fsync), recorded/runner (goal <= 1.1) in CPU and in wall time, run + commit and setup + run +
+commit, as 'best' (best of the repeats over the best of as many runner runs, those measured just
+before them) and 'paired' (median of each repeat over the runner run just before it); and whether
+each candidate writes the same channels and payloads as the thread and the same bytes twice for
+the same seed.  The last line, RESULT, is the default Recorder's CPU-time ratio with the setup
+counted (met only if best and paired both are), run + commit, wall time, the figure of the earlier
+versions of this benchmark (best over the best of *all* runner runs: more runner runs than
+repeats, so biased against the recorder) and the machine's load.
 --callgrind adds the instruction ratio (valgrind, two child processes, minutes; independent of
 the load): setup + run + commit of a recorded run over a runner run.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
-Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15] [--callgrind]
+Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15] [--only bulk,thread] [--callgrind]
 """
 
 from __future__ import annotations
