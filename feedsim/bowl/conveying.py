@@ -76,6 +76,12 @@ class ConveyResult:
             False for ``runaway`` and ``free``.
         window_cycles: the measurement window, periods: long enough to hold a whole flight (a flight
             can last several periods at high frequency), so every statistic is a mean over whole flights.
+        cycles_run: periods integrated from rest (relative to the track, drive phase 0) until the stop
+            (two windows agreeing, or ``max_cycles`` windows): how long the transient lasts.
+        disp_min_m, disp_max_m, disp_end_m: the part's displacement relative to the track from its
+            start over those ``cycles_run`` periods: lowest, highest, last, m (0 for ``runaway`` and
+            ``free``).  The start-up transient can run backwards before the steady advance (at 50 g,
+            30 Hz, psi 20 degrees about 60 mm): a finite track is sized from these.
     """
 
     motion: np.ndarray
@@ -87,6 +93,10 @@ class ConveyResult:
     flight_fraction: np.ndarray
     converged: np.ndarray
     window_cycles: int = 1
+    cycles_run: int = 0
+    disp_min_m: np.ndarray | float = 0.0
+    disp_max_m: np.ndarray | float = 0.0
+    disp_end_m: np.ndarray | float = 0.0
 
 
 def runaway(slope_rad, mu) -> np.ndarray:
@@ -178,6 +188,8 @@ def steady_state(
     converged = np.zeros(n, dtype=bool)
     c_impact = 1.0 if impact == "coulomb" else 0.0
     jump_now = np.zeros(n)
+    disp_tot, disp_lo, disp_hi = np.zeros(n), np.zeros(n), np.zeros(n)
+    cycles_run = 0
     for cycle in range(0 if np.all(no_steady) else max_cycles * win):
         acc = {k: np.zeros(n) for k in keys}
         for k in range(steps_per_cycle):
@@ -205,6 +217,9 @@ def steady_state(
             v_new = np.where(no_steady, 0.0, v_new)  # not integrated (no steady state)
             dx = 0.5 * (v + v_new) * dt
             acc["disp"] += dx
+            disp_tot += dx
+            disp_lo = np.minimum(disp_lo, disp_tot)
+            disp_hi = np.maximum(disp_hi, disp_tot)
             acc["flight"] += fly
             jump_now = np.where(fly, jump_now + dx, jump_now)
             acc["slide"] += np.where(~fly & (dx > 0), dx, 0.0)
@@ -223,6 +238,7 @@ def steady_state(
                 h = np.where(land, 0.0, h)
                 hv = np.where(land, 0.0, hv)
         hist.append(acc)
+        cycles_run = cycle + 1
         hist = hist[-2 * win :]
         if len(hist) < 2 * win:
             continue
@@ -262,12 +278,8 @@ def steady_state(
         (flight_frac * nan).reshape(shape),
         (converged & ~no_steady).reshape(shape),
         win,
+        cycles_run,
+        disp_lo.reshape(shape),
+        disp_hi.reshape(shape),
+        disp_tot.reshape(shape),
     )
-
-
-def predicted_motion(accel_g, angle_rad, slope_rad, mu) -> np.ndarray:
-    """Motion form from the closed-form boundaries alone: ``stick``, ``slide`` or ``hop``."""
-    t = thresholds_g(angle_rad, slope_rad, mu)
-    a = np.asarray(accel_g, dtype=float)
-    slide = (a > t["forward_slide"]) | (a > t["backward_slide"])
-    return np.where(a > t["hop"], "hop", np.where(slide, "slide", "stick")).astype(object)

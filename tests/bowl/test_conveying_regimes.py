@@ -91,3 +91,29 @@ def test_cli_states_runaway_and_no_conveying(capsys):
     assert rc == 0 and d["motion"] == "runaway" and d["speed_m_s"] is None and d["converged"] is False
     rc, out, _ = _run(capsys, [*base, "--slope-deg", "0", "--mu", "0"])
     assert rc == 0 and "no conveying" in out.splitlines()[0]
+
+
+def test_excursion_bounds_the_run():
+    """disp_end accumulates every integrated cycle (the start-up transient included): after one period
+    it is that period's displacement (speed / f with a 1-period window), after two the first plus the
+    second's; disp_min/max bracket the start (0) and the end."""
+    args = (2.0, 30.0, np.deg2rad(20.0), 0.0, 0.4)
+    one = cv.steady_state(*args, steps_per_cycle=400, max_cycles=1)
+    two = cv.steady_state(*args, steps_per_cycle=400, max_cycles=2)
+    assert one.cycles_run == 1 and two.cycles_run == 2
+    assert float(one.disp_end_m) == pytest.approx(float(one.speed_m_s) / 30.0, rel=1e-12)  # rounding only
+    second = float(two.disp_end_m) - float(one.disp_end_m)
+    assert second == pytest.approx(float(two.speed_m_s) / 30.0, rel=1e-9)  # rounding only
+    for r in (one, two):
+        lo, hi, end = float(r.disp_min_m), float(r.disp_max_m), float(r.disp_end_m)
+        assert lo <= min(0.0, end) and hi >= max(0.0, end)
+    assert float(two.disp_min_m) < 0.0  # the first half period slides back (the track accelerates forward)
+
+
+def test_violent_start_runs_backwards():
+    """50 g, 30 Hz: from rest on the track the first half period slides the part back (the track
+    accelerates forward at 46 g under it, friction holds 0.4 x 17 g); the excursion's low end is below
+    zero by more than the track's stroke although the steady speed is forward."""
+    r = cv.steady_state(50.0, 30.0, np.deg2rad(20.0), 0.0, 0.4, steps_per_cycle=200, max_cycles=10)
+    stroke = 50.0 * cv.G / (2 * np.pi * 30.0) ** 2
+    assert float(r.speed_m_s) > 0 and float(r.disp_min_m) < -stroke
