@@ -192,12 +192,32 @@ def test_peg_designed_trap_20_runs_per_pose(capsys, tmp_path):
 
 
 def test_trap_space_plot_marks_the_designed_trap(tmp_path):
-    pytest.importorskip("matplotlib")
+    """The figure's artists, not only its file: the mark at the designed (alpha, beta) in degrees, inside
+    the axes; one critical curve per pose with a finite F_i^c; one Sigma legend entry per fed pose."""
+    from matplotlib.collections import Collection
+    from matplotlib.lines import Line2D
+
     from feedsim.bowl.plots import plot_trap_space
 
     poses = track_poses(load_part3d("box"))
     d = traps.design(poses, W, (0.6, 0.9), (np.deg2rad(20), np.deg2rad(175)), alpha_step_rad=0.05, all_curves=True)
     s = d.solutions[len(d.solutions) // 2]
+    a, b = s.alpha, 0.5 * (s.beta_min + s.beta_max)
     out = tmp_path / "ts.png"
-    plot_trap_space(d, out, "box", {"dynamic_trap": (s.alpha, 0.5 * (s.beta_min + s.beta_max))})
+    fig = plot_trap_space(d, out, "box", {"dynamic_trap": (a, b)})
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (ax,) = fig.axes
+    marks = [ln for ln in ax.get_lines() if ln.get_gid() == "mark:dynamic_trap"]
+    assert len(marks) == 1 and marks[0].get_label() == "dynamic_trap"
+    x, y = marks[0].get_xydata()[0]
+    # rad -> deg is the only arithmetic between the design's numbers and the artist: round-off only
+    assert x == pytest.approx(math.degrees(a), rel=1e-12) and y == pytest.approx(math.degrees(b), rel=1e-12)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= x <= x1 and y0 <= y <= y1  # drawn where it can be seen
+    labels = {h.get_label() for h in ax.get_legend().legend_handles}
+    assert "dynamic_trap" in labels
+    curves = {ln.get_label() for ln in ax.get_lines() if isinstance(ln, Line2D)}
+    finite = {f"F{i}c" for i in range(d.critical.shape[0]) if np.any(np.isfinite(d.critical[i]))}
+    assert finite and finite <= curves
+    cells = {c.get_label() for c in ax.collections if isinstance(c, Collection)}
+    assert {f"Sigma: feeds pose {p}" for p in {q.pose for q in d.solutions}} <= cells
