@@ -330,6 +330,29 @@ class TipCheck:
         return self.tip_ratio >= TIP_SAFETY
 
 
+def _first_step_past(k: int, j: int, dt: float, dwell_s: float, n: int) -> int:
+    """The smallest step k' > k whose time k' dt lies in a sample after ``j`` (as the loop indexes
+    samples: int(k' dt / dwell * n)); exponential search then bisection, so float rounding at huge k
+    cannot stall it."""
+
+    def past(kk: int) -> bool:
+        return min(int(kk * dt / dwell_s * n), n - 1) > j
+
+    lo = k  # not past
+    hi = max(k + 1, int(np.ceil((j + 1) * dwell_s / (n * dt))))
+    stride = 1
+    while not past(hi):
+        lo, hi = hi, hi + stride
+        stride *= 2
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if past(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
 def integrate_tilt(
     e_over_h: np.ndarray, dwell_s: float, rate2, period_s: float, phases: int = 8
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -340,6 +363,12 @@ def integrate_tilt(
     over ``dwell_s`` seconds and ``rate2(t)`` = g_n(t) h / (I_pivot / m) (1/s^2, vectorised over t).
     Exact per step of constant coefficients (cosh/sinh), steps of min(period / 40, dwell / n), for
     ``phases`` start times spread over ``period_s``.
+
+    Settled states are skipped, not stepped through: while every phase is either at rest on its support
+    (phi = phi' = 0 over a sample with e <= 0: it stays there exactly) or at the 10 rad cap (tipped; it
+    stays capped while phi + e/h > 0), nothing changes until the part reaches the next sample, so the loop
+    jumps there (the same state and step times as stepping; a long dwell at small alpha costs
+    O(n x settling steps), not O(dwell / dt)).
 
     Returns:
         (t_tip (phases,): time to reach :data:`TIP_ANGLE_RAD`, inf where it is not reached within the
@@ -352,23 +381,34 @@ def integrate_tilt(
     phi = np.zeros(phases)
     dphi = np.zeros(phases)
     t_tip = np.full(phases, np.inf)
-    for k in range(n_steps):
-        t = k * dt
-        ek = float(e_over_h[min(int(t / dwell_s * n), n - 1)])  # the sample under the part now
-        w = np.sqrt(np.maximum(rate2(t0 + t + 0.5 * dt), 0.0))
-        y, dy = phi + ek, dphi
-        ch, sh = np.cosh(w * dt), np.sinh(w * dt)
-        wsafe = np.where(w > 0, w, 1.0)
-        y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
-        dphi = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
-        phi = y_new - ek
-        back = phi <= 0
-        phi = np.where(back, 0.0, phi)
-        dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
-        t_tip = np.where((phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip), t + dt, t_tip)
-        phi = np.minimum(phi, 10.0)
-        if np.isfinite(t_tip).all():
-            break
+    k = 0
+    with np.errstate(over="ignore", invalid="ignore"):  # capped phases' phi' overflows harmlessly
+        while k < n_steps:
+            t = k * dt
+            j = min(int(t / dwell_s * n), n - 1)
+            ek = float(e_over_h[j])  # the sample under the part now
+            rest = (phi == 0.0) & (dphi == 0.0) & (ek <= 0.0)
+            capped = (phi >= 10.0) & (ek > -10.0)
+            if (rest | capped).all():  # settled until the next sample
+                if j == n - 1:
+                    break
+                k = _first_step_past(k, j, dt, dwell_s, n)
+                continue
+            w = np.sqrt(np.maximum(rate2(t0 + t + 0.5 * dt), 0.0))
+            y, dy = phi + ek, dphi
+            ch, sh = np.cosh(w * dt), np.sinh(w * dt)
+            wsafe = np.where(w > 0, w, 1.0)
+            y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
+            dphi = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
+            phi = y_new - ek
+            back = phi <= 0
+            phi = np.where(back, 0.0, phi)
+            dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
+            t_tip = np.where((phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip), t + dt, t_tip)
+            phi = np.minimum(phi, 10.0)
+            if np.isfinite(t_tip).all():
+                break
+            k += 1
     return t_tip, phi
 
 

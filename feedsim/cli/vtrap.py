@@ -22,6 +22,9 @@ from feedsim.errors import InputError
 DEFAULT_ALPHA_RANGE = (math.radians(20.0), math.radians(160.0))
 DEFAULT_BETA_RANGE = (math.radians(20.0), math.radians(175.0))
 MAX_ALPHA_STEP_RAD = math.radians(0.5)  # the contract: solutions sampled at least every 0.5 degrees
+# smallest trap alpha (as the bowl-trap scenario's): the unsafe stretch grows as c_y / tan(alpha), 0.4 m for
+# the l-block at 0.05 rad (longer than the straight track), and the check's crossing time with it
+MIN_ALPHA_RAD = 0.05
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -327,6 +330,11 @@ def cmd_design(args: argparse.Namespace) -> int:
     tilt = parse_tilt(args.tilt)
     ar = parse_pair("--alpha-range", args.alpha_range, DEFAULT_ALPHA_RANGE)
     br = parse_pair("--beta-range", args.beta_range, DEFAULT_BETA_RANGE)
+    if ar[0] < MIN_ALPHA_RAD:
+        raise InputError(
+            f"--alpha-range: must start at >= {MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
+            f"the bowl-trap scenario's bound), got {ar[0]:g}"
+        )
     step = math.radians(0.25) if args.alpha_step is None else parse("--alpha-step", args.alpha_step, positive())
     if step > MAX_ALPHA_STEP_RAD + 1e-15:
         raise InputError(f"--alpha-step: must be <= 0.5 deg ({MAX_ALPHA_STEP_RAD:.6f} rad), got {step:g}")
@@ -747,6 +755,11 @@ def cmd_check(args: argparse.Namespace) -> int:
     drive = parse_trap_drive(args)
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
+    if alpha < MIN_ALPHA_RAD:
+        raise InputError(
+            f"--alpha: must be >= {MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
+            f"the bowl-trap scenario's bound), got {alpha:g}"
+        )
     sim = bool(getattr(args, "sim", False))
     for flag in ("runs", "workers", "out"):
         if not sim and getattr(args, flag, None) is not None:

@@ -47,6 +47,12 @@ CASES: list[tuple[str, list[str], str]] = [
     ("design-bad-com", [*DESIGN, "box", "--com", "0,0"], "--com: expected three numbers X,Y,Z"),
     ("design-com-outside", [*DESIGN, "box", "--com", "1,0,0"], "outside"),
     ("design-unwritable-plot", [*DESIGN, "box", "--plot", "/nonexistent-dir/x.png"], "--plot"),
+    ("check-alpha-below-min", [*CHECK, "box", "--alpha", "1e-300", "--beta", "2.0"], "--alpha: must be >= 0.05 rad"),
+    (
+        "design-alpha-range-below-min",
+        [*DESIGN, "box", "--alpha-range", "0.001,1"],
+        "--alpha-range: must start at >= 0.05 rad",
+    ),
     ("check-alpha-ge-beta", [*CHECK, "box", "--alpha", "2.0", "--beta", "1.0"], "alpha < beta"),
     ("check-alpha-eq-beta", [*CHECK, "box", "--alpha", "1.0", "--beta", "1.0"], "alpha < beta"),
     ("check-beta-ge-pi", [*CHECK, "box", "--alpha", "1.0", "--beta", "3.2"], "alpha < beta < pi"),
