@@ -12,11 +12,13 @@ throw's predicted landing pose recorded beside the part.  Checks: the part ends 
 same landing edge, median |dR1| <= 3 mm (or, with no design in the bounds, the predicted against the
 simulated share of throws on the edge).
 
-Metrics over time (``/feedsim/metrics``, one sample per throw, at the simulated time the throw has
-settled, before the next throw): ``r1_m`` the simulated landing R (m, the part's state then),
-``r1_pred_m`` the map's R1 from the state before the throw (m), ``abs_dr1_mm`` |R1 - R1_pred| (mm;
-null where the landing edges differ), ``edge1`` and ``edge1_pred`` the simulated and predicted
-landing edges, ``same_edge_fraction`` the share of the throws so far that landed on the predicted edge.
+Metrics over time (``/feedsim/metrics``, one sample per throw, at the end of the throw's rollout
+once it settled, before the next throw): ``r1_m`` the simulated landing R (m: the part's state then,
+within a few um of the checks' R1, which is taken where the settle test starts), ``r1_pred_m`` the
+map's R1 from the state before the throw (m), ``abs_dr1_mm`` |R1 - R1_pred| (mm; null where the
+landing edges differ), ``edge1`` and ``edge1_pred`` the simulated and predicted landing edges,
+``same_edge_fraction`` the share of the throws so far that landed on the predicted edge.  A throw the
+map cannot predict gets no sample.
 """
 
 from __future__ import annotations
