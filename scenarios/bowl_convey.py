@@ -5,7 +5,8 @@ speed, jump and slide distances for the track's *realised* vibration amplitude (
 track joint over the measured cycles).  Simulation: MuJoCo's straight segment drives a 20 x 20 x 5
 mm box part; the speed is measured over the last ``measure_cycles`` periods.
 
-Checks: the motion form matches; the speed is within 15 % (the issue's goal) where the theory's
+Checks: the part stays on the track (else the run is no measurement; the note says where it left);
+the motion form matches; the speed is within 15 % (the issue's goal) where the theory's
 assumptions hold (sliding, no flight).  In the hopping regime the theory's landing model decides the
 speed (a Coulomb-bounded landing impulse against none); the check there compares with the
 Coulomb-impact model and the notes give both.
@@ -24,26 +25,32 @@ SPEED_TOLERANCE_REL = 0.15  # the issue's goal where the theory's assumptions ho
 def run(ctx: RunContext) -> ScenarioResult:
     from dataclasses import replace
 
+    from feedsim.bowl import convey_sim as cs
     from feedsim.bowl import conveying
-    from feedsim.bowl.plant import BowlPlant, Drive, add_coupon, build_straight, frame_rotation, realised_accel_g
+    from feedsim.bowl.plant import BowlPlant, Drive, frame_rotation, realised_accel_g
     from feedsim.bowl.track import TRACK
-    from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
+    from feedsim.contact.bowl import FLIGHT_THRESHOLD_M
     from feedsim.sim.scene import compile_scene
 
     p = ctx.params
     track = replace(TRACK, mu=p.mu)
     drive = Drive(p.accel_g, p.freq_hz, p.angle_rad)
-    root = build_straight(track=track, drive=drive, slope_rad=p.slope_rad, regime=BOWL_TRACK)
-    half = (0.01, 0.01, 0.0025)
-    x0 = -0.2 + ctx.rng.uniform(0.0, 0.005)
-    add_coupon(root, "coupon", track=track, slope_rad=p.slope_rad, size_m=half, x_m=x0)
+    # planned (raises feedsim.bowl.convey_sim.ConveyRefused, an InputError, for drives the segment cannot
+    # measure): track length, start, timestep and contact time constant from the drive
+    plan = cs.plan_conveying(
+        p.accel_g, p.freq_hz, p.angle_rad, p.slope_rad, p.mu, cycles=p.cycles, measure_cycles=p.measure_cycles
+    )
+    offset = ctx.rng.uniform(0.0, 0.005)
+    x0 = plan.start_x_m + offset
+    half = cs.COUPON_HALF_M
+    root = cs.conveying_scene(plan, track, drive, p.slope_rad, offset_m=offset)
     sim = ctx.simulate(compile_scene(root))
     plant = BowlPlant(sim, drive=drive)
-    plant.start_drive()
+    cs.start_at_rest_on_track(plant)
     dt = plant.model.opt.timestep
-    per = int(round(1.0 / (p.freq_hz * dt)))
-    n_total = per * p.cycles
-    n_meas = per * p.measure_cycles
+    per = plan.steps_per_period
+    n_total = plan.steps
+    n_meas = per * plan.measure_cycles
 
     theory_nominal = conveying.steady_state(p.accel_g, p.freq_hz, p.angle_rad, p.slope_rad, p.mu)
     v_pred = float(theory_nominal.speed_m_s)
@@ -66,7 +73,9 @@ def run(ctx: RunContext) -> ScenarioResult:
     )
     sens = plant.rollout(plant.controls(n_total))
     pos = sens[:, plant.sensor_slice("coupon_pos")]
+    quat = sens[:, plant.sensor_slice("coupon_quat")]
     s = sens[:, plant.sensor_slice("track_s")][:, 0]
+    off = cs.off_track_reason(pos, quat, dt, track, plan.track_length_m)
     x = pos[:, 0]
     speed = float((x[-1] - x[-n_meas - 1]) / (n_meas * dt))
     z = pos[-n_meas:, 2] - half[2]
@@ -77,8 +86,9 @@ def run(ctx: RunContext) -> ScenarioResult:
     th = conveying.steady_state(a_meas, p.freq_hz, p.angle_rad, p.slope_rad, p.mu)
     th_smooth = conveying.steady_state(a_meas, p.freq_hz, p.angle_rad, p.slope_rad, p.mu, impact="smooth")
     v_th = float(th.speed_m_s)
-    checks = [Check("motion", str(th.motion), motion, "equal", motion == str(th.motion))]
-    notes = []
+    checks = [Check("on_track", "stays on the track", off or "stays on the track", "equal", off is None)]
+    checks.append(Check("motion", str(th.motion), motion, "equal", motion == str(th.motion)))
+    notes = [f"measurement invalid: {off}"] if off else []
     if str(th.motion) == "stick":
         checks.append(Check.close("speed_m_s", 0.0, speed, 2e-4))
     else:
@@ -104,6 +114,9 @@ def run(ctx: RunContext) -> ScenarioResult:
             "max_rise_m": float(z.max()),
             "theory_jump_m": float(th.jump_m),
             "theory_slide_m": float(th.slide_m),
+            "track_length_m": plan.track_length_m,
+            "timestep_s": float(dt),
+            "steps_per_period": per,
         },
         checks=checks,
         notes=notes,

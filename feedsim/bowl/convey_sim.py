@@ -226,15 +226,19 @@ def _box_floor(root, track: BowlTrack, length_m: float) -> None:
     )
 
 
-def conveying_scene(plan: ConveyPlan, track: BowlTrack, drive: Drive, slope_rad: float, regime=None):
+def conveying_scene(
+    plan: ConveyPlan, track: BowlTrack, drive: Drive, slope_rad: float, regime=None, *, offset_m: float = 0.0
+):
     """The planned straight segment (box floor of the plan's length, the plan's timestep and contact time
-    constant) with the coupon ``coupon`` at the plan's start; an ``mjcf.RootElement``.  ``track.mu`` is
-    the friction used."""
+    constant) with the coupon ``coupon`` at the plan's start (+ ``offset_m`` along x, |offset| at most
+    :data:`END_MARGIN_M`); an ``mjcf.RootElement``.  ``track.mu`` is the friction used."""
+    if abs(offset_m) > END_MARGIN_M:
+        raise ValueError(f"offset_m {offset_m} beyond the track's end margin {END_MARGIN_M} m")
     root = build_straight(
         track=track, drive=drive, slope_rad=slope_rad, length_m=plan.track_length_m, regime=_regime(regime, plan)
     )
     _box_floor(root, track, plan.track_length_m)
-    add_coupon(root, "coupon", track=track, slope_rad=slope_rad, size_m=COUPON_HALF_M, x_m=plan.start_x_m)
+    add_coupon(root, "coupon", track=track, slope_rad=slope_rad, size_m=COUPON_HALF_M, x_m=plan.start_x_m + offset_m)
     return root
 
 
@@ -402,7 +406,7 @@ def _run(plan: ConveyPlan, track: BowlTrack, a_g, f, psi, slope, mu, regime, fli
     adv = np.diff(xl[::wp]) / (wp * dt)
     stderr = float(np.std(adv, ddof=1) / np.sqrt(len(adv))) if len(adv) > 1 else float("nan")
     notes = []
-    if tilt > ROCK_NOTE_RAD:
+    if tilt > ROCK_NOTE_RAD and reason is None:
         notes.append(
             f"the part rocked up to {math.degrees(tilt):.1f} deg from flat (landing on an edge): the theory's "
             f"part stays flat"

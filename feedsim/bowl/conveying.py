@@ -81,7 +81,7 @@ class ConveyResult:
         disp_min_m, disp_max_m, disp_end_m: the part's displacement relative to the track from its
             start over those ``cycles_run`` periods: lowest, highest, last, m (0 for ``runaway`` and
             ``free``).  The start-up transient can run backwards before the steady advance (at 50 g,
-            30 Hz, psi 20 degrees about 60 mm): a finite track is sized from these.
+            30 Hz, psi 20 degrees 0.57 m; 4.3 m with frictionless landings): a finite track is sized from these.
     """
 
     motion: np.ndarray

@@ -111,8 +111,8 @@ def test_rocking_below_the_tip_limit_is_not_off_track():
 # -- MuJoCo ----------------------------------------------------------------------------------------------
 def test_sliding_speed_at_2g_30hz():
     """2 g, 30 Hz, level: valid, steady, sliding, speed within the goal of the theory (measured -1.2 %)."""
-    m = cs.measure_conveying([(2.0, 30.0, PSI, 0.0, MU)])[0]
-    th = cv.steady_state(m["accel_g_measured"], 30.0, PSI, 0.0, MU)
+    m = cs.measure_conveying([(2.0, 30.0, PSI, 0.0, MU)], cycles=20, measure_cycles=10)[0]
+    th = cv.steady_state(m["accel_g_measured"], 30.0, PSI, 0.0, MU, steps_per_cycle=500)
     assert m["valid"] and m["reason"] is None and m["steady"]
     assert m["motion"] == str(th.motion) == "slide"
     assert m["speed_m_s"] == pytest.approx(float(th.speed_m_s), rel=GOAL_REL)

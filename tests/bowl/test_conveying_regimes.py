@@ -114,6 +114,8 @@ def test_violent_start_runs_backwards():
     """50 g, 30 Hz: from rest on the track the first half period slides the part back (the track
     accelerates forward at 46 g under it, friction holds 0.4 x 17 g); the excursion's low end is below
     zero by more than the track's stroke although the steady speed is forward."""
-    r = cv.steady_state(50.0, 30.0, np.deg2rad(20.0), 0.0, 0.4, steps_per_cycle=200, max_cycles=10)
+    r = cv.steady_state(50.0, 30.0, np.deg2rad(20.0), 0.0, 0.4, steps_per_cycle=200, max_cycles=1)
     stroke = 50.0 * cv.G / (2 * np.pi * 30.0) ** 2
-    assert float(r.speed_m_s) > 0 and float(r.disp_min_m) < -stroke
+    assert float(r.disp_min_m) < -stroke
+    steady = cv.steady_state(50.0, 30.0, np.deg2rad(20.0), 0.0, 0.4, steps_per_cycle=100)
+    assert float(steady.speed_m_s) > 0
