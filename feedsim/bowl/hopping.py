@@ -97,11 +97,78 @@ def check_solution(
     return JumpCheck(sol.alpha, b, int(sol.pose), not escapes, longest, tuple(escapes))
 
 
-def jump_valid_set(design: Design, jump_m: float, slide_m: float) -> list[JumpCheck]:
-    """A^s on the design's alpha samples: the jump check of every T^s(alpha) in Sigma."""
-    if not (np.isfinite(jump_m) and jump_m >= 0 and np.isfinite(slide_m) and slide_m >= 0):
+@dataclass(frozen=True)
+class JumpSolution:
+    """One jump-valid alpha of A^s and the betas of Sigma that still feed with hopping parts.
+
+    Attributes:
+        pose: the fed pose P^s(alpha); alpha: radians.
+        beta_min: the smallest beta of [F^s_min, F^s(alpha)] at which T(alpha, beta) is jump-valid
+            (radians; raised above the quasi-static beta_min where a rejected pose's stretch is jumpable
+            there), located to ``beta_tolerance_rad`` (a bracket [beta_min - tol, beta_min] holds the
+            true end); beta_max: F^s(alpha), unchanged (the jump check holds there).
+        beta_tolerance_rad: the bracket width reached (<= the tolerance asked; 0 where beta_min is the
+            quasi-static end itself).
+        bisections: jump checks spent on locating beta_min.
+    """
+
+    pose: int
+    alpha: float
+    beta_min: float
+    beta_max: float
+    beta_tolerance_rad: float
+    bisections: int
+
+    def as_dict(self) -> dict:
+        """JSON form (a row of ``vtrap design --jump --json`` field ``solutions``)."""
+        return {"pose": self.pose, "alpha": self.alpha, "beta_min": self.beta_min, "beta_max": self.beta_max}
+
+
+def jump_valid_set(
+    design: Design,
+    jump_m: float | Mapping[int, float],
+    slide_m: float | Mapping[int, float] = 0.0,
+    *,
+    tol_rad: float | None = None,
+) -> list[JumpSolution]:
+    """A^s on the design's alpha samples (Def. 6) and, per jump-valid alpha, the betas still feeding.
+
+    An alpha is kept iff T^s(alpha) = T(alpha, F^s(alpha)) is jump-valid (:func:`check_solution`).  Its
+    beta_min is then raised to the smallest jump-valid beta, by bisection on beta in
+    [sol.beta_min, sol.beta_max] until the bracket is <= ``tol_rad`` (default
+    :data:`feedsim.bowl.traps.BETA_TOL_RAD`, the design's stated beta tolerance: about 31 halvings of a
+    1.3 rad interval to 1e-9 rad).  Jump-validity is taken as monotone in beta within Sigma's strip (a
+    larger beta opens the cone's right edge further, so no unsafe stretch of a rejected pose shrinks).
+    ``jump_m``, ``slide_m``: one d_j, d_s (m, finite, >= 0) or per pose id.
+    """
+    from feedsim.bowl.traps import BETA_TOL_RAD
+
+    tol = BETA_TOL_RAD if tol_rad is None else float(tol_rad)
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError("tol_rad must be finite and > 0")
+    vals = [*(jump_m.values() if isinstance(jump_m, Mapping) else [jump_m])]
+    vals += [*(slide_m.values() if isinstance(slide_m, Mapping) else [slide_m])]
+    if not all(np.isfinite(v) and v >= 0 for v in vals):
         raise ValueError("jump and slide distances must be finite and >= 0")
-    return [check_solution(design, s, jump_m, slide_m) for s in design.solutions]
+    out = []
+    for s in design.solutions:
+        if not check_solution(design, s, jump_m, slide_m).jump_valid:
+            continue
+        lo, hi, n = float(s.beta_min), float(s.beta_max), 0
+        if check_solution(design, s, jump_m, slide_m, beta=lo).jump_valid:
+            out.append(JumpSolution(int(s.pose), float(s.alpha), lo, hi, 0.0, 0))
+            continue
+        while hi - lo > tol:  # lo not jump-valid, hi jump-valid
+            m = 0.5 * (lo + hi)
+            if m <= lo or m >= hi:  # float resolution reached
+                break
+            n += 1
+            if check_solution(design, s, jump_m, slide_m, beta=m).jump_valid:
+                hi = m
+            else:
+                lo = m
+        out.append(JumpSolution(int(s.pose), float(s.alpha), hi, float(s.beta_max), hi - lo, n))
+    return out
 
 
 def perturbed_pose(pose, *, wall_gap_m: float = 0.0, yaw_rad: float = 0.0):

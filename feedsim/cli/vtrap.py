@@ -25,6 +25,9 @@ MAX_ALPHA_STEP_RAD = math.radians(0.5)  # the contract: solutions sampled at lea
 # smallest trap alpha (as the bowl-trap scenario's): the unsafe stretch grows as c_y / tan(alpha), 0.4 m for
 # the l-block at 0.05 rad (longer than the straight track), and the check's crossing time with it
 MIN_ALPHA_RAD = 0.05
+# largest --jump / --slide: a hop of a metre per cycle is beyond any bowl track (bowl convey's own limit,
+# 50 g at 30 Hz, hops 0.16 m; the bowl's trap drive 0.5-4 mm)
+MAX_HOP_M = 1.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -340,8 +343,8 @@ def cmd_design(args: argparse.Namespace) -> int:
         raise InputError(f"--alpha-step: must be <= 0.5 deg ({MAX_ALPHA_STEP_RAD:.6f} rad), got {step:g}")
     if step < 1e-5:
         raise InputError(f"--alpha-step: must be >= 1e-5 rad, got {step:g}")
-    jump = None if args.jump is None else parse("--jump", args.jump, non_negative())
-    slide = 0.0 if args.slide is None else parse("--slide", args.slide, non_negative())
+    jump = None if args.jump is None else parse("--jump", args.jump, non_negative(MAX_HOP_M, unit="m"))
+    slide = 0.0 if args.slide is None else parse("--slide", args.slide, non_negative(MAX_HOP_M, unit="m"))
     if args.slide is not None and jump is None:
         raise InputError("--slide: needs --jump (the hopping model uses both)")
     from feedsim.outputs import check_writable
@@ -440,28 +443,14 @@ def cmd_design(args: argparse.Namespace) -> int:
             )
             _mark_translated(payload["hop_trap"]["dynamic_trap"], payload["translated_poses"])
     if jump is not None:
-        jv = []
-        for s in d.solutions:
-            chk = hopping.check_solution(d, s, jump, slide)
-            if not chk.jump_valid:
-                continue
-            lo, hi = s.beta_min, s.beta_max  # smallest beta still jump-valid (monotone in beta)
-            if hopping.check_solution(d, s, jump, slide, beta=lo).jump_valid:
-                b_min = lo
-            else:
-                for _ in range(20):
-                    m = 0.5 * (lo + hi)
-                    if hopping.check_solution(d, s, jump, slide, beta=m).jump_valid:
-                        hi = m
-                    else:
-                        lo = m
-                b_min = hi
-            jv.append({"pose": s.pose, "alpha": s.alpha, "beta_min": b_min, "beta_max": s.beta_max})
+        jsols = hopping.jump_valid_set(d, jump, slide)
+        jv = [j.as_dict() for j in jsols]
         payload["hopping"] = {
             "jump_m": jump,
             "slide_m": slide,
             "solutions_quasi_static": sols,
             "jump_valid_alphas": [j["alpha"] for j in jv],
+            "beta_min_tolerance_rad": max((j.beta_tolerance_rad for j in jsols), default=0.0),
         }
         payload["solutions"] = jv
         payload["fed_poses"] = sorted({j["pose"] for j in jv})

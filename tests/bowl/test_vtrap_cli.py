@@ -59,6 +59,7 @@ def test_design_with_hopping_is_a_subset(capsys):
     assert rc == 0, err
     d = json.loads(out)
     assert d["hopping"]["solutions_quasi_static"] == quasi
+    assert 0 <= d["hopping"]["beta_min_tolerance_rad"] <= d["beta_tolerance_rad"]  # beta_min to the stated bound
     qa = {s["alpha"]: s for s in quasi}
     for s in d["solutions"]:
         assert s["alpha"] in qa and qa[s["alpha"]]["beta_min"] <= s["beta_min"] <= s["beta_max"]

@@ -135,3 +135,30 @@ def test_overhang_depth_separates_shallow_topples():
     # the largest distance is a real placement's: C_i is outside the hull of the remaining support there
     rows = {r["id"]: r for r in traps.check(poses, W, a, b)}
     assert rows[3]["overhang_depth_m"] == pytest.approx(depth[3], rel=1e-12)
+
+
+def test_jump_valid_set_locates_beta_min_to_the_stated_tolerance():
+    """A^s with a jump that raises beta_min: each row's beta_min is jump-valid and beta_min - 2 tol is
+    not (the bracket [beta_min - tol, beta_min] holds the end; 2 tol: outside it by a full tolerance);
+    rows are a subset of the quasi-static solutions with the same beta_max."""
+    d = _design()
+    sol = d.solutions[0]
+    chk = hopping.check_solution(d, sol, 0.0, 0.0)
+    jump = 0.5 * min(chk.longest_unsafe_m.values())
+    rows = hopping.jump_valid_set(d, jump, 0.0)
+    assert rows, "half the shortest stretch still feeds at F^s"
+    quasi = {s.alpha: s for s in d.solutions}
+    tol = traps.BETA_TOL_RAD
+    raised = 0
+    for r in rows:
+        q = quasi[r.alpha]
+        assert r.pose == q.pose and r.beta_max == q.beta_max and q.beta_min <= r.beta_min <= r.beta_max
+        assert hopping.check_solution(d, q, jump, 0.0, beta=r.beta_min).jump_valid
+        assert r.beta_tolerance_rad <= tol
+        if r.beta_min > q.beta_min:
+            raised += 1
+            below = r.beta_min - 2 * tol
+            assert below < q.beta_min or not hopping.check_solution(d, q, jump, 0.0, beta=below).jump_valid
+    assert raised, "the jump must raise some beta_min, or the bisection is not exercised"
+    with pytest.raises(ValueError):
+        hopping.jump_valid_set(d, float("nan"), 0.0)
