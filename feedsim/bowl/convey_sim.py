@@ -1,13 +1,18 @@
 """MuJoCo measurement of conveying on the straight segment: valid, or saying why not (issue 12, item 6).
 
-A drop-in replacement of ``feedsim.bowl.plant``'s ``realised_accel_g``, ``_segments`` and
-``measure_conveying`` (same call, same return fields, plus new ones).  What changed, and why
+A drop-in replacement of ``feedsim.bowl.plant.measure_conveying`` (same call, same return fields,
+plus new ones; the defaults measure 20 of 50 periods instead of 10 of 40).  ``realised_accel_g`` and
+``_segments`` stay in ``plant`` (its ``measure_pose_motion`` and the helix tests use them; defining
+them here would make plant and this module import each other) and are imported here.  What changed, and why
 (measurements in ``docs/bowl.md``, "Conveying: theory vs MuJoCo"):
 
 * **The measurement is planned before it runs** (:func:`plan_conveying`, pure, no MuJoCo): the track
-  is sized to the part's expected travel (the conveying theory's speed over the whole run, times
-  :data:`TRAVEL_SAFETY`, plus margins) and the part starts at the end it moves away from; the
-  measurement window holds whole flights (at least twice the theory's flight window).  Drives the
+  is sized to the part's expected excursion relative to the track (the conveying theory's run from
+  the same start, its transient included, extended at its steady speed to the run's length; when
+  hopping, with Coulomb and with frictionless landings; times :data:`TRAVEL_SAFETY`, plus
+  :data:`END_MARGIN_M` at each end), the part placed so that excursion is centred on the track; the
+  run settles at least as long as the theory took and the window holds whole flights (at least twice
+  the theory's flight window).  Drives the
   straight segment cannot measure are refused with the reason (:class:`ConveyRefused`, an
   :class:`~feedsim.errors.InputError`: the CLI prints ``error: <reason>`` and exits 2): no steady state
   (runaway, frictionless), a track longer than :data:`MAX_TRACK_M`, more than :data:`MAX_STEPS` steps.
@@ -53,7 +58,8 @@ MAX_TIMECONST_S = 1e-3  # the bowl-track regime's contact time constant (feedsim
 PERIOD_PER_TIMECONST = 128.0  # contact time constant <= T / 128: 0.26 ms at 30 Hz (friction lag 0.8 % of T)
 STEPS_PER_TIMECONST = 10.0  # MuJoCo's refsafe needs >= 2; 10 resolves the contact's transient
 MIN_STEPS_PER_PERIOD = 1000  # guard for a caller's regime: below it a period is too coarse to measure
-TRAVEL_SAFETY = 1.5  # track sized to 1.5x the theory's travel (MuJoCo measured up to +22 % in hopping)
+TRAVEL_SAFETY = 1.5  # 1.5x the theory's excursion (MuJoCo's sliding within 5 % of it; hopping between the
+# two landing models, which both size the track)
 END_MARGIN_M = 0.05  # floor kept free at each end beyond the sized travel
 MIN_TRACK_M = 0.6  # the model's own straight segment
 MAX_TRACK_M = 20.0  # longer: the run is minutes of steps at the speeds that need it; refused
@@ -62,7 +68,7 @@ SINK_TOLERANCE_M = 1e-3  # centre this far below its resting height: through or 
 TIP_LIMIT_RAD = math.radians(45.0)  # turned this far the box is going over (it lands on a side past 76 deg)
 ROCK_NOTE_RAD = math.radians(10.0)  # turned this far from flat: still conveyed, but not the theory's flat part
 STEADY_TOL_REL = 0.1  # the window's halves' speeds within 10 % of the gross (|forward| + |back|) speed = steady
-STEADY_TOL_M_S = 1e-3
+STEADY_TOL_M_S = 1e-3  # floor of that tolerance: a sticking part's halves differ by creep only
 SPEED_SIZING_STEPS = 200  # steps per cycle of the theory run that sizes the track (sizing only)
 SIZING_WINDOWS = 40  # at most this many theory windows for the sizing run
 MAX_SETTLE_CYCLES = 60  # settle no longer than this even where the theory's hopping never repeats exactly
