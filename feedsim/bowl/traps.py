@@ -42,6 +42,9 @@ BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall dow
 ALPHA_TOL_RAD = 1e-5  # default: every end of a cell of Sigma located to within this many radians of alpha
 MAX_REFINE_SOLVES = 400  # at most this many extra alphas solved to locate the ends (then left undecided)
 SLIVER_STRIPS = 64  # a strip needing more sub-strips than this to separate its curves is not split
+# a decided strip across which the top or runner-up curve moves more than this is split too (a jump of
+# F^s between samples, audit finding 9: the box's 1.568 -> 2.678 rad), down to the alpha tolerance
+JUMP_SPLIT_RAD = 1e-2
 
 
 @dataclass(frozen=True, eq=False)
@@ -519,9 +522,13 @@ class SigmaIntervals:
             ``alpha_tol_rad`` unless the solve budget ran out: then listed as they are).
         alpha_tol_rad: the tolerance the ends were located to.
         beta_bracket_rad: the largest change of the top or the runner-up critical beta across one
-            decided strip: between two solved alphas Sigma(alpha)'s ends are known to within it.
+            decided strip other than the located ``jumps``: between two solved alphas Sigma(alpha)'s
+            ends are known to within it.
         solves: alphas solved beyond the grid.
         alphas: every solved alpha (grid and refinement), sorted.
+        jumps: (alpha_from, alpha_to, beta_change_rad) of each decided strip narrower than
+            ``alpha_tol_rad`` across which a curve still moves more than :data:`JUMP_SPLIT_RAD`: a jump
+            of the top or runner-up curve, located to within the strip.
     """
 
     cells: list[SigmaCell]
@@ -530,6 +537,7 @@ class SigmaIntervals:
     beta_bracket_rad: float
     solves: int
     alphas: np.ndarray
+    jumps: tuple[tuple[float, float, float], ...] = ()
 
 
 def _top_two(crit: np.ndarray) -> tuple[int, float, float]:
@@ -565,7 +573,10 @@ def sigma_intervals(
 
     (tol = :data:`BETA_TOL_RAD`, the computed critical betas' bracket), else it is halved and the
     midpoint solved, down to ``alpha_tol_rad``.  Cheap: only the strips where the fed pose changes or a
-    cell opens or closes are refined (about log2(step / alpha_tol_rad) solves each).
+    cell opens or closes are refined (about log2(step / alpha_tol_rad) solves each).  A decided strip
+    whose top or runner-up curve moves more than :data:`JUMP_SPLIT_RAD` across it is halved too (while
+    the budget lasts), so a jump of a curve between samples is located to ``alpha_tol_rad`` (reported in
+    ``jumps``) instead of widening ``beta_bracket_rad`` to the jump's height.
 
     Args:
         preps, alphas, critical, beta_range: as in :class:`Design` (alphas sorted ascending).
@@ -584,18 +595,42 @@ def sigma_intervals(
     undecided: list[tuple[float, float]] = []
     bracket = 0.0
     solves = 0
+    jumps: list[tuple[float, float, float]] = []
     # widest strips first, so that a spent budget leaves the strips it could not split evenly wide
-    heap = [(-(float(b) - float(a)), float(a), float(b)) for a, b in zip(alphas[:-1], alphas[1:], strict=True)]
+    # (a jump is split only after every cell end is refined: phase 1 defers such strips, phase 2 takes
+    # them with what is left of the budget, so locating jumps never starves the cell ends)
+    heap = [(-(float(b) - float(a)), float(a), float(b), False) for a, b in zip(alphas[:-1], alphas[1:], strict=True)]
     heapq.heapify(heap)
-    while heap:
-        _, a, b = heapq.heappop(heap)
+    deferred: list[tuple[float, float, float, bool]] = []
+    while heap or deferred:
+        if not heap:
+            heap = [(w, a, b, True) for w, a, b, _ in deferred]
+            heapq.heapify(heap)
+            deferred = []
+        _, a, b, jump_ok = heapq.heappop(heap)
         sa, sb = samples[a], samples[b]
         i = sa[0]
         lo = max(m_other(sb, i) + 2 * tol, b0, b + tol)
         if np.isfinite(sa[1]) and sa[1] >= lo:
             br = max(sb[1] - sa[1], m_other(sb, i) - sa[2], 0.0)
-            decided.append((a, b, int(preps[i].pose.id), (lo, sa[1]), br))
-            bracket = max(bracket, br)
+            if br > JUMP_SPLIT_RAD and b - a > alpha_tol_rad and solves < max_solves:
+                if not jump_ok:
+                    deferred.append((-(b - a), a, b, True))
+                    continue
+                m = 0.5 * (a + b)  # a curve moves a lot across it: locate where
+                _, crit = solve_alpha(preps, m, beta_range)
+                samples[m] = _top_two(crit)
+                solves += 1
+                heapq.heappush(heap, (-(m - a), a, m, True))
+                heapq.heappush(heap, (-(b - m), m, b, True))
+                continue
+            if br > JUMP_SPLIT_RAD and b - a <= alpha_tol_rad:
+                jumps.append((a, b, br))
+                br_in = 0.0  # located: not counted in the bracket between samples
+            else:
+                br_in = br
+            decided.append((a, b, int(preps[i].pose.id), (lo, sa[1]), br_in))
+            bracket = max(bracket, br_in)
             continue
         # empty: F^s(alpha) <= F^s(b) + tol, second(alpha) >= second(a); and no beta <= cap exceeds alpha >= cap
         if not np.isfinite(sb[1]) or sb[1] + tol <= max(sa[2], b0, a) + 2 * tol or a >= cap:
@@ -614,8 +649,8 @@ def sigma_intervals(
         _, crit = solve_alpha(preps, m, beta_range)
         samples[m] = _top_two(crit)
         solves += 1
-        heapq.heappush(heap, (-(m - a), a, m))
-        heapq.heappush(heap, (-(b - m), m, b))
+        heapq.heappush(heap, (-(m - a), a, m, jump_ok))
+        heapq.heappush(heap, (-(b - m), m, b, jump_ok))
     decided.sort()
     merged_u: list[tuple[float, float]] = []
     for u0, u1 in sorted(undecided):
@@ -659,7 +694,15 @@ def sigma_intervals(
                 float(br),
             )
         )
-    return SigmaIntervals(cells, undecided, float(alpha_tol_rad), float(bracket), solves, np.array(sorted(samples)))
+    return SigmaIntervals(
+        cells,
+        undecided,
+        float(alpha_tol_rad),
+        float(bracket),
+        solves,
+        np.array(sorted(samples)),
+        tuple((float(a), float(b), float(c)) for a, b, c in sorted(jumps)),
+    )
 
 
 def check(

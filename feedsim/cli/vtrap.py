@@ -379,7 +379,8 @@ def cmd_design(args: argparse.Namespace) -> int:
         "exactness": "critical betas exact to beta_tolerance_rad at every solved alpha (event sweep over "
         "placements, bisection on beta); between solved alphas every F_i^c lies between its neighbours' "
         "values (non-decreasing in alpha), so sigma.cells are proven alpha-intervals whose ends are "
-        "located to alpha_error_*_rad and Sigma's beta ends are known to sigma.beta_bracket_rad",
+        "located to alpha_error_*_rad and Sigma's beta ends are known to sigma.beta_bracket_rad (except across "
+        "the located sigma.jumps)",
         "sigma": _sigma_json(d.sigma),
         "translated_poses": [tp.as_dict() for tp in traps.translated_pairs(d.preps)],
         "hopping": None,
@@ -492,6 +493,11 @@ def cmd_design(args: argparse.Namespace) -> int:
                 f"bound: cell ends exact to {err:.1e} rad of alpha ({len(sg['undecided'])} undecided strips, "
                 f"{und:.1e} rad in all); between solved alphas Sigma's beta ends known to "
                 f"{sg['beta_bracket_rad']:.1e} rad, at solved alphas to {p['beta_tolerance_rad']:.0e} rad"
+                + (
+                    f"; {len(sg['jumps'])} jumps of a curve located to {sg['alpha_tolerance_rad']:.0e} rad of alpha"
+                    if sg["jumps"]
+                    else ""
+                )
             )
         else:
             for pose in p["fed_poses"]:
@@ -589,6 +595,7 @@ def _sigma_json(s) -> dict | None:
         "undecided": [list(u) for u in s.undecided],
         "alpha_tolerance_rad": s.alpha_tol_rad,
         "beta_bracket_rad": s.beta_bracket_rad,
+        "jumps": [{"alpha_from": a0, "alpha_to": a1, "beta_change_rad": h} for a0, a1, h in s.jumps],
         "refine_solves": s.solves,
     }
 

@@ -161,3 +161,30 @@ def test_cli_reports_sigma_cells_and_bound(capsys):
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "bound: cell ends exact to" in text and "recommended trap: T(" in text
+
+
+def test_jumps_of_the_top_curve_are_located_and_the_bracket_holds_densely():
+    """The box's F^s jumps 1.568 -> 2.678 rad between two grid alphas (audit finding 9): the jump strips
+    are split down to the alpha tolerance and listed, so the bracket between solved alphas is small, and
+    at dense alphas the true F^s and runner-up lie within [value at the solved alpha below, value at the
+    one above] and, outside the listed jumps, within the bracket of the value below."""
+    preps = [traps.prepare(p, W) for p in track_poses(load_part3d("box"))]
+    d = traps.design([p.pose for p in preps], W, A_RANGE, B_RANGE)
+    s = d.sigma
+    assert s.jumps, "the box has two jumps of its top curve in 20..160 degrees"
+    assert s.beta_bracket_rad <= traps.JUMP_SPLIT_RAD  # was 1.1 rad before jumps were located
+    for a0, a1, h in s.jumps:
+        assert a1 - a0 <= traps.ALPHA_TOL_RAD and h > traps.JUMP_SPLIT_RAD
+    solved = np.asarray(s.alphas)
+    top = {float(a): traps._top_two(traps.solve_alpha(preps, float(a), B_RANGE)[1]) for a in solved}
+    tol = 2 * traps.BETA_TOL_RAD  # each computed critical beta is a bisection bracket's lower end
+    rng = np.random.default_rng(3)
+    dense = np.concatenate([rng.uniform(0.44, 0.61, 120), rng.uniform(A_RANGE[0], A_RANGE[1], 60)])
+    for a in dense:
+        j = int(np.searchsorted(solved, a))
+        lo, hi = top[float(solved[j - 1])], top[float(solved[j])]
+        _, f_top, f_second = traps._top_two(traps.solve_alpha(preps, float(a), B_RANGE)[1])
+        assert lo[1] - tol <= f_top <= hi[1] + tol
+        assert lo[2] - tol <= f_second <= hi[2] + tol
+        if not any(a0 <= a <= a1 for a0, a1, _ in s.jumps):
+            assert f_top - lo[1] <= s.beta_bracket_rad + tol and f_second - lo[2] <= s.beta_bracket_rad + tol
