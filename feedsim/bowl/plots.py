@@ -94,11 +94,13 @@ def plot_trap_space(
         else:
             ax.fill_between(xs, lo, hi, color=cols[pose], alpha=0.45, lw=0, label=lab)
     ax.plot(a_deg, a_deg, "k:", lw=0.8, label="beta = alpha")
-    for (label, (ma, mb)), sym in zip((marks or {}).items(), ("k*", "kD", "kP"), strict=False):
+    syms = ("k*", "kD", "kP", "ks", "kX", "k^", "kh", "kp")
+    for n, (label, (ma, mb)) in enumerate((marks or {}).items()):  # every mark drawn (symbols cycle)
+        sym = syms[n % len(syms)]
         ax.plot(np.rad2deg(ma), np.rad2deg(mb), sym, ms=12, mfc="gold", label=label, gid=f"mark:{label}")
     b0, b1 = np.rad2deg(design.beta_range)
     ax.set_ylim(max(b0, a_deg.min()) - 2, min(b1, 180) + 2)
-    ax.set_xlim(a_deg.min(), a_deg.max())
+    ax.set_xlim(a_deg.min() - 1, a_deg.max() + 1)  # 1 deg past the range: marks at its ends stay whole
     ax.set_xlabel("alpha (deg): left trap edge angle")
     ax.set_ylabel("beta (deg): right trap edge angle")
     ax.set_title(title)
@@ -290,6 +292,17 @@ def pose_traps(
     return out
 
 
+def trap_marks(panels: list[PanelTrap]) -> dict[str, tuple[float, float]]:
+    """The fed poses' own traps of :func:`pose_traps` as :func:`plot_trap_space` marks: label ->
+    (alpha, beta) radians, the recommended trap left out (its caller marks it under its own name)."""
+    what = {"best": "best trap", "widest": "widest V"}
+    return {
+        f"pose {p.pose}: {what[p.role]}": (p.alpha, p.beta)
+        for p in panels
+        if p.fed and p.role in what and p.alpha is not None and p.beta is not None
+    }
+
+
 def _outline(ax, prep: PreparedPose, color) -> None:
     """``prep``'s floor features as faint outlines (another pose, drawn for comparison)."""
     from matplotlib.patches import Polygon as MplPolygon
@@ -426,7 +439,7 @@ def plot_poses_over_traps(
     rows = [int(np.ceil(len(g) / ncol)) for g in groups]
     text_row = 0 if design.solutions else 1
     nrow = sum(rows) + text_row
-    fig = plt.figure(figsize=(4.9 * ncol, 3.3 * nrow + 1.0))
+    fig = plt.figure(figsize=(4.9 * ncol, 3.8 * nrow + 1.0))
     gs = fig.add_gridspec(nrow, ncol, height_ratios=[0.45] * text_row + [1.0] * sum(rows))
     if text_row:
         tax = fig.add_subplot(gs[0, :])
@@ -459,10 +472,10 @@ def plot_poses_over_traps(
     else:
         head = (
             f"{title}\nfed poses (first row), each over its best trap by the {criterion} criterion; "
-            f"then the poses no trap feeds, over {name}\n"
+            f"then the poses no trap feeds, over {name if name.startswith('the ') else 'the ' + name}\n"
             "L_min: the shortest longest-unsafe stretch of the rejected poses (the largest hop tolerated); "
             "beta margin: the criterion's, else to Sigma's bounds at alpha (upper: the fed pose 0.5 mm off the "
-            "wall, +-1 deg)\n"
+            "wall, +-1 deg; negative: fails it)\n"
             f"{key}, dashed: the other poses' outlines"
         )
     fig.suptitle(head, fontsize=10)

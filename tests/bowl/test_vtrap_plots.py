@@ -74,7 +74,9 @@ def test_poses_plot_draws_each_fed_pose_over_a_trap_of_its_own(capsys, monkeypat
     axes = {int(ax.get_gid()[5:]): ax for ax in seen["fig"].axes if (ax.get_gid() or "").startswith("pose:")}
     assert sorted(panels) == [q["id"] for q in p["poses"]]
     assert _order(seen["fig"])[: len(fed)] == fed
-    assert _cone_trap(axes[rec["pose"]]) == pytest.approx((rec["alpha"], rec["beta"]), abs=1e-9)  # round-off
+    assert _cone_trap(axes[rec["pose"]]) == pytest.approx(
+        (rec["alpha"], rec["beta"]), abs=1e-9
+    )  # mm vertices -> atan2: round-off ~1e-15
     poses = track_poses(load_part3d("l-block"))
     width = p["width"]
     d = seen["design"]
@@ -89,12 +91,13 @@ def test_poses_plot_draws_each_fed_pose_over_a_trap_of_its_own(capsys, monkeypat
         else:  # the drawn gap's angles (rad; vertices in mm, round-off only), then matched to the JSON
             a, b = _cone_trap(axes[pid])
             sol = min((s for s in p["solutions"] if s["pose"] == pid), key=lambda s: abs(s["alpha"] - a))
+            # 1e-9 rad: the angles come back through mm vertices and atan2, round-off ~1e-15
             assert a == pytest.approx(sol["alpha"], abs=1e-9) and sol["beta_min"] - 1e-9 <= b <= sol["beta_max"] + 1e-9
             a = sol["alpha"]
         assert _trap(a, b) in title and f"({np.rad2deg(a):.1f}, {np.rad2deg(b):.1f}) deg" in title, (pid, title)
         rows = {q["id"]: q["passes"] for q in traps.check(poses, width, a, b)}
         assert rows[pid] and not any(v for k, v in rows.items() if k != pid)  # the trap feeds that pose only
-        s = next(s for s in d.solutions if s.pose == pid and abs(s.alpha - a) < 1e-12)
+        s = next(s for s in d.solutions if s.pose == pid and abs(s.alpha - a) < 1e-12)  # a is the JSON's float
         L = min(hopping.check_solution(d, s, 0.0, 0.0, beta=b).longest_unsafe_m.values())
         assert f"L_min {L * 1e3:.1f} mm" in title
     rows = {q["id"]: q for q in traps.check(poses, width, rec["alpha"], rec["beta"])}
@@ -227,3 +230,24 @@ def test_designed_layout_keeps_every_pose_over_the_one_trap(tmp_path, lblock_des
         else:
             assert ("passes" in t) == rows[pid]["passes"]
     assert _trap(a, b) in fig._suptitle.get_text()
+
+
+def test_trap_space_marks_each_fed_pose_trap(tmp_path, lblock_design):
+    """Fig. 6 with the per-pose traps as marks: one mark artist per fed pose other than the recommended
+    one, at that pose's (alpha, beta) in degrees, inside a Sigma cell that feeds it."""
+    _, d = lblock_design
+    rec = hopping.most_robust(d)
+    trap = (rec[0].pose, rec[0].alpha, rec[1].beta, "recommended trap (robust_trap)")
+    panels = plots.pose_traps(d, trap)
+    marks = {"robust_trap": (trap[1], trap[2]), **plots.trap_marks(panels)}
+    fed_others = sorted({s.pose for s in d.solutions} - {trap[0]})
+    assert len(marks) == 1 + len(fed_others)
+    (ax,) = plots.plot_trap_space(d, tmp_path / "ts.png", "l-block", marks).axes
+    for pid in fed_others:
+        (label,) = [k for k in marks if k.startswith(f"pose {pid}: ")]
+        (ln,) = [ln for ln in ax.get_lines() if ln.get_gid() == f"mark:{label}"]
+        x, y = ln.get_xydata()[0]
+        s = next(
+            s for s in d.solutions if s.pose == pid and np.isclose(np.rad2deg(s.alpha), x, rtol=1e-12)
+        )  # rad2deg only
+        assert np.rad2deg(s.beta_min) <= y <= np.rad2deg(s.beta_max)  # in the cell feeding pid
