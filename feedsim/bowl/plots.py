@@ -439,7 +439,8 @@ def plot_poses_over_traps(
     rows = [int(np.ceil(len(g) / ncol)) for g in groups]
     text_row = 0 if design.solutions else 1
     nrow = sum(rows) + text_row
-    fig = plt.figure(figsize=(4.9 * ncol, 3.8 * nrow + 1.0))
+    row_in = 3.8 if design.solutions else 2.9  # 3-line panel titles need the height; 1-line ones do not
+    fig = plt.figure(figsize=(4.9 * ncol, row_in * nrow + 1.0))
     gs = fig.add_gridspec(nrow, ncol, height_ratios=[0.45] * text_row + [1.0] * sum(rows))
     if text_row:
         tax = fig.add_subplot(gs[0, :])
@@ -466,7 +467,7 @@ def plot_poses_over_traps(
         r0 += nr
     key = "dark: the trap's gap, light: the floor left, +: centre of mass C_i (x = 0), v: the apex"
     if not design.solutions:
-        head = f"{title}\n{key}"
+        head = f"{title}\nlight: the track floor, +: centre of mass C_i (x = 0); no trap drawn"
     elif layout == "designed":
         head = f"{title}\n{trap[3]} {_trap_text(trap[1], trap[2])}\n{key}"
     else:
