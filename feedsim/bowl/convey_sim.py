@@ -71,7 +71,8 @@ STEADY_TOL_REL = 0.1  # the window's halves' speeds within 10 % of the gross (|f
 STEADY_TOL_M_S = 1e-3  # floor of that tolerance: a sticking part's halves differ by creep only
 SPEED_SIZING_STEPS = 200  # steps per cycle of the theory run that sizes the track (sizing only)
 SIZING_WINDOWS = 40  # at most this many theory windows for the sizing run
-MAX_SETTLE_CYCLES = 60  # settle no longer than this even where the theory's hopping never repeats exactly
+MAX_SETTLE_CYCLES = 300  # settle no longer than this where the theory's hopping never repeats exactly (50 g,
+# 1000 Hz: the theory takes 75 periods; cut at 60 the MuJoCo window was not steady, 63.5 vs 56.2 mm/s)
 
 
 class ConveyRefused(InputError):
@@ -115,8 +116,8 @@ def plan_conveying(
     slope_rad: float,
     mu: float,
     *,
-    cycles: int = 40,
-    measure_cycles: int = 10,
+    cycles: int = 50,
+    measure_cycles: int = 20,
     timestep_s: float | None = None,
     timeconst_s: float | None = None,
 ) -> ConveyPlan:
