@@ -28,7 +28,6 @@ and seed give a byte-identical file.
 
 from __future__ import annotations
 
-import array
 import contextlib
 import functools
 import itertools
@@ -102,15 +101,15 @@ def metrics_json(t_s: float, values: dict[str, float]) -> bytes:
 
 
 def _doubles(values: Any) -> np.ndarray:
-    """``values`` (an iterable of numbers) as a float64 array, as ``np.array(list(values),
-    np.float64)`` gives it: through ``array('d')`` (a C loop over the items, a fraction of what
-    NumPy's conversion of a list costs per item), NumPy's own conversion where that refuses an
-    item (a numeric string...)."""
+    """``values`` (numbers: a list, an iterable or an array) as a float64 array, as
+    ``np.array(list(values), np.float64)`` gives it: through ``np.fromiter`` (no search for the
+    items' shape and type, which costs ``np.array`` more than the conversion), ``np.array``'s own
+    conversion where that refuses an item."""
     if isinstance(values, np.ndarray):
         return values.astype(np.float64, copy=False)
     items = values if isinstance(values, list) else list(values)
     try:
-        return np.frombuffer(array.array("d", items), np.float64)
+        return np.fromiter(items, np.float64, len(items))
     except (TypeError, ValueError):
         return np.array(items, np.float64)
 
@@ -224,8 +223,8 @@ class Recorder:
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
         self._kinds = bytearray()  # every buffered record's kind, in order: 0 /tf frame, 1 metrics, 2 other
-        self._tf_times = array.array("d")  # simulated time of each buffered /tf frame, s (doubles)
-        self._m_times = array.array("d")  # ... of each buffered metrics sample, s
+        self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
+        self._m_times: list[float] = []  # ... of each buffered metrics sample, s
         self._m_samples: list[dict] = []  # ... and its values by name
         self._other: list[tuple[Callable[..., None], tuple]] = []  # the other records, (fn, args)
         self._tf_data: Any = None  # the MjData whose xpos, xquat write_tf copies (None: checked first)
@@ -249,8 +248,8 @@ class Recorder:
         order ``add_message`` per record gives)."""
         kinds = np.frombuffer(bytes(self._kinds), np.int8)
         self._kinds = bytearray()
-        times, self._tf_times = np.frombuffer(self._tf_times, np.float64), array.array("d")
-        m_times, self._m_times = np.frombuffer(self._m_times, np.float64), array.array("d")
+        times, self._tf_times = _doubles(self._tf_times), []  # (a list append per frame costs less than an array's)
+        m_times, self._m_times = _doubles(self._m_times), []
         samples, self._m_samples = self._m_samples, []
         other, self._other = self._other, []
         n = len(times)
@@ -412,7 +411,7 @@ class Recorder:
             self._body_shapes.setdefault(shape.body, []).append(shape)
         # Frames as MuJoCo has them, appended to bytearrays (world body included: one memcpy of each
         # whole array through the buffer protocol costs a fraction of a NumPy item assignment);
-        # times as doubles in an array('d'), s (ns computed at the write, vectorised).
+        # times in a list, as float s (ns computed at the write, vectorised).
         self._tf_pos, self._tf_quat = bytearray(), bytearray()
         self._tf_shapes = ((model.nbody, 3), (model.nbody, 4))
         self._submit(self._do_model, model, xml, dict(assets), shapes)
