@@ -474,7 +474,7 @@ def plot_poses_over_traps(
         head = (
             f"{title}\nfed poses (first row), each over its best trap by the {criterion} criterion; "
             f"then the poses no trap feeds, over {name if name.startswith('the ') else 'the ' + name}\n"
-            "L_min: the shortest longest-unsafe stretch of the rejected poses (the largest hop tolerated); "
+            "L_min: the shortest longest-unsafe stretch of the rejected poses (the largest hop tolerated)\n"
             "beta margin: the criterion's, else to Sigma's bounds at alpha (upper: the fed pose 0.5 mm off the "
             "wall, +-1 deg; negative: fails it)\n"
             f"{key}, dashed: the other poses' outlines"
