@@ -260,7 +260,7 @@ class BowlPlant(Plant):
         return self.data.sensor(f"{name}_pos").data.copy(), self.data.sensor(f"{name}_quat").data.copy()
 
 
-# --- measurements ------------------------------------------------------------------------------------
+# --- measurements (conveying: feedsim.bowl.convey_sim, which imports the two helpers below) ------------
 def realised_accel_g(s: np.ndarray, dt: float, freq_hz: float) -> float:
     """Acceleration amplitude (g) of the track's displacement record ``s`` (whole periods, step ``dt``):
     the least-squares sinusoid at the drive frequency (a slow drift of the spring mode drops out)."""
@@ -276,80 +276,6 @@ def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
     m = np.concatenate([[False], mask, [False]])
     d = np.diff(m.astype(int))
     return list(zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0], strict=True))
-
-
-def measure_conveying(
-    settings: list[tuple[float, float, float, float, float]],
-    *,
-    track: BowlTrack = TRACK,
-    cycles: int = 40,
-    measure_cycles: int = 10,
-    regime=None,
-) -> list[dict]:
-    """Convey the flat box part on the straight track for each (accel_g, freq_hz, angle_rad, slope_rad, mu).
-
-    Returns per setting: ``speed_m_s`` (mean over the last ``measure_cycles`` periods, relative to
-    the track), ``motion`` (stick/slide/hop), ``jump_m`` (mean relative displacement per flight),
-    ``slide_m`` (forward slide in contact per period, when hopping), ``flight_fraction``,
-    ``accel_g_measured`` (the track's realised amplitude), ``wall_s``.
-    """
-    import time
-    from dataclasses import replace
-
-    from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
-
-    regime = BOWL_TRACK if regime is None else regime
-    out = []
-    for a_g, f, psi, slope, mu in settings:
-        trk = replace(track, mu=float(mu))
-        drive = Drive(float(a_g), float(f), float(psi))
-        root = build_straight(track=trk, drive=drive, slope_rad=slope, regime=regime)
-        half = (0.01, 0.01, 0.0025)
-        add_coupon(root, "coupon", track=trk, slope_rad=slope, size_m=half, x_m=-0.2)
-        plant = BowlPlant.from_root(root, drive=drive)
-        plant.start_drive()
-        dt = plant.model.opt.timestep
-        per = int(round(1.0 / (f * dt)))
-        nstep = per * cycles
-        t0 = time.perf_counter()
-        sens = plant.rollout(plant.controls(nstep))
-        wall = time.perf_counter() - t0
-        pos = sens[:, plant.sensor_slice("coupon_pos")]
-        s = sens[:, plant.sensor_slice("track_s")][:, 0]
-        last = slice(nstep - measure_cycles * per, nstep)
-        x = pos[:, 0]
-        speed = (x[-1] - x[nstep - measure_cycles * per - 1]) / (measure_cycles * per * dt)
-        z = pos[last, 2] - half[2]
-        fly = z > FLIGHT_THRESHOLD_M
-        xl = x[nstep - measure_cycles * per - 1 :]
-        dx = np.diff(xl)
-        flights = _segments(fly)
-        jumps = [xl[b] - xl[a] for a, b in flights if b < len(fly)]
-        v = dx / dt
-        moving = np.abs(v) > 1e-3
-        hop = fly.mean() > 0.01
-        slide_fwd = float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / measure_cycles
-        motion = "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick")
-        amp = realised_accel_g(s[last], dt, f)
-        out.append(
-            {
-                "accel_g": float(a_g),
-                "freq_hz": float(f),
-                "angle_rad": float(psi),
-                "slope_rad": float(slope),
-                "mu": float(mu),
-                "speed_m_s": float(speed),
-                "motion": motion,
-                "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
-                "slide_m": slide_fwd if hop else 0.0,
-                "flight_fraction": float(fly.mean()),
-                "max_rise_m": float(z.max()),
-                "accel_g_measured": float(amp),
-                "wall_s": wall,
-                "steps": nstep,
-            }
-        )
-    return out
 
 
 def measure_creep(
@@ -395,7 +321,7 @@ def measure_pose_motion(
     ``slide_fraction`` (share of steps moving forward faster than 1 mm/s), ``forward_m`` (forward
     excursion per cycle: every forward displacement, in flight or sliding, summed, per cycle; the part
     slides back the difference to ``advance_m``), ``tilt_rad`` (largest turn of the part), ``motion``
-    (stick/slide/hop, as :func:`measure_conveying`).
+    (stick/slide/hop, as :func:`feedsim.bowl.convey_sim.measure_conveying`).
     """
     from feedsim.contact.bowl import BOWL_TRACK, FLIGHT_THRESHOLD_M
 

@@ -197,6 +197,28 @@ def parse_drive(args: argparse.Namespace) -> tuple[float, float, float, float, f
     return a, f, math.radians(psi), math.radians(th), mu
 
 
+SIM_FIELDS = (
+    "speed_m_s",
+    "jump_m",
+    "slide_m",
+    "motion",
+    "valid",
+    "reason",
+    "notes",
+    "flight_fraction",
+    "accel_g_measured",
+    "speed_stderr_m_s",
+    "steady",
+    "max_tilt_rad",
+    "timestep_s",
+    "steps_per_period",
+    "contact_timeconst_s",
+    "cycles",
+    "measure_cycles",
+    "track_length_m",
+)  # bowl convey --sim's "sim" object (docs/cli.md)
+
+
 def cmd_convey(args: argparse.Namespace) -> int:
     from feedsim.bowl import conveying
 
@@ -233,10 +255,12 @@ def cmd_convey(args: argparse.Namespace) -> int:
         "sim": None,
     }
     if getattr(args, "sim", False):
-        from feedsim.bowl import plant as validation
+        from feedsim.bowl import convey_sim
 
-        m = validation.measure_conveying([(a, f, psi, th, mu)])[0]
-        payload["sim"] = {k: m[k] for k in ("speed_m_s", "jump_m", "slide_m", "motion")}
+        # drives the straight segment cannot measure raise convey_sim.ConveyRefused (an InputError):
+        # "error: <why>", exit 2
+        m = convey_sim.measure_conveying([(a, f, psi, th, mu)])[0]
+        payload["sim"] = {k: m[k] for k in SIM_FIELDS}
 
     def text(p: dict[str, Any]) -> str:
         if p["speed_m_s"] is None:
@@ -250,8 +274,16 @@ def cmd_convey(args: argparse.Namespace) -> int:
             if p["note"]:
                 lines.append(p["note"])
         lines.append("thresholds (g): " + ", ".join(f"{k} {v:.3f}" for k, v in p["thresholds_g"].items()))
-        if p["sim"]:
-            lines.append(f"MuJoCo: {p['sim']['speed_m_s'] * 1e3:.2f} mm/s, jump {p['sim']['jump_m'] * 1e3:.3f} mm")
+        if p["sim"] and not p["sim"]["valid"]:
+            lines.append(f"MuJoCo: no valid measurement: {p['sim']['reason']}")
+        elif p["sim"]:
+            sim = p["sim"]
+            lines.append(
+                f"MuJoCo: {sim['motion']}, {sim['speed_m_s'] * 1e3:.2f} +- {sim['speed_stderr_m_s'] * 1e3:.2f} mm/s, "
+                f"jump {sim['jump_m'] * 1e3:.3f} mm ({sim['steps_per_period']} steps per period, "
+                f"{sim['track_length_m']:.2f} m track)"
+            )
+            lines.extend(f"MuJoCo: {n}" for n in sim["notes"])
         return "\n".join(lines)
 
     emit(payload, as_json=args.json, text=text)
@@ -839,6 +871,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 # -- convey-study -------------------------------------------------------------------------------------------
 STUDY_PSI_RAD = math.radians(20.0)
 STUDY_MU = 0.4
+STUDY_GOAL_REL = 0.15  # issue 12 item 6: speed within 15 % where the theory's assumptions hold (no flight)
 
 
 def study_settings() -> list[tuple[float, float, float, float, float]]:
@@ -850,8 +883,7 @@ def study_settings() -> list[tuple[float, float, float, float, float]]:
 
 
 def cmd_convey_study(args: argparse.Namespace) -> int:
-    from feedsim.bowl import conveying, hopping, traps
-    from feedsim.bowl import plant as bplant
+    from feedsim.bowl import convey_sim, conveying, hopping, traps
     from feedsim.bowl.plots import plot_conveying
     from feedsim.bowl.track import DEFAULT_WIDTH_M
     from feedsim.outputs import check_writable
@@ -861,16 +893,45 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
     _, poses = load_poses(args.part, None)
     design = traps.design(poses, DEFAULT_WIDTH_M, (alpha, alpha + 1e-6), DEFAULT_BETA_RANGE, alpha_step_rad=1e-6)
     sol = design.solutions[0] if design.solutions else None
-    measured = bplant.measure_conveying(study_settings())
+    measured = convey_sim.measure_conveying(study_settings(), on_refused="mark")
     rows = []
     for m in measured:
+        if not m["valid"] and m["speed_m_s"] is None:  # refused before running: no measurement at all
+            rows.append(
+                {
+                    **{k: m[k] for k in ("accel_g", "freq_hz", "angle_rad", "slope_rad", "mu")},
+                    "valid": False,
+                    "reason": m["reason"],
+                    "sim": None,
+                    "theory": None,
+                    "speed_error_rel": None,
+                    "assumptions_hold": None,
+                }
+            )
+            continue
         a_r, f, psi, th, mu = m["accel_g_measured"], m["freq_hz"], m["angle_rad"], m["slope_rad"], m["mu"]
         c = conveying.steady_state(a_r, f, psi, th, mu)
         s = conveying.steady_state(a_r, f, psi, th, mu, impact="smooth")
         v_c = float(c.speed_m_s)
         row = {
             **{k: m[k] for k in ("accel_g", "accel_g_measured", "freq_hz", "angle_rad", "slope_rad", "mu")},
-            "sim": {k: m[k] for k in ("motion", "speed_m_s", "jump_m", "slide_m", "flight_fraction", "max_rise_m")},
+            "valid": m["valid"],
+            "reason": m["reason"],
+            "sim": {
+                k: m[k]
+                for k in (
+                    "motion",
+                    "speed_m_s",
+                    "jump_m",
+                    "slide_m",
+                    "flight_fraction",
+                    "max_rise_m",
+                    "speed_stderr_m_s",
+                    "steady",
+                    "max_tilt_rad",
+                    "notes",
+                )
+            },
             "theory": {
                 "motion": str(c.motion),
                 "speed_m_s": v_c,
@@ -878,10 +939,10 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
                 "slide_m": float(c.slide_m),
                 "speed_smooth_landing_m_s": float(s.speed_m_s),
             },
-            "speed_error_rel": (m["speed_m_s"] - v_c) / v_c if abs(v_c) > 1e-6 else None,
+            "speed_error_rel": (m["speed_m_s"] - v_c) / v_c if (abs(v_c) > 1e-6 and m["valid"]) else None,
             "assumptions_hold": str(c.motion) != "hop",
         }
-        if sol is not None and m["motion"] == "hop":
+        if sol is not None and m["valid"] and m["motion"] == "hop":
             for key, dj, ds in (
                 ("hopping_sim", m["jump_m"], m["slide_m"]),
                 ("hopping_theory", float(c.jump_m), float(c.slide_m)),
@@ -895,6 +956,8 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
                 }
         rows.append(row)
     ok = [r for r in rows if r["assumptions_hold"] and r["speed_error_rel"] is not None]
+    held = [r for r in rows if r["assumptions_hold"]]
+    within = [r for r in held if r["speed_error_rel"] is None or abs(r["speed_error_rel"]) <= STUDY_GOAL_REL]
     a_dense = np.linspace(0.05, 4.8, 90)
     cc = conveying.steady_state(a_dense, 30.0, STUDY_PSI_RAD, 0.0, STUDY_MU, steps_per_cycle=1000)
     cs = conveying.steady_state(a_dense, 30.0, STUDY_PSI_RAD, 0.0, STUDY_MU, steps_per_cycle=1000, impact="smooth")
@@ -911,6 +974,10 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
         "out": str(args.out),
         "settings": rows,
         "max_speed_error_rel_where_theory_holds": max((abs(r["speed_error_rel"]) for r in ok), default=None),
+        "goal_rel": STUDY_GOAL_REL,
+        "settings_where_theory_holds": len(held),
+        "settings_within_goal_where_theory_holds": sum(1 for r in within if r["valid"]),
+        "invalid_settings": sum(1 for r in rows if not r["valid"]),
         "trap": None
         if sol is None
         else {"part": args.part, "alpha": sol.alpha, "beta": sol.beta_max, "pose": sol.pose},
@@ -922,6 +989,12 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
             f"{'dj sim':>7} {'dj th':>7}"
         ]
         for r in p["settings"]:
+            if r["sim"] is None or not r["valid"]:
+                lines.append(
+                    f"{r['accel_g']:6.3f} {r['freq_hz']:4.0f} {math.degrees(r['slope_rad']):5.1f}  "
+                    f"invalid: {r['reason']}"
+                )
+                continue
             e = "" if r["speed_error_rel"] is None else f"{100 * r['speed_error_rel']:+.1f}%"
             lines.append(
                 f"{r['accel_g_measured']:6.3f} {r['freq_hz']:4.0f} {math.degrees(r['slope_rad']):5.1f}  "
@@ -929,6 +1002,10 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
                 f"{r['theory']['speed_m_s'] * 1e3:7.2f} {e:>6}  "
                 f"{r['sim']['jump_m'] * 1e3:7.3f} {r['theory']['jump_m'] * 1e3:7.3f}"
             )
+        lines.append(
+            f"goal ({100 * p['goal_rel']:.0f} %) met on {p['settings_within_goal_where_theory_holds']} of "
+            f"{p['settings_where_theory_holds']} settings where the theory's assumptions hold (no flight)"
+        )
         lines.append(f"wrote {p['out']}")
         return "\n".join(lines)
 

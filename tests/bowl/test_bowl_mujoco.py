@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 
+from feedsim.bowl import convey_sim as cs
 from feedsim.bowl import conveying as cv
 from feedsim.bowl import plant as bp
 from feedsim.runner import run_scenario
@@ -29,11 +30,12 @@ def test_regime_boundaries_in_mujoco():
     off the floor (no flight while A sin psi < g); at 1.2 A_n it flies."""
     t = cv.thresholds_g(PSI, 0.0, MU)
     a_stick = 0.8 * min(t["forward_slide"], t["backward_slide"])
-    res = bp.measure_conveying(
+    res = cs.measure_conveying(
         [(a_stick, F, PSI, 0.0, MU), (0.96 * t["hop"], F, PSI, 0.0, MU), (1.2 * t["hop"], F, PSI, 0.0, MU)],
         cycles=25,
         measure_cycles=8,
     )
+    assert all(r["valid"] for r in res), [r["reason"] for r in res]
     assert res[0]["motion"] == "stick" and abs(res[0]["speed_m_s"]) < 5e-4
     assert res[1]["motion"] == "slide" and res[1]["max_rise_m"] < 20e-6
     assert res[2]["motion"] == "hop" and res[2]["flight_fraction"] > 0.05
@@ -43,9 +45,9 @@ def test_regime_boundaries_in_mujoco():
 def test_sliding_speed_matches_theory(accel_g):
     """Sliding regime: MuJoCo's mean speed within 15 % of the point-mass theory at the realised amplitude
     (the issue's goal; measured 5 % and 1 %)."""
-    r = bp.measure_conveying([(accel_g, F, PSI, 0.0, MU)], cycles=30, measure_cycles=10)[0]
+    r = cs.measure_conveying([(accel_g, F, PSI, 0.0, MU)], cycles=30, measure_cycles=10)[0]
     th = cv.steady_state(r["accel_g_measured"], F, PSI, 0.0, MU)
-    assert r["motion"] == th.motion == "slide"
+    assert r["valid"] and r["motion"] == th.motion == "slide"
     assert r["speed_m_s"] == pytest.approx(float(th.speed_m_s), rel=0.15)
 
 
