@@ -2,25 +2,32 @@
 
 Prediction (pure, ``feedsim.bowl.traps``): when a part on the track comes within 6 degrees of the trap's
 zone, its pose is identified (the stable track pose whose placed vertex set is nearest the simulated
-one) and its fate predicted: the trap passes it iff it is the fed pose. The conveying theory
-(``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing speed.
+one) and its fate predicted: the trap passes it iff it is the fed pose (checked).  10 mm before the pit
+the prediction is also made for the part's measured placement (the identified pose with its wall
+contact as far off the insert as measured: ``traps.critical_beta`` of ``hopping.perturbed_pose``;
+reported, not checked).  The trap is by default the part's designed one (``alpha = beta = 0``:
+:func:`designed_trap`, ``vtrap design``'s ``dynamic_trap`` at the run's drive and tilt).  The conveying
+theory (``feedsim.bowl.conveying``, the helix's wall-side drive and slope) predicts the climbing speed.
 Simulation: MuJoCo's bowl (``models/bowl``: one-turn helical track with the trap, driven by an in-phase
-twist and lift; the track's tilt ``tilt_rad``, default 1 degree, and the trap designed for it; the
-trap's straight wall insert and lead-in polished to ``insert_mu``) with ``n_parts`` parts dropped at
-seeded random positions and orientations. A part falling through the trap (8 mm under the track over its
-span; also a part on the bottom below the span) is put back into the bowl by the return chute: dropped
-at a seeded random spot of the bottom cone, seeded random orientation (``return_chute=0`` lets it fall
-to the bottom under the shelf instead and find its own way round to the foot: measured, 40 mm parts on
-end do not pass under the shelf, pile up under the trap and jam it); a part reaching the top of the
-track is delivered (counted with its pose) and put back the same way (the bowl stays full).
+twist and lift; the track's tilt ``tilt_rad``, default 1 degree; the trap's straight wall insert and
+lead-in polished to ``insert_mu``, the apex ``trap_apex_m`` along it from its middle) with ``n_parts``
+parts fed by a hopper at seeded random positions and orientations. A part falling through the trap (8 mm
+under the track over its span; also a part on the bottom below the span) is put back into the bowl by
+the return chute: dropped at a seeded random spot of the bottom cone, seeded random orientation
+(``return_chute=0`` lets it fall to the bottom under the shelf instead and find its own way round to the
+foot: measured, 40 mm parts on end do not pass under the shelf, pile up under the trap and jam it); a
+part reaching the top of the track is delivered (counted with its pose) and put back the same way (the
+bowl stays full).
 
 Every 0.25 s each part's zone is logged (:func:`feedsim.bowl.helix.zone_of`: centre, wall_bottom, helix,
 trap, past_trap, pit), so the summary says where every part is at the end, which parts are stuck (on the
-track, moved < 3 mm in the last 5 s), how many fell off the track's inner edge, and the measured
-climbing speed on the helix beside the theory's.
+track, moved < 3 mm in the last 5 s), how many fell off the track's inner edge, the measured climbing
+speed on the helix beside the theory's, and the oriented rate factored: arrivals at the trap per minute x
+the fed pose's share of them x the share of those that passed.
 
-Checks: each resolved trap passage's simulated fate equals the predicted one; every delivered part is in
-the fed pose. Metric: oriented parts delivered per minute.
+Checks: each resolved trap passage's simulated fate equals the predicted one (``trap_fates``; and with a
+part lost off the track in the trap's zone counted as not passed, ``trap_fates_with_losses``); every
+delivered part is in the fed pose. Metric: oriented parts delivered per minute.
 """
 
 from __future__ import annotations
@@ -92,6 +99,22 @@ def designed_trap(
     return _DESIGNS[key]
 
 
+def _wall_gap(track: BowlTrack, trap, X: np.ndarray, x_from: float) -> float | None:
+    """Distance (m) of a part's wall contact from the trap's straight insert: the smallest distance of its
+    vertices ``X`` (n, 3, bowl frame) from the insert's face (it leans back by the track's tilt, square
+    to the floor), over the vertices beside the straight part of it (trap-frame x >= ``x_from``, m);
+    None when none is."""
+    from feedsim.bowl import helix
+
+    xy = helix.plan_to_trap(track, trap, X[:, :2])
+    on = xy[:, 0] >= x_from
+    if not np.any(on):
+        return None
+    z_f = float(helix.surface_z(track, np.array(track.radius_m), np.array(trap.theta_rad)))
+    d = xy[on, 1] * np.cos(track.tilt_rad) + (X[on, 2] - z_f) * np.sin(track.tilt_rad)
+    return float(max(np.min(d), 0.0))
+
+
 def _helix_speed_theory(p, track) -> float:
     """Point-mass conveying speed (m/s) on the helix at the wall: the bowl's drive there is
     ``accel_g`` along a line ``angle_rad`` above the track, whose slope is the helix angle."""
@@ -106,11 +129,11 @@ def run(ctx: RunContext) -> ScenarioResult:
 
     from feedsim.bowl import helix
     from feedsim.bowl.bowl_plant import polish_trap_wall
-    from feedsim.bowl.hopping import dynamic_check
+    from feedsim.bowl.hopping import dynamic_check, perturbed_pose
     from feedsim.bowl.plant import BOTTOM_CONE_RAD, Drive, HelixBowlPlant, build_bowl
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
-    from feedsim.bowl.traps import check
+    from feedsim.bowl.traps import check, critical_beta, prepare
     from feedsim.contact.bowl import BOWL_TRACK
     from feedsim.errors import InputError
     from feedsim.parts3d import load_part3d
@@ -196,6 +219,23 @@ def run(ctx: RunContext) -> ScenarioResult:
     lo, hi = helix.trap_span(track, trap)
     th_top = helix.ramp_end(track) - np.deg2rad(4)
     pending: dict[str, tuple[int, str, float]] = {}
+    near_apex: dict[str, list[float]] = {}
+    placed: dict[str, tuple[str, float | None]] = {}  # fate predicted at the placement before the pit, gap m
+    part_v = np.asarray(part.mesh.vertices)  # body frame: the part's mesh frame (MuJoCo body = mesh frame)
+    # the prediction point: C 10 mm before the trap's left edge reaches it (trap frame x, m, per pose)
+    x_place = {q.id: min(-float(q.com[1]) / np.tan(alpha), 0.0) - 0.010 for q in poses}
+    x_chord = helix.LEADIN_TO_M - trap.apex_x_m  # the straight insert begins here (trap frame x, m)
+    placed_cache: dict[tuple[int, int], str] = {}
+
+    def _placed_fate(pid: int, gap: float) -> str:
+        """Quasi-static fate of pose ``pid`` with its wall contact ``gap`` m off the wall (0.1 mm steps)."""
+        key = (pid, int(round(max(gap, 0.0) / 1e-4)))
+        if key not in placed_cache:
+            q = perturbed_pose(poses[pid], wall_gap_m=key[1] * 1e-4, yaw_rad=0.0)
+            ok = critical_beta(prepare(q, track.width_m), alpha, np.pi - 1e-6) > beta
+            placed_cache[key] = "passed" if ok else "rejected"
+        return placed_cache[key]
+
     passages: list[dict] = []
     delivered: list[dict] = []
     crossed: set[str] = set()  # parts on the track past the trap after a recorded passage
@@ -243,6 +283,23 @@ def run(ctx: RunContext) -> ScenarioResult:
                     pos_m=bowl_o + bowl_R @ o,
                     label=f"pose {pid}: {fate}",
                 )
+            if name in pending:  # C's distance from the insert within 15 mm of the apex (trap frame y, m)
+                tx, ty = helix.plan_to_trap(track, trap, x[:2])
+                if abs(tx) < 0.015:
+                    near_apex.setdefault(name, []).append(float(ty))
+                pid = pending[name][0]
+                if name not in placed and tx >= x_place[pid]:
+                    # the placement just before the pit: the quasi-static check of the identified pose at
+                    # the measured distance of its wall contact from the insert
+                    b = plant.data.body(name)
+                    Xb = (bowl_R.T @ (b.xmat.reshape(3, 3) @ part_v.T + (b.xpos - bowl_o)[:, None])).T
+                    gap = _wall_gap(track, trap, Xb, x_chord)
+                    fate2 = pending[name][1] if gap is None else _placed_fate(pid, gap)
+                    placed[name] = (fate2, gap)
+                    label = "" if gap is None else f", {gap * 1e3:.1f} mm off the insert"
+                    ctx.predict_fate(
+                        name, t + max(-tx, 0.0) / max(v_theory, 1e-3), fate2, label=f"pose {pid}{label}: {fate2}"
+                    )
             resolved = None
             if name in pending:
                 if zone == "pit":
@@ -253,8 +310,20 @@ def run(ctx: RunContext) -> ScenarioResult:
                     resolved = "fell_off"
             if resolved is not None:
                 pid, fate, t_in = pending.pop(name)
+                ys = near_apex.pop(name, [])
+                fate_at, gap = placed.pop(name, (fate, None))
                 passages.append(
-                    {"part": name, "pose": pid, "predicted": fate, "simulated": resolved, "t_s": t, "dt_s": t - t_in}
+                    {
+                        "part": name,
+                        "pose": pid,
+                        "predicted": fate,
+                        "predicted_at_placement": fate_at,
+                        "wall_gap_m": gap,
+                        "simulated": resolved,
+                        "t_s": t,
+                        "dt_s": t - t_in,
+                        "apex_y_m": (min(ys), max(ys)) if ys else None,
+                    }
                 )
                 sim.event("trap", f"{name} pose {pid}: predicted {fate}, simulated {resolved}")
                 if resolved == "passed":
@@ -271,6 +340,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             if put_back is not None:
                 returned[put_back] += 1
                 pending.pop(name, None)
+                near_apex.pop(name, None)
                 crossed.discard(name)
                 plant.place(name, bowl_o + bowl_R @ return_pose(), random_quat())
                 last[name] = ("drop", np.zeros(3))
@@ -342,6 +412,29 @@ def run(ctx: RunContext) -> ScenarioResult:
             )
             + " (* fed)"
         )
+    if fed_arr:
+        c_y = {k: float(poses[k].com[1]) for k in fed}  # the fed pose's C off the wall, resting against it
+
+        def at_apex(e: dict) -> str:
+            if e["apex_y_m"] is None:
+                return "never within 15 mm of the apex"
+            lo_y, hi_y = e["apex_y_m"]
+            return f"C {lo_y * 1e3:.0f}-{hi_y * 1e3:.0f} mm off the insert within 15 mm of the apex"
+
+        def gap_s(e: dict) -> str:
+            g = e["wall_gap_m"]
+            return (
+                ""
+                if g is None
+                else f", {g * 1e3:.1f} mm off the insert 10 mm before the pit (there: {e['predicted_at_placement']})"
+            )
+
+        notes.append(
+            "fed-pose passages (C "
+            + ", ".join(f"{c_y[k] * 1e3:.0f}" for k in fed)
+            + " mm off the wall when against it): "
+            + "; ".join(f"{e['part']} {e['simulated']} at {e['t_s']:.1f} s{gap_s(e)}, {at_apex(e)}" for e in fed_arr)
+        )
     if fell_off:
         notes.append(
             f"{len(fell_off)} parts fell off the track's inner edge (not into the pit) at "
@@ -411,6 +504,8 @@ def run(ctx: RunContext) -> ScenarioResult:
             "fed_pose_share": (len(fed_arr) + fed_pending) / max(len(arrivals), 1),
             "fed_pose_passed": fed_passed,
             "fed_pose_lost": sum(e["simulated"] != "passed" for e in fed_arr),
+            "fed_pose_off_wall": sum(e["predicted_at_placement"] != "passed" for e in fed_arr),
+            "trap_disagreements_at_placement": sum(e["predicted_at_placement"] != e["simulated"] for e in resolved),
             "oriented_through_trap_per_min": fed_passed / minutes,
             "passed_in_transit_at_end": in_transit,
             "first_delivery_s": min((d["t_s"] for d in delivered), default=float("nan")),
