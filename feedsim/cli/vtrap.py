@@ -87,7 +87,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--plot", default=None, type=Path, metavar="FIG.png", help="write the trap-space figure (Fig. 6)")
     p.add_argument(
-        "--poses-plot", default=None, type=Path, metavar="FIG.png", help="write each fed pose over its best trap"
+        "--poses-plot",
+        default=None,
+        type=Path,
+        metavar="FIG.png",
+        help="write each fed pose over its best trap (the recommended trap's criterion on that pose's cells) "
+        "and the poses no trap feeds over the recommended trap",
     )
     add_json_flag(p)
     p.set_defaults(func=cmd_design)
@@ -503,9 +508,18 @@ def cmd_design(args: argparse.Namespace) -> int:
             rec, name = payload.get("robust_trap"), "robust_trap"
         if rec:
             trap = (rec["pose"], rec["alpha"], rec["beta"], f"recommended trap ({name})")
-            plot_poses_over_traps(d, args.poses_plot, f"{part.name}: every pose over the designed trap", trap)
+
+            def choose(dd):  # the recommendation's own criterion, on one fed pose's cells
+                return _dynamic_trap(dd, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw,
+                                     fed_margin=fed_margin)  # fmt: skip
+
+            plot_poses_over_traps(
+                d, args.poses_plot, f"{part.name}: each pose over its best trap", trap,
+                choose=choose if name == "dynamic_trap" else None, criterion=name, trap_info=rec,
+            )  # fmt: skip
         else:
-            plot_poses_over_traps(d, args.poses_plot, f"{part.name}: no trap feeds one pose")
+            why = "each fed pose over its best trap (no recommended trap)" if d.solutions else "no trap feeds one pose"
+            plot_poses_over_traps(d, args.poses_plot, f"{part.name}: {why}")
         payload["poses_plot"] = str(args.poses_plot)
 
     def text(p: dict[str, Any]) -> str:
