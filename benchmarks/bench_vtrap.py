@@ -18,7 +18,11 @@ with 2 worker processes (both cores): crossings per second of wall time, their r
 the quasi-static prediction.  ``--validate PART ...``: the full validation, 20 crossings per pose of the
 part's dynamic trap on 2 workers, per-pose fate counts (several minutes per part).
 
-Usage: .venv/bin/python benchmarks/bench_vtrap.py [--sizes 8 16 32 64 100 200] [--crossings 2]
+``--cli N`` (default 100; 0 skips): the command users run, ``vtrap design`` on the random N-vertex part
+with its defaults (0.25-degree grid, dynamic_trap), with ``--dynamic-alphas 0``, and the bare design on
+the same grid: wall and CPU seconds, their ratio to the 10 s goal, and the load.
+
+Usage: .venv/bin/python benchmarks/bench_vtrap.py [--cli 100] [--sizes 8 16 32 64 100 200] [--crossings 2]
 [--dynamic box wedge] [--validate wedge tetrahedron]
 """
 
@@ -111,6 +115,36 @@ def bench_design(n: int, kind: str = "random") -> dict:
     }
 
 
+GOAL_S = 10.0  # docs/bowl.md: a 100-vertex part designed in <= 10 s
+
+
+def bench_cli_defaults(n: int = 100) -> dict:
+    """``feedsim vtrap design rand<n>.stl --json`` with every default (0.25-degree grid, Sigma's bound,
+    robust_trap, dynamic_trap over 18 + 18 alphas), and the bare ``traps.design`` on the same grid:
+    wall and CPU seconds of each, in this process (imports excluded: the first is warmed)."""
+    import contextlib
+    import io
+    import tempfile
+
+    from feedsim.cli import main as cli_main
+
+    part = random_part(n)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"rand{n}.stl"
+        part.mesh.export(path)
+        out = {}
+        for label, extra in (("cli_no_dynamic", ["--dynamic-alphas", "0"]), ("cli_defaults", [])):
+            t0, c0 = time.perf_counter(), time.process_time()
+            with contextlib.redirect_stdout(io.StringIO()):
+                rc = cli_main(["vtrap", "design", str(path), "--json", *extra])
+            out[label] = (time.perf_counter() - t0, time.process_time() - c0, rc)
+    poses = track_poses(part)
+    t0, c0 = time.perf_counter(), time.process_time()
+    traps.design(poses, W, A_RANGE, B_RANGE, alpha_step_rad=np.deg2rad(0.25))
+    out["bare_design"] = (time.perf_counter() - t0, time.process_time() - c0, 0)
+    return out
+
+
 def bench_dynamic(part_name: str) -> dict:
     """Time of the dynamic trap choice (:func:`feedsim.bowl.hopping.robust_dynamic`) on a built-in part."""
     from feedsim.bowl import conveying, hopping
@@ -161,7 +195,20 @@ def main() -> None:
     ap.add_argument("--cross-trap", type=float, nargs=2, default=[0.6370, 2.6084], metavar=("ALPHA", "BETA"))
     ap.add_argument("--dynamic", nargs="*", default=["box", "wedge"], help="parts to time the dynamic choice on")
     ap.add_argument("--validate", nargs="*", default=[], help="parts: 20 crossings per pose of the dynamic trap")
+    ap.add_argument("--cli", type=int, default=100, help="vertices of the part timed through vtrap design (0: skip)")
     args = ap.parse_args()
+    if args.cli:
+        load0 = os.getloadavg()[0]
+        r = bench_cli_defaults(args.cli)
+        load1 = os.getloadavg()[0]
+        print(f"vtrap design on the random {args.cli}-vertex part (load average {load0:.1f} -> {load1:.1f}):")
+        for label in ("bare_design", "cli_no_dynamic", "cli_defaults"):
+            wall, cpu, rc = r[label]
+            print(
+                f"  {label:15s} {wall:6.1f} s wall {cpu:6.1f} s CPU  CPU / {GOAL_S:g} s goal {cpu / GOAL_S:5.2f}"
+                + (f"  (exit {rc})" if rc else "")
+            )
+        print(f"  defaults / bare design (CPU): {r['cli_defaults'][1] / r['bare_design'][1]:.2f}x")
     print("V-trap design (Sigma every 0.5 deg of alpha, critical betas to 1e-9 rad)")
     print(
         f"{'n':>4} {'poses':>5} {'sum n_i':>7} {'design s':>9} {'cpu s':>6} {'grid s*':>10} {'ratio':>9} "

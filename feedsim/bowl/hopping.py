@@ -397,6 +397,9 @@ class TipCheck:
         return self.tip_ratio >= TIP_SAFETY
 
 
+_BLOCK = 64  # integrate_tilt evaluates the drive this many steps at a time
+
+
 def _first_step_past(k: int, j: int, dt: float, dwell_s: float, n: int) -> int:
     """The smallest step k' > k whose time k' dt lies in a sample after ``j`` (as the loop indexes
     samples: int(k' dt / dwell * n)); exponential search then bisection, so float rounding at huge k
@@ -448,33 +451,47 @@ def integrate_tilt(
     phi = np.zeros(phases)
     dphi = np.zeros(phases)
     t_tip = np.full(phases, np.inf)
-    k = 0
+    k, kb = 0, -_BLOCK
+    chb = qb = pb = np.empty((0, phases))
+    tipped = 0
     with np.errstate(over="ignore", invalid="ignore"):  # capped phases' phi' overflows harmlessly
         while k < n_steps:
             t = k * dt
             j = min(int(t / dwell_s * n), n - 1)
             ek = float(e_over_h[j])  # the sample under the part now
-            rest = (phi == 0.0) & (dphi == 0.0) & (ek <= 0.0)
-            capped = (phi >= 10.0) & (ek > -10.0)
-            if (rest | capped).all():  # settled until the next sample
-                if j == n - 1:
-                    break
-                k = _first_step_past(k, j, dt, dwell_s, n)
-                continue
-            w = np.sqrt(np.maximum(rate2(t0 + t + 0.5 * dt), 0.0))
-            y, dy = phi + ek, dphi
-            ch, sh = np.cosh(w * dt), np.sinh(w * dt)
-            wsafe = np.where(w > 0, w, 1.0)
-            y_new = np.where(w > 0, y * ch + dy / wsafe * sh, y + dy * dt)
-            dphi = np.where(w > 0, y * wsafe * sh + dy * ch, dy)
-            phi = y_new - ek
+            if k % 8 == 0:  # (settled states are skipped exactly whenever they are noticed)
+                rest = (phi == 0.0) & (dphi == 0.0) & (ek <= 0.0)
+                capped = (phi >= 10.0) & (ek > -10.0)
+                if (rest | capped).all():  # settled until the next sample
+                    if j == n - 1:
+                        break
+                    k = _first_step_past(k, j, dt, dwell_s, n)
+                    continue
+            if not kb <= k < kb + _BLOCK:  # the drive's coefficients for the next _BLOCK steps at once
+                kb = k
+                tb = (k + np.arange(_BLOCK, dtype=float))[:, None] * dt
+                wb = np.sqrt(np.maximum(rate2((t0[None, :] + tb + 0.5 * dt).ravel()), 0.0)).reshape(_BLOCK, phases)
+                shb = np.sinh(wb * dt)
+                chb = np.cosh(wb * dt)
+                qb = np.where(wb > 0, shb / np.where(wb > 0, wb, 1.0), dt)  # sinh(w dt) / w (dt at w = 0)
+                pb = wb * shb  # w sinh(w dt) (0 at w = 0)
+            i = k - kb
+            y = phi + ek
+            ch = chb[i]
+            phi = y * ch + dphi * qb[i] - ek
+            dphi = y * pb[i] + dphi * ch
             back = phi <= 0
-            phi = np.where(back, 0.0, phi)
-            dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
-            t_tip = np.where((phi >= TIP_ANGLE_RAD) & ~np.isfinite(t_tip), t + dt, t_tip)
+            if back.any():
+                phi = np.where(back, 0.0, phi)
+                dphi = np.where(back, np.maximum(dphi, 0.0), dphi)
+            new = (phi >= TIP_ANGLE_RAD) & np.isinf(t_tip)
+            if new.any():
+                t_tip[new] = t + dt
+                tipped += int(new.sum())
+                if tipped == phases:
+                    phi = np.minimum(phi, 10.0)
+                    break
             phi = np.minimum(phi, 10.0)
-            if np.isfinite(t_tip).all():
-                break
             k += 1
     return t_tip, phi
 
@@ -718,6 +735,7 @@ def robust_dynamic(
             alpha_step_rad=float(design.alphas[1] - design.alphas[0]) * (1 + 1e-12),
             slope_rad=slope_rad,
             tilt_rad=tilt_rad,
+            alpha_tol_rad=None,  # only its sampled solutions are used: no Sigma bound
         )
         if len(other.alphas) != len(design.alphas):
             other = None
