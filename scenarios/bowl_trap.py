@@ -23,6 +23,7 @@ import numpy as np
 from feedsim.bowl.hopping import TIP_SAFETY
 from feedsim.bowl.track import TRACK
 from feedsim.errors import InputError
+from feedsim.parts3d.library import check_part_spec
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
 
@@ -38,13 +39,6 @@ class TrapSetup:
     speed_m_s: float
     overhang_m: list = ()
     dynamic: list = ()
-
-
-def _check_part(spec: str) -> str:
-    from feedsim.parts3d import load_part3d
-
-    load_part3d(spec)
-    return spec
 
 
 def _drive(p: Params):
@@ -171,7 +165,7 @@ SCENARIO = Scenario(
     device="bowl",
     description="a part in one stable track pose crosses a designed V-trap on the vibrating straight track",
     params=(
-        Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=_check_part),
+        Param("part", str, "l-block", help="built-in 3-D part name or a mesh file", check=check_part_spec),
         # defaults: the l-block's most robust designed trap (``vtrap design l-block``'s robust_trap)
         Param("alpha", float, 0.6283, unit="rad", help="left trap edge angle", minimum=0.05, maximum=3.09),
         Param("beta", float, 2.7705, unit="rad", help="right trap edge angle (> alpha)", minimum=0.05, maximum=3.09),

@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
 from feedsim.errors import InputError
 from feedsim.parts3d import load_part3d
+from feedsim.parts3d.library import check_part_spec
 from feedsim.parts3d.part import Part3D
 from feedsim.parts3d.stable import match_rest_pose, stable_poses
 from feedsim.runner import RunContext
@@ -43,19 +42,6 @@ def _com(text: str) -> np.ndarray | None:
     if len(values) != 3 or not np.all(np.isfinite(values)):
         raise InputError(f"expected three finite numbers x,y,z, got {text!r}")
     return np.array(values)
-
-
-@lru_cache(maxsize=64)
-def _checked_part(spec: str, stamp: tuple[int, int] | None) -> None:
-    load_part3d(spec)  # raises InputError naming what is wrong
-
-
-def _check_part(spec: str) -> str:
-    # Checked once per part (and file version): a sweep resolves the parameters of every run.
-    path = Path(spec)
-    stat = path.stat() if path.suffix and path.is_file() else None
-    _checked_part(spec, None if stat is None else (stat.st_mtime_ns, stat.st_size))
-    return spec
 
 
 def _check_com(text: str) -> str:
@@ -228,7 +214,7 @@ SCENARIO = Scenario(
     device="testbed",
     description="a part dropped from a random orientation comes to rest in a predicted stable pose",
     params=(
-        Param("part", str, "box", help="built-in 3-D part name or a mesh file (.stl/.obj/.ply)", check=_check_part),
+        Param("part", str, "box", help="built-in 3-D part name or a mesh file (.stl/.obj/.ply)", check=check_part_spec),
         Param(
             "com",
             str,

@@ -23,7 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 import shapely.geometry as sg
 
+from feedsim.bowl.conveying import G
+from feedsim.bowl.track import TRAP_DRIVE  # the straight track's trap drive (accel_g, freq_hz, angle_rad)
 from feedsim.bowl.traps import AlphaSolution, Design, unsafe_intervals
+
+__all__ = ["TRAP_DRIVE"]  # re-exported: callers read hopping.TRAP_DRIVE
 
 
 def merge_false_safety(intervals: list[tuple[float, float]], slide_m: float) -> list[tuple[float, float]]:
@@ -300,12 +304,10 @@ def overhang_depth(prep, alpha: float, beta: float, samples: int = 41) -> float:
 
 
 # --- dynamic topple criterion -----------------------------------------------------------------------------
-G_M_S2 = 9.81
+G_M_S2 = G  # m/s^2 (conveying.G: the one definition)
 TIP_ANGLE_RAD = 0.1  # tilt taken as "tipped": docs/bowl.md (parts that crossed never tilted > 0.03 rad)
 TIP_SAFETY = 2.0  # required tip_ratio of a reliable rejection (dwell time / tipping time)
 PROFILE_SAMPLES = 15  # overhang samples per unsafe interval
-# the straight track's trap drive (accel_g, freq_hz, angle_rad), as feedsim.bowl.plant.TRAP_DRIVE (a test checks)
-TRAP_DRIVE = (2.5, 20.0, float(np.deg2rad(20.0)))
 
 
 def gyration_track(part, pose) -> np.ndarray:

@@ -20,14 +20,15 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from feedsim.bowl.conveying import G  # m/s^2, the one definition
 from feedsim.bowl.poses import TrackPose
 from feedsim.bowl.track import TRACK, BowlTrack
+from feedsim.bowl.track import TRAP_DRIVE as _TRAP_DRIVE
 from feedsim.parts3d.part import Part3D
 from feedsim.paths import MODELS_DIR
 from feedsim.sim.plant import Plant
 from feedsim.sim.scene import add_part
 
-G = 9.81
 TRACK_MASS_KG = 20.0  # models/bowl/straight.xml
 DRIVE_STIFFNESS_N_M = 2000.0  # models/bowl/straight.xml, class "drive"
 
@@ -300,7 +301,7 @@ def measure_creep(
     return {"along_m_s": float(v[0]), "across_m_s": float(v[1]), "slope_rad": slope, "tilt_rad": track.tilt_rad}
 
 
-TRAP_DRIVE = Drive(accel_g=2.5, freq_hz=20.0, angle_rad=float(np.deg2rad(20.0)))  # sliding regime (< 2.92 g hop)
+TRAP_DRIVE = Drive(*_TRAP_DRIVE)  # the straight track's trap drive (feedsim.bowl.track.TRAP_DRIVE)
 
 
 def measure_pose_motion(
@@ -586,27 +587,6 @@ def cross_trap(
     crossing = trap_scene(part, pose, trap, seed=seed, track=track, drive=drive)
     plant = BowlPlant.from_root(crossing.root, drive=drive)
     return run_crossing(plant, crossing, max_time_s=max_time_s)
-
-
-def cross_trap_all(
-    part: Part3D, poses: list[TrackPose], alpha: float, beta: float, *, width_m: float, runs: int, first_seed: int = 0
-) -> dict[int, dict]:
-    """``vtrap check --sim``: ``runs`` seeded crossings per stable pose; per pose id the fate counts."""
-    from dataclasses import replace
-
-    track = replace(TRACK, width_m=width_m)
-    trap = Trap(alpha, beta, 0.0)
-    out: dict[int, dict] = {}
-    for pose in poses:
-        fates = [cross_trap(part, pose, trap, seed=first_seed + k, track=track)["fate"] for k in range(runs)]
-        out[pose.id] = {
-            "runs": runs,
-            "passed": fates.count("passed"),
-            "rejected": fates.count("rejected"),
-            "reoriented": fates.count("reoriented"),
-            "stuck": fates.count("stuck"),
-        }
-    return out
 
 
 # --- the helical bowl ------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
-"""The bowl feeder's track geometry and drive: one frozen dataclass shared by the design tools and
-the MuJoCo model generator (``models/bowl/``), so both use the same numbers.
+"""The bowl feeder's track geometry (one frozen dataclass shared by the design tools and the MuJoCo
+model generator, ``models/bowl/``, so both use the same numbers) and the straight track's trap drive.
 
 Sources of the values are in ``models/bowl/README.md``.  Metres, radians, hertz.
 """
@@ -26,9 +26,7 @@ class BowlTrack:
             enough to keep a part against the wall (at 0 the tetrahedron's fed pose fell off it into the
             trap), while at 3 degrees the tilt's load moves C's gravity projection ~0.65 mm towards the
             wall and shallow wrong poses rode across their traps (``docs/bowl.md``, "The track's tilt").
-        freq_hz: drive frequency, Hz.
         vib_angle_rad: angle of the vibration line above the track surface, radians.
-        accel_g: default drive: track acceleration amplitude along the vibration line, units of g.
         mu: part-track Coulomb friction coefficient.
     """
 
@@ -39,9 +37,7 @@ class BowlTrack:
     wall_height_m: float = 0.02
     floor_thickness_m: float = 0.004
     tilt_rad: float = float(np.deg2rad(1.0))
-    freq_hz: float = 60.0
     vib_angle_rad: float = float(np.deg2rad(20.0))
-    accel_g: float = 1.5
     mu: float = 0.4
 
     @property
@@ -52,3 +48,8 @@ class BowlTrack:
 
 TRACK = BowlTrack()
 DEFAULT_WIDTH_M = TRACK.width_m
+# The straight track's trap drive (accel_g, freq_hz, angle_rad): 2.5 g along the vibration line at 20 Hz,
+# 20 degrees above the floor, in the sliding regime (< 2.92 g, where hopping begins).  The one definition:
+# ``hopping.TRAP_DRIVE`` is this tuple, ``plant.TRAP_DRIVE`` the same values as a ``Drive``.  (The helical
+# bowl's drive is a scenario parameter, not a property of the track.)
+TRAP_DRIVE: tuple[float, float, float] = (2.5, 20.0, float(np.deg2rad(20.0)))

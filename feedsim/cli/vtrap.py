@@ -863,7 +863,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         for r in p["poses"]:
             s = "passes" if r["passes"] else ("rejected" if r["on_track"] else "not stable on the track")
             extra = ""
-            if r.get("tip_ratio") is not None and not r["passes"]:
+            if r.get("tip_ratio") is not None and not r["passes"] and r["on_track"]:  # off the track: no tip
                 extra += f"   tip ratio {r['tip_ratio']:.2f}" + ("" if r["rejection_reliable"] else " (unreliable)")
             if r.get("sim"):
                 sm = r["sim"]

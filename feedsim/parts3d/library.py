@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -248,3 +249,18 @@ def load_part3d(spec: str, *, com: np.ndarray | None = None, density_kg_m3: floa
             _LAST[:] = [key, part]
         return part
     raise InputError(f"unknown part {spec!r} (3-D built-ins: {', '.join(builtin_names())}; or a mesh file path)")
+
+
+@lru_cache(maxsize=64)
+def _checked_part(spec: str, stamp: tuple[int, int] | None) -> None:
+    load_part3d(spec)  # raises InputError naming what is wrong
+
+
+def check_part_spec(spec: str) -> str:
+    """A scenario's ``part`` parameter check: ``spec`` loads as a 3-D part (a built-in name or a mesh
+    file), else :class:`InputError` naming what is wrong; returns ``spec``.  Checked once per part and
+    file version (path, mtime, size): a sweep resolves the parameters of every run."""
+    path = Path(spec)
+    stat = path.stat() if path.suffix and path.is_file() else None
+    _checked_part(spec, None if stat is None else (stat.st_mtime_ns, stat.st_size))
+    return spec

@@ -88,3 +88,17 @@ def test_convey_fields(capsys):
     d = json.loads(out)
     assert d["motion"] == "hop" and d["speed_m_s"] > 0 and d["jump_m"] != 0 and d["sim"] is None
     assert set(d) >= {"motion", "speed_m_s", "jump_m", "slide_m", "sim"}
+
+
+def test_check_text_gives_no_tip_ratio_off_the_track(capsys):
+    """An off-track pose is rejected for sure: the text says so without a tip ratio (audit finding 15)."""
+    rc, out, err = _run(capsys, ["vtrap", "check", "l-block", "--alpha", "0.637", "--beta", "2.7979", "--json"])
+    assert rc == 0, err
+    off = [p["id"] for p in json.loads(out)["poses"] if not p["on_track"]]
+    assert off, "the l-block has a pose too wide for the 45 mm track"
+    rc, out, err = _run(capsys, ["vtrap", "check", "l-block", "--alpha", "0.637", "--beta", "2.7979"])
+    assert rc == 0, err
+    for pid in off:
+        line = next(ln for ln in out.splitlines() if ln.strip().startswith(f"pose {pid}:"))
+        assert "not stable on the track" in line and "tip ratio" not in line
+    assert "tip ratio" in out  # the on-track rejections still give theirs
