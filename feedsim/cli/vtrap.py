@@ -331,12 +331,8 @@ def parse_trap_drive(args: argparse.Namespace) -> tuple[float, float, float]:
     """
     from feedsim.bowl.hopping import TRAP_DRIVE
 
-    a = TRAP_DRIVE[0] if args.accel_g is None else parse("--accel-g", args.accel_g, positive())
-    if not 0.1 <= a <= 10.0:
-        raise InputError(f"--accel-g: expected 0.1..10 g for the trap drive, got {a:g}")
-    f = TRAP_DRIVE[1] if args.freq is None else parse("--freq", args.freq, positive())
-    if not 5.0 <= f <= 200.0:
-        raise InputError(f"--freq: expected 5..200 Hz for the trap drive, got {f:g}")
+    a = TRAP_DRIVE[0] if args.accel_g is None else parse("--accel-g", args.accel_g, real(0.1, 10.0, unit="g"))
+    f = TRAP_DRIVE[1] if args.freq is None else parse("--freq", args.freq, real(5.0, 200.0, unit="Hz"))
     return float(a), float(f), TRAP_DRIVE[2]
 
 
