@@ -39,60 +39,13 @@ THETA_TOL_RAD = math.radians(1.0)
 LANES_Y_M = (0.1, -0.1)  # lane centres of y, m
 
 
-METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
-
-
-class _Metrics:
-    """This run's metrics over time (module docstring), written only to a recording.
-
-    ``sample(poses (n, 3)) -> {name: value}``: the scenario's own per-frame values, taken every
-    :data:`METRICS_EVERY_FRAMES`-th recorded frame with ``field_step`` (the field running, from 1).
-    :meth:`predict_pose` and :meth:`after` go to :func:`~feedsim.chladni.plant.run_vs_first_order`:
-    the first takes each field's first-order prediction on its way to ``ctx.predict_pose`` (the
-    planar pose back from the body pose, :meth:`ChladniPlant.body_pose_for` inverted), the second
-    logs, at the field's end, MuJoCo's largest pose error against it (m; rad modulo ``period``).
-    """
-
-    def __init__(self, ctx: RunContext, plant, period: float, sample, after=None) -> None:
-        self.ctx, self.plant, self.sim, self.period = ctx, plant, plant.sim, float(period)
-        self.step, self._frames, self._sample, self._after = 0, 0, sample, after
-        self._pred: dict[str, list[float]] = {}
-        plant.sim.add_frame_metrics(self._frame)  # nothing without a recorder
-
-    def _frame(self, model, data) -> dict[str, float]:
-        self._frames += 1
-        if self._frames % METRICS_EVERY_FRAMES:
-            return {}
-        return {"field_step": self.step + 1, **self._sample(self.plant.poses())}
-
-    def predict_pose(self, name: str, t_s: float, pos_m, quat_wxyz, label: str = "") -> None:
-        self.ctx.predict_pose(name, t_s, pos_m, quat_wxyz, label=label)
-        th = 2.0 * math.atan2(float(quat_wxyz[3]), float(quat_wxyz[0]))  # yaw_quat(th) inverted
-        c = self.plant.footprints.centre[self.plant.names.index(name)]
-        ct, st = math.cos(th), math.sin(th)
-        self._pred[name] = [pos_m[0] + ct * c[0] - st * c[1], pos_m[1] + st * c[0] + ct * c[1], th]
-
-    def after(self, k: int, f, r) -> None:
-        from feedsim.chladni.plant import pose_error
-
-        self.step = k + 1
-        if self.sim.recorder is not None:
-            dp, dt = pose_error(r.poses, np.array([self._pred[n] for n in self.plant.names]), self.period)
-            self.sim.metrics(
-                step_position_error_vs_first_order_m=float(dp.max()),
-                step_orientation_error_vs_first_order_rad=float(dt.max()),
-            )
-        if self._after is not None:
-            self._after(k, f, r)
-
-
 def _square(name: str, side: float):
     h = side / 2
     return make_part(name, [[-h, -h], [h, -h], [h, h], [-h, h]], description=f"square, side {side} m")
 
 
 def run(ctx: RunContext) -> ScenarioResult:
-    from feedsim.chladni.plant import ChladniPlant, build_scene, run_vs_first_order
+    from feedsim.chladni.plant import ChladniPlant, FieldMetrics, build_scene, run_vs_first_order
 
     p = ctx.params
     parts = {"small": _square("small", p.small_side_m), "large": _square("large", p.large_side_m)}
@@ -113,22 +66,17 @@ def run(ctx: RunContext) -> ScenarioResult:
         + SqueezeField(math.pi / 2, (d, 0.0), name="+d")
     )
     stages = ("centre", "filter")
-    metrics = _Metrics(
-        ctx,
-        plant,
-        math.pi / 2,
-        lambda q: {f"{nm}_x_m": float(q[i, 0]) for i, nm in enumerate(names)},
-        after=lambda k, f, r: sim.event("field_done", f"{stages[k]}: settled {r.settled}", poses=r.poses.tolist()),
-    )
+    metrics = FieldMetrics(plant, lambda q: {f"{nm}_x_m": float(q[i, 0]) for i, nm in enumerate(names)})
     steps = run_vs_first_order(
         plant,
         [centre, filt],
         np.array([starts[nm] for nm in names]),
         period=math.pi / 2,  # squares: symmetry 4
         max_time_s=p.max_field_time_s,
-        predict_pose=metrics.predict_pose,
+        predict_pose=ctx.predict_pose,
         label=lambda k, f: f"first_order_{stages[k]}",
-        after=metrics.after,
+        after=lambda k, f, r: sim.event("field_done", f"{stages[k]}: settled {r.settled}", poses=r.poses.tolist()),
+        metrics=metrics,
     )
     predicted = steps.predicted
     final = plant.poses()

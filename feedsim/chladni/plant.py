@@ -486,6 +486,40 @@ class StepsVsFirstOrder:
         return max(self.orientation_errors_rad)
 
 
+METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
+
+
+class FieldMetrics:
+    """A field-sequence scenario's metrics over time, written only to a recording (nothing without one).
+
+    ``sample(poses (n, 3)) -> {name: value}``: the scenario's own per-frame values (poses: x, y m,
+    theta rad in the plate frame, as :meth:`ChladniPlant.poses`), taken every
+    :data:`METRICS_EVERY_FRAMES`-th recorded frame together with ``field_step`` (the field running,
+    from 1).  Handed to :func:`run_vs_first_order` as ``metrics``: at every field's end it logs
+    :meth:`field_done`'s ``step_position_error_vs_first_order_m`` and
+    ``step_orientation_error_vs_first_order_rad`` (MuJoCo's largest pose error against the field's
+    first-order prediction, m; rad modulo the period) and advances :attr:`step` (fields done).
+    """
+
+    def __init__(self, plant: ChladniPlant, sample: Callable[[np.ndarray], dict[str, float]]) -> None:
+        self.plant, self.step, self._frames, self._sample = plant, 0, 0, sample
+        plant.sim.add_frame_metrics(self._frame)
+
+    def _frame(self, model, data) -> dict[str, float]:
+        self._frames += 1
+        if self._frames % METRICS_EVERY_FRAMES:
+            return {}
+        return {"field_step": self.step + 1, **self._sample(self.plant.poses())}
+
+    def field_done(self, k: int, position_error_m: float, orientation_error_rad: float) -> None:
+        """Field ``k`` (from 0) ended with these largest errors against its first-order prediction."""
+        self.step = k + 1
+        self.plant.sim.metrics(
+            step_position_error_vs_first_order_m=position_error_m,
+            step_orientation_error_vs_first_order_rad=orientation_error_rad,
+        )
+
+
 def run_vs_first_order(
     plant: ChladniPlant,
     fields: Sequence[PlanarField],
@@ -496,6 +530,7 @@ def run_vs_first_order(
     predict_pose: Callable[..., None],
     label: Callable[[int, PlanarField], str],
     after: Callable[[int, PlanarField, FieldRun], None] | None = None,
+    metrics: FieldMetrics | None = None,
 ) -> StepsVsFirstOrder:
     """Run ``fields`` in turn on ``plant`` (each until settled), against the first-order prediction.
 
@@ -503,8 +538,9 @@ def run_vs_first_order(
     (the poses the scene was built with).  After field ``k`` ends, each part's predicted pose is
     handed to ``predict_pose`` (``ctx.predict_pose``) at the run's end time with ``label(k, field)``,
     MuJoCo's poses are compared with it (orientation modulo ``period``, rad: the part's symmetry),
-    and then ``after(k, field, run)`` is called (the scenario's event).  ``max_time_s``: the longest
-    one field may run, s.
+    the largest errors go to ``metrics`` (:meth:`FieldMetrics.field_done`), and then
+    ``after(k, field, run)`` is called (the scenario's event).  ``max_time_s``: the longest one
+    field may run, s.
     """
     predicted = [r.poses for r in plant.first_order_simulator().run_sequence(fields, start)]
     runs, errs_p, errs_t = [], [], []
@@ -516,6 +552,8 @@ def run_vs_first_order(
         errs_p.append(float(dp.max()))
         errs_t.append(float(dt.max()))
         runs.append(r)
+        if metrics is not None:
+            metrics.field_done(k, errs_p[-1], errs_t[-1])
         if after is not None:
             after(k, f, r)
     return StepsVsFirstOrder(runs, predicted, errs_p, errs_t)

@@ -708,7 +708,15 @@ def part_quat_wxyz(psi: float) -> np.ndarray:
 
 
 def recorded_chain(
-    plant: ThrowPlant, predict_pose, edge0: int, r0: float, s, n_throws: int, *, rates: np.ndarray | None = None
+    plant: ThrowPlant,
+    predict_pose,
+    edge0: int,
+    r0: float,
+    s,
+    n_throws: int,
+    *,
+    rates: np.ndarray | None = None,
+    throw_metrics: bool = False,
 ) -> dict:
     """``n_throws`` throws through :meth:`Plant.rollout` (recorded), each predicted by the analytic map.
 
@@ -717,6 +725,16 @@ def recorded_chain(
 
     ``predict_pose(name, t_s, pos_m, quat_wxyz, label)``: the scenario context's prediction writer;
     every throw's predicted landing pose is written at the simulated settling time.
+
+    ``throw_metrics``: also log one ``/feedsim/metrics`` sample per predicted throw (a throw the map
+    cannot predict gets none), at the end of the throw's rollout once it settled (the simulated time
+    its landing prediction is issued), before the next throw; nothing without a recorder:
+    ``r1_m`` the simulated landing R (m: the checks' R1, where the settle test starts; nan: not
+    settled), ``r1_pred_m`` the map's R1 from the state before the throw (m), ``abs_dr1_mm``
+    |R1 - R1_pred| (mm; nan where the landing edges differ), ``edge1`` and ``edge1_pred`` the
+    simulated (-1: not settled) and predicted landing edges, ``same_edge_fraction`` the share of
+    the predicted throws so far that landed on the predicted edge.
+
     Returns per-throw arrays (JSON-ready lists): simulated and predicted edges and radii, jog flags,
     slip and bounce of the first impact.
     """
@@ -729,6 +747,7 @@ def recorded_chain(
         k: []
         for k in ("edge", "r", "theta_dot", "edge1", "r1", "jog", "edge1_pred", "r1_pred", "jog_pred", "slip", "bounce")
     }
+    n_pred = n_same = 0  # predicted throws so far, and those on the predicted edge (throw_metrics)
     for q in range(n_throws):
         if rates is not None:
             s = replace(s, theta_dot=float(rates[q]))
@@ -749,6 +768,18 @@ def recorded_chain(
             pos = np.array([float(pred.r1_m[0]), 0.0, plant.h + float(plant.part.d[j])])
             psi = float(plant.part.psi_rest[e] + pred.rotation_rad[0])
             predict_pose("part", t_pred, pos, part_quat_wxyz(psi), label="landing")
+            if throw_metrics:
+                e1, r1 = int(res.edge1[0]), float(res.r1_m[0])
+                n_pred += 1
+                n_same += e1 == j
+                plant.sim.metrics(
+                    r1_m=r1,
+                    r1_pred_m=float(pred.r1_m[0]),
+                    abs_dr1_mm=abs(r1 - float(pred.r1_m[0])) * 1e3 if e1 == j else math.nan,
+                    edge1=e1,
+                    edge1_pred=j,
+                    same_edge_fraction=n_same / n_pred,
+                )
         for k, v in (
             ("edge", e),
             ("r", r),
@@ -801,7 +832,7 @@ def make_scenario(*, name: str, part: str, n_throws: int, description: str, basi
             tpc = ls.throws_per_cycle if np.isfinite(ls.throws_per_cycle) else 30.0
             n_throws = int(min(AUTO_THROWS_MAX, first + math.ceil(8 * tpc) + 10))
         ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m, {n_throws} throws", edge=e0, r_m=r0, throws=n_throws)
-        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws, throw_metrics=True)
         n = len(out["edge1"])
         e1, ep = np.array(out["edge1"]), np.array(out["edge1_pred"])
         dr = np.abs(np.array(out["r1"]) - np.array(out["r1_pred"]))
@@ -923,7 +954,7 @@ def make_design_scenario():
             theta_dot_per_throw=[] if rates is None else [float(x) for x in rates],
         )
         ctx.event("initial_state", f"edge {e0}, R {r0:.4f} m", edge=e0, r_m=r0)
-        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws, rates=rates)
+        out = recorded_chain(plant, ctx.predict_pose, e0, r0, s, n_throws, rates=rates, throw_metrics=True)
         sim_edges = np.array(out["edge1"])
         e1, ep = sim_edges, np.array(out["edge1_pred"])
         dr = np.abs(np.array(out["r1"]) - np.array(out["r1_pred"]))

@@ -17,10 +17,13 @@ from feedsim.runner import run_scenario
 
 PER_THROW = ("r1_m", "r1_pred_m", "abs_dr1_mm", "edge1", "edge1_pred", "same_edge_fraction")
 FLIGHT = ("r_m", "r_minus_r1_pred_mm", "psi_to_landing_rad")
-# The part creeps a few micrometres between the start of the settle test (the checks' R1) and the
-# end of the throw's last 0.25 s rollout chunk (where the per-throw sample reads it): measured
-# 5-6 um; 20 um leaves margin and is 150x below the checks' 3 mm.
+# The part creeps a few micrometres between the start of the settle test (the checks' R1, which the
+# per-throw sample logs) and the end of the throw's last 0.25 s rollout chunk (the sample's time, and
+# the /tf frame there; 1jag-map's last per-frame sample): measured 5-6 um; 20 um leaves margin and is
+# 150x below the checks' 3 mm.
 CREEP_TOL_M = 2e-5
+# |dR1| logged in mm from the same R1 and R1_pred the summary takes in m: *1e3 and /1e3 rounding only
+MM_REL_TOL = 1e-12
 
 
 def _record(tmp_path, name, seed, **overrides):
@@ -54,20 +57,23 @@ def test_every_throw_logs_its_landing_against_the_map(tmp_path, name, seed, thro
     # logged when the throw has settled: the simulated time its landing prediction was issued
     assert np.array_equal(t, [p["issued_t_s"] for p in landings])
     assert np.all(t >= [p["t_s"] for p in landings])
-    # the predicted R1 is the prediction's; the simulated landing is the part's state then
+    # the predicted R1 is the prediction's; the simulated landing is the settled part's R
     assert np.array_equal(rec.metrics["r1_pred_m"][1], [p["pos_m"][0] for p in landings])
     k = rec.frame_names.index("part")
     at = np.argmin(np.abs(rec.tf_times_s[None, :] - t[:, None]), axis=1)  # the /tf frame of each sample
     assert np.allclose(rec.tf_times_s[at], t, rtol=0, atol=1e-9)  # a throw's rollouts end on a frame (ns stamps)
-    # the body frame is the centre of mass (x = R): the part's R at that frame; 1e-12 m: joint-reference rounding
-    assert np.allclose(rec.metrics["r1_m"][1], rec.positions[at, k, 0], rtol=0, atol=1e-12)
+    # the body frame is the centre of mass (x = R): the part's R at that frame, crept from R1
+    assert np.allclose(rec.metrics["r1_m"][1], rec.positions[at, k, 0], rtol=0, atol=CREEP_TOL_M)
     same = rec.metrics["edge1"][1] == rec.metrics["edge1_pred"][1]
     assert np.array_equal(rec.metrics["same_edge_fraction"][1], np.cumsum(same) / np.arange(1, n + 1))
     assert rec.metrics["same_edge_fraction"][1][-1] == s["metrics"]["same_edge_fraction"]
     dr = rec.metrics["abs_dr1_mm"][1]
     assert np.array_equal(np.isnan(dr), ~same)  # |dR1| only where the edges agree (as the checks)
-    if same.any():
-        assert abs(np.nanmedian(dr) / 1e3 - s["metrics"]["median_abs_dr1_m"]) <= CREEP_TOL_M
+    want = np.abs(rec.metrics["r1_m"][1] - rec.metrics["r1_pred_m"][1]) * 1e3
+    assert np.allclose(dr[same], want[same], rtol=MM_REL_TOL, atol=0)
+    if same.any():  # the checks' R1 itself: the summary's median and max |dR1| to rounding
+        assert np.isclose(np.nanmedian(dr) / 1e3, s["metrics"]["median_abs_dr1_m"], rtol=MM_REL_TOL, atol=0)
+        assert np.isclose(np.nanmax(dr) / 1e3, s["metrics"]["max_abs_dr1_m"], rtol=MM_REL_TOL, atol=0)
 
 
 def test_map_logs_the_throw_at_every_frame(tmp_path):
