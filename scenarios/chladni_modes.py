@@ -42,6 +42,7 @@ import numpy as np
 
 from feedsim.chladni.modal_field import modal_field, response_node_lines, scaled_to_peak
 from feedsim.chladni.notes import distance_to_polyline
+from feedsim.chladni.plant import METRICS_EVERY_FRAMES
 from feedsim.planar import builtin_names, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -49,7 +50,6 @@ from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
 POS_TOL_M = 2e-3  # MuJoCo vs first order at rest: drag lag (<= 0.5 mm) plus the 1 mm table's bias
 THETA_TOL_RAD = math.radians(2.0)
 DEFAULT_FREQ_HZ = {1: 60.0, 2: 20.0}
-METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
 
 
 def _parts(text: str) -> str:

@@ -33,7 +33,7 @@ import numpy as np
 from feedsim.chladni.fields import paper_vocabulary
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
-from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM
+from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM, METRICS_EVERY_FRAMES
 from feedsim.chladni.scenario_support import grammar_samples_param
 from feedsim.errors import InputError
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
@@ -46,7 +46,6 @@ CYCLE = "GBAF"
 STRATEGY = ("GB", "BA", "AF", "FG")  # = G B A F G
 WAIT_XY = (0.45, 0.35)  # off the plate (out of the field) while waiting, m
 DONE_XY = (-0.45, -0.35)  # fed out, m
-METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
 
 
 @dataclass(frozen=True)
