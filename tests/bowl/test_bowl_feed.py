@@ -183,7 +183,7 @@ def test_bowl_feed_full_run():
 def test_bowl_feed_hex_prism_full_run():
     """bowl-feed at its defaults (20 hex prisms, 60 s, seed 0, the designed trap T(1.5533, 2.3826) feeding
     pose 2, lying flat; 490-900 s of wall time at load 4-9): the bowl feeds, measured 4 oriented deliveries
-    on seeds 0 and 1 alike (at least 2 asserted: half of it, a Poisson count of 4 has a standard deviation
+    on seeds 0, 1 and 2 alike (at least 2 asserted: half of it, a Poisson count of 4 has a standard deviation
     of 2), none in a wrong pose or past the trap (0 and 0 measured), and the fed pose is half the arrivals
     (9 of 18; 0.25 asserted: its face's quasi-static drop probability, 0.41, less twice the binomial spread
     of 18 arrivals, 0.12).  The trap_fates check is not asserted: measured, 3 of 9 fed-pose arrivals on this
