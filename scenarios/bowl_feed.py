@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from feedsim.parts3d.library import check_part_spec
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Scenario, ScenarioResult
 
@@ -52,13 +53,6 @@ STUCK_MOVE_M = 0.003
 SAMPLE_S = 0.25  # bookkeeping interval (simulated time)
 DROP_R_MIN_M = 0.06  # drop spots start beyond the 30-degree centre cone (50 mm)
 DROP_HEIGHT_M = 0.075  # C over the cone at a drop: the lowest point of a 30 mm-radius part clears 40 mm tall parts
-
-
-def _check_part(spec: str) -> str:
-    from feedsim.parts3d import load_part3d
-
-    load_part3d(spec)
-    return spec
 
 
 def _pose_of(part, poses, R_rel: np.ndarray) -> tuple[int, float]:
@@ -531,7 +525,7 @@ SCENARIO = Scenario(
     device="bowl",
     description="parts dropped into the vibrating helical bowl climb through a V-trap; oriented parts per minute",
     params=(
-        Param("part", str, "hex-prism", help="built-in 3-D part name or a mesh file", check=_check_part),
+        Param("part", str, "hex-prism", help="built-in 3-D part name or a mesh file", check=check_part_spec),
         Param("n_parts", int, 20, help="parts dropped into the bowl", minimum=1, maximum=40),
         Param(
             "feed_interval_s",
