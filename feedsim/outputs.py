@@ -316,6 +316,25 @@ def _raise_terminated(signum: int, frame: Any) -> None:
 
 
 @contextlib.contextmanager
+def _handlers(handlers: dict[int, Any]) -> Iterator[dict[int, Any] | None]:
+    """Install the signal ``handlers`` ({signum: handler}) for the block and restore the previous
+    ones after it; yields the previous handlers, or None outside the main thread (where Python
+    cannot install handlers: nothing is installed)."""
+    import signal
+
+    try:
+        previous = {signum: signal.signal(signum, h) for signum, h in handlers.items()}
+    except ValueError:  # not the main thread
+        yield None
+        return
+    try:
+        yield previous
+    finally:
+        for signum, h in previous.items():
+            signal.signal(signum, h)
+
+
+@contextlib.contextmanager
 def sigterm_unwinds() -> Iterator[None]:
     """Within the block, SIGTERM raises :class:`~feedsim.errors.Terminated` in the main thread.
 
@@ -325,12 +344,38 @@ def sigterm_unwinds() -> Iterator[None]:
     """
     import signal
 
-    try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    except ValueError:  # not the main thread
+    with _handlers({signal.SIGTERM: _raise_terminated}):
         yield
-        return
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM for the block; deliver them as it ends, to their own handlers.
+
+    The CLI turns both signals into exceptions raised in the main thread (KeyboardInterrupt,
+    :class:`~feedsim.errors.Terminated`).  Raised inside ``concurrent.futures``' ``wait()`` or
+    ``Future.result()``, such an exception can land between a future's lock being taken and the
+    ``with`` block that releases it; the pool's manager thread then blocks on that lock for ever and
+    the interpreter hangs at exit (seen in CI: a SIGTERM'd sweep that printed its error and never
+    exited).  Inside this block the handlers only note the signal; once the previous handlers are
+    back, the first signal noted goes to its handler here, where no such lock is held.  Outside the
+    main thread it does nothing.
+    """
+    import signal
+
+    caught: list[int] = []
+
+    def note(signum: int, frame: Any) -> None:
+        caught.append(signum)
+
+    previous = None
     try:
-        yield
+        with _handlers({signal.SIGINT: note, signal.SIGTERM: note}) as previous:
+            yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if previous is not None and caught:
+            handler = previous[caught[0]]
+            if callable(handler):
+                handler(caught[0], None)  # raises KeyboardInterrupt / Terminated here
+            else:
+                signal.raise_signal(caught[0])  # SIG_DFL: the default action (SIG_IGN: nothing)

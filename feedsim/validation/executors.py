@@ -12,7 +12,6 @@ import contextlib
 import itertools
 import multiprocessing
 import os
-import signal
 import statistics
 import sys
 from collections import deque
@@ -21,6 +20,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
 from feedsim.errors import InputError
+from feedsim.outputs import signals_held
 from feedsim.validation import worker
 
 IN_FLIGHT_PER_WORKER = 2  # batches queued per worker: keeps workers busy, bounds what a stop loses
@@ -30,7 +30,7 @@ MAX_BATCH = 8  # most runs handed to a worker at once (fewer hand-overs; a stop 
 # on a loaded machine, where the parent must be scheduled to refill the queue); runs of 20 ms and
 # more go one at a time, so a stop never loses more than ~2 such batches per worker.
 TARGET_BATCH_S = 0.02
-POLL_S = 0.2  # the longest a Ctrl-C or SIGTERM waits while the pool is being waited on (see _signals_held)
+POLL_S = 0.2  # the longest a Ctrl-C or SIGTERM waits while the pool is waited on (feedsim.outputs.signals_held)
 
 
 def batch_size(runs: int, workers: int) -> int:
@@ -105,38 +105,6 @@ def stdout_to_stderr() -> Iterator[None]:
         os.close(saved)
 
 
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Hold Ctrl-C and SIGTERM while ``concurrent.futures`` holds its locks; deliver them after.
-
-    The CLI turns both signals into exceptions raised in the main thread (KeyboardInterrupt,
-    :class:`~feedsim.errors.Terminated`).  Raised inside ``wait()`` or ``Future.result()``, such
-    an exception can land between a future's lock being taken and the ``with`` block that
-    releases it; the pool's manager thread then blocks on that lock for ever and the interpreter
-    hangs at exit (seen in CI: a SIGTERM'd sweep that printed its error and never exited).  Inside
-    this block the handlers only note the signal; on leaving it the original handler runs here,
-    where no pool lock is held.  Outside the main thread (no handlers can be set) it does nothing.
-    """
-    caught: list[int] = []
-    watched = (signal.SIGINT, signal.SIGTERM)
-    try:
-        previous = {signum: signal.signal(signum, lambda signum, frame: caught.append(signum)) for signum in watched}
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-        if caught:
-            handler = previous[caught[0]]
-            if callable(handler):
-                handler(caught[0], None)  # raises KeyboardInterrupt / Terminated here
-            else:
-                signal.raise_signal(caught[0])  # SIG_DFL: the default action (SIG_IGN: nothing)
-
-
 class LocalExecutor:
     """A pool of ``workers`` processes on this machine (``concurrent.futures``).
 
@@ -192,16 +160,16 @@ class LocalExecutor:
                 if not chunk:
                     break
                 handed += len(chunk)
-                with _signals_held():
+                with signals_held():
                     pending.add(self._pool.submit(worker.run_batch, chunk))
             if not pending:
                 return
             done: set = set()
             while not done:
-                with _signals_held():
+                with signals_held():
                     done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
             for fut in done:
-                with _signals_held():
+                with signals_held():
                     rows = fut.result()
                 for row in rows:
                     sizer.observe(row)

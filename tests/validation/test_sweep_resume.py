@@ -107,19 +107,18 @@ def test_sigterm_stops_cleanly_and_keeps_finished_rows(tmp_path, feedsim_cmd):
 
 
 def test_signals_arriving_while_the_pool_is_waited_on_are_raised_after_the_wait():
-    """A SIGTERM or Ctrl-C inside ``_signals_held`` is only noted, then raised as it leaves the block.
+    """A SIGTERM or Ctrl-C inside ``signals_held`` is only noted, then raised as it leaves the block.
 
     Raised inside ``concurrent.futures.wait`` it could leave a future's lock taken and hang the
     interpreter at exit (a CI failure of the test above); the block must therefore finish first.
     """
     from feedsim.errors import Terminated
-    from feedsim.outputs import sigterm_unwinds
-    from feedsim.validation.executors import _signals_held
+    from feedsim.outputs import signals_held, sigterm_unwinds
 
     for signum, raised in ((signal.SIGTERM, Terminated), (signal.SIGINT, KeyboardInterrupt)):
         finished = False
         with sigterm_unwinds(), pytest.raises(raised):
-            with _signals_held():
+            with signals_held():
                 os.kill(os.getpid(), signum)
                 time.sleep(0.05)  # Python runs signal handlers between bytecodes: it has run by now
                 finished = True
