@@ -376,12 +376,7 @@ class Recorder:
         self._write(self._proto_channel(topics.SCENE, SceneUpdate), 0, scene)
 
     def _do_tf(self, t_ns: int, xpos: np.ndarray, xquat: np.ndarray) -> None:
-        sec, nsec = divmod(t_ns, 1_000_000_000)
-        for (stamp, tr, rot), p, q in zip(self._tf_template(), xpos.tolist(), xquat.tolist(), strict=True):
-            stamp.seconds, stamp.nanos = sec, nsec
-            tr.x, tr.y, tr.z = p
-            rot.w, rot.x, rot.y, rot.z = q
-        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_msg.SerializeToString())
+        self._write(self._proto_channel(topics.TF, FrameTransforms), t_ns, self._tf_payload(t_ns, xpos, xquat))
 
     def _do_metrics(self, t_ns: int, t_s: float, values: dict) -> None:
         self._write(self._json_channel(topics.METRICS, topics.METRIC_SCHEMA), t_ns, metrics_json(t_s, values))
