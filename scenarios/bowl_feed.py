@@ -68,8 +68,6 @@ def _pose_of(part, poses, R_rel: np.ndarray) -> tuple[int, float]:
     return best
 
 
-DESIGN_ALPHA_RANGE = (float(np.deg2rad(20.0)), float(np.deg2rad(160.0)))  # vtrap design's defaults
-DESIGN_BETA_RANGE = (float(np.deg2rad(20.0)), float(np.deg2rad(175.0)))
 _DESIGNS: dict[tuple, DynamicTrap | None] = {}
 
 
@@ -85,7 +83,7 @@ def designed_trap(
 
     key = (part.digest, track.width_m, track.slope_rad, track.tilt_rad, track.mu, tuple(drive))
     if key not in _DESIGNS:
-        d = traps.design(poses, track.width_m, DESIGN_ALPHA_RANGE, DESIGN_BETA_RANGE)
+        d = traps.design(poses, track.width_m, traps.DESIGN_ALPHA_RANGE_RAD, traps.DESIGN_BETA_RANGE_RAD)
         v = float(np.asarray(conveying.steady_state(*drive, track.slope_rad, track.mu).speed_m_s))
         _DESIGNS[key] = hopping.robust_dynamic(
             d, part, speed_m_s=v, drive=tuple(drive), slope_rad=track.slope_rad, tilt_rad=track.tilt_rad
@@ -127,7 +125,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     from feedsim.bowl.plant import BOTTOM_CONE_RAD, Drive, HelixBowlPlant, build_bowl
     from feedsim.bowl.poses import track_poses
     from feedsim.bowl.track import TRACK
-    from feedsim.bowl.traps import check, critical_beta, prepare
+    from feedsim.bowl.traps import MIN_ALPHA_RAD, check, critical_beta, prepare
     from feedsim.contact.bowl import BOWL_TRACK
     from feedsim.errors import InputError
     from feedsim.parts3d import load_part3d
@@ -151,8 +149,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     else:
         alpha, beta = float(p.alpha), float(p.beta)
         trap_source = "set by the caller"
-    if not 0.05 <= alpha < beta:
-        raise InputError(f"alpha ({alpha:g}) must be >= 0.05 and smaller than beta ({beta:g})")
+    if not MIN_ALPHA_RAD <= alpha < beta:
+        raise InputError(f"alpha ({alpha:g}) must be >= {MIN_ALPHA_RAD:g} and smaller than beta ({beta:g})")
     rows = check(poses, track.width_m, alpha, beta)
     passes = {r["id"]: r["passes"] for r in rows}
     fed = [i for i, ok in passes.items() if ok]

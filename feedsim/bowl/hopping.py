@@ -25,9 +25,14 @@ import shapely.geometry as sg
 
 from feedsim.bowl.conveying import G
 from feedsim.bowl.track import TRAP_DRIVE  # the straight track's trap drive (accel_g, freq_hz, angle_rad)
-from feedsim.bowl.traps import AlphaSolution, Design, unsafe_intervals
+from feedsim.bowl.traps import BETA_TOL_RAD, AlphaSolution, Design, unsafe_intervals
 
 __all__ = ["TRAP_DRIVE"]  # re-exported: callers read hopping.TRAP_DRIVE
+
+# The fed pose's cap (most_robust, robust_dynamic, vtrap design's --fed-wall-gap/--fed-yaw defaults): a trap
+# must still pass the fed pose with its wall contact this far off the wall and turned by +- this angle
+FED_WALL_GAP_M = 0.0005
+FED_YAW_RAD = float(np.deg2rad(1.0))
 
 
 def merge_false_safety(intervals: list[tuple[float, float]], slide_m: float) -> list[tuple[float, float]]:
@@ -145,8 +150,6 @@ def jump_valid_set(
     larger beta opens the cone's right edge further, so no unsafe stretch of a rejected pose shrinks).
     ``jump_m``, ``slide_m``: one d_j, d_s (m, finite, >= 0) or per pose id.
     """
-    from feedsim.bowl.traps import BETA_TOL_RAD
-
     tol = BETA_TOL_RAD if tol_rad is None else float(tol_rad)
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError("tol_rad must be finite and > 0")
@@ -228,8 +231,8 @@ def fed_pose_margin_beta(design: Design, sol: AlphaSolution, *, wall_gap_m: floa
 def most_robust(
     design: Design,
     *,
-    wall_gap_m: float = 0.0005,
-    yaw_rad: float = float(np.deg2rad(1.0)),
+    wall_gap_m: float = FED_WALL_GAP_M,
+    yaw_rad: float = FED_YAW_RAD,
     candidates: int = 36,
     jump_m: float | Mapping[int, float] = 0.0,
     slide_m: float | Mapping[int, float] = 0.0,
@@ -688,8 +691,8 @@ def robust_dynamic(
     *,
     speed_m_s: float | Mapping[int, float],
     drive: tuple[float, float, float] | None,
-    wall_gap_m: float = 0.0005,
-    yaw_rad: float = float(np.deg2rad(1.0)),
+    wall_gap_m: float = FED_WALL_GAP_M,
+    yaw_rad: float = FED_YAW_RAD,
     jump_m: float | Mapping[int, float] = 0.0,
     slide_m: float | Mapping[int, float] = 0.0,
     slope_rad: float = 0.0,

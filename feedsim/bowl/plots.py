@@ -234,12 +234,8 @@ def _margins(design: Design, pose: int, alpha: float, beta: float, fed: bool) ->
     L = min(chk.longest_unsafe_m.values(), default=None)
     if sol is None:
         return L, None
-    cap = hopping.fed_pose_margin_beta(design, sol, wall_gap_m=MARGIN_WALL_GAP_M, yaw_rad=MARGIN_YAW_RAD)
+    cap = hopping.fed_pose_margin_beta(design, sol, wall_gap_m=hopping.FED_WALL_GAP_M, yaw_rad=hopping.FED_YAW_RAD)
     return L, float(min(beta - sol.beta_min, min(sol.beta_max, cap) - beta))
-
-
-MARGIN_WALL_GAP_M = 0.0005  # hopping.most_robust's default fed-pose wall gap (the quasi-static beta margin's cap)
-MARGIN_YAW_RAD = float(np.deg2rad(1.0))  # ... and its default yaw
 
 
 def pose_traps(

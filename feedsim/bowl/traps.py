@@ -37,6 +37,12 @@ import shapely.geometry as sg
 
 from feedsim.bowl.poses import FloorFeatures, TrackPose, gravity_projected, star_primitives
 
+# `vtrap design`'s default search ranges (radians), also bowl-feed's designed trap's
+DESIGN_ALPHA_RANGE_RAD = (float(np.deg2rad(20.0)), float(np.deg2rad(160.0)))
+DESIGN_BETA_RANGE_RAD = (float(np.deg2rad(20.0)), float(np.deg2rad(175.0)))
+# smallest trap alpha (as the bowl-trap scenario's): the unsafe stretch grows as c_y / tan(alpha), 0.4 m for
+# the l-block at 0.05 rad (longer than the straight track), and the check's crossing time with it
+MIN_ALPHA_RAD = 0.05
 BETA_TOL_RAD = 1e-9  # bisection bracket on beta: the stated error bound of every critical beta
 BETA_MAX_RAD = np.pi - 1e-6  # the largest beta considered (r along the wall downstream)
 ALPHA_TOL_RAD = 1e-5  # default: every end of a cell of Sigma located to within this many radians of alpha

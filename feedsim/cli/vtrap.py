@@ -19,12 +19,7 @@ from feedsim.cli.args import finite, integer, non_negative, numbers, pair, parse
 from feedsim.cli.output import add_json_flag, emit
 from feedsim.errors import InputError
 
-DEFAULT_ALPHA_RANGE = (math.radians(20.0), math.radians(160.0))
-DEFAULT_BETA_RANGE = (math.radians(20.0), math.radians(175.0))
 MAX_ALPHA_STEP_RAD = math.radians(0.5)  # the contract: solutions sampled at least every 0.5 degrees
-# smallest trap alpha (as the bowl-trap scenario's): the unsafe stretch grows as c_y / tan(alpha), 0.4 m for
-# the l-block at 0.05 rad (longer than the straight track), and the check's crossing time with it
-MIN_ALPHA_RAD = 0.05
 # largest --jump / --slide: a hop of a metre per cycle is beyond any bowl track (bowl convey's own limit,
 # 50 g at 30 Hz, hops 0.16 m; the bowl's trap drive 0.5-4 mm)
 MAX_HOP_M = 1.0
@@ -319,10 +314,6 @@ def parse_tilt(text: str | None) -> float:
     return parse("--tilt", text, non_negative(0.2, unit="rad"))
 
 
-DEFAULT_FED_WALL_GAP_M = 0.0005  # the fed pose's cap: 0.5 mm off the wall (validated, docs/bowl.md)
-DEFAULT_FED_YAW_RAD = float(np.deg2rad(1.0))  # ... and turned 1 degree
-
-
 def parse_trap_drive(args: argparse.Namespace) -> tuple[float, float, float]:
     """``--accel-g``, ``--freq`` of ``vtrap design/check``: the trap drive (accel_g, freq_hz, angle_rad).
 
@@ -364,11 +355,11 @@ def cmd_design(args: argparse.Namespace) -> int:
 
     width = parse_width(args.width)
     tilt = parse_tilt(args.tilt)
-    ar = parse_pair("--alpha-range", args.alpha_range, DEFAULT_ALPHA_RANGE)
-    br = parse_pair("--beta-range", args.beta_range, DEFAULT_BETA_RANGE)
-    if ar[0] < MIN_ALPHA_RAD:
+    ar = parse_pair("--alpha-range", args.alpha_range, traps.DESIGN_ALPHA_RANGE_RAD)
+    br = parse_pair("--beta-range", args.beta_range, traps.DESIGN_BETA_RANGE_RAD)
+    if ar[0] < traps.MIN_ALPHA_RAD:
         raise InputError(
-            f"--alpha-range: must start at >= {MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
+            f"--alpha-range: must start at >= {traps.MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
             f"the bowl-trap scenario's bound), got {ar[0]:g}"
         )
     step = math.radians(0.25) if args.alpha_step is None else parse("--alpha-step", args.alpha_step, positive())
@@ -384,15 +375,20 @@ def cmd_design(args: argparse.Namespace) -> int:
 
     n_dyn = parse("--dynamic-alphas", args.dynamic_alphas, integer(0, 200))  # 0: skip
     drive = parse_trap_drive(args)
-    gap = (
-        DEFAULT_FED_WALL_GAP_M
+    # dynamic_trap's options, the same for the design, the hop trap and the poses figure
+    dyn_opts = {
+        "tilt": tilt,
+        "drive": drive,
+        "wall_gap": hopping.FED_WALL_GAP_M
         if args.fed_wall_gap is None
-        else parse("--fed-wall-gap", args.fed_wall_gap, non_negative(0.01, unit="m"))
-    )
-    yaw = (
-        DEFAULT_FED_YAW_RAD if args.fed_yaw is None else parse("--fed-yaw", args.fed_yaw, non_negative(0.2, unit="rad"))
-    )
-    fed_margin = 0.0 if args.fed_margin is None else parse("--fed-margin", args.fed_margin, non_negative(0.1, unit="m"))
+        else parse("--fed-wall-gap", args.fed_wall_gap, non_negative(0.01, unit="m")),
+        "yaw": hopping.FED_YAW_RAD
+        if args.fed_yaw is None
+        else parse("--fed-yaw", args.fed_yaw, non_negative(0.2, unit="rad")),
+        "fed_margin": 0.0
+        if args.fed_margin is None
+        else parse("--fed-margin", args.fed_margin, non_negative(0.1, unit="m")),
+    }
     for flag, out in (("--plot", args.plot), ("--poses-plot", args.poses_plot)):
         if out is not None:
             check_writable(out, what=flag, suffixes=(".png",))
@@ -431,9 +427,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         }
     payload["dynamic_trap"] = None
     if n_dyn:
-        payload["dynamic_trap"] = _dynamic_trap(
-            d, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw, fed_margin=fed_margin
-        )
+        payload["dynamic_trap"] = _dynamic_trap(d, part, n_dyn, **dyn_opts)
         _mark_translated(payload["dynamic_trap"], payload["translated_poses"])
     if getattr(args, "sim_hop", False):
         from feedsim.bowl import plant as bplant
@@ -463,17 +457,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         if n_dyn:
             speeds = {pid: max(m["speed_m_s"], 1e-6) for pid, m in meas.items()}
             payload["hop_trap"]["dynamic_trap"] = _dynamic_trap(
-                d,
-                part,
-                n_dyn,
-                speed=speeds,
-                jump=dj,
-                slide=ds,
-                tilt=tilt,
-                drive=drive,
-                wall_gap=gap,
-                yaw=yaw,
-                fed_margin=fed_margin,
+                d, part, n_dyn, speed=speeds, jump=dj, slide=ds, **dyn_opts
             )
             _mark_translated(payload["hop_trap"]["dynamic_trap"], payload["translated_poses"])
     if jump is not None:
@@ -506,8 +490,7 @@ def cmd_design(args: argparse.Namespace) -> int:
             trap = (rec["pose"], rec["alpha"], rec["beta"], f"recommended trap ({name})")
 
             def choose(dd):  # the recommendation's own criterion, on one fed pose's cells
-                return _dynamic_trap(dd, part, n_dyn, tilt=tilt, drive=drive, wall_gap=gap, yaw=yaw,
-                                     fed_margin=fed_margin)  # fmt: skip
+                return _dynamic_trap(dd, part, n_dyn, **dyn_opts)
 
             plot_poses_over_traps(
                 d, args.poses_plot, f"{part.name}: each pose over its best trap", trap,
@@ -652,8 +635,8 @@ def _dynamic_trap(
     slide=0.0,
     tilt: float,
     drive: tuple[float, float, float] | None = None,
-    wall_gap: float = DEFAULT_FED_WALL_GAP_M,
-    yaw: float = DEFAULT_FED_YAW_RAD,
+    wall_gap: float,
+    yaw: float,
     fed_margin: float = 0.0,
 ) -> dict | None:
     """``dynamic_trap``: the trap of Sigma with the largest robustness margin (``hopping.robust_dynamic``)
@@ -793,9 +776,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     drive = parse_trap_drive(args)
     if not (0 < alpha < beta < math.pi):
         raise InputError(f"--alpha/--beta: need 0 < alpha < beta < pi (radians), got {alpha:g}, {beta:g}")
-    if alpha < MIN_ALPHA_RAD:
+    if alpha < traps.MIN_ALPHA_RAD:
         raise InputError(
-            f"--alpha: must be >= {MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
+            f"--alpha: must be >= {traps.MIN_ALPHA_RAD:g} rad (an unsafe stretch grows as 1/tan(alpha); "
             f"the bowl-trap scenario's bound), got {alpha:g}"
         )
     sim = bool(getattr(args, "sim", False))
@@ -901,7 +884,9 @@ def cmd_convey_study(args: argparse.Namespace) -> int:
     check_writable(args.out, suffixes=(".png",))
     alpha = parse("--alpha", args.alpha, real(0.0, math.pi, lo_open=True, hi_open=True, unit="rad"))
     _, poses = load_poses(args.part, None)
-    design = traps.design(poses, DEFAULT_WIDTH_M, (alpha, alpha + 1e-6), DEFAULT_BETA_RANGE, alpha_step_rad=1e-6)
+    design = traps.design(
+        poses, DEFAULT_WIDTH_M, (alpha, alpha + 1e-6), traps.DESIGN_BETA_RANGE_RAD, alpha_step_rad=1e-6
+    )
     sol = design.solutions[0] if design.solutions else None
     measured = convey_sim.measure_conveying(study_settings(), on_refused="mark")
     rows = []
