@@ -42,7 +42,7 @@ import numpy as np
 
 from feedsim.chladni.modal_field import modal_field, response_node_lines, scaled_to_peak
 from feedsim.chladni.notes import distance_to_polyline
-from feedsim.chladni.plant import METRICS_EVERY_FRAMES
+from feedsim.chladni.plant import every_nth_frame
 from feedsim.planar import builtin_names, builtin_part
 from feedsim.runner import RunContext
 from feedsim.scenario import Check, Param, Params, Scenario, ScenarioResult
@@ -132,13 +132,7 @@ def run(ctx: RunContext) -> ScenarioResult:
         normal, _ = across_line_speeds(poses, vel, lines_w)
         return normal <= SETTLE_SPEED_M_S
 
-    frames = 0
-
     def sample(model, data) -> dict[str, float]:  # frame metrics: distance and speed across the node lines
-        nonlocal frames
-        frames += 1
-        if frames % METRICS_EVERY_FRAMES:
-            return {}
         q = plant.poses()
         out = {
             f"{n}_node_line_distance_m": float(min(distance_to_polyline(q[i : i + 1, :2], ln)[0] for ln in lines_w))
@@ -147,7 +141,7 @@ def run(ctx: RunContext) -> ScenarioResult:
         out["max_speed_across_node_line_m_s"] = float(across_line_speeds(q, plant.velocities(), lines_w)[0].max())
         return out
 
-    sim.add_frame_metrics(sample)  # nothing without a recorder
+    sim.add_frame_metrics(every_nth_frame(sample))  # 10 Hz; nothing without a recorder
     r = plant.run_field(field, max_time_s=p.max_time_s, name=f"set-up {p.setup} at {field.freq_hz:g} Hz", rest=on_line)
     final = r.poses
     vel_mj = plant.velocities()

@@ -33,7 +33,7 @@ import numpy as np
 from feedsim.chladni.fields import paper_vocabulary
 from feedsim.chladni.firstorder import FirstOrderSimulator
 from feedsim.chladni.grammar import GrammarPlanner, GrammarResult
-from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM, METRICS_EVERY_FRAMES
+from feedsim.chladni.plant import FIELD_SPEED_PARAM, MAX_FIELD_TIME_PARAM, every_nth_frame
 from feedsim.chladni.scenario_support import grammar_samples_param
 from feedsim.errors import InputError
 from feedsim.planar import PlanarPart, builtin_names, builtin_part
@@ -105,13 +105,8 @@ def run(ctx: RunContext) -> ScenarioResult:
     step_pos, step_th, min_gap = [], [], math.inf
     settled_all = True
     field_step = 0  # the field running (for the metrics), from 1
-    frames = 0
 
     def sample(model, data) -> dict[str, float]:  # frame metrics: each part's distance from the unique pose
-        nonlocal frames
-        frames += 1
-        if frames % METRICS_EVERY_FRAMES:
-            return {}
         dp, dt = pose_error(plant.poses(), prep.final[None, :], res.period)
         out = {"field_step": field_step}
         for k, nm in enumerate(names):
@@ -120,7 +115,7 @@ def run(ctx: RunContext) -> ScenarioResult:
             out[f"{nm}_orientation_error_to_unique_pose_rad"] = float(dt[k]) if on else math.nan
         return out
 
-    sim.add_frame_metrics(sample)  # nothing without a recorder
+    sim.add_frame_metrics(every_nth_frame(sample))  # 10 Hz; nothing without a recorder
     for i, fname in enumerate(sequence):
         field_step = i + 1
         if fname == "G" and i // 4 < n:  # before each G of a cycle: the next part enters

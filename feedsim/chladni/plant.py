@@ -489,6 +489,22 @@ class StepsVsFirstOrder:
 METRICS_EVERY_FRAMES = 10  # a sample every 10th recorded frame: 10 Hz at the default 100 Hz /tf rate
 
 
+FrameMetrics = Callable[[mujoco.MjModel, mujoco.MjData], dict[str, float]]
+
+
+def every_nth_frame(sample: FrameMetrics, n: int = METRICS_EVERY_FRAMES) -> FrameMetrics:
+    """A frame-metrics function (``Simulation.add_frame_metrics``) that calls ``sample(model, data)``
+    at every ``n``-th recorded frame and returns nothing ({}) at the others."""
+    frames = 0
+
+    def frame(model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, float]:
+        nonlocal frames
+        frames += 1
+        return {} if frames % n else sample(model, data)
+
+    return frame
+
+
 class FieldMetrics:
     """A field-sequence scenario's metrics over time, written only to a recording (nothing without one).
 
@@ -502,13 +518,10 @@ class FieldMetrics:
     """
 
     def __init__(self, plant: ChladniPlant, sample: Callable[[np.ndarray], dict[str, float]]) -> None:
-        self.plant, self.step, self._frames, self._sample = plant, 0, 0, sample
-        plant.sim.add_frame_metrics(self._frame)
+        self.plant, self.step, self._sample = plant, 0, sample
+        plant.sim.add_frame_metrics(every_nth_frame(self._frame))
 
     def _frame(self, model, data) -> dict[str, float]:
-        self._frames += 1
-        if self._frames % METRICS_EVERY_FRAMES:
-            return {}
         return {"field_step": self.step + 1, **self._sample(self.plant.poses())}
 
     def field_done(self, k: int, position_error_m: float, orientation_error_rad: float) -> None:
