@@ -1,10 +1,10 @@
 """MuJoCo measurement of conveying on the straight segment: valid, or saying why not (issue 12, item 6).
 
-A drop-in replacement of ``feedsim.bowl.plant.measure_conveying`` (same call, same return fields,
-plus new ones; the defaults measure 20 of 50 periods instead of 10 of 40).  ``realised_accel_g`` and
-``_segments`` stay in ``plant`` (its ``measure_pose_motion`` and the helix tests use them; defining
-them here would make plant and this module import each other) and are imported here.  What changed, and why
-(measurements in ``docs/bowl.md``, "Conveying: theory vs MuJoCo"):
+It replaced ``plant.measure_conveying`` (the same call and return fields, plus new ones; the defaults
+measure 20 of 50 periods instead of 10 of 40).  ``realised_accel_g`` and ``_segments`` stay in
+``plant`` (its ``measure_pose_motion`` and the helix tests use them) and are imported here.  What the
+old measurement got wrong, and what this one does (measurements in ``docs/bowl.md``, "Conveying:
+theory vs MuJoCo"):
 
 * **The measurement is planned before it runs** (:func:`plan_conveying`, pure, no MuJoCo): the track
   is sized to the part's expected excursion relative to the track (the conveying theory's run from
@@ -307,11 +307,11 @@ def measure_conveying(
     ``on_refused``: ``raise`` (:class:`ConveyRefused`) or ``mark`` (the row says ``valid`` False with the
     ``reason``, the measured fields None).
 
-    Returns per setting (fields of ``plant.measure_conveying``): ``speed_m_s`` (mean over the last
+    Returns per setting: ``speed_m_s`` (mean over the last
     ``measure_cycles`` periods, relative to the track), ``motion`` (stick/slide/hop), ``jump_m`` (mean
     relative displacement per flight), ``slide_m`` (forward slide in contact per period, when hopping),
     ``flight_fraction``, ``max_rise_m``, ``accel_g_measured`` (the track's realised amplitude),
-    ``wall_s``, ``steps``; and new: ``valid`` (bool), ``reason`` (None when valid), ``timestep_s``,
+    ``wall_s``, ``steps``, ``valid`` (bool), ``reason`` (None when valid), ``timestep_s``,
     ``steps_per_period``, ``contact_timeconst_s``, ``cycles``, ``measure_cycles``, ``track_length_m``,
     ``start_x_m``, ``stroke_m``, ``max_tilt_rad`` (largest turn from flat over the run),
     ``speed_first_half_m_s``/``speed_second_half_m_s`` and ``steady`` (the window's halves agree within
@@ -320,7 +320,7 @@ def measure_conveying(
     slope is not exactly periodic, its net advance a small difference of forward and back slides),
     ``notes`` (list of str: the part rocked).
 
-    The defaults (50 cycles, the last 20 measured; ``plant.measure_conveying``: 40 and 10) halve the
+    The defaults (50 cycles, the last 20 measured; the old measurement's 40 and 10) halve the
     speed's scatter on the slope (per-cycle advances 8.6-13.5 mm/s at 2 g, 30 Hz, 3 degrees).
     """
     from feedsim.contact.bowl import FLIGHT_THRESHOLD_M
