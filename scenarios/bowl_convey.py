@@ -27,7 +27,7 @@ def run(ctx: RunContext) -> ScenarioResult:
 
     from feedsim.bowl import convey_sim as cs
     from feedsim.bowl import conveying
-    from feedsim.bowl.plant import BowlPlant, Drive, frame_rotation, realised_accel_g
+    from feedsim.bowl.plant import BowlPlant, Drive, frame_rotation, motion_form, realised_accel_g
     from feedsim.bowl.track import TRACK
     from feedsim.contact.bowl import FLIGHT_THRESHOLD_M
     from feedsim.sim.scene import compile_scene
@@ -81,7 +81,7 @@ def run(ctx: RunContext) -> ScenarioResult:
     z = pos[-n_meas:, 2] - half[2]
     fly = z > FLIGHT_THRESHOLD_M
     moving = np.abs(np.diff(x[-n_meas - 1 :]) / dt) > 1e-3
-    motion = "hop" if fly.mean() > 0.01 else ("slide" if moving.mean() > 0.01 else "stick")
+    motion = motion_form(fly, moving)
     a_meas = realised_accel_g(s[-n_meas:], dt, p.freq_hz)
     th = conveying.steady_state(a_meas, p.freq_hz, p.angle_rad, p.slope_rad, p.mu)
     th_smooth = conveying.steady_state(a_meas, p.freq_hz, p.angle_rad, p.slope_rad, p.mu, impact="smooth")

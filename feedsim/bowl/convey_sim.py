@@ -47,7 +47,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from feedsim.bowl import conveying
-from feedsim.bowl.plant import BowlPlant, Drive, _segments, add_coupon, build_straight, realised_accel_g
+from feedsim.bowl.plant import (
+    MOTION_SHARE,
+    BowlPlant,
+    Drive,
+    _segments,
+    add_coupon,
+    build_straight,
+    motion_form,
+    realised_accel_g,
+)
 from feedsim.bowl.track import TRACK, BowlTrack
 from feedsim.errors import InputError
 
@@ -394,7 +403,7 @@ def _run(plan: ConveyPlan, track: BowlTrack, a_g, f, psi, slope, mu, regime, fli
     flights = _segments(fly)
     jumps = [xl[b] - xl[a] for a, b in flights if b < len(fly)]
     moving = np.abs(dx / dt) > 1e-3
-    hop = fly.mean() > 0.01
+    hop = fly.mean() > MOTION_SHARE
     slide_fwd = float(np.sum(np.where(~fly & (dx > 0), dx, 0.0))) / plan.measure_cycles
     cos_tip = np.clip(1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2), -1.0, 1.0)
     tilt = float(np.arccos(cos_tip.min()))
@@ -420,7 +429,7 @@ def _run(plan: ConveyPlan, track: BowlTrack, a_g, f, psi, slope, mu, regime, fli
         )
     return {
         "speed_m_s": float(speed),
-        "motion": "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick"),
+        "motion": motion_form(fly, moving),
         "jump_m": float(np.mean(jumps)) if (hop and jumps) else 0.0,
         "slide_m": slide_fwd if hop else 0.0,
         "flight_fraction": float(fly.mean()),

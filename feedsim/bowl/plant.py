@@ -272,6 +272,18 @@ def realised_accel_g(s: np.ndarray, dt: float, freq_hz: float) -> float:
     return float(np.hypot(coef[0], coef[1]) * w * w / G)
 
 
+MOTION_SHARE = 0.01  # a motion form counts when it takes more than 1 % of the measured steps
+
+
+def motion_form(fly: np.ndarray, moving: np.ndarray) -> str:
+    """The measured motion form, from per-step masks over the measured window: ``hop`` where the part
+    is in flight (``fly``) more than :data:`MOTION_SHARE` of the steps, else ``slide`` where it moves
+    relative to the track (``moving``, the caller's rule) more than that, else ``stick``."""
+    if fly.mean() > MOTION_SHARE:
+        return "hop"
+    return "slide" if moving.mean() > MOTION_SHARE else "stick"
+
+
 def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, stop) index runs where ``mask`` is True."""
     m = np.concatenate([[False], mask, [False]])
@@ -341,7 +353,7 @@ def measure_pose_motion(
     fly = (z - rest) > FLIGHT_THRESHOLD_M
     dx = np.diff(x, prepend=x[0])
     jumps = [x[min(b, len(x) - 1)] - x[max(a - 1, 0)] for a, b in _segments(fly)]
-    hop = fly.mean() > 0.01
+    hop = fly.mean() > MOTION_SHARE
     # floor normal's turn: z axis of the part-vs-track-frame rotation relative to the first sample
     q0 = quat[0].copy()
     q0[1:] *= -1
@@ -362,7 +374,7 @@ def measure_pose_motion(
         "slide_fraction": float(moving.mean()),
         "forward_m": float(np.sum(np.clip(dx, 0.0, None))) / measure_cycles,
         "tilt_rad": tilt,
-        "motion": "hop" if hop else ("slide" if moving.mean() > 0.01 else "stick"),
+        "motion": motion_form(fly, moving),
     }
 
 
