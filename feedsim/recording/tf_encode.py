@@ -36,17 +36,6 @@ def _varint(n: int) -> bytes:
 _VARINT_STARTS = 1 << (7 * np.arange(_MAX_VARINT))  # the smallest value of each varint length 1..5
 
 
-def _varint_bytes(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``v`` (...,) non-negative integers -> bytes (..., 5) uint8 and their count (...,) (0 for v = 0)."""
-    v = v.astype(np.int64)
-    if v.size and (v.min() < 0 or v.max() >= 1 << (7 * _MAX_VARINT)):
-        raise ValueError("timestamp out of the encodable range")
-    groups = (v[..., None] >> (7 * np.arange(_MAX_VARINT))) & 0x7F
-    nbytes = np.searchsorted(_VARINT_STARTS, v, side="right")  # how many of the starts v reaches
-    more = np.arange(_MAX_VARINT) < (nbytes[..., None] - 1)
-    return (groups | (more << 7)).astype(np.uint8), nbytes
-
-
 @functools.lru_cache(maxsize=1024)
 def _layout(key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...]) -> tuple[bytes, np.ndarray, np.ndarray]:
     """One layout's template, and its variable bytes as index arrays ``dst``, ``src``: template
@@ -112,49 +101,77 @@ def encode_frame_transforms(
     T, N = positions.shape[:2]
     if T == 0:
         return []
-    varint_b, varint_n = _varint_bytes(np.stack(np.divmod(t_ns, 1_000_000_000), axis=1))  # (T, 2, 5), (T, 2)
-    vals = np.empty((T, N, _FIELDS), "<f8")
+    n_dbl = N * _FIELDS
+    v = np.empty((T, 2), np.int64)  # seconds, nanoseconds
+    np.divmod(t_ns, 1_000_000_000, out=(v[:, 0], v[:, 1]))
+    if (v[:, 0] >> (7 * _MAX_VARINT)).any():  # negative (shifted: -1) or 2**35 s and more
+        raise ValueError("timestamp out of the encodable range")
+    varint_n = np.searchsorted(_VARINT_STARTS, v, side="right")  # (T, 2): how many of the starts v reaches
+    # (T, 56N + 10): the doubles' bytes, then the seconds' and the nanoseconds' varint bytes
+    row = np.empty((T, 8 * n_dbl + 2 * _MAX_VARINT), np.uint8)
+    vals = row[:, : 8 * n_dbl].view("<f8").reshape(T, N, _FIELDS)
     vals[..., :3] = positions
     vals[..., 3:6] = quats_wxyz[..., 1:]
     vals[..., 6] = quats_wxyz[..., 0]
-    vals = vals.reshape(T, N * _FIELDS)
-    # (T, 56N + 10): the doubles' bytes, then the seconds' and the nanoseconds' varint bytes
-    row = np.concatenate([vals.view(np.uint8), varint_b.reshape(T, 2 * _MAX_VARINT)], axis=1)
-    keys = np.concatenate([varint_n, vals.view(np.uint64) != 0], axis=1).astype(np.uint8)
-    # One layout per distinct key (a handful: t = 0, whole seconds, the nanoseconds' varint length);
-    # up to 7 bodies the key is one int64 (sorting those is a fraction of sorting the byte rows)
-    if keys.shape[1] <= _INT_KEY_MAX:
-        key_of = keys.astype(np.int64) @ _key_weights(keys.shape[1])
-    else:
-        key_of = keys.view(f"V{keys.shape[1]}").ravel()
-    _, first, inverse = np.unique(key_of, return_index=True, return_inverse=True)
+    row[:, 8 * n_dbl :].reshape(T, 2, _MAX_VARINT)[:] = ((v[..., None] >> _SHIFTS) & 0x7F) | (
+        (_BYTE_INDEX < varint_n[..., None] - 1) << 7
+    )
+    present = vals.reshape(T, n_dbl).view(np.uint64) != 0  # (T, 7N): a zero double is left out
+    order, bounds = _group(varint_n, present)
     parent_field, child_fields = _fields(parent, tuple(children))
     width = row.shape[1]
-    layouts = [_record_layout(keys[i].tobytes(), parent_field, child_fields, width) for i in first.tolist()]
+    layouts = []
+    for i in order[bounds[:-1]].tolist():  # one frame of each layout: its key
+        key = bytes(varint_n[i].tolist()) + present[i].tobytes()
+        layouts.append(_record_layout(key, parent_field, child_fields, width))
     if len(layouts) == 1:  # every frame laid out alike
         return _fill(*layouts[0], row)
-    order = np.argsort(inverse, kind="stable")  # the frames of layout 0, then of layout 1...
-    bounds = np.searchsorted(inverse[order], np.arange(len(layouts) + 1)).tolist()
-    grouped = row[order]
+    grouped = row[order]  # the frames of layout 0, then of layout 1...
     encoded: list[bytes] = []
     for g, layout in enumerate(layouts):
         encoded += _fill(*layout, grouped[bounds[g] : bounds[g + 1]])
-    out: list[bytes] = [b""] * T
-    for i, payload in zip(order.tolist(), encoded, strict=True):
-        out[i] = payload
-    return out
+    out = np.empty(T, object)
+    out[order] = encoded
+    return out.tolist()
 
 
-_INT_KEY_MAX = 2 + 7 * 7  # key bytes (2 varint lengths, 7N presence flags) that fit one int64 key
+_SHIFTS = 7 * np.arange(_MAX_VARINT)
+_BYTE_INDEX = np.arange(_MAX_VARINT)
+_KEY_BITS = 57  # presence flags that vary between frames, packed with the varint lengths into one int64
+
+
+def _group(varint_n: np.ndarray, present: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Frames grouped by layout (the two varint lengths and which doubles are present): the frame
+    indices ordered by layout (stable) and the G + 1 bounds of the G groups in that order.
+
+    Only the presence flags that differ between frames take part (a body that does not move, or
+    sits at the origin, has the same flags in every frame): with up to :data:`_KEY_BITS` of them
+    the key is one int64.
+    """
+    T = len(varint_n)
+    key = varint_n[:, 0] + 8 * varint_n[:, 1]  # each 0-5: 6 bits
+    some, every = present.any(axis=0), present.all(axis=0)
+    varying = np.flatnonzero(some != every)
+    if varying.size > _KEY_BITS:
+        rows = np.concatenate([varint_n.astype(np.uint8), present[:, varying]], axis=1)
+        _, inverse = np.unique(rows.view(f"V{rows.shape[1]}").ravel(), return_inverse=True)
+        key = inverse.ravel()
+    elif varying.size:
+        key = key + present[:, varying].astype(np.int64) @ _bit_weights(varying.size)
+    counts = np.bincount(key) if key.max() < 4 * T + 4096 else np.unique(key, return_counts=True)[1]
+    counts = counts[counts > 0]
+    if len(counts) == 1:
+        return np.arange(1), np.array([0, T])
+    order = np.argsort(key, kind="stable")
+    bounds = np.zeros(len(counts) + 1, np.int64)
+    np.cumsum(counts, out=bounds[1:])
+    return order, bounds
 
 
 @functools.lru_cache(maxsize=64)
-def _key_weights(width: int) -> np.ndarray:
-    """Weights making a layout key one int64: the two varint lengths (0-5) in 3 bits each, then
-    one bit per presence flag (read-only (width,) int64)."""
-    w = np.empty(width, np.int64)
-    w[0], w[1] = 1, 8
-    w[2:] = np.left_shift(1, 6 + np.arange(width - 2, dtype=np.int64))
+def _bit_weights(k: int) -> np.ndarray:
+    """(k,) int64 weights 64, 128, ...: k flags as bits above the 6 bits of the varint lengths."""
+    w = np.left_shift(np.int64(64), np.arange(k, dtype=np.int64))
     w.flags.writeable = False
     return w
 

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import itertools
 import json
 import math
 from collections.abc import Callable
@@ -115,7 +114,24 @@ def _doubles(values: Any) -> np.ndarray:
 
 
 def _metrics_payloads(times: Any, samples: list[dict]) -> list[bytes]:
-    """:func:`metrics_json` of every buffered sample (``times[i]``, ``samples[i]``), byte for byte.
+    """:func:`metrics_json` of every sample (``times[i]``, ``samples[i]``), byte for byte: the
+    samples as :meth:`Recorder.write_metrics` buffers them, then :func:`_encode_metrics`."""
+    runs: list[tuple[int, tuple]] = []
+    flat: list[Any] = []
+    last = None
+    for i, sample in enumerate(samples):
+        names = tuple(sample)
+        if names != last:
+            runs.append((i, names))
+            last = names
+        flat.extend(sample.values())
+    return _encode_metrics(times, runs, flat, len(samples))
+
+
+def _encode_metrics(times: Any, runs: list[tuple[int, tuple]], flat: list[Any], n: int) -> list[bytes]:
+    """:func:`metrics_json` of ``n`` buffered samples: ``times`` (n,) s; ``runs`` the (first
+    sample, names) of each run of samples with the same names, in order; ``flat`` every sample's
+    values one after the other.
 
     The floats of all samples with the same names are written by one orjson call over a NumPy
     array (orjson formats a float64 array's items as it formats Python floats, and non-finite
@@ -123,31 +139,39 @@ def _metrics_payloads(times: Any, samples: list[dict]) -> list[bytes]:
     work per float (``repr`` of a double's 17 digits, what ``json`` does, cost more than the rest
     of the recording).
     """
-    out: list[bytes] = [b""] * len(samples)
-    names_of = list(map(tuple, samples))
-    groups: dict[tuple, list[int]] = {}
-    if names_of and names_of.count(names_of[0]) == len(names_of):  # one name set (the usual case)
-        groups[names_of[0]] = list(range(len(names_of)))
-    else:
-        for i, names in enumerate(names_of):
-            groups.setdefault(names, []).append(i)
-    for names, idx in groups.items():
+    if not n:
+        return []
+    t = _doubles(times)
+    values = _doubles(flat)
+    if len(runs) == 1:  # one name set (the usual case)
+        names = runs[0][1]
+        return _metrics_lines(names, t, values.reshape(n, len(names)))
+    by_names: dict[tuple, list[tuple[int, int, int]]] = {}  # names -> (first, stop, offset in flat)
+    offset = 0
+    for (first, names), (stop, _) in zip(runs, [*runs[1:], (n, ())], strict=True):
+        by_names.setdefault(names, []).append((first, stop, offset))
+        offset += (stop - first) * len(names)
+    out: list[bytes] = [b""] * n
+    for names, parts in by_names.items():
         k = len(names)
-        mine = samples if len(idx) == len(samples) else [samples[i] for i in idx]
-        vals = np.empty((len(idx), k + 1), np.float64)
-        vals[:, 0] = _doubles(times) if len(idx) == len(times) else [times[i] for i in idx]
-        if k:
-            vals[:, 1:] = _doubles(itertools.chain.from_iterable(map(dict.values, mine))).reshape(len(idx), k)
-        tokens = orjson.dumps(vals.ravel(), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b",")
-        fields = b",".join(orjson.dumps(str(n)).replace(b"%", b"%%") + b":%b" for n in names)
-        template = b'{"t_s":%b,"values":{' + fields + b"}}"
-        # orjson escapes newlines in names, so no line holds one but the separators
-        lines = (b"\n".join([template] * len(idx)) % tuple(tokens)).split(b"\n")
-        if len(groups) == 1:
-            return lines
-        for i, line in zip(idx, lines, strict=True):
+        idx = np.concatenate([np.arange(first, stop) for first, stop, _ in parts])
+        vals = np.concatenate([values[o : o + (stop - first) * k] for first, stop, o in parts]).reshape(len(idx), k)
+        for i, line in zip(idx.tolist(), _metrics_lines(names, t[idx], vals), strict=True):
             out[i] = line
     return out
+
+
+def _metrics_lines(names: tuple, t: np.ndarray, values: np.ndarray) -> list[bytes]:
+    """The payloads of samples at times ``t`` (n,) with ``values`` (n, len(names)), in order."""
+    n, k = values.shape
+    arr = np.empty((n, k + 1), np.float64)
+    arr[:, 0] = t
+    arr[:, 1:] = values
+    tokens = orjson.dumps(arr.ravel(), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b",")
+    fields = b",".join(orjson.dumps(str(name)).replace(b"%", b"%%") + b":%b" for name in names)
+    template = b'{"t_s":%b,"values":{' + fields + b"}}"
+    # orjson escapes newlines in names, so no line holds one but the separators
+    return (b"\n".join([template] * n) % tuple(tokens)).split(b"\n")
 
 
 def _finite_scalar(what: str, value: Any) -> float:
@@ -223,9 +247,12 @@ class Recorder:
     def _start_worker(self) -> None:
         self._writer = self._new_writer()
         self._kinds = bytearray()  # every buffered record's kind, in order: 0 /tf frame, 1 metrics, 2 other
-        self._tf_times: list[float] = []  # simulated time of each buffered /tf frame, s
-        self._m_times: list[float] = []  # ... of each buffered metrics sample, s
-        self._m_samples: list[dict] = []  # ... and its values by name
+        self._times: list[float] = []  # simulated time of each buffered /tf frame and metrics sample, in order, s
+        self._n_tf = 0  # buffered /tf frames
+        self._m_runs: list[tuple[int, tuple]] = []  # (first sample, names) of each run of metrics samples
+        self._m_last: tuple | None = None  # the names of the last buffered metrics sample
+        self._m_values: list[Any] = []  # the buffered metrics samples' values, one after the other
+        self._n_m = 0  # buffered metrics samples
         self._other: list[tuple[Callable[..., None], tuple]] = []  # the other records, (fn, args)
         self._tf_data: Any = None  # the MjData whose xpos, xquat write_tf copies (None: checked first)
         self._aborting = False
@@ -246,70 +273,60 @@ class Recorder:
         every buffered record in order: the messages between two other records as one batch
         (``BulkWriter.add_messages``), a channel registered just before its first message (the
         order ``add_message`` per record gives)."""
-        kinds = np.frombuffer(bytes(self._kinds), np.int8)
-        self._kinds = bytearray()
-        times, self._tf_times = _doubles(self._tf_times), []  # (a list append per frame costs less than an array's)
-        m_times, self._m_times = _doubles(self._m_times), []
-        samples, self._m_samples = self._m_samples, []
-        other, self._other = self._other, []
-        n = len(times)
-        tf_ns = _ns(times)
-        tf_payloads: list[bytes] = []
+        kinds = np.frombuffer(self._kinds, np.uint8)
+        t_s = _doubles(self._times)  # (a list append per record costs less in the run than an array's)
+        other, n_tf = self._other, self._n_tf
+        m_runs, m_values, n_m = self._m_runs, self._m_values, self._n_m
+        self._kinds, self._times, self._other, self._n_tf = bytearray(), [], [], 0
+        self._m_runs, self._m_last, self._m_values, self._n_m = [], None, [], 0
+        t_ns = _ns(t_s)
+        msg_kinds = kinds[kinds != 2] if other else kinds  # the messages' kinds, in order
+        is_tf = msg_kinds == 0
+        n = len(msg_kinds)
+        payloads: list[bytes] = []
         if n:
-            pos = np.frombuffer(self._tf_pos, np.float64).reshape(n, -1, 3)[:, 1:]
-            quat = np.frombuffer(self._tf_quat, np.float64).reshape(n, -1, 4)[:, 1:]
-            self._tf_pos, self._tf_quat = bytearray(), bytearray()
-            try:
-                tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
-            except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
-                tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n)]
-        m_ns = _ns(m_times)
-        m_payloads = _metrics_payloads(m_times, samples)
-        k = j = 0  # next /tf frame, next metrics sample
+            tf_ns = t_ns[is_tf] if n_tf < n else t_ns
+            tf_payloads: list[bytes] = []
+            if n_tf:
+                pos = np.frombuffer(self._tf_pos, np.float64).reshape(n_tf, -1, 3)[:, 1:]
+                quat = np.frombuffer(self._tf_quat, np.float64).reshape(n_tf, -1, 4)[:, 1:]
+                self._tf_pos, self._tf_quat = bytearray(), bytearray()
+                try:
+                    tf_payloads = encode_frame_transforms(tf_ns, pos, quat, topics.WORLD_FRAME, self._tf_names)
+                except ValueError:  # a time the vectorised encoder cannot take: the protobuf runtime
+                    tf_payloads = [self._tf_payload(int(tf_ns[k]), pos[k], quat[k]) for k in range(n_tf)]
+            if n_tf == n:
+                payloads = tf_payloads
+            else:
+                m_payloads = _encode_metrics(t_s[~is_tf] if n_tf else t_s, m_runs, m_values, n_m)
+                if not n_tf:
+                    payloads = m_payloads
+                else:  # interleaved in the order they were recorded
+                    both = np.empty(n, object)
+                    both[is_tf] = tf_payloads
+                    both[~is_tf] = m_payloads
+                    payloads = both.tolist()
+        # what comes between the messages, in order: the other records (at the number of messages
+        # before each) and each channel's registration (just before its first message)
+        breaks = [(p - o, 0, o) for o, p in enumerate(np.flatnonzero(kinds == 2).tolist())]
+        for kind, topic in ((0, topics.TF), (1, topics.METRICS)):
+            if topic not in self._channels and (n_tf if kind == 0 else n - n_tf):
+                breaks.append((int(np.argmax(msg_kinds == kind)), 1, kind))
         start = 0
-        for o, stop in enumerate([*np.flatnonzero(kinds == 2).tolist(), len(kinds)]):
-            seg = kinds[start:stop]
-            while seg.size:
-                cut, register = seg.size, None
-                for kind, topic in ((0, topics.TF), (1, topics.METRICS)):
-                    if topic not in self._channels:
-                        first = np.flatnonzero(seg == kind)
-                        if first.size and first[0] < cut:
-                            cut, register = int(first[0]), kind
-                if cut:
-                    k, j = self._write_messages(seg[:cut], k, j, tf_ns, tf_payloads, m_ns, m_payloads)
-                if register == 0:
-                    self._proto_channel(topics.TF, FrameTransforms)
-                elif register == 1:
-                    self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
-                seg = seg[cut:]
-            if stop < len(kinds):
-                fn, args = other[o]
+        for at, what, which in [*sorted(breaks), (n, 2, 0)]:
+            if at > start:
+                tf_id, m_id = self._channels.get(topics.TF, 0), self._channels.get(topics.METRICS, 0)
+                seg = is_tf[start:at]
+                channels = np.where(seg, tf_id, m_id) if tf_id != m_id else np.full(len(seg), tf_id)
+                self._writer.add_messages(channels, t_ns[start:at], payloads[start:at])
+                start = at
+            if what == 0:
+                fn, args = other[which]
                 fn(*args)
-            start = stop + 1
-
-    def _write_messages(
-        self, kinds: np.ndarray, k: int, j: int, tf_ns: np.ndarray, tf_payloads: list[bytes], m_ns: np.ndarray,
-        m_payloads: list[bytes],
-    ) -> tuple[int, int]:  # fmt: skip
-        """Write /tf frames ``k...`` and metrics samples ``j...`` interleaved as ``kinds`` (0, 1)
-        says, as one batch; returns the next ``k``, ``j``."""
-        is_tf = kinds == 0
-        nt = int(is_tf.sum())
-        nm = len(kinds) - nt
-        channels = np.where(is_tf, self._channels.get(topics.TF, 0), self._channels.get(topics.METRICS, 0))
-        times = np.empty(len(kinds), np.int64)
-        times[is_tf] = tf_ns[k : k + nt]
-        times[~is_tf] = m_ns[j : j + nm]
-        if nt and nm:  # interleaved in the order they were recorded
-            both = np.empty(len(kinds), object)
-            both[is_tf] = tf_payloads[k : k + nt]
-            both[~is_tf] = m_payloads[j : j + nm]
-            both = both.tolist()
-        else:
-            both = tf_payloads[k : k + nt] if nt else m_payloads[j : j + nm]
-        self._writer.add_messages(channels, times, both)
-        return k + nt, j + nm
+            elif what == 1 and which == 0:
+                self._proto_channel(topics.TF, FrameTransforms)
+            elif what == 1:
+                self._json_channel(topics.METRICS, topics.METRIC_SCHEMA)
 
     def _tf_template(self) -> list[tuple]:
         """The /tf message for the protobuf runtime (:func:`tf_template`), made at its first use
@@ -418,9 +435,10 @@ class Recorder:
         # MjData's arrays are views of fixed memory: one memcpy of each through the buffer protocol
         self._tf_pos += self._xpos
         self._tf_quat += self._xquat
-        self._tf_times.append(t_s)
+        self._times.append(t_s)
         self._kinds.append(0)
-        if len(self._tf_times) >= BULK_FRAMES:
+        self._n_tf += 1
+        if self._n_tf >= BULK_FRAMES or len(self._kinds) >= MAX_BUFFERED:
             self._flush()
 
     def _bind_tf(self, data: mujoco.MjData) -> None:
@@ -449,8 +467,13 @@ class Recorder:
         null); copied, so the caller may reuse the dict."""
         if self._done:
             raise RuntimeError("recording already closed")
-        self._m_samples.append(dict(values))  # encoded at the next write (_metrics_payloads)
-        self._m_times.append(t_s)
+        names = tuple(values)  # encoded at the next write (_encode_metrics)
+        if names != self._m_last:
+            self._m_runs.append((self._n_m, names))
+            self._m_last = names
+        self._m_values.extend(values.values())
+        self._n_m += 1
+        self._times.append(t_s)
         self._kinds.append(1)
         if len(self._kinds) >= MAX_BUFFERED:
             self._flush()
