@@ -91,17 +91,7 @@ def check_writable(
     """
     path = Path(path)
     where = f"{what} {path}"
-    if str(path) == "" or path.name in ("", ".", ".."):
-        raise InputError(f"{where}: expected a file path")
-    if suffixes is not None:
-        allowed = tuple(s.lower() for s in suffixes)
-        if path.suffix.lower() not in allowed:
-            raise InputError(f"{where}: expected a {' or '.join(allowed)} file")
-    st = _stat_mode(path)  # one stat, following links (what is_dir, exists and is_file each did)
-    if st is not None and stat.S_ISDIR(st):
-        raise InputError(f"{where}: is a directory")
-    if st is not None and not stat.S_ISREG(st):
-        raise InputError(f"{where}: exists and is not a regular file")
+    _check_target(path, where, suffixes)
     parent = path.parent
     parent_st = _stat_mode(parent)
     if parent_st is None:
@@ -129,6 +119,22 @@ def check_writable(
     return path
 
 
+def _check_target(path: Path, where: str, suffixes: Iterable[str] | None = None) -> None:
+    """:func:`check_writable`'s checks of ``path`` itself (its name, its suffix, what is there now);
+    ``where`` names it in the :class:`InputError`."""
+    if str(path) == "" or path.name in ("", ".", ".."):
+        raise InputError(f"{where}: expected a file path")
+    if suffixes is not None:
+        allowed = tuple(s.lower() for s in suffixes)
+        if path.suffix.lower() not in allowed:
+            raise InputError(f"{where}: expected a {' or '.join(allowed)} file")
+    st = _stat_mode(path)  # one stat, following links (what is_dir, exists and is_file each did)
+    if st is not None and stat.S_ISDIR(st):
+        raise InputError(f"{where}: is a directory")
+    if st is not None and not stat.S_ISREG(st):
+        raise InputError(f"{where}: exists and is not a regular file")
+
+
 _MISSING_ERRNOS = (errno.ENOENT, errno.ENOTDIR, errno.EBADF, errno.ELOOP)  # what pathlib reads as "no such file"
 
 
@@ -152,14 +158,21 @@ def _create_temp(target: Path) -> tuple[int, Path]:
     """Create ``.<name>.<random>.tmp`` beside ``target`` (``mkstemp``'s flags: exclusive, no
     link followed) with mode ``0o666``, which the kernel reduces by the umask as for any
     ``open()`` (so :func:`file_mode`, atomically, with no ``umask`` calls).  Returns (fd, path)."""
-    folder = os.fspath(target.parent)
+    name, text = target.name, os.fspath(target)
+    if name and text.endswith(name):  # the folder as the target's own text has it (no Path made for it)
+        folder = text[: len(text) - len(name)]
+    else:
+        folder = os.path.join(os.fspath(target.parent), "")
     for _ in range(100):  # tempfile.TMP_MAX tries, as mkstemp
-        tmp = os.path.join(folder, f".{target.name}.{os.urandom(6).hex()}.tmp")
+        tmp = f"{folder}.{name}.{os.urandom(6).hex()}.tmp"
         try:
             return os.open(tmp, _TEMP_FLAGS, 0o666), Path(tmp)
         except FileExistsError:
             continue
     raise FileExistsError(errno.EEXIST, "no unused temporary file name")
+
+
+BUFFER_BYTES = 65536  # PendingFile's write buffer, bytes: what a recording writes before its first chunk fits
 
 
 class PendingFile:
@@ -168,16 +181,19 @@ class PendingFile:
     Attributes:
         target: the final path.
         tmp_path: the temporary file (``.<name>.<random>.tmp`` in the target's folder).
-        file: the open file object (None for :func:`begin` with ``mode=None``).
+        file: the open file object (None for :func:`begin` with ``mode=None``), with a
+            :data:`BUFFER_BYTES` buffer.
     """
 
-    def __init__(self, target: Path, mode: str | None, what: str) -> None:
+    def __init__(self, target: Path, mode: str | None, what: str, *, _temp: tuple[int, Path] | None = None) -> None:
         self.target = target
         self.what = what
-        try:
-            fd, self.tmp_path = _create_temp(target)
-        except OSError as exc:
-            raise InputError(f"{what} {target}: cannot write in {target.parent} ({_reason(exc)})") from None
+        if _temp is None:  # (begin passes the temporary file it made)
+            try:
+                _temp = _create_temp(target)
+            except OSError as exc:
+                raise InputError(f"{what} {target}: cannot write in {target.parent} ({_reason(exc)})") from None
+        fd, self.tmp_path = _temp
         with _LOCK:
             _PENDING.add(self.tmp_path)
         self.done = False
@@ -185,8 +201,8 @@ class PendingFile:
             if mode is None:
                 os.close(fd)
                 self.file: IO[Any] | None = None
-            else:
-                self.file = os.fdopen(fd, mode)
+            else:  # a buffer size given: no isatty() asked of a file just made (and a larger buffer)
+                self.file = open(fd, mode, buffering=BUFFER_BYTES)  # noqa: SIM115 - closed by commit/discard
         except BaseException:
             self.discard()
             raise
@@ -232,13 +248,22 @@ def begin(path: Path | str, mode: str | None = "wb", *, what: str = "--out", che
     """Start writing ``path`` atomically (for writers whose lifetime spans several calls).
 
     ``mode=None`` creates the temporary file closed (for libraries that write to a path).
-    With ``check`` the target is first checked with :func:`check_writable` (which also
-    creates feedsim's own default folders).
+    With ``check`` the target is first checked as :func:`check_writable` checks it (the same
+    :class:`InputError`; feedsim's own default folders are created).
     """
-    path = Path(path)
-    if check:  # no probe file: the temporary file made next, in the same folder, is the probe
+    path = path if isinstance(path, Path) else Path(path)
+    if not check:
+        return PendingFile(path, mode, what)
+    # check_writable(probe=False)'s checks of the target, then the temporary file made at once: made,
+    # it shows that the folder is one and can be written (what check_writable's stat of the folder
+    # found); not made, check_writable says why (or creates feedsim's folder) and PendingFile tries again.
+    _check_target(path, f"{what} {path}")
+    try:
+        temp = _create_temp(path)
+    except (OSError, ValueError):
         check_writable(path, what=what, probe=False)
-    return PendingFile(path, mode, what)
+        return PendingFile(path, mode, what)
+    return PendingFile(path, mode, what, _temp=temp)
 
 
 @contextlib.contextmanager

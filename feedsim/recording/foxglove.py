@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import mujoco
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
-from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
-from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
@@ -86,38 +85,62 @@ def _color(rgba: np.ndarray) -> Color:
     return Color(r=float(rgba[0]), g=float(rgba[1]), b=float(rgba[2]), a=float(rgba[3]))
 
 
+def _fill(prim: Any, s: GeomShape) -> None:
+    """Set a primitive's ``pose`` (the shape's, in its entity's frame) and ``color`` in place:
+    the fields :func:`_pose` and :func:`_color` give, without building and copying them."""
+    (px, py, pz), (qw, qx, qy, qz), (r, g, b, a) = s.pos.tolist(), s.quat_wxyz.tolist(), s.rgba.tolist()
+    pose = prim.pose
+    position, orientation, color = pose.position, pose.orientation, prim.color
+    position.x, position.y, position.z = px, py, pz
+    orientation.x, orientation.y, orientation.z, orientation.w = qx, qy, qz, qw
+    color.r, color.g, color.b, color.a = r, g, b, a
+
+
+def _set_vec(v: Any, x: float, y: float, z: float) -> None:
+    v.x, v.y, v.z = x, y, z
+
+
 def _add_shape(entity: SceneEntity, s: GeomShape) -> None:
-    color, pose, size = _color(s.rgba), _pose(s), s.size
+    """Append the primitives drawing ``s`` to ``entity``, each filled in place (a message built
+    and passed to its parent is copied at every level)."""
+    sx, sy, sz = s.size.tolist()
     if s.type == "box":
-        extent = Vector3(x=2 * size[0], y=2 * size[1], z=2 * size[2])
-        entity.cubes.append(CubePrimitive(pose=pose, size=extent, color=color))
+        prim = entity.cubes.add()
+        _fill(prim, s)
+        _set_vec(prim.size, 2 * sx, 2 * sy, 2 * sz)
     elif s.type in ("sphere", "ellipsoid"):
-        r = size if s.type == "ellipsoid" else np.full(3, size[0])
-        entity.spheres.append(SpherePrimitive(pose=pose, size=Vector3(x=2 * r[0], y=2 * r[1], z=2 * r[2]), color=color))
+        prim = entity.spheres.add()
+        _fill(prim, s)
+        if s.type == "ellipsoid":
+            _set_vec(prim.size, 2 * sx, 2 * sy, 2 * sz)
+        else:
+            _set_vec(prim.size, 2 * sx, 2 * sx, 2 * sx)
     elif s.type in ("cylinder", "capsule"):
-        d, length = 2 * size[0], 2 * size[1]
-        entity.cylinders.append(
-            CylinderPrimitive(pose=pose, size=Vector3(x=d, y=d, z=length), bottom_scale=1, top_scale=1, color=color)
-        )
+        d, length = 2 * sx, 2 * sy
+        prim = entity.cylinders.add(bottom_scale=1, top_scale=1)
+        _fill(prim, s)
+        _set_vec(prim.size, d, d, length)
         if s.type == "capsule":
             rot = np.zeros(9)
             mujoco.mju_quat2Mat(rot, s.quat_wxyz)
             axis = rot.reshape(3, 3)[:, 2]
             for sign in (-1.0, 1.0):
-                c = s.pos + sign * size[1] * axis
-                entity.spheres.append(
-                    SpherePrimitive(
-                        pose=Pose(position=Vector3(x=c[0], y=c[1], z=c[2]), orientation=Quaternion(w=1.0)),
-                        size=Vector3(x=d, y=d, z=d),
-                        color=color,
-                    )
-                )
+                c = (s.pos + sign * sy * axis).tolist()
+                cap = entity.spheres.add()
+                pose = cap.pose
+                _set_vec(pose.position, *c)
+                pose.orientation.w = 1.0
+                _set_vec(cap.size, d, d, d)
+                cap.color.CopyFrom(prim.color)
     elif s.type == "plane":
-        hx = size[0] if size[0] > 0 else PLANE_HALF_EXTENT_M
-        hy = size[1] if size[1] > 0 else PLANE_HALF_EXTENT_M
-        entity.cubes.append(CubePrimitive(pose=pose, size=Vector3(x=2 * hx, y=2 * hy, z=1e-4), color=color))
+        hx = sx if sx > 0 else PLANE_HALF_EXTENT_M
+        hy = sy if sy > 0 else PLANE_HALF_EXTENT_M
+        prim = entity.cubes.add()
+        _fill(prim, s)
+        _set_vec(prim.size, 2 * hx, 2 * hy, 1e-4)
     elif s.type == "mesh":
-        prim = entity.triangles.add(pose=pose, color=color)
+        prim = entity.triangles.add()
+        _fill(prim, s)
         prim.MergeFromString(_points_field(s.vertices[s.faces.reshape(-1)]))
 
 
@@ -143,16 +166,20 @@ def _points_field(points: np.ndarray) -> bytes:
 
 def scene_update(model: mujoco.MjModel, t_ns: int = 0, shapes: list[GeomShape] | None = None) -> SceneUpdate:
     """The model's drawable geometry: one entity per body, frame-locked to it (``shapes``: the
-    model's :func:`~feedsim.recording.geometry.drawable_geoms` when the caller has them)."""
+    model's :func:`~feedsim.recording.geometry.drawable_geoms` when the caller has them).
+    Entities in the order of their bodies' first shape; built in place."""
+    msg = SceneUpdate()
     entities: dict[str, SceneEntity] = {}
+    sec, nsec = divmod(t_ns, 1_000_000_000)
     for s in drawable_geoms(model) if shapes is None else shapes:
         frame = WORLD_FRAME if s.body == "world" else s.body
         ent = entities.get(frame)
         if ent is None:
-            ent = SceneEntity(timestamp=timestamp(t_ns), frame_id=frame, id=frame, frame_locked=True)
-            entities[frame] = ent
+            ent = entities[frame] = msg.entities.add(frame_id=frame, id=frame, frame_locked=True)
+            stamp = ent.timestamp
+            stamp.seconds, stamp.nanos = sec, nsec
         _add_shape(ent, s)
-    return SceneUpdate(entities=list(entities.values()))
+    return msg
 
 
 # -- predictions drawn as ghosts (/feedsim/predictions/scene) -----------------------------
@@ -184,9 +211,7 @@ def ghost_shapes(shapes: list[GeomShape], pos_m: np.ndarray, quat_wxyz: np.ndarr
         rgba = s.rgba.copy()
         rgba[3] = GHOST_ALPHA
         out.append(
-            dataclasses.replace(
-                s, pos=rot @ s.pos + pos_m, quat_wxyz=_quat_mul_wxyz(quat_wxyz, s.quat_wxyz), rgba=rgba
-            )
+            dataclasses.replace(s, pos=rot @ s.pos + pos_m, quat_wxyz=_quat_mul_wxyz(quat_wxyz, s.quat_wxyz), rgba=rgba)
         )
     return out
 

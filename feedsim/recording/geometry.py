@@ -55,47 +55,68 @@ def body_names(model: mujoco.MjModel) -> list[str]:
     return [body_name(model, i) for i in range(1, model.nbody)]
 
 
-def _geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
-    mat = model.geom_matid[g]
-    rgba = model.geom_rgba[g].copy()
-    if mat >= 0 and np.allclose(rgba, [0.5, 0.5, 0.5, 1.0]):
-        rgba = model.mat_rgba[mat].copy()
-    return rgba
+# The geom types drawn, by MuJoCo type id (mjtGeom), with their names; any other type is skipped.
+_DRAWN_TYPES = {int(t): t.name.removeprefix("mjGEOM_").lower() for t in (
+    mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CAPSULE,
+    mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_ELLIPSOID, mujoco.mjtGeom.mjGEOM_PLANE,
+    mujoco.mjtGeom.mjGEOM_MESH)}  # fmt: skip
+_DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)  # MuJoCo's geom rgba when none is given: the material's colour then
+
+
+def _is_default_rgba(rgba: list[float]) -> bool:
+    """``np.allclose(rgba, [0.5, 0.5, 0.5, 1])`` (its tolerances, NaN never close) for 4 floats."""
+    return all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(rgba, _DEFAULT_RGBA, strict=True))
 
 
 def drawable_geoms(model: mujoco.MjModel) -> list[GeomShape]:
-    """The geoms to draw, each in its body's frame."""
-    by_body: dict[int, list[int]] = {}
-    for g in range(model.ngeom):
-        by_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
+    """The geoms to draw, each in its body's frame: by body id, then geom id.
+
+    Each of the model's arrays is read once (an ``MjModel`` attribute is a new NumPy view at every
+    access), rows copied out of them."""
+    body_of = model.geom_bodyid.tolist()
+    visual = (model.geom_group <= VISUAL_GROUP_MAX).tolist()
+    drawn = {b for b, v in zip(body_of, visual, strict=True) if v}  # bodies drawn with their visual geoms
+    types = model.geom_type.tolist()
+    sizes, poses, quats, rgbas = model.geom_size, model.geom_pos, model.geom_quat, model.geom_rgba
+    matids, mat_rgba = model.geom_matid.tolist(), model.mat_rgba
+    geom_obj = mujoco.mjtObj.mjOBJ_GEOM
+    names: dict[int, str] = {}
     shapes = []
-    type_names = {int(v): k.removeprefix("mjGEOM_").lower() for k, v in mujoco.mjtGeom.__members__.items()}
-    for b, geoms in sorted(by_body.items()):
-        visual = [g for g in geoms if model.geom_group[g] <= VISUAL_GROUP_MAX]
-        for g in visual or geoms:
-            gtype = type_names.get(int(model.geom_type[g]), "unknown")
-            if gtype not in ("box", "sphere", "capsule", "cylinder", "ellipsoid", "plane", "mesh"):
-                continue
-            verts = faces = None
-            if gtype == "mesh":
-                m = model.geom_dataid[g]
-                va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
-                fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
-                verts = model.mesh_vert[va : va + vn].astype(float)
-                faces = model.mesh_face[fa : fa + fn].astype(np.int64)
-            shapes.append(
-                GeomShape(
-                    body=body_name(model, b),
-                    name=mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}",
-                    type=gtype,
-                    size=model.geom_size[g].copy(),
-                    pos=model.geom_pos[g].copy(),
-                    quat_wxyz=model.geom_quat[g].copy(),
-                    rgba=GROUND_RGBA.copy() if gtype == "plane" else _geom_rgba(model, g),
-                    vertices=verts,
-                    faces=faces,
-                )
+    for g in sorted(range(model.ngeom), key=body_of.__getitem__):  # stable: geom ids in order per body
+        b = body_of[g]
+        gtype = _DRAWN_TYPES.get(types[g])
+        if gtype is None or (b in drawn and not visual[g]):
+            continue
+        verts = faces = None
+        if gtype == "mesh":
+            m = model.geom_dataid[g]
+            va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
+            fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
+            verts = model.mesh_vert[va : va + vn].astype(float)
+            faces = model.mesh_face[fa : fa + fn].astype(np.int64)
+        if gtype == "plane":
+            rgba = GROUND_RGBA.copy()
+        else:
+            rgba = rgbas[g].copy()
+            mat = matids[g]
+            if mat >= 0 and _is_default_rgba(rgba.tolist()):
+                rgba = mat_rgba[mat].copy()
+        body = names.get(b)
+        if body is None:
+            body = names[b] = body_name(model, b)
+        shapes.append(
+            GeomShape(
+                body=body,
+                name=mujoco.mj_id2name(model, geom_obj, g) or f"geom{g}",
+                type=gtype,
+                size=sizes[g].copy(),
+                pos=poses[g].copy(),
+                quat_wxyz=quats[g].copy(),
+                rgba=rgba,
+                vertices=verts,
+                faces=faces,
             )
+        )
     return shapes
 
 
