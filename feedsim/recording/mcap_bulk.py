@@ -220,19 +220,24 @@ class BulkWriter(Writer):
             stats.channel_message_counts[c] += n
         stats.message_count += m
 
-        payloads = list(payloads)
+        if not isinstance(payloads, list):
+            payloads = list(payloads)
         lengths = np.fromiter(map(len, payloads), np.int64, m)
         rec_len = _HEADER_BYTES + lengths
         cb, limit = self._Writer__chunk_builder, self._Writer__chunk_size
+        ends = np.cumsum(rec_len)  # each record's end, from the batch's start
+        if cb.count + int(ends[-2] if m > 1 else 0) <= limit:  # no chunk closed before the last message
+            self._append(cb, channel_ids, log_times, publish_times, sequences, payloads, rec_len, ends, channels[0],
+                         (lo, hi))  # fmt: skip
+            self._Writer__maybe_finalize_chunk()
+            return
         i = 0
         while i < m:
             # The library closes a chunk after the first message that takes it past chunk_size.
-            ends = cb.count + np.cumsum(rec_len[i:])
-            over = np.flatnonzero(ends > limit)
+            over = np.flatnonzero(cb.count + ends[i:] - (ends[i - 1] if i else 0) > limit)
             j = i + int(over[0]) + 1 if over.size else m
             seq = None if sequences is None else sequences[i:j]
-            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], seq, payloads[i:j], lengths[i:j],
-                         channels[0] if j - i == m else None)  # fmt: skip
+            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], seq, payloads[i:j], rec_len[i:j])
             self._Writer__maybe_finalize_chunk()
             i = j
 
@@ -259,15 +264,18 @@ class BulkWriter(Writer):
     @staticmethod
     def _append(
         cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray,
-        sequences: np.ndarray | None, payloads: list[bytes], lengths: np.ndarray, distinct: np.ndarray | None = None,
+        sequences: np.ndarray | None, payloads: list[bytes], rec_len: np.ndarray, ends: np.ndarray | None = None,
+        distinct: np.ndarray | None = None, lo_hi: tuple[int, int] | None = None,
     ) -> None:  # fmt: skip
         """Messages (arrays (M,), and the M bodies) into chunk builder ``cb``: records,
-        message-index entries, start and end times.  ``sequences`` None: all 0; ``distinct``: the
-        channel ids in order of first appearance, when the caller has them."""
-        m = len(lengths)
+        message-index entries, start and end times.  ``rec_len``: each record's length (header and
+        body); ``sequences`` None: all 0.  What the caller has already: ``ends`` (the cumulative
+        record lengths), ``distinct`` (the channel ids in order of first appearance), ``lo_hi``
+        (the least and greatest log time)."""
+        m = len(rec_len)
         head = np.zeros(m, _HEADER)
         head["opcode"] = Opcode.MESSAGE
-        head["length"] = _HEADER_BYTES - 9 + lengths  # the record body: all but opcode and length
+        head["length"] = rec_len - 9  # the record body: all but opcode and length
         head["channel_id"] = channel_ids
         head["log_time"] = log_times
         if sequences is not None:
@@ -276,15 +284,14 @@ class BulkWriter(Writer):
         records: list[bytes] = [b""] * (2 * m)  # header, body, header, body...
         records[0::2] = head.view(f"V{_HEADER_BYTES}").tolist()  # one bytes object per header, made in C
         records[1::2] = payloads
-        rec_len = _HEADER_BYTES + lengths
-        offsets = cb.count + np.cumsum(rec_len) - rec_len
+        offsets = (np.cumsum(rec_len) if ends is None else ends) + (cb.count - rec_len)
         for c in _first_seen(channel_ids)[0] if distinct is None else distinct:
             index = cb.message_indices.get(int(c))
             if index is None:
                 index = cb.message_indices[int(c)] = _ArrayMessageIndex(int(c))
             mine = channel_ids == c
             index.add(log_times[mine], offsets[mine])
-        lo, hi = int(log_times.min()), int(log_times.max())
+        lo, hi = (int(log_times.min()), int(log_times.max())) if lo_hi is None else lo_hi
         cb.message_start_time = lo if cb.num_messages == 0 else min(cb.message_start_time, lo)
         cb.message_end_time = max(cb.message_end_time, hi)
         cb.num_messages += m
