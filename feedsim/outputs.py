@@ -207,14 +207,22 @@ class PendingFile:
             self.discard()
             raise
 
-    def commit(self) -> Path:
-        """Close the file, flush it to disk and rename it onto the target; returns the target."""
+    def commit(self, *, durable: bool = True) -> Path:
+        """Close the file and rename it onto the target; returns the target.
+
+        The rename alone makes the target all-or-nothing for any failure of the process (an
+        error, Ctrl-C, SIGTERM, a crash): it is the old file or the complete new one.
+        ``durable`` also flushes the file to the disk first (``fsync``), so that it survives a
+        power cut or an operating-system crash in the seconds after the rename; that costs a
+        disk flush (about 0.5 ms of CPU and 1 ms of waiting here) per file.
+        """
         if self.done:
             raise RuntimeError(f"{self.target}: already committed or discarded")
         try:
             if self.file is not None and not self.file.closed:
                 self.file.flush()
-                os.fsync(self.file.fileno())
+                if durable:
+                    os.fsync(self.file.fileno())
                 self.file.close()
             os.replace(self.tmp_path, self.target)
         except OSError as exc:

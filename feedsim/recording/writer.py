@@ -62,8 +62,14 @@ ZSTD_LEVEL = 1  # chunk compression: 60 % of level 3's time on a drop-test recor
 MAX_BUFFERED = 65536  # records of any kind buffered before an intermediate write
 
 
+# json.dumps with these options makes a JSONEncoder per call: made once
+_RECORD_JSON = json.JSONEncoder(sort_keys=True, separators=(",", ":"), allow_nan=False)  # the JSON channels' payloads
+_SORTED_JSON = json.JSONEncoder(sort_keys=True)  # json.dumps(value, sort_keys=True): the MCAP metadata record's values
+
+
 def _json_bytes(obj: Any) -> bytes:
-    return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+    """A JSON channel's payload: ``jsonable(obj)``, keys sorted, no spaces, no NaN."""
+    return _RECORD_JSON.encode(jsonable(obj)).encode()
 
 
 _JSON_SCHEMAS: dict[str, bytes] = {}
@@ -208,11 +214,18 @@ class Recorder:
         path: the final ``.mcap`` path (see :func:`feedsim.outputs.check_writable` for folders).
         tf_rate_hz: nominal rate of ``/tf`` frames in simulated time (stored in the
             metadata; the caller decides when to call :meth:`write_tf`).
+        durable: ``fsync`` the file before renaming it onto ``path``
+            (:meth:`feedsim.outputs.PendingFile.commit`).  Off by default: a recording is
+            reproduced exactly from its scenario and seed, and the rename already makes it
+            all-or-nothing whatever happens to the process; the flush would only guard it
+            against a power cut in the seconds after the run, at a disk flush per file (in a
+            sweep, one per run).
     """
 
-    def __init__(self, path: Path | str, *, tf_rate_hz: float = 100.0) -> None:
+    def __init__(self, path: Path | str, *, tf_rate_hz: float = 100.0, durable: bool = False) -> None:
         self.path = Path(path)
         self.tf_rate_hz = float(tf_rate_hz)
+        self.durable = bool(durable)
         # feedsim.outputs: checked up front (InputError naming the path), umask-honouring mode,
         # removed on error and on SIGTERM.
         self._pending = outputs.begin(self.path, "wb", what="recording")
@@ -382,8 +395,10 @@ class Recorder:
         self._write(self._json_channel(topic, schema), t_ns, _json_bytes(payload))
 
     def _do_metadata(self, record: dict) -> None:
-        self._do_json(topics.METADATA, topics.METADATA_SCHEMA, 0, record)
-        self._writer.add_metadata("feedsim", {k: json.dumps(jsonable(v), sort_keys=True) for k, v in record.items()})
+        """``record``: already :func:`jsonable` (:meth:`write_metadata`), so encoded as it is."""
+        payload = _RECORD_JSON.encode(record).encode()
+        self._write(self._json_channel(topics.METADATA, topics.METADATA_SCHEMA), 0, payload)
+        self._writer.add_metadata("feedsim", {k: _SORTED_JSON.encode(v) for k, v in record.items()})
 
     def _do_model(self, model: mujoco.MjModel, xml: str, assets: dict[str, bytes], shapes: list[GeomShape]) -> None:
         self._writer.add_attachment(0, 0, topics.MODEL_ATTACHMENT, "application/xml", xml.encode())
@@ -560,7 +575,7 @@ class Recorder:
             raise RuntimeError(f"recording {self.path}: writing failed") from self._error
         try:
             self._finish_file()
-            self._pending.commit()
+            self._pending.commit(durable=self.durable)
         except BaseException:
             self._discard()
             raise
