@@ -22,7 +22,7 @@ Measures, in one run on the same machine:
                        the thread's
 and prints runner/bare (goal <= 1.2); per candidate the recording's cost per phase (setup: the
 recorder made, metadata, model attachment, first frame; run: the per-frame work; commit: encoding,
-MCAP, fsync), recorded/runner (goal <= 1.1) in CPU and in wall time, run + commit and setup + run +
+MCAP, rename), recorded/runner (goal <= 1.1) in CPU and in wall time, run + commit and setup + run +
 commit, as 'best' (best of the repeats over the best of as many runner runs, those measured just
 before them) and 'paired' (median of each repeat over the runner run just before it); and whether
 each candidate writes the same channels and payloads as the thread and the same bytes twice for
@@ -264,7 +264,7 @@ def main() -> None:
           f"CPU {best(t_run, 1) / best(t_bare, 1):.3f}  (goal <= 1.2)")
     print("  recording cost per phase, CPU ms, median over repeats (setup and run: minus the runner run just before):")
     print("    setup = the recorder made (temporary file), metadata, model attachment, first frame;")
-    print("    run = the recorder's per-frame work and its effect on the physics; commit = encoding, MCAP, fsync")
+    print("    run = the recorder's per-frame work and its effect on the physics; commit = encoding, MCAP, rename")
     for n in names:
         rows, before = t_rec[n], t_before[n]
         d_setup = float(np.median([r[5] - b[5] for r, b in zip(rows, before, strict=True)]))

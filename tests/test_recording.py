@@ -122,6 +122,29 @@ def test_recording_is_one_temporary_file_with_the_umask_mode_then_the_target(tmp
     assert list(tmp_path.iterdir()) == [path]
 
 
+def test_recordings_are_flushed_to_disk_only_when_durable_and_other_outputs_always(tmp_path, monkeypatch):
+    """A recording is renamed without an fsync unless made with ``durable=True``; every other
+    output written through feedsim.outputs (atomic_write) is fsynced before its rename."""
+    import os
+
+    from feedsim import outputs
+
+    synced = []
+    real_fsync = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: synced.append(fd) or real_fsync(fd))
+    for durable, calls in ((False, 0), (True, 1)):
+        synced.clear()
+        with Recorder(tmp_path / f"d{durable}.mcap", durable=durable) as rec:
+            rec.write_metadata({"scenario": "unit", "seed": 0, "parameters": {}})
+            rec.commit()
+        assert len(synced) == calls
+        assert read_recording(tmp_path / f"d{durable}.mcap").metadata["scenario"] == "unit"
+    synced.clear()
+    with outputs.atomic_write(tmp_path / "table.bin") as fh:
+        fh.write(b"rows")
+    assert len(synced) == 1 and (tmp_path / "table.bin").read_bytes() == b"rows"
+
+
 def test_same_seed_same_tf_payloads_and_other_seed_differs(tmp_path):
     a = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "a.mcap")["recording"])
     b = read_recording(run_scenario("drop-test", seed=7, out=tmp_path / "b.mcap")["recording"])

@@ -20,8 +20,9 @@ is byte for byte what the same records written one by one give (the thread candi
 :mod:`feedsim.recording.backends`).  ``benchmarks/bench_runner.py`` measures the cost against a
 writer thread, a writer process and ``foxglove-sdk`` (Rust); figures in
 ``docs/recording-format.md`` (*Recording cost*).  What is left is mostly fixed per file, not per
-frame: NumPy calls at the commit, the MCAP summary, zstd, the ``fsync`` of
-:mod:`feedsim.outputs`, and the setup (metadata, model attachment, ``/scene``).  All log times are
+frame: code run for the first time after the physics (NumPy calls, the MCAP records and summary,
+zstd) at the commit, and the setup (the temporary file, metadata, model attachment, ``/scene``);
+the file is not ``fsync``ed unless asked (``durable``).  All log times are
 simulated time (ns), never wall-clock time, and nothing depends on timing, so the same scenario
 and seed give a byte-identical file.
 """
