@@ -364,14 +364,15 @@ def test_batch_writer_writes_what_add_message_per_message_writes(chunk_size, bat
     assert files[0] == files[1]
 
 
-def test_bulk_metrics_encoder_writes_what_metrics_json_writes():
-    """_metrics_payloads (one orjson call over a NumPy array per name set, one template) gives
-    byte for byte metrics_json of each sample: mixed name sets in any order, non-finite values
-    (null), ints and NumPy scalars, names that need escaping (quotes, %, newline, non-ASCII),
-    floats whose text needs an exponent; and every payload is JSON that reads back exactly."""
+def test_bulk_metrics_encoder_writes_what_metrics_json_writes(tmp_path):
+    """The samples as Recorder.write_metrics buffers them, encoded by _encode_metrics (one orjson
+    call over a NumPy array per name set, one template), give byte for byte metrics_json of each
+    sample: mixed name sets in any order, non-finite values (null), ints and NumPy scalars, names
+    that need escaping (quotes, %, newline, non-ASCII), floats whose text needs an exponent; and
+    every payload is JSON that reads back exactly."""
     import json
 
-    from feedsim.recording.writer import _metrics_payloads, metrics_json
+    from feedsim.recording.writer import _encode_metrics, metrics_json
 
     rng = np.random.default_rng(3)
     name_sets = [("part_speed_m_s", "part_angular_speed_rad_s"), ("x_m",),
@@ -388,7 +389,10 @@ def test_bulk_metrics_encoder_writes_what_metrics_json_writes():
             vals[-1] = np.float32(vals[-1])
         times.append(i * 0.01 if i % 13 else float(i))
         samples.append(dict(zip(names, vals, strict=True)))
-    got = _metrics_payloads(times, samples)
+    with Recorder(tmp_path / "m.mcap") as rec:
+        for t, sample in zip(times, samples, strict=True):
+            rec.write_metrics(t, sample)
+        got = _encode_metrics(rec._times, rec._m_runs, rec._m_values, rec._n_m)
     assert got == [metrics_json(t, s) for t, s in zip(times, samples, strict=True)]
     for t, s, payload in zip(times, samples, got, strict=True):
         back = json.loads(payload)

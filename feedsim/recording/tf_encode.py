@@ -34,6 +34,8 @@ def _varint(n: int) -> bytes:
 
 
 _VARINT_STARTS = 1 << (7 * np.arange(_MAX_VARINT))  # the smallest value of each varint length 1..5
+_SHIFTS = 7 * np.arange(_MAX_VARINT)  # each varint byte's bit offset
+_BYTE_INDEX = np.arange(_MAX_VARINT)
 
 
 @functools.lru_cache(maxsize=1024)
@@ -135,8 +137,6 @@ def encode_frame_transforms(
     return out.tolist()
 
 
-_SHIFTS = 7 * np.arange(_MAX_VARINT)
-_BYTE_INDEX = np.arange(_MAX_VARINT)
 _KEY_BITS = 57  # presence flags that vary between frames, packed with the varint lengths into one int64
 
 

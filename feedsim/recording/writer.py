@@ -102,7 +102,7 @@ def metrics_json(t_s: float, values: dict[str, float]) -> bytes:
     """One ``/feedsim/metrics`` payload: ``{"t_s": t_s, "values": {name: value}}`` as orjson
     writes it (no spaces, names in the dict's order, floats as the shortest text that reads back
     to the same double, non-finite values as ``null``).  The reference for
-    :func:`_metrics_payloads`, which writes the same bytes for many samples at once."""
+    :func:`_encode_metrics`, which writes the same bytes for many samples at once."""
     return orjson.dumps({"t_s": float(t_s), "values": {str(k): float(v) for k, v in values.items()}})
 
 
@@ -120,25 +120,10 @@ def _doubles(values: Any) -> np.ndarray:
         return np.array(items, np.float64)
 
 
-def _metrics_payloads(times: Any, samples: list[dict]) -> list[bytes]:
-    """:func:`metrics_json` of every sample (``times[i]``, ``samples[i]``), byte for byte: the
-    samples as :meth:`Recorder.write_metrics` buffers them, then :func:`_encode_metrics`."""
-    runs: list[tuple[int, tuple]] = []
-    flat: list[Any] = []
-    last = None
-    for i, sample in enumerate(samples):
-        names = tuple(sample)
-        if names != last:
-            runs.append((i, names))
-            last = names
-        flat.extend(sample.values())
-    return _encode_metrics(times, runs, flat, len(samples))
-
-
 def _encode_metrics(times: Any, runs: list[tuple[int, tuple]], flat: list[Any], n: int) -> list[bytes]:
-    """:func:`metrics_json` of ``n`` buffered samples: ``times`` (n,) s; ``runs`` the (first
-    sample, names) of each run of samples with the same names, in order; ``flat`` every sample's
-    values one after the other.
+    """:func:`metrics_json` of ``n`` samples as :meth:`Recorder.write_metrics` buffers them:
+    ``times`` (n,) s; ``runs`` the (first sample, names) of each run of samples with the same
+    names, in order; ``flat`` every sample's values one after the other.
 
     The floats of all samples with the same names are written by one orjson call over a NumPy
     array (orjson formats a float64 array's items as it formats Python floats, and non-finite
@@ -264,7 +249,6 @@ class Recorder:
         self._times: list[float] = []  # simulated time of each buffered /tf frame and metrics sample, in order, s
         self._n_tf = 0  # buffered /tf frames
         self._m_runs: list[tuple[int, tuple]] = []  # (first sample, names) of each run of metrics samples
-        self._m_last: tuple | None = None  # the names of the last buffered metrics sample
         self._m_values: list[Any] = []  # the buffered metrics samples' values, one after the other
         self._n_m = 0  # buffered metrics samples
         self._other: list[tuple[Callable[..., None], tuple]] = []  # the other records, (fn, args)
@@ -292,7 +276,7 @@ class Recorder:
         other, n_tf = self._other, self._n_tf
         m_runs, m_values, n_m = self._m_runs, self._m_values, self._n_m
         self._kinds, self._times, self._other, self._n_tf = bytearray(), [], [], 0
-        self._m_runs, self._m_last, self._m_values, self._n_m = [], None, [], 0
+        self._m_runs, self._m_values, self._n_m = [], [], 0
         t_ns = _ns(t_s)
         msg_kinds = kinds[kinds != 2] if other else kinds  # the messages' kinds, in order
         is_tf = msg_kinds == 0
@@ -331,8 +315,7 @@ class Recorder:
             if at > start:
                 tf_id, m_id = self._channels.get(topics.TF, 0), self._channels.get(topics.METRICS, 0)
                 seg = is_tf[start:at]
-                channels = np.where(seg, tf_id, m_id) if tf_id != m_id else np.full(len(seg), tf_id)
-                self._writer.add_messages(channels, t_ns[start:at], payloads[start:at])
+                self._writer.add_messages(np.where(seg, tf_id, m_id), t_ns[start:at], payloads[start:at])
                 start = at
             if what == 0:
                 fn, args = other[which]
@@ -484,9 +467,8 @@ class Recorder:
         if self._done:
             raise RuntimeError("recording already closed")
         names = tuple(values)  # encoded at the next write (_encode_metrics)
-        if names != self._m_last:
+        if not self._m_runs or names != self._m_runs[-1][1]:  # a new run of samples with these names
             self._m_runs.append((self._n_m, names))
-            self._m_last = names
         self._m_values.extend(values.values())
         self._n_m += 1
         self._times.append(t_s)
