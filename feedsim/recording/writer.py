@@ -185,6 +185,29 @@ def _finite_array(what: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     return a
 
 
+class _CountedFile:
+    """A file just created, as an MCAP writer uses it (``write``, ``tell``, ``flush``): the
+    position counted here, so ``tell`` asks the kernel nothing (a buffered file's ``tell`` is an
+    ``lseek``; the writer asks five times per recording, each a system call after the physics)."""
+
+    __slots__ = ("_file", "_pos")
+
+    def __init__(self, file: Any) -> None:
+        self._file = file
+        self._pos = 0  # (a new, empty file)
+
+    def write(self, data: Any) -> int:
+        n = self._file.write(data)
+        self._pos += n
+        return n
+
+    def tell(self) -> int:
+        return self._pos
+
+    def flush(self) -> None:
+        self._file.flush()
+
+
 class Recorder:
     """An MCAP recording being written.
 
@@ -234,7 +257,8 @@ class Recorder:
         """The MCAP writer on ``self._fh``: the ``mcap`` package's, with a batch call for many
         messages (:class:`~feedsim.recording.mcap_bulk.BulkWriter`); zstd chunks, chunk and
         data-section CRCs on (DataEnd's data_section_crc lets a reader tell a damaged file)."""
-        writer = BulkWriter(self._fh, compression=CompressionType.ZSTD, enable_data_crcs=True, zstd_level=ZSTD_LEVEL)
+        out = _CountedFile(self._fh)
+        writer = BulkWriter(out, compression=CompressionType.ZSTD, enable_data_crcs=True, zstd_level=ZSTD_LEVEL)
         writer.start(profile="", library="feedsim")
         return writer
 
