@@ -35,7 +35,7 @@ the load): setup + run + commit of a recorded run over a runner run.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
-Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 15] [--only bulk,thread] [--callgrind]
+Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 40] [--only bulk,thread] [--callgrind]
 """
 
 from __future__ import annotations
@@ -204,7 +204,8 @@ def _stats(rows: list[tuple[float, ...]], before: list[tuple[float, ...]]) -> di
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per rollout")
-    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--repeats", type=int, default=40,
+                    help="interleaved repeats (at 15 the best-of statistic moved by 0.05-0.2 between runs)")
     ap.add_argument("--part", default="l-block")
     ap.add_argument("--only", default=",".join(CANDIDATES), help="comma-separated candidates (default: all)")
     ap.add_argument("--callgrind", action="store_true", help="also count instructions with valgrind (minutes)")
