@@ -35,7 +35,9 @@ the load): setup + run + commit of a recorded run over a runner run.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
+The process is pinned to one CPU (--no-pin: not).
 Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 40] [--only bulk,thread] [--callgrind]
+       [--no-pin]
 """
 
 from __future__ import annotations
@@ -169,7 +171,9 @@ def callgrind_ratio(duration: float, part: str) -> None:
                sys.executable, __file__, "--callgrind-child", mode, "--duration", str(duration),
                "--part", part]  # fmt: skip
         env = {**os.environ, "PYTHONHASHSEED": "0"}
-        procs[mode] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+        unpin = (lambda: os.sched_setaffinity(0, _ALL_CPUS)) if _ALL_CPUS else None  # (instruction counts: any CPU)
+        procs[mode] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
+                                       preexec_fn=unpin)  # fmt: skip
     counts = {}
     for mode, proc in procs.items():
         err = proc.communicate()[1]
@@ -181,6 +185,22 @@ def callgrind_ratio(duration: float, part: str) -> None:
     ratio = counts["recorded"] / counts["runner"]
     print(f"  callgrind instructions (setup + run + commit): runner {counts['runner'] / 1e6:.1f} M, recorded "
           f"{counts['recorded'] / 1e6:.1f} M -> recorded / runner = {ratio:.4f}  (goal <= 1.1)")
+
+
+_ALL_CPUS: set[int] = set()  # the CPUs the process could use before _pin (the callgrind children get them back)
+
+
+def _pin() -> int | None:
+    """Keep this process (and a writer process it forks) on one CPU, the last it may use (the
+    first takes most interrupts): a move to another CPU mid-run leaves the caches behind, which
+    costs the recorder's cold code more than the physics and spreads both.  Returns the CPU."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    _ALL_CPUS.update(os.sched_getaffinity(0))
+    cpu = max(_ALL_CPUS)
+    os.sched_setaffinity(0, {cpu})
+    return cpu
+
 
 
 def _stats(rows: list[tuple[float, ...]], before: list[tuple[float, ...]]) -> dict[str, float]:
@@ -209,11 +229,13 @@ def main() -> None:
     ap.add_argument("--part", default="l-block")
     ap.add_argument("--only", default=",".join(CANDIDATES), help="comma-separated candidates (default: all)")
     ap.add_argument("--callgrind", action="store_true", help="also count instructions with valgrind (minutes)")
+    ap.add_argument("--no-pin", action="store_true", help="let the scheduler move the process between CPUs")
     ap.add_argument("--callgrind-child", choices=("runner", "recorded"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.callgrind_child:
         _callgrind_child(args.callgrind_child, args.duration, args.part)
         return
+    pinned = None if args.no_pin else _pin()
     names = [n for n in args.only.split(",") if n]
     if not names or any(n not in CANDIDATES for n in names):
         ap.error(f"--only: choose from {', '.join(CANDIDATES)}")
@@ -254,7 +276,7 @@ def main() -> None:
 
     print(f"drop-test ({args.part}), {nstep} steps of {scene.model.opt.timestep:g} s, {frames} frames, "
           f"{args.repeats} interleaved repeats, {os.cpu_count()} CPUs, load average {load0:.1f} at the start, "
-          f"{load:.1f} at the end")
+          f"{load:.1f} at the end; " + ("not pinned" if pinned is None else f"pinned to CPU {pinned}"))
     print("  CPU time: this process's and its reaped children's, all threads (what the work costs, whatever else")
     print("  the machine runs); wall time: what a user waits (a writer thread or process may overlap the run).")
     print(f"  full run_scenario (setup + settle + recording): {full_wall * 1e3:8.1f} ms wall")
@@ -301,7 +323,8 @@ def main() -> None:
               f"best {st['c_src_best']:.3f} paired median {st['c_src_paired']:.3f} (vs the best of all {len(t_run)} "
               f"runner runs {legacy:.3f}); run + commit best {st['c_rc_best']:.3f} paired {st['c_rc_paired']:.3f}; "
               f"wall setup + run + commit paired {st['w_src_paired']:.3f}  (goal <= 1.1 with the setup, the larger "
-              f"of best and paired: {verdict}; load average {load0:.1f} -> {load:.1f})")
+              f"of best and paired: {verdict}; load average {load0:.1f} -> {load:.1f}; "
+              f"{'not pinned' if pinned is None else 'pinned'})")
     if args.callgrind:
         callgrind_ratio(args.duration, args.part)
 
