@@ -35,7 +35,8 @@ the load): setup + run + commit of a recorded run over a runner run.
 
 The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
-The process is pinned to one CPU (--no-pin: not).
+The process is pinned to one CPU (--no-pin: not); the writer process of the 'process' candidate
+shares it, so that candidate's wall time overlaps nothing (its CPU time is the same either way).
 Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 40] [--only bulk,thread] [--callgrind]
        [--no-pin]
 """
