@@ -32,7 +32,7 @@ from feedsim import outputs
 from feedsim.errors import InputError
 from feedsim.paths import MODELS_DIR
 from feedsim.recording import foxglove, geometry
-from feedsim.recording.geometry import GROUND_RGBA, VISUAL_GROUP_MAX, GeomShape, body_name
+from feedsim.recording.geometry import GROUND_RGBA, VISUAL_GROUP_MAX, GeomShape, body_name, geom_mesh
 
 # Every drawn type; materials with and without MuJoCo's default rgba; bodies drawn with their
 # visual geoms and a body with none (drawn with its collision geoms); unnamed bodies and geoms;
@@ -98,13 +98,7 @@ def _reference_drawable_geoms(model: mujoco.MjModel) -> list[GeomShape]:
             gtype = type_names.get(int(model.geom_type[g]), "unknown")
             if gtype not in ("box", "sphere", "capsule", "cylinder", "ellipsoid", "plane", "mesh"):
                 continue
-            verts = faces = None
-            if gtype == "mesh":
-                m = model.geom_dataid[g]
-                va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
-                fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
-                verts = model.mesh_vert[va : va + vn].astype(float)
-                faces = model.mesh_face[fa : fa + fn].astype(np.int64)
+            verts, faces = geom_mesh(model, g) if gtype == "mesh" else (None, None)  # (unchanged by the rework)
             shapes.append(
                 GeomShape(
                     body=body_name(model, b),

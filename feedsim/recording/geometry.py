@@ -68,6 +68,15 @@ def _is_default_rgba(rgba: list[float]) -> bool:
     return all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(rgba, _DEFAULT_RGBA, strict=True))
 
 
+def geom_mesh(model: mujoco.MjModel, geom_id: int) -> tuple[np.ndarray, np.ndarray]:
+    """A mesh geom's vertices (V, 3) float64, in the geom frame, and triangles (F, 3) int64
+    (copies of the model's arrays)."""
+    m = model.geom_dataid[geom_id]
+    va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
+    fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
+    return model.mesh_vert[va : va + vn].astype(float), model.mesh_face[fa : fa + fn].astype(np.int64)
+
+
 def drawable_geoms(model: mujoco.MjModel) -> list[GeomShape]:
     """The geoms to draw, each in its body's frame: by body id, then geom id.
 
@@ -87,13 +96,7 @@ def drawable_geoms(model: mujoco.MjModel) -> list[GeomShape]:
         gtype = _DRAWN_TYPES.get(types[g])
         if gtype is None or (b in drawn and not visual[g]):
             continue
-        verts = faces = None
-        if gtype == "mesh":
-            m = model.geom_dataid[g]
-            va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
-            fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
-            verts = model.mesh_vert[va : va + vn].astype(float)
-            faces = model.mesh_face[fa : fa + fn].astype(np.int64)
+        verts, faces = geom_mesh(model, g) if gtype == "mesh" else (None, None)
         if gtype == "plane":
             rgba = GROUND_RGBA.copy()
         else:
