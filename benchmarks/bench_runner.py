@@ -160,9 +160,10 @@ def _callgrind_child(mode: str, duration: float, part: str) -> None:
         functools.reduce(once, [0], None)
 
 
-def callgrind_ratio(duration: float, part: str) -> None:
+def callgrind_ratio(duration: float, part: str, cpus: set[int] | None = None) -> None:
     """Instructions (callgrind) of a recorded run over a runner run, each with its setup; both
-    measured in parallel child processes.  Deterministic: unaffected by the machine's load."""
+    measured in parallel child processes, allowed ``cpus`` (None: this process's CPUs).  Deterministic:
+    unaffected by the machine's load."""
     if shutil.which("valgrind") is None:
         print("  callgrind: valgrind not found, skipped")
         return
@@ -172,7 +173,7 @@ def callgrind_ratio(duration: float, part: str) -> None:
                sys.executable, __file__, "--callgrind-child", mode, "--duration", str(duration),
                "--part", part]  # fmt: skip
         env = {**os.environ, "PYTHONHASHSEED": "0"}
-        unpin = (lambda: os.sched_setaffinity(0, _ALL_CPUS)) if _ALL_CPUS else None  # (instruction counts: any CPU)
+        unpin = None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))  # (instruction counts: any CPU)
         procs[mode] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
                                        preexec_fn=unpin)  # fmt: skip
     counts = {}
@@ -188,20 +189,17 @@ def callgrind_ratio(duration: float, part: str) -> None:
           f"{counts['recorded'] / 1e6:.1f} M -> recorded / runner = {ratio:.4f}  (goal <= 1.1)")
 
 
-_ALL_CPUS: set[int] = set()  # the CPUs the process could use before _pin (the callgrind children get them back)
-
-
-def _pin() -> int | None:
+def _pin() -> tuple[int, set[int]] | None:
     """Keep this process (and a writer process it forks) on one CPU, the last it may use (the
     first takes most interrupts): a move to another CPU mid-run leaves the caches behind, which
-    costs the recorder's cold code more than the physics and spreads both.  Returns the CPU."""
+    costs the recorder's cold code more than the physics and spreads both.  Returns the CPU and
+    the CPUs the process could use before (None where affinity cannot be set)."""
     if not hasattr(os, "sched_setaffinity"):
         return None
-    _ALL_CPUS.update(os.sched_getaffinity(0))
-    cpu = max(_ALL_CPUS)
+    allowed = os.sched_getaffinity(0)
+    cpu = max(allowed)
     os.sched_setaffinity(0, {cpu})
-    return cpu
-
+    return cpu, allowed
 
 
 def _stats(rows: list[tuple[float, ...]], before: list[tuple[float, ...]]) -> dict[str, float]:
@@ -236,7 +234,8 @@ def main() -> None:
     if args.callgrind_child:
         _callgrind_child(args.callgrind_child, args.duration, args.part)
         return
-    pinned = None if args.no_pin else _pin()
+    pin = None if args.no_pin else _pin()
+    pinned = None if pin is None else pin[0]
     names = [n for n in args.only.split(",") if n]
     if not names or any(n not in CANDIDATES for n in names):
         ap.error(f"--only: choose from {', '.join(CANDIDATES)}")
@@ -327,7 +326,7 @@ def main() -> None:
               f"of best and paired: {verdict}; load average {load0:.1f} -> {load:.1f}; "
               f"{'not pinned' if pinned is None else 'pinned'})")
     if args.callgrind:
-        callgrind_ratio(args.duration, args.part)
+        callgrind_ratio(args.duration, args.part, None if pin is None else pin[1])
 
 
 if __name__ == "__main__":
