@@ -37,6 +37,9 @@ The part is dropped and then left to lie for the whole duration (settling is
 never declared), so every variant steps exactly the same number of steps.
 The process is pinned to one CPU (--no-pin: not); the writer process of the 'process' candidate
 shares it, so that candidate's wall time overlaps nothing (its CPU time is the same either way).
+The candidates are interleaved repeat by repeat, except the 'process' one: its fork leaves this
+process's pages copy-on-write, and the faults that follow would land on the next candidates'
+runs, so its repeats come after the others', each after an unmeasured runner run.
 Usage: python benchmarks/bench_runner.py [--duration 5] [--repeats 40] [--only bulk,thread] [--callgrind]
        [--no-pin]
 """
@@ -89,6 +92,12 @@ def _clock() -> tuple[float, float]:
     return time.perf_counter(), time.process_time() + ch.ru_utime + ch.ru_stime
 
 
+def _faults() -> int:
+    """Page faults of this process so far (minor and major)."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_minflt + r.ru_majflt
+
+
 def _since(start: tuple[float, float]) -> tuple[float, float]:
     now = _clock()
     return now[0] - start[0], now[1] - start[1]
@@ -132,6 +141,7 @@ def runner(scene: CompiledScene, nstep: int, recorder: Recorder | None) -> tuple
 
 CANDIDATES = {"thread": ThreadRecorder, "process": ProcessRecorder, "sdk": SdkRecorder, "bulk-sdk": BulkSdkRecorder,
               "bulk": Recorder}  # fmt: skip
+FORKING = {"process"}  # candidates that fork this process: measured after the others (see main)
 
 
 def _same_content(a: Path, b: Path) -> bool:
@@ -249,18 +259,36 @@ def main() -> None:
         t_bare, t_run = [], []  # (wall s, CPU s) per repeat; runner tuples
         t_rec: dict[str, list[tuple[float, ...]]] = {k: [] for k in names}
         t_before: dict[str, list[tuple[float, ...]]] = {k: [] for k in names}  # the runner run just before
+
+        faults: dict[str, list[int]] = {k: [] for k in names}  # page faults of each recorded run (this process)
+
+        def measure(name: str, i: int) -> None:
+            before = runner(scene, nstep, None)
+            t_run.append(before)
+            f0 = _faults()
+            t_open = _clock()
+            with CANDIDATES[name](tmp / f"{name}{i}.mcap") as rec:  # the temporary file (a process: the fork)
+                opened = _since(t_open)
+                run = runner(scene, nstep, rec)
+                t_rec[name].append((*run[:4], run[4] + opened[0], run[5] + opened[1]))
+            faults[name].append(_faults() - f0)
+            t_before[name].append(before)
+
         for i in range(args.repeats):
             t_bare.append(bare(scene, nstep))
             t_run.append(runner(scene, nstep, None))
             for name in names:
-                before = runner(scene, nstep, None)
-                t_run.append(before)
-                t_open = _clock()
-                with CANDIDATES[name](tmp / f"{name}{i}.mcap") as rec:  # the temporary file (a process: the fork)
-                    opened = _since(t_open)
-                    run = runner(scene, nstep, rec)
-                    t_rec[name].append((*run[:4], run[4] + opened[0], run[5] + opened[1]))
-                t_before[name].append(before)
+                if name not in FORKING:
+                    measure(name, i)
+        # A fork leaves every writable page of this process write-protected (copy-on-write) after the
+        # child has gone: whatever writes a page next takes a fault for it (some 140 per recording of
+        # the default when it followed the process candidate in each repeat, against 1-2 without).
+        # So the forking candidates come after the others, and an unmeasured runner run absorbs the
+        # faults a repeat leaves before the next runner run measured against them.
+        for name in (n for n in names if n in FORKING):
+            for i in range(args.repeats):
+                runner(scene, nstep, None)
+                measure(name, i)
         same = {n: _same_content(tmp / "thread0.mcap", tmp / f"{n}0.mcap") for n in names}
         identical = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / f"{n}1.mcap").read_bytes() for n in names}
         as_thread = {n: (tmp / f"{n}0.mcap").read_bytes() == (tmp / "thread0.mcap").read_bytes() for n in names}
@@ -295,7 +323,7 @@ def main() -> None:
         commit = median(rows, 3)
         print(f"    {n:8s} setup {d_setup * 1e3:5.2f} | run {d_run * 1e3:5.2f} | commit {commit * 1e3:5.2f} | sum "
               f"{(d_setup + d_run + commit) * 1e3:5.2f} ms against a runner run of {median(before, 1) * 1e3:5.1f} ms"
-              f" (+ setup {median(before, 5) * 1e3:4.2f})")
+              f" (+ setup {median(before, 5) * 1e3:4.2f}); page faults {np.median(faults[n]):.0f}")
     print("  recorded / runner per candidate (goal <= 1.1); 'best': best of the repeats over the best of the same")
     print("  number of runner runs (those just before them); 'paired': median over repeats of (candidate / the runner")
     print("  run just before it).  run + commit, then setup + run + commit (what `feedsim run` pays):")
