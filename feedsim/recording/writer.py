@@ -249,7 +249,6 @@ class Recorder:
         self._done = False
         self._error: BaseException | None = None
         self._batch: list[tuple[Any, tuple]] = []
-        self._key_json: dict[str, str] = {}  # metric name -> its JSON string
         self._start_worker()
 
     # -- buffering and writing (feedsim.recording.backends has the other candidates) ----------
