@@ -74,7 +74,10 @@ class _ArrayMessageIndex:
 
     def add(self, log_times: np.ndarray, offsets: np.ndarray) -> None:
         self._gather()
-        self._parts.append(np.stack([log_times, offsets], axis=1).astype("<u8"))
+        pairs = np.empty((len(log_times), 2), "<u8")  # (what np.stack then astype makes, in two copies)
+        pairs[:, 0] = log_times
+        pairs[:, 1] = offsets
+        self._parts.append(pairs)
 
     def add_one(self, log_time: int, offset: int) -> None:
         self._pending.append((log_time, offset))

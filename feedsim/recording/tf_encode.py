@@ -122,10 +122,10 @@ def encode_frame_transforms(
     order, bounds = _group(varint_n, present)
     parent_field, child_fields = _fields(parent, tuple(children))
     width = row.shape[1]
-    layouts = []
-    for i in order[bounds[:-1]].tolist():  # one frame of each layout: its key
-        key = bytes(varint_n[i].tolist()) + present[i].tobytes()
-        layouts.append(_record_layout(key, parent_field, child_fields, width))
+    firsts = order[bounds[:-1]]  # one frame of each layout: its key (see _layout), all keys in one buffer
+    keys = np.concatenate([varint_n[firsts].astype(np.uint8), present[firsts]], axis=1).tobytes()
+    k = 2 + n_dbl
+    layouts = [_record_layout(keys[g * k : (g + 1) * k], parent_field, child_fields, width) for g in range(len(firsts))]
     if len(layouts) == 1:  # every frame laid out alike
         return _fill(*layouts[0], row)
     grouped = row[order]  # the frames of layout 0, then of layout 1...
@@ -190,11 +190,12 @@ def _fields(parent: str, children: tuple[str, ...]) -> tuple[bytes, tuple[bytes,
 @functools.lru_cache(maxsize=1024)
 def _record_layout(
     key: bytes, parent_field: bytes, child_fields: tuple[bytes, ...], width: int
-) -> tuple[np.ndarray, np.dtype, np.dtype]:
+) -> tuple[np.ndarray, np.dtype, np.dtype, np.dtype]:
     """:func:`_layout` as two structured dtypes with the same fields: one per run of variable
     bytes (a double's 8, a varint's), at its offset in the template (``dst``) and in a frame's
     row of ``width`` bytes (``src``); assigning a ``src`` view to a ``dst`` view copies each run
-    for all frames in one strided loop (not byte by byte).  Returns (template as uint8, dst, src)."""
+    for all frames in one strided loop (not byte by byte).  Returns (template as uint8, dst, src,
+    the void dtype of a whole message)."""
     tmpl, dst, src = _layout(key, parent_field, child_fields)
     runs: list[list[int]] = []  # [template offset, row offset, length]
     for d, s in zip(dst.tolist(), src.tolist(), strict=True):
@@ -207,10 +208,10 @@ def _record_layout(
     dst_t = np.dtype({"names": names, "formats": formats, "offsets": [r[0] for r in runs], "itemsize": len(tmpl)})
     src_t = np.dtype({"names": names, "formats": formats, "offsets": [r[1] for r in runs], "itemsize": width})
     template = np.frombuffer(tmpl, np.uint8)
-    return template, dst_t, src_t
+    return template, dst_t, src_t, np.dtype(f"V{len(tmpl)}")
 
 
-def _fill(template: np.ndarray, dst_t: np.dtype, src_t: np.dtype, rows: np.ndarray) -> list[bytes]:
+def _fill(template: np.ndarray, dst_t: np.dtype, src_t: np.dtype, void_t: np.dtype, rows: np.ndarray) -> list[bytes]:
     """The template filled from each row of ``rows`` (C-contiguous (n, width) uint8; see
     :func:`_record_layout`), one ``bytes`` per row."""
     block = np.empty((len(rows), len(template)), np.uint8)
@@ -218,4 +219,4 @@ def _fill(template: np.ndarray, dst_t: np.dtype, src_t: np.dtype, rows: np.ndarr
     if dst_t.names:  # every double and varint byte of every frame: one copy per run of bytes
         block.view(dst_t)[:, 0] = rows.view(src_t)[:, 0]
     # one bytes object per row, made in C (a void item is its raw bytes, trailing zeros included)
-    return block.view(f"V{len(template)}").ravel().tolist()
+    return block.view(void_t).ravel().tolist()
