@@ -105,6 +105,52 @@ def test_summary_text_shows_checks_and_never_a_unit_alone():
     }
 
 
+def test_metric_views_split_a_unit_group_by_scale_and_the_blueprint_tabs_the_overflow(recording):
+    """A 2e-5 rad error is not drawn on the axis of a 1.5 rad angle (it would be a flat line at 0):
+    series of one unit more than SCALE_SPLIT apart get views of their own; past MAX_METRIC_VIEWS the
+    views become tabs in the last slot, none merged with another."""
+    import numpy as np
+
+    from feedsim.playback import blueprints
+    from feedsim.playback import summary as text
+
+    t = np.array([0.0, 0.1, 0.2])
+    series = {
+        "orientation_error_to_plan_rad": (t, np.array([1.5, 0.7, 0.01])),
+        "step_orientation_error_vs_first_order_rad": (t, np.array([np.nan, 2.4e-5, -1e-6])),  # null sample: NaN
+        "heading_rad": (t, np.array([0.2, -0.9, 0.3])),  # within 1e3 of the largest: same view
+        "part_speed_m_s": (t, np.array([0.1, 0.1, 0.0])),
+        "still_m_s": (t, np.zeros(3)),  # no scale: the group's first view
+        "a_count": (t, np.array([1.0, 2.0, 3.0])),  # no unit: "other", the last view
+        "x_m": (t, np.array([0.3, 0.2, 0.1])),
+        "err_m": (t, np.array([4e-9, 1e-9, 0.0])),
+    }
+    views = text.metric_views(series)
+    assert views == {
+        "angle (rad)": ["heading_rad", "orientation_error_to_plan_rad"],
+        "angle (rad), <= 2.400e-05": ["step_orientation_error_vs_first_order_rad"],
+        "speed (m/s)": ["part_speed_m_s", "still_m_s"],
+        "length (m)": ["x_m"],
+        "length (m), <= 4.000e-09": ["err_m"],
+        "other": ["a_count"],
+    }
+    assert list(views)[-1] == "other"
+    assert text.metric_views({"x_m": (t, np.array([0.3, 0.2, 0.1]))}) == text.metric_groups(["x_m"])
+
+    rec = read_recording(recording)
+    rec.metrics.update(series)
+    shapes: dict = {}
+    root = blueprints.make_blueprint(rec, shapes).root_container
+    right = root.contents[1]
+    k = blueprints.MAX_METRIC_VIEWS
+    kinds = [type(c).__name__ for c in right.contents]
+    assert kinds[: k - 1] == ["TimeSeriesView"] * (k - 1) and kinds[k - 1] == "Tabs" and kinds[k] != "TimeSeriesView"
+    assert {type(v).__name__ for v in right.contents[k - 1].contents} == {"TimeSeriesView"}
+    shown = {v.name: [str(c) for c in v.contents] for v in _views(right) if type(v).__name__ == "TimeSeriesView"}
+    series_all, _ = text.split_metrics(rec.metrics)
+    assert shown == {g: [f"$origin/{n}" for n in names] for g, names in text.metric_views(series_all).items()}
+
+
 def test_blueprint_framing_is_device_driven(recording):
     import numpy as np
 
@@ -132,8 +178,8 @@ def test_blueprint_framing_is_device_driven(recording):
     views = list(_views(blueprints.make_blueprint(rec, shapes).root_container))
     kinds = [(type(v).__name__, v.name, v.origin) for v in views]
     assert kinds[0][0] == "Spatial3DView" and kinds[0][2] == "world"
-    # one time-series view per metric group, each plotting exactly that group's metrics
-    groups = text.metric_groups(rec.metrics)
+    # one time-series view per metric group (split by scale), each plotting exactly its metrics
+    groups = text.metric_views(rec.metrics)
     series = {v.name: v for v in views if type(v).__name__ == "TimeSeriesView"}
     assert set(series) == set(groups) and all(v.origin == "metrics" for v in series.values())
     for name, names in groups.items():

@@ -1,8 +1,9 @@
 """The Rerun blueprint sent with a replayed recording, chosen by the recording's device.
 
 Layout: a 3-D view of ``world`` (left) whose camera frames the device's working area; on the
-right one time-series view per metric group (by unit suffix, :func:`summary.metric_groups`) of
-the metrics sampled over time, a table of the metrics sampled only once (``single_metrics``),
+right one time-series view per metric group (by unit suffix, split by scale:
+:func:`summary.metric_views`) of the metrics sampled over time (past :data:`MAX_METRIC_VIEWS`
+views, the last slot holds the rest as tabs), a table of the metrics sampled only once (``single_metrics``),
 the checks table (``checks``), and the event log with the run info (``events``, ``info``).
 
 The camera comes from :data:`FRAMINGS`, a per-device function keyed by the recording's
@@ -25,7 +26,7 @@ from feedsim.recording.geometry import GeomShape
 from feedsim.recording.reader import Recording
 
 MOVING_TOL_M = 1e-4  # a body that travels less than this over the recording counts as fixed
-MAX_METRIC_VIEWS = 4  # further groups share the last view
+MAX_METRIC_VIEWS = 4  # time-series slots; further views are tabs in the last one
 SINGLE_METRICS = "single_metrics"  # entity of the table of metrics sampled once (a TextDocument)
 
 
@@ -223,14 +224,12 @@ def make_blueprint(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> r
         background=[38, 40, 46],
     )
     series, once = text.split_metrics(rec.metrics)
-    groups = list(text.metric_groups(series).items())
-    if len(groups) > MAX_METRIC_VIEWS:
-        head, tail = groups[: MAX_METRIC_VIEWS - 1], groups[MAX_METRIC_VIEWS - 1 :]
-        groups = [*head, ("more metrics", [n for _, names in tail for n in names])]
-    plots = [
+    plots: list = [
         rrb.TimeSeriesView(name=group, origin="metrics", contents=[f"$origin/{n}" for n in names])
-        for group, names in groups
+        for group, names in text.metric_views(series).items()
     ]
+    if len(plots) > MAX_METRIC_VIEWS:  # the views past the last slot become tabs in it (no mixed scales)
+        plots = [*plots[: MAX_METRIC_VIEWS - 1], rrb.Tabs(*plots[MAX_METRIC_VIEWS - 1 :])]
     # metrics sampled once (a scenario's final values) as a table beside the checks, not as plots
     tables = [rrb.TextDocumentView(name="metrics (one sample)", origin=SINGLE_METRICS)] if once else []
     right = [

@@ -74,7 +74,7 @@ def make_layout(rec: Recording, body_shapes: dict[str, list[GeomShape]]) -> fl.L
                 ),
             )
         )
-        for group, names in text.metric_groups(rec.metrics).items()
+        for group, names in text.metric_views(rec.metrics).items()
     ]
     log = fl.LogPanel(title="events", config=fl.LogConfig(topic_to_render=topics.LOG, show_name=False))
     checks = fl.TablePanel(

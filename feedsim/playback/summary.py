@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 EMPTY = "—"  # an empty parameter value (the unit alone would read as a value)
 
 # Metric groups by the unit suffix of the name (longest suffix first): one time-series view each.
@@ -23,13 +25,16 @@ _UNIT_GROUPS = (
 )
 
 
+OTHER = "other"  # the group of metrics without a known unit suffix
+
+
 def metric_group(name: str) -> str:
     """The view a metric is plotted in, from its unit suffix (``part_speed_m_s`` -> speed)."""
     lower = name.lower()
     for suffix, group in _UNIT_GROUPS:
         if lower.endswith(suffix):
             return group
-    return "other"
+    return OTHER
 
 
 def metric_groups(names) -> dict[str, list[str]]:
@@ -38,6 +43,47 @@ def metric_groups(names) -> dict[str, list[str]]:
     for n in sorted(names):
         out.setdefault(metric_group(n), []).append(n)
     return out
+
+
+SCALE_SPLIT = 1e3  # series of one unit whose largest |values| differ more than this get views of their own
+
+
+def metric_views(series: dict) -> dict[str, list[str]]:
+    """``{view title: [metric names]}`` for ``{name: (times_s, values)}``: the unit groups of
+    :func:`metric_groups`, each split by scale, so that a series is never drawn beside one over
+    :data:`SCALE_SPLIT` times larger (a 2e-5 rad error beside a 1.5 rad angle would be a flat line).
+
+    Within a group the series are taken largest first; a series starts a new view when its
+    largest finite |value| is below the current view's largest / :data:`SCALE_SPLIT`.  The first
+    view keeps the group's title; the others add their largest |value| (``angle (rad), <= 2.400e-05``).
+    Series with no finite non-zero value stay in the group's first view.  Names within a view are
+    sorted; the views follow :func:`metric_groups`' order, with the unit-less ``other`` group last.
+    """
+    out: dict[str, list[str]] = {}
+    groups = metric_groups(series)
+    for group in sorted(groups, key=lambda g: g == OTHER):  # the unit-less group last (stable otherwise)
+        names = groups[group]
+        scale = {n: _largest_abs(series[n][1]) for n in names}
+        sized = sorted((n for n in names if scale[n] > 0), key=lambda n: (-scale[n], n))
+        views: list[tuple[float, list[str]]] = []
+        for n in sized:
+            if not views or scale[n] < views[-1][0] / SCALE_SPLIT:
+                views.append((scale[n], []))
+            views[-1][1].append(n)
+        flat = [n for n in names if scale[n] == 0]
+        if not views:
+            views.append((0.0, []))
+        views[0][1].extend(flat)
+        for k, (top, members) in enumerate(views):
+            out[group if k == 0 else f"{group}, <= {fmt(top)}"] = sorted(members)
+    return out
+
+
+def _largest_abs(values: Any) -> float:
+    """The largest finite |value| of a series (0 when none is finite; null samples read as NaN)."""
+    a = np.abs(np.asarray(values, dtype=float))
+    a = a[np.isfinite(a)]
+    return float(a.max()) if a.size else 0.0
 
 
 def split_metrics(metrics: dict) -> tuple[dict, dict]:
