@@ -5,7 +5,8 @@ recording with its blueprint, renders it and quits.  Under Xvfb there is no wind
 the window sits at the screen's top-left and the pointer at the screen's centre, where it would
 hover over a view (tooltip, highlight).  The virtual screen is therefore made only
 :data:`SCREEN_HEIGHT_PX` pixels high: the pointer rests on the viewer's top bar, and the
-window, larger than the screen, still renders in full.
+window, larger than the screen, still renders in full.  The viewer runs with ``RUST_LOG=error``
+(unless set): its warnings and notes would otherwise cover the plots as notification toasts.
 
 Needs the Debian packages ``xvfb`` (``xvfb-run``, ``Xvfb``) and ``mesa-vulkan-drivers``.
 """
@@ -60,7 +61,9 @@ def screenshot(rrd: Path | str, png: Path | str, *, window=DEFAULT_WINDOW, timeo
         raise RuntimeError("cannot take a viewer screenshot, missing: " + "; ".join(missing))
     png = Path(png)
     png.unlink(missing_ok=True)
-    env = {**os.environ, "VK_ICD_FILENAMES": lavapipe_icd(), "RERUN_ANALYTICS": "0"}
+    # The viewer shows its log's warnings and notes as toasts over the plots (software rasterizer,
+    # container, graphics backend): errors only, unless the caller chose a log level.
+    env = {"RUST_LOG": "error", **os.environ, "VK_ICD_FILENAMES": lavapipe_icd(), "RERUN_ANALYTICS": "0"}
     w, h = window
     cmd = [
         "xvfb-run", "-a", "-s", f"-screen 0 {max(w, 640)}x{SCREEN_HEIGHT_PX}x24",
