@@ -237,10 +237,12 @@ class BulkWriter(Writer):
         i = 0
         while i < m:
             # The library closes a chunk after the first message that takes it past chunk_size.
-            over = np.flatnonzero(cb.count + ends[i:] - (ends[i - 1] if i else 0) > limit)
+            part_ends = ends[i:] - (ends[i - 1] if i else 0)  # each record's end, from this part's start
+            over = np.flatnonzero(cb.count + part_ends > limit)
             j = i + int(over[0]) + 1 if over.size else m
             seq = None if sequences is None else sequences[i:j]
-            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], seq, payloads[i:j], rec_len[i:j])
+            self._append(cb, channel_ids[i:j], log_times[i:j], publish_times[i:j], seq, payloads[i:j], rec_len[i:j],
+                         part_ends[: j - i])  # fmt: skip
             self._Writer__maybe_finalize_chunk()
             i = j
 
@@ -267,14 +269,14 @@ class BulkWriter(Writer):
     @staticmethod
     def _append(
         cb: Any, channel_ids: np.ndarray, log_times: np.ndarray, publish_times: np.ndarray,
-        sequences: np.ndarray | None, payloads: list[bytes], rec_len: np.ndarray, ends: np.ndarray | None = None,
+        sequences: np.ndarray | None, payloads: list[bytes], rec_len: np.ndarray, ends: np.ndarray,
         distinct: np.ndarray | None = None, lo_hi: tuple[int, int] | None = None,
     ) -> None:  # fmt: skip
         """Messages (arrays (M,), and the M bodies) into chunk builder ``cb``: records,
         message-index entries, start and end times.  ``rec_len``: each record's length (header and
-        body); ``sequences`` None: all 0.  What the caller has already: ``ends`` (the cumulative
-        record lengths), ``distinct`` (the channel ids in order of first appearance), ``lo_hi``
-        (the least and greatest log time)."""
+        body); ``ends``: their cumulative sums (each record's end from the first's start);
+        ``sequences`` None: all 0.  What the caller may have already: ``distinct`` (the channel ids
+        in order of first appearance), ``lo_hi`` (the least and greatest log time)."""
         m = len(rec_len)
         head = np.zeros(m, _HEADER)
         head["opcode"] = Opcode.MESSAGE
@@ -287,7 +289,7 @@ class BulkWriter(Writer):
         records: list[bytes] = [b""] * (2 * m)  # header, body, header, body...
         records[0::2] = head.view(f"V{_HEADER_BYTES}").tolist()  # one bytes object per header, made in C
         records[1::2] = payloads
-        offsets = (np.cumsum(rec_len) if ends is None else ends) + (cb.count - rec_len)
+        offsets = ends + (cb.count - rec_len)
         for c in _first_seen(channel_ids)[0] if distinct is None else distinct:
             index = cb.message_indices.get(int(c))
             if index is None:
